@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.25)
+project(comanip VERSION 0.1.0 DESCRIPTION "Augmented comanipulation firmware and tools"
+        LANGUAGES C CXX ASM)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(cmake/warnings.cmake)
+
+option(COMANIP_SANITIZE "Host build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(COMANIP_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Eigen 3.4, fixed-size only: any heap allocation inside Eigen is a bug (EIGEN_NO_MALLOC).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# firmware/ is built for every target: the same control code on the board and in the simulator.
+add_subdirectory(firmware)
+
+if(CMAKE_CROSSCOMPILING)
+  add_subdirectory(board)
+else()
+  enable_testing()
+  add_subdirectory(sim_host)
+  add_subdirectory(tests)
+endif()

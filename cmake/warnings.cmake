@@ -1,0 +1,13 @@
+# Warning set of DEVELOPERS.md: warning-clean under -Wall -Wextra -Wconversion -Wdouble-promotion.
+# COMANIP_WERROR (on in CI) turns them into errors. Third-party headers (Eigen, GoogleTest) are
+# included as SYSTEM, so only the project's own code is held to this.
+option(COMANIP_WERROR "Treat warnings as errors" OFF)
+
+function(comanip_warnings target)
+  target_compile_options(${target} PRIVATE
+    -Wall -Wextra -Wconversion -Wsign-conversion -Wdouble-promotion -Wshadow -Wpedantic
+    -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference)
+  if(COMANIP_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()

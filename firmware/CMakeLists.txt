@@ -1,0 +1,14 @@
+# The control code: the same sources on the board and in the host simulator. It knows no
+# registers; hardware reaches it through the raw sample of law/law_io.hpp.
+add_library(comanip_firmware STATIC
+  law/rcm_law.cpp
+)
+target_include_directories(comanip_firmware PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(comanip_firmware PUBLIC Eigen3::Eigen)
+# Any heap allocation inside Eigen aborts; no Eigen assertion code on the board.
+target_compile_definitions(comanip_firmware PUBLIC EIGEN_NO_MALLOC $<$<BOOL:${CMAKE_CROSSCOMPILING}>:EIGEN_NO_DEBUG>)
+comanip_warnings(comanip_firmware)
+if(CMAKE_CROSSCOMPILING)
+  # Control code at -O2 whatever the build type (DESIGN.md §6).
+  target_compile_options(comanip_firmware PRIVATE -O2)
+endif()

@@ -1,0 +1,211 @@
+#pragma once
+// Kinematics and rigid-body model of the 4-joint RCM arm (see rcm_arm_params.hpp for the structure).
+// Used by the controller for J(q) (eq. 1's Jacobian at O1), the sensor orientations, Ĝ_g(q) and
+// Ĉ(q, q̇)q̇ (eq. 2), and by the passivity analysis for M(q). Templated on the scalar so that the
+// firmware runs it in float and the tests check it in double against finite differences.
+//
+// Every term is written out for this structure rather than computed by a general recursive
+// algorithm: it is what keeps one control step within the instruction budget of the board.
+#include <Eigen/Core>
+
+#include "firmware/arm/rcm_arm_params.hpp"
+#include "firmware/math/geometry.hpp"
+
+namespace comanip::arm {
+
+template <class S>
+struct RcmKinematics {
+  using Vec3 = math::Vec3<S>;
+  using Mat3 = math::Mat3<S>;
+  S insertion_m;                    // q4
+  Mat3 R_pitch;                     // R2: the pitch cradle's frame in F_r
+  Mat3 R_instrument;                // R_ins = R2 Rz(q3)
+  Vec3 u1, u2;                      // yaw and pitch axes in F_r
+  Vec3 axis;                        // a: instrument axis, fulcrum → tip
+  Vec3 tip_m;                       // O1 in F_r
+  Vec3 o2_to_o1_m;                  // O2O1 in F_r (for T12)
+  Mat3 R_sensor1, R_sensor2;        // F_1, F_2 in F_r
+  Eigen::Matrix<S, 6, 4> jacobian;  // J(q) at O1: q̇ → [v; ω]
+};
+
+template <class S>
+class RcmArm4 {
+ public:
+  static constexpr int kJoints = 4;
+  using Scalar = S;
+  using Params = RcmArmParams<S>;
+  using Vec3 = math::Vec3<S>;
+  using Mat3 = math::Mat3<S>;
+  using JointVector = Eigen::Matrix<S, 4, 1>;
+  using JointMatrix = Eigen::Matrix<S, 4, 4>;
+  using Kinematics = RcmKinematics<S>;
+
+  RcmArm4() = default;
+  explicit RcmArm4(const Params& p) : p_(p) {}
+  const Params& params() const { return p_; }
+
+  Kinematics kinematics(const JointVector& q) const {
+    using std::cos;
+    using std::sin;
+    Kinematics k;
+    k.insertion_m = q(3);
+    const S c1 = cos(q(0)), s1 = sin(q(0));
+    // Rx(φ) Rx(π) = Rx(φ + π): columns (1,0,0), (0,−cφ,−sφ), (0, sφ,−cφ) with φ = q2 + θ0.
+    const S phi = q(1) + p_.pitch_tilt_rad;
+    const S cp = cos(phi), sp = sin(phi);
+    Mat3 R2;
+    R2 << c1, s1 * cp, -s1 * sp,  //
+        s1, -c1 * cp, c1 * sp,    //
+        S(0), -sp, -cp;
+    k.R_pitch = R2;
+    const S c3 = cos(q(2)), s3 = sin(q(2));
+    k.R_instrument.col(0) = c3 * R2.col(0) + s3 * R2.col(1);
+    k.R_instrument.col(1) = -s3 * R2.col(0) + c3 * R2.col(1);
+    k.R_instrument.col(2) = R2.col(2);
+    k.u1 = Vec3(S(0), S(0), S(1));
+    k.u2 = Vec3(c1, s1, S(0));
+    k.axis = R2.col(2);
+    k.tip_m = q(3) * k.axis;
+    k.o2_to_o1_m = p_.handle_to_tip_m * k.axis;
+    k.R_sensor1 = k.R_instrument * p_.sensor1_in_instrument;
+    k.R_sensor2 = k.R_instrument * p_.sensor2_in_instrument;
+    // Columns of J at O1 = q4 a: revolute joints about axes through the fulcrum give u × O1 and u;
+    // roll leaves O1 in place; insertion moves O1 along a without rotation.
+    k.jacobian.col(0) << k.u1.cross(k.tip_m), k.u1;
+    k.jacobian.col(1) << k.u2.cross(k.tip_m), k.u2;
+    k.jacobian.col(2) << Vec3::Zero(), k.axis;
+    k.jacobian.col(3) << k.axis, Vec3::Zero();
+    return k;
+  }
+
+  // Ĝ_g(q) = ∂U/∂q with U = −Σ m_b gᵀ p_b: G_j = −Σ m_b (u_j × p_b)·g = −u_j·(Σ m_b p_b × g) for the
+  // two revolute joints ahead of every body; roll moves no COM (all on the axis but body 2, which
+  // it does not carry); insertion lifts body 4 along a.
+  JointVector gravity_torque(const Kinematics& k) const {
+    const Vec3& g = p_.gravity_mps2;
+    const Vec3 first_moment = p_.pitch_mass_kg * (k.R_pitch * p_.pitch_com_m) +
+                              (p_.roll_mass_kg * p_.roll_com_on_axis_m +
+                               p_.insertion_mass_kg * (k.insertion_m + p_.insertion_com_from_tip_m)) *
+                                  k.axis;
+    const Vec3 m_cross_g = first_moment.cross(g);
+    JointVector G;
+    G << -k.u1.dot(m_cross_g), -k.u2.dot(m_cross_g), S(0), -p_.insertion_mass_kg * k.axis.dot(g);
+    return G;
+  }
+
+  // Ĉ(q, q̇)q̇: the joint torques that the body motions at q̈ = 0 need, Σ_b J_vbᵀ m_b a_b +
+  // J_ωbᵀ (I_b α_b + ω_b × I_b ω_b) with a_b, α_b the velocity-product accelerations (J̇ q̇). This is
+  // C(q, q̇)q̇ of eq. 1 for any factorisation C, since the product is unique.
+  JointVector coriolis_torque(const Kinematics& k, const JointVector& qd) const {
+    const Vec3& a = k.axis;
+    const Vec3 w1 = qd(0) * k.u1;
+    const Vec3 w2 = w1 + qd(1) * k.u2;
+    const Vec3 w3 = w2 + qd(2) * a;
+    const Vec3 alpha2 = qd(1) * w1.cross(k.u2);  // d/dt(q̇2 u2) at q̈ = 0
+    const Vec3 a_dot = w2.cross(a);              // the axis turns with the cradle
+    const Vec3 alpha3 = alpha2 + qd(2) * a_dot;
+    const Vec3 a_ddot = alpha2.cross(a) + w2.cross(a_dot);
+
+    Vec3 moment = Vec3::Zero();  // Σ p_b × (m_b a_b) + torques of the rotating bodies, for u1, u2
+    S axial_torque = S(0);       // component about a, for the roll joint
+    S insertion_force = S(0);
+
+    // Body 2: COM p2 fixed in the cradle.
+    {
+      const Vec3 p2 = k.R_pitch * p_.pitch_com_m;
+      const Vec3 acc = alpha2.cross(p2) + w2.cross(w2.cross(p2));
+      const Mat3 I2 = k.R_pitch * p_.pitch_inertia_kgm2.asDiagonal() * k.R_pitch.transpose();
+      moment += p2.cross(p_.pitch_mass_kg * acc) + I2 * alpha2 + w2.cross(I2 * w2);
+    }
+    // Body 3: COM at d3 a; axisymmetric about a.
+    {
+      const S d3 = p_.roll_com_on_axis_m;
+      const Vec3 p3 = d3 * a;
+      const Vec3 acc = d3 * a_ddot;
+      const Vec3 t = axisymmetric_torque(a, w3, alpha3, p_.roll_inertia_perp_kgm2,
+                                         p_.roll_inertia_axial_kgm2);
+      moment += p3.cross(p_.roll_mass_kg * acc) + t;
+      axial_torque += a.dot(t);
+    }
+    // Body 4: COM at ρ a with ρ = q4 + d4, ρ̇ = q̇4: a_4 = 2 ρ̇ ȧ + ρ ä.
+    {
+      const S rho = k.insertion_m + p_.insertion_com_from_tip_m;
+      const Vec3 p4 = rho * a;
+      const Vec3 acc = S(2) * qd(3) * a_dot + rho * a_ddot;
+      const Vec3 f = p_.insertion_mass_kg * acc;
+      const Vec3 t = axisymmetric_torque(a, w3, alpha3, p_.insertion_inertia_perp_kgm2,
+                                         p_.insertion_inertia_axial_kgm2);
+      moment += p4.cross(f) + t;
+      axial_torque += a.dot(t);
+      insertion_force += a.dot(f);
+    }
+    JointVector c;
+    c << k.u1.dot(moment), k.u2.dot(moment), axial_torque, insertion_force;
+    return c;
+  }
+
+  // M(q) = Σ_b m_b J_vbᵀ J_vb + J_ωbᵀ I_b J_ωb (not used in the interrupt: the passivity analysis
+  // and the tests use it).
+  JointMatrix inertia(const JointVector& q) const {
+    const Kinematics k = kinematics(q);
+    const Vec3& a = k.axis;
+    using Jac3 = Eigen::Matrix<S, 3, 4>;
+    JointMatrix M = JointMatrix::Zero();
+    M(0, 0) += p_.yaw_inertia_kgm2;
+    auto add_body = [&M](S mass, const Jac3& Jv, const Mat3& I, const Jac3& Jw) {
+      M += mass * Jv.transpose() * Jv + Jw.transpose() * I * Jw;
+    };
+    {
+      const Vec3 p2 = k.R_pitch * p_.pitch_com_m;
+      Jac3 Jv, Jw;
+      Jv << k.u1.cross(p2), k.u2.cross(p2), Vec3::Zero(), Vec3::Zero();
+      Jw << k.u1, k.u2, Vec3::Zero(), Vec3::Zero();
+      add_body(p_.pitch_mass_kg, Jv,
+               k.R_pitch * p_.pitch_inertia_kgm2.asDiagonal() * k.R_pitch.transpose(), Jw);
+    }
+    {
+      const Vec3 p3 = p_.roll_com_on_axis_m * a;
+      Jac3 Jv, Jw;
+      Jv << k.u1.cross(p3), k.u2.cross(p3), Vec3::Zero(), Vec3::Zero();
+      Jw << k.u1, k.u2, a, Vec3::Zero();
+      add_body(p_.roll_mass_kg, Jv,
+               axisymmetric_inertia(a, p_.roll_inertia_perp_kgm2, p_.roll_inertia_axial_kgm2), Jw);
+    }
+    {
+      const Vec3 p4 = (k.insertion_m + p_.insertion_com_from_tip_m) * a;
+      Jac3 Jv, Jw;
+      Jv << k.u1.cross(p4), k.u2.cross(p4), Vec3::Zero(), a;
+      Jw << k.u1, k.u2, a, Vec3::Zero();
+      add_body(p_.insertion_mass_kg, Jv,
+               axisymmetric_inertia(a, p_.insertion_inertia_perp_kgm2,
+                                    p_.insertion_inertia_axial_kgm2),
+               Jw);
+    }
+    return M;
+  }
+
+  // The centres of mass of bodies 2–4 in F_r, for energy checks (body 1's lies on the yaw axis).
+  struct BodyCentres {
+    Vec3 pitch, roll, insertion;
+  };
+  BodyCentres body_centres(const JointVector& q) const {
+    const Kinematics k = kinematics(q);
+    return {k.R_pitch * p_.pitch_com_m, p_.roll_com_on_axis_m * k.axis,
+            (k.insertion_m + p_.insertion_com_from_tip_m) * k.axis};
+  }
+
+ private:
+  static Mat3 axisymmetric_inertia(const Vec3& a, S perp, S axial) {
+    return perp * Mat3::Identity() + (axial - perp) * a * a.transpose();
+  }
+  // I α + ω × I ω for I = I⊥ 1 + (I∥ − I⊥) a aᵀ: ω × I ω = (I∥ − I⊥)(a·ω) ω × a.
+  static Vec3 axisymmetric_torque(const Vec3& a, const Vec3& w, const Vec3& alpha, S perp,
+                                  S axial) {
+    const S delta = axial - perp;
+    return perp * alpha + delta * a.dot(alpha) * a + delta * a.dot(w) * w.cross(a);
+  }
+
+  Params p_{};
+};
+
+}  // namespace comanip::arm

@@ -1,0 +1,28 @@
+#pragma once
+// Tare: the gauge bias that makes an unloaded sensor read exactly its carried weight in the pose
+// the tare is taken in. A bias alone (the usual "zero") would also cancel the weight, but only in
+// that pose: once the instrument turns, the weight's direction in F_i changes and a zeroed sensor
+// reports a phantom wrench. Solving C·(V − b) = weight(q_tare) for b keeps the weight model in
+// charge of the pose dependence. Runs outside the interrupt (a 6×6 solve).
+#include <Eigen/LU>
+
+#include "firmware/sensing/ft_sensor.hpp"
+
+namespace comanip::sensing {
+
+struct TareResult {
+  Vec6f bias_V;
+  bool ok;  // false: calibration matrix singular or the result is not finite
+};
+
+// mean_volts: the gauge volts averaged over the tare window, no contact, arm still at R_sensor.
+inline TareResult tare_bias(const FtSensorConfig& c, const Vec6f& mean_volts,
+                            const Mat3f& R_sensor, const Vec3f& gravity_r) {
+  const Eigen::FullPivLU<Mat6f> lu(c.calibration);
+  if (!lu.isInvertible()) return {c.bias_V, false};
+  const Vec6f bias = mean_volts - lu.solve(carried_weight_wrench(c, R_sensor, gravity_r));
+  if (!bias.allFinite()) return {c.bias_V, false};
+  return {bias, true};
+}
+
+}  // namespace comanip::sensing

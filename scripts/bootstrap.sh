@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages the build, the tests and the demo need. Idempotent: only what is
+# missing is installed, and apt-get update runs only then. Needs root (or sudo) for the install.
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++ make pkg-config         # host build
+  libeigen3-dev                                 # fixed-size linear algebra (host and board)
+  googletest libgtest-dev libgmock-dev          # unit and loop tests
+  libbenchmark-dev                              # host benchmarks
+  libcli11-dev                                  # command lines of the host programs
+  gcc-arm-none-eabi binutils-arm-none-eabi      # STM32F405 cross build
+  libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
+  gnuplot-nox                                   # plots of the demo and the simulator
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "bootstrap: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "bootstrap: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

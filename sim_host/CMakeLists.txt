@@ -1,0 +1,6 @@
+# The host "board": for now the minimal plant the law's first loop tests and the core demo close
+# their loop on. The full plant, scenarios and the comanip-sim command come with the Host
+# simulation issue.
+add_library(comanip_minimal_plant STATIC minimal_plant/minimal_plant.cpp minimal_plant/loop_rig.cpp)
+target_link_libraries(comanip_minimal_plant PUBLIC comanip_firmware)
+comanip_warnings(comanip_minimal_plant)

@@ -1,0 +1,3 @@
+# Closed-loop tests: the law against a plant, in simulated time (never the wall clock).
+comanip_test(test_loop_equilibrium loop equilibrium_test.cpp)
+target_link_libraries(test_loop_equilibrium PRIVATE comanip_minimal_plant)

@@ -1,0 +1,6 @@
+# One folder per concept of firmware/.
+add_subdirectory(math)
+add_subdirectory(arm)
+add_subdirectory(sensing)
+add_subdirectory(control)
+add_subdirectory(law)
