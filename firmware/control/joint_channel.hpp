@@ -47,12 +47,14 @@ class JointChannel {
     const S without_integral = feedforward - c.damping * qd + tau_d + c.kp * eps;
     S integral = pi_.tentative(eps, c.ki_T, c.integral_bound);
     S tau = without_integral + integral;
+    bool limited = false;
     if ((hi < tau && zero < eps) || (tau < lo && eps < zero)) {
       integral = pi_.integral();  // anti-windup: do not integrate further into the limit
       tau = without_integral + integral;
+      limited = true;
     }
     pi_.accept(integral);
-    const bool limited = hi < tau || tau < lo;
+    limited = limited || hi < tau || tau < lo;
     return {math::clamp(tau, lo, hi), eps, tau_d + c.kp * eps + integral, limited};
   }
 

@@ -6,7 +6,9 @@
 //   y[k] = y[k−1] + α (u[k] − y[k−1]),   α = 1 − exp(−ω_c T).
 // Its step response y[k] = 1 − (1 − α)^(k+1) = 1 − exp(−ω_c (k+1) T) samples the continuous one
 // exactly (advanced by one period: no added delay), its pole is the exact image exp(−ω_c T), and
-// the update form keeps the DC gain exactly 1 in fixed point (y stops moving only at y = u).
+// the update form keeps the DC gain 1 up to a rounding dead band: y stops where α|u − y| is below
+// half a unit of the last place, within ulp/(2α) of u. In Q7.24 that is ~10 µN·m, in float ~40 µN·m
+// at |u| = 2.5 (f_c = 5 Hz, 10 kHz), against the ~1 mN·m a sensor count resolves. It never drifts.
 #include <cmath>
 
 namespace comanip::control {

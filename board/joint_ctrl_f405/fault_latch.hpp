@@ -1,0 +1,51 @@
+#pragma once
+// The latched fault record (DESIGN.md §4: a latched fault survives a watchdog reset and is
+// reported at boot). It lives in .noinit at the start of SRAM, which the reset handler never
+// clears; a check word tells a record written by latch_fault() from the noise SRAM holds after
+// power-on. The first fault latched stays until clear_latched_fault(): it is the cause, later
+// ones are its consequences.
+#include <cstdint>
+
+namespace comanip::board {
+
+enum class FaultCode : std::uint32_t {
+  kNone = 0,
+  kNmi = 1,                  // NMI: on the STM32F4 the clock security system (HSE failed)
+  kHardFault = 2,
+  kMemManage = 3,            // also: the main stack ran into its guard
+  kBusFault = 4,
+  kUsageFault = 5,
+  kUnexpectedException = 6,  // an exception or interrupt fired that has no handler
+  kMainReturned = 7,
+  kStartup = 8,              // the board could not bring the control law up
+};
+
+struct FaultRecord {
+  std::uint32_t code;       // FaultCode
+  std::uint32_t exception;  // active exception number (IPSR) when it latched; 0: thread mode
+  std::uint32_t pc;         // stacked PC of the interrupted code, 0 if the frame was unusable
+  std::uint32_t cfsr;       // SCB registers at the time: configurable fault status,
+  std::uint32_t hfsr;       //   hard fault status,
+  std::uint32_t mmfar;      //   MemManage fault address,
+  std::uint32_t bfar;       //   bus fault address
+  std::uint32_t check;      // seal over the words above
+};
+
+// True, with a copy of the record, if a fault is latched (across warm resets, until cleared).
+bool latched_fault(FaultRecord& out) noexcept;
+
+// Forgets the latched fault (once the application has reported it and the operator acknowledged).
+void clear_latched_fault() noexcept;
+
+// Latches a fault unless one is latched already. Usable from any context: touches only the
+// record and the SCB's read-only fault registers.
+void latch_fault(FaultCode code, std::uint32_t exception, std::uint32_t pc) noexcept;
+
+// Disables interrupts, puts the outputs in their safe state and waits there for the watchdog's
+// reset. Latches nothing itself.
+[[noreturn]] void safe_stop() noexcept;
+
+// latch_fault(code, active exception, no PC), then safe_stop().
+[[noreturn]] void halt(FaultCode code) noexcept;
+
+}  // namespace comanip::board

@@ -1,0 +1,64 @@
+// The motor model of DESIGN.md §2 step 7: V = R τ/(N k_t) + k_e N q̇, duty = V / V_bus, against the
+// DC motor's equations solved the other way (torque from voltage), and the reachable-torque range.
+#include <gtest/gtest.h>
+
+#include "firmware/control/motor_model.hpp"
+
+using comanip::control::MotorConfig;
+
+namespace {
+// The physics, written forward: the joint torque a voltage produces at speed q̇.
+double joint_torque_for_voltage(const MotorConfig& m, double V, double qd) {
+  const double N = m.gear_ratio, kt = m.torque_constant_NmA, R = m.resistance_ohm;
+  return N * kt * (V - kt * N * qd) / R;
+}
+}  // namespace
+
+TEST(MotorModel, DutyProducesTheRequestedTorque) {
+  const MotorConfig m{4.0f, 0.02f, 100.0f, 3.0f, 10.0f / 4096.0f, 2048.0f};
+  for (const float tau : {-2.0f, -0.3f, 0.0f, 0.7f, 2.5f}) {
+    for (const float qd : {-1.0f, 0.0f, 0.4f}) {
+      const float duty = comanip::control::duty_for_torque(m, tau, qd, 24.0f);
+      EXPECT_NEAR(joint_torque_for_voltage(m, static_cast<double>(duty) * 24.0, static_cast<double>(qd)),
+                  static_cast<double>(tau), 1e-5);
+    }
+  }
+}
+
+// Hand numbers: τ = 1 N·m at rest through 1:100 with k_t = 0.02 → 0.5 A → 2 V on 4 Ω → 2/24.
+TEST(MotorModel, HandComputedDuty) {
+  const MotorConfig m{4.0f, 0.02f, 100.0f, 3.0f, 10.0f / 4096.0f, 2048.0f};
+  EXPECT_NEAR(comanip::control::duty_for_torque(m, 1.0f, 0.0f, 24.0f), 2.0f / 24.0f, 1e-6f);
+  // Back-EMF at 1 rad/s joint speed: k_e N = 2 V.
+  EXPECT_NEAR(comanip::control::duty_for_torque(m, 0.0f, 1.0f, 24.0f), 2.0f / 24.0f, 1e-6f);
+}
+
+// The reachable range: its ends are exactly the torques at ±duty_limit, or the torque limit.
+TEST(MotorModel, ReachableTorqueRange) {
+  const MotorConfig m{4.0f, 0.02f, 100.0f, 3.0f, 10.0f / 4096.0f, 2048.0f};
+  // At rest: ±0.95·24 V → ±0.95·24·100·0.02/4 = ±11.4 N·m, cut at the 3 N·m limit.
+  auto r = comanip::control::reachable_torque(m, 0.0f, 24.0f, 0.95f, 3.0f);
+  EXPECT_FLOAT_EQ(r.lo, -3.0f);
+  EXPECT_FLOAT_EQ(r.hi, 3.0f);
+  // At 10 rad/s: back-EMF 20 V; the most positive torque is (22.8 − 20)·0.5 = 1.4 N·m.
+  r = comanip::control::reachable_torque(m, 10.0f, 24.0f, 0.95f, 3.0f);
+  EXPECT_NEAR(r.hi, 1.4f, 1e-4f);
+  EXPECT_FLOAT_EQ(r.lo, -3.0f);
+  // Faster than the bus can drive (back-EMF 40 V > 22.8 V): only braking torques are reachable;
+  // the one nearest zero is (22.8 − 40)·0.5 = −8.6 N·m.
+  r = comanip::control::reachable_torque(m, 20.0f, 24.0f, 0.95f, 3.0f);
+  EXPECT_NEAR(r.hi, -8.6f, 1e-3f);
+  EXPECT_EQ(r.lo, r.hi);
+  // A negative gear ratio (motor mounted the other way) gives the same joint-torque range.
+  const MotorConfig flipped{4.0f, 0.02f, -100.0f, 3.0f, 10.0f / 4096.0f, 2048.0f};
+  r = comanip::control::reachable_torque(flipped, 0.0f, 24.0f, 0.95f, 3.0f);
+  EXPECT_FLOAT_EQ(r.lo, -3.0f);
+  EXPECT_FLOAT_EQ(r.hi, 3.0f);
+}
+
+TEST(MotorModel, CurrentFromAdcCounts) {
+  const MotorConfig m{4.0f, 0.02f, 100.0f, 3.0f, 10.0f / 4096.0f, 2048.0f};
+  EXPECT_FLOAT_EQ(comanip::control::motor_current_A(m, 2048), 0.0f);
+  EXPECT_NEAR(comanip::control::motor_current_A(m, 2048 + 410), 410.0f * 10.0f / 4096.0f, 1e-6f);
+  EXPECT_NEAR(comanip::control::motor_current_A(m, 0), -5.0f, 1e-6f);
+}

@@ -1,0 +1,1 @@
+comanip_test(test_joint_encoder unit joint_encoder_test.cpp)
