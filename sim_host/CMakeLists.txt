@@ -4,3 +4,8 @@
 add_library(comanip_minimal_plant STATIC minimal_plant/minimal_plant.cpp minimal_plant/loop_rig.cpp)
 target_link_libraries(comanip_minimal_plant PUBLIC comanip_firmware)
 comanip_warnings(comanip_minimal_plant)
+
+find_package(CLI11 CONFIG REQUIRED)
+add_executable(comanip-core-demo core_demo/core_demo.cpp)
+target_link_libraries(comanip-core-demo PRIVATE comanip_minimal_plant CLI11::CLI11)
+comanip_warnings(comanip-core-demo)

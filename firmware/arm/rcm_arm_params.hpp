@@ -10,7 +10,9 @@
 //   q4  insertion of the tip O1 beyond the fulcrum along a   (m)
 // The instrument frame is R_ins = Rz(q1) Rx(q2 + θ0) Rx(π) Rz(q3), with a = R_ins z. At q = 0 the
 // instrument points down, tilted by θ0 (pitch_tilt_rad) from the vertical: the structure is singular
-// where a ∥ u1 (q2 = −θ0) and where O1 is at the fulcrum (q4 = 0), so the joint ranges exclude both.
+// where a ∥ u1 (q2 = −θ0: yaw and roll turn about one axis), and at q4 = 0 yaw and pitch no longer
+// move the tip O1 (J_v drops to rank 1, the commanded tip force is undefined): the joint ranges
+// exclude both.
 #include <cmath>
 
 #include "firmware/math/geometry.hpp"

@@ -17,6 +17,8 @@ struct MotorConfig {
   // Current-sense ADC: amps = (counts − zero) · amps_per_count.
   float amps_per_count = 10.0f / 4096.0f;
   float current_zero_counts = 2048.0f;
+  // Rotor (and first gear stage) inertia: the joint sees N² times it, which adds to M(q).
+  float rotor_inertia_kgm2 = 1.0e-6f;
 };
 
 inline float duty_for_torque(const MotorConfig& m, float tau, float qd, float bus_V) {

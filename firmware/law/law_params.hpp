@@ -153,6 +153,8 @@ inline ParamError validate_joint_hardware(const control::MotorConfig& m,
   if (!std::isfinite(m.gear_ratio) || std::fabs(m.gear_ratio) < 1e-3f)
     return {ParamErrorCode::kOutOfRange, "gear_ratio", j};
   if (!finite_positive(m.current_limit_A)) return {ParamErrorCode::kOutOfRange, "current_limit_A", j};
+  if (!std::isfinite(m.rotor_inertia_kgm2) || m.rotor_inertia_kgm2 < 0.0f)
+    return {ParamErrorCode::kOutOfRange, "rotor_inertia_kgm2", j};
   if (!std::isfinite(m.amps_per_count) || m.amps_per_count == 0.0f)
     return {ParamErrorCode::kOutOfRange, "amps_per_count", j};
   if (!std::isfinite(m.current_zero_counts)) return {ParamErrorCode::kNotFinite, "current_zero_counts", j};

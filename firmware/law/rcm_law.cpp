@@ -51,22 +51,27 @@ RcmParams reference_rcm_params() {
   constexpr float kTwoPi = 6.28318530717958647692f;
   const float counts_per_motor_rev = 4096.0f;
   for (std::size_t j = 0; j < 3; ++j) {
-    c.motors[j] = control::MotorConfig{4.0f, 0.02f, 100.0f, 3.0f, 10.0f / 4096.0f, 2048.0f};
+    c.motors[j] = control::MotorConfig{4.0f, 0.02f, 100.0f, 3.0f, 10.0f / 4096.0f, 2048.0f, 1.0e-6f};
     // TIM2 (32-bit) serves joint 1, TIM3/TIM4 (16-bit) joints 2 and 3, TIM5 (32-bit) joint 4.
     c.encoders[j] = encoders::EncoderConfig{j == 0 ? std::uint8_t{32} : std::uint8_t{16},
                                             kTwoPi / (counts_per_motor_rev * 100.0f)};
   }
   const float capstan_rad_per_m = 500.0f;
-  c.motors[3] = control::MotorConfig{4.0f, 0.02f, capstan_rad_per_m, 3.0f, 10.0f / 4096.0f, 2048.0f};
+  c.motors[3] = control::MotorConfig{4.0f, 0.02f, capstan_rad_per_m, 3.0f, 10.0f / 4096.0f, 2048.0f, 1.0e-6f};
   c.encoders[3] = encoders::EncoderConfig{32, kTwoPi / (counts_per_motor_rev * capstan_rad_per_m)};
 
+  // Gains chosen to pass the passivity conditions with G(s) in the loop (docs/passivity.md) for every
+  // β in range, with margin, over the workspace: Y_e needs (1 + K_p) B ≥ K_i M; Y_u, with the
+  // low-pass G of cutoff ω_c, needs about B ≥ β (1 + K_p) ω_c M, which is what limits K_p and the
+  // cutoff (M: ≈0.08 / 0.06 / 0.0105 kg·m² and 0.6 kg, rotors included). A 2 Hz cutoff also takes
+  // 8–12 Hz tremor down by 4–6×.
   auto& g = p.gains;
   g.beta = 1.0f;
-  g.kp = {1.0f, 1.0f, 1.0f, 1.0f};
+  g.kp = {0.5f, 0.5f, 0.5f, 0.5f};
   g.ki_per_s = {5.0f, 5.0f, 5.0f, 5.0f};
-  g.damping = {1.0f, 1.0f, 0.05f, 10.0f};  // N·m·s/rad ×3, N·s/m
-  g.filter_cutoff_Hz = {5.0f, 5.0f, 5.0f, 5.0f};
-  g.torque_limit = {3.0f, 3.0f, 0.3f, 20.0f};  // N·m ×3, N
+  g.damping = {2.0f, 2.0f, 0.3f, 20.0f};  // N·m·s/rad ×3, N·s/m
+  g.filter_cutoff_Hz = {2.0f, 2.0f, 2.0f, 2.0f};
+  g.torque_limit = {3.0f, 3.0f, 0.5f, 20.0f};  // N·m ×3, N
   g.organ_force_limit_N = 10.0f;
   return p;
 }

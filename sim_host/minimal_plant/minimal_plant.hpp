@@ -22,7 +22,8 @@ using Vec6d = Eigen::Matrix<double, 6, 1>;
 
 struct MinimalPlantParams {
   arm::RcmArmParams<double> arm;     // geometry, and the masses the gravity comes from
-  Vec4d joint_inertia = Vec4d(0.06, 0.06, 0.003, 0.5);        // kg·m² ×3, kg
+  // About the controller model's M(q) diagonal near the reference pose plus the rotors' N² J_r.
+  Vec4d joint_inertia = Vec4d(0.07, 0.05, 0.0105, 0.6);      // kg·m² ×3, kg
   Vec4d viscous_friction = Vec4d(0.02, 0.02, 0.002, 0.5);     // N·m·s/rad ×3, N·s/m
   std::array<control::MotorConfig, 4> motors{};
   std::array<encoders::EncoderConfig, 4> encoders{};

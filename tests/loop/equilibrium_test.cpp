@@ -17,7 +17,8 @@ using comanip::sim::LoopRig;
 using comanip::sim::Vec4d;
 
 struct Settled {
-  Vec4d tau_s, tau_e, qd;
+  Vec4d tau_s, tau_e;
+  Vec4d drift;  // q over the last second: a settled arm has stopped (to encoder dither)
 };
 
 Settled settle(float beta, double seconds) {
@@ -26,12 +27,15 @@ Settled settle(float beta, double seconds) {
   auto plant = comanip::sim::plant_for(params);
   const Vec4d q0(0.1, 0.2, 0.0, 0.08);
   plant.organ_rest_point_m = comanip::arm::RcmArm4<double>(plant.arm).kinematics(q0).tip_m;
-  plant.organ_stiffness_N_per_m = 500.0;
+  plant.organ_stiffness_N_per_m = 1000.0;
+  plant.organ_torsion_Nm_per_rad = 0.5;
   // Surgeon pushes down and sideways, with a small moment (some of it about the axis).
   plant.surgeon_wrench << 0.4, -0.3, -1.5, 0.01, 0.004, 0.006;
   LoopRig<RcmLaw> rig(params, plant, q0);
-  rig.run(seconds);
-  return {rig.plant().true_tau_s(), rig.plant().true_tau_e(), rig.plant().qd()};
+  rig.run(seconds - 1.0);
+  const Vec4d q_before = rig.plant().q();
+  rig.run(1.0);
+  return {rig.plant().true_tau_s(), rig.plant().true_tau_e(), rig.plant().q() - q_before};
 }
 
 // Tolerance per joint: 2 % of that joint's |τ_s|, plus a floor for what the sensors resolve
@@ -46,7 +50,7 @@ void expect_equilibrium(float beta) {
                 static_cast<double>(beta), j, s.tau_s(j), s.tau_e(j), residual,
                 100.0 * std::fabs(residual) / std::fabs(s.tau_s(j)));
     EXPECT_LT(std::fabs(residual), 0.02 * std::fabs(s.tau_s(j)) + floor) << "joint " << j;
-    EXPECT_LT(std::fabs(s.qd(j)), 1e-3) << "joint " << j << " still moving";
+    EXPECT_LT(std::fabs(s.drift(j)), 1e-4) << "joint " << j << " still moving";
   }
 }
 

@@ -128,7 +128,7 @@ TEST(ComanipLaw, OneStepComposesTheLaw) {
   Eigen::Matrix<double, 6, 1> w_u = w_s;
   w_u.tail<3>() -= k.o2_to_o1_m.cross(w_s.head<3>());
   const Eigen::Vector4d tau_s = k.jacobian.transpose() * w_u;
-  const double alpha = 1.0 - std::exp(-2.0 * 3.14159265358979 * 5.0 * 1e-4);
+  const double alpha = 1.0 - std::exp(-2.0 * 3.14159265358979 * static_cast<double>(p.gains.filter_cutoff_Hz[0]) * 1e-4);
   for (int j = 0; j < 4; ++j) {
     const auto i = static_cast<std::size_t>(j);
     // Sensor quantisation: ~10 mN and ~0.06 mN·m a count through J: 1 % plus a floor.
@@ -163,7 +163,7 @@ TEST(ComanipLaw, BetaSwapKeepsFilterState) {
   ASSERT_FALSE(static_cast<bool>(law.stage(p)));
   ASSERT_TRUE(law.commit());
   const auto after = law.step(sample_with(p, wrench(0, 0, 0, 0, 0, 0), w_s, ++tick)).telemetry;
-  const double alpha = 1.0 - std::exp(-2.0 * 3.14159265358979 * 5.0 * 1e-4);
+  const double alpha = 1.0 - std::exp(-2.0 * 3.14159265358979 * static_cast<double>(p.gains.filter_cutoff_Hz[0]) * 1e-4);
   for (std::size_t j = 0; j < 4; ++j) {
     // filtered[k+1] = filtered[k] + α(τ_s − filtered[k]), with filtered[k] = τ_d[k]/1.
     const double f_next = static_cast<double>(before.tau_d[j]) +
