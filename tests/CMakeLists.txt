@@ -19,3 +19,4 @@ target_include_directories(comanip_test_support INTERFACE ${CMAKE_CURRENT_SOURCE
 
 add_subdirectory(unit)
 add_subdirectory(loop)
+add_subdirectory(sim)
