@@ -1,6 +1,12 @@
 # The host "board": for now the minimal plant the law's first loop tests and the core demo close
 # their loop on. The full plant, scenarios and the comanip-sim command come with the Host
 # simulation issue.
+# The plant of the Host-simulation issue: its own rigid-body dynamics, drives, sensors, organ and
+# surgeon.
+add_library(comanip_plant STATIC plant/rcm_plant.cpp)
+target_link_libraries(comanip_plant PUBLIC comanip_firmware)
+comanip_warnings(comanip_plant)
+
 add_library(comanip_minimal_plant STATIC minimal_plant/minimal_plant.cpp minimal_plant/loop_rig.cpp)
 target_link_libraries(comanip_minimal_plant PUBLIC comanip_firmware)
 comanip_warnings(comanip_minimal_plant)

@@ -1,0 +1,54 @@
+#pragma once
+// A 6-axis F/T sensor as hardware: the wrench on its tool side plus the weight of what it carries
+// gives gauge voltages through the inverse of its (true) calibration matrix; the ADC adds the
+// gauge offsets and noise, quantises to 12 bits and clips at the rails. The firmware holds its own
+// copy of the calibration and the offsets (from its tare), which may differ from these.
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "firmware/sensing/ft_sensor.hpp"
+
+namespace comanip::sim {
+
+struct FtSensorDeviceParams {
+  Eigen::Matrix<double, 6, 6> calibration = Eigen::Matrix<double, 6, 6>::Identity();  // V → [f; m]
+  Eigen::Matrix<double, 6, 1> offset_V = Eigen::Matrix<double, 6, 1>::Constant(1.65);
+  double volts_per_count = 3.3 / 4096.0;
+  double noise_V_rms = 0.0;  // per gauge, white, at the ADC input
+  double carried_mass_kg = 0.0;
+  Eigen::Vector3d carried_com_m = Eigen::Vector3d::Zero();  // in the sensor frame, from O_i
+  int full_scale_counts = 4095;
+};
+
+class FtSensorDevice {
+ public:
+  explicit FtSensorDevice(const FtSensorDeviceParams& p) : p_(p), volts_of_wrench_(p.calibration.inverse()) {}
+
+  // external_r: the world's wrench on the carried body at O_i, F_r. R: the sensor frame in F_r.
+  sensing::GaugeCounts counts(const Eigen::Matrix<double, 6, 1>& external_r, const Eigen::Matrix3d& R,
+                              const Eigen::Vector3d& gravity_r, std::mt19937_64& rng) const {
+    const Eigen::Vector3d weight = p_.carried_mass_kg * (R.transpose() * gravity_r);
+    Eigen::Matrix<double, 6, 1> w;
+    w << R.transpose() * external_r.head<3>() + weight,
+        R.transpose() * external_r.tail<3>() + p_.carried_com_m.cross(weight);
+    const Eigen::Matrix<double, 6, 1> volts = volts_of_wrench_ * w + p_.offset_V;
+    std::normal_distribution<double> noise(0.0, p_.noise_V_rms > 0.0 ? p_.noise_V_rms : 1.0);
+    sensing::GaugeCounts out{};
+    for (int k = 0; k < 6; ++k) {
+      const double v = volts(k) + (p_.noise_V_rms > 0.0 ? noise(rng) : 0.0);
+      const double c = std::round(v / p_.volts_per_count);
+      out[static_cast<std::size_t>(k)] =
+          static_cast<std::uint16_t>(std::clamp(c, 0.0, static_cast<double>(p_.full_scale_counts)));
+    }
+    return out;
+  }
+  const FtSensorDeviceParams& params() const { return p_; }
+
+ private:
+  FtSensorDeviceParams p_;
+  Eigen::Matrix<double, 6, 6> volts_of_wrench_;
+};
+
+}  // namespace comanip::sim

@@ -1,0 +1,132 @@
+#include "sim_host/plant/rcm_plant.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+namespace comanip::sim {
+
+namespace {
+Eigen::Matrix<double, 6, 1> pure_force(const Eigen::Vector3d& f) {
+  Eigen::Matrix<double, 6, 1> w;
+  w << f, Eigen::Vector3d::Zero();
+  return w;
+}
+}  // namespace
+
+RcmPlant::RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0)
+    : p_(p), chain_(rcm_chain(p.arm)), sensor1_(p.sensor1), sensor2_(p.sensor2), q_(q0), qd_(Eigen::Vector4d::Zero()),
+      rng_(p.seed) {
+  const auto f = chain_.frames(q0);
+  handle_start_ = f.origin[3] - p_.arm.handle_to_tip_m * f.axis[3];
+  // Counters start near their wrap, so a run crosses it.
+  for (std::size_t j = 0; j < 4; ++j) {
+    const std::uint8_t bits = p_.drives[j].counter_bits;
+    encoder_origin_[j] = (bits >= 32 ? (std::int64_t{1} << 32) : (std::int64_t{1} << bits)) - 100;
+  }
+}
+
+Eigen::Vector3d RcmPlant::tip_m() const { return chain_.frames(q_).origin[3]; }
+
+RcmPlant::Forces RcmPlant::forces() const {
+  Forces F;
+  F.frames = chain_.frames(q_);
+  const Eigen::Vector3d tip = F.frames.origin[3];
+  const Eigen::Vector3d handle = tip - p_.arm.handle_to_tip_m * F.frames.axis[3];
+  F.J1 = chain_.point_jacobian(F.frames, 3, tip);
+  F.J2 = chain_.point_jacobian(F.frames, 3, handle);
+  const Eigen::Vector3d v1 = F.J1.topRows<3>() * qd_, v2 = F.J2.topRows<3>() * qd_;
+  F.organ = organ_contact(p_.organ, tip, v1);
+  F.hand_N = hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), handle, v2);
+  return F;
+}
+
+void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
+  const Forces F = forces();
+  Eigen::Vector4d tau_drive, V;
+  for (int j = 0; j < 4; ++j) {
+    const auto& d = p_.drives[static_cast<std::size_t>(j)];
+    V(j) = std::clamp(static_cast<double>(duty[static_cast<std::size_t>(j)]), -1.0, 1.0) * p_.bus_V;
+    current_A_(j) = advance_current(d, current_A_(j), V(j), qd_(j), dt);
+    tau_drive(j) = joint_drive_torque(d, current_A_(j), qd_(j));
+  }
+  Eigen::Vector4d tau_stop = Eigen::Vector4d::Zero();
+  for (int j = 0; j < 4; ++j) {
+    const double below = p_.joint_min(j) - q_(j), above = q_(j) - p_.joint_max(j);
+    if (below > 0.0) tau_stop(j) = std::fmax(0.0, p_.stop_stiffness(j) * below - p_.stop_damping(j) * qd_(j));
+    if (above > 0.0) tau_stop(j) = -std::fmax(0.0, p_.stop_stiffness(j) * above + p_.stop_damping(j) * qd_(j));
+  }
+  Eigen::Matrix4d M = chain_.inertia(F.frames);
+  for (int j = 0; j < 4; ++j) M(j, j) += reflected_inertia(p_.drives[static_cast<std::size_t>(j)]);
+  const Eigen::Matrix<double, 3, 4> J2v = F.J2.topRows<3>();
+  M += p_.surgeon.mass_kg * J2v.transpose() * J2v;
+  const Eigen::Vector4d h = chain_.inverse_dynamics(F.frames, qd_, Eigen::Vector4d::Zero(), true);
+  const Eigen::Vector4d tau_ext =
+      F.J1.transpose() * pure_force(F.organ.force_on_instrument_N) + F.J2.transpose() * pure_force(F.hand_N);
+  const Eigen::Vector4d qdd = M.ldlt().solve(tau_drive + tau_stop + tau_ext - h);
+  handle_accel_ = J2v * qdd;
+
+  energy_.electrical_in += V.dot(current_A_) * dt;
+  energy_.drive_work += tau_drive.dot(qd_) * dt;
+  energy_.organ_work += F.organ.force_on_instrument_N.dot(F.J1.topRows<3>() * qd_) * dt;
+  energy_.surgeon_work += F.hand_N.dot(J2v * qd_) * dt;
+
+  // Semi-implicit (symplectic) Euler: velocity first, then position with the new velocity.
+  qd_ += dt * qdd;
+  q_ += dt * qd_;
+  t_ += dt;
+}
+
+void RcmPlant::step(const std::array<float, 4>& duty, double dt_s) {
+  const int n = std::max(1, static_cast<int>(std::ceil(dt_s / p_.max_substep_s - 1e-9)));
+  for (int k = 0; k < n; ++k) substep(duty, dt_s / n);
+}
+
+PlantTruth RcmPlant::truth() const {
+  const Forces F = forces();
+  PlantTruth t;
+  t.organ_force_N = F.organ.force_on_instrument_N;
+  // What sensor 2 feels: the hand's force less what accelerates the hand's own mass.
+  t.surgeon_force_N = F.hand_N - p_.surgeon.mass_kg * handle_accel_;
+  t.tau_s = F.J2.transpose() * pure_force(t.surgeon_force_N);
+  t.tau_e = -(F.J1.transpose() * pure_force(t.organ_force_N));
+  t.indentation_m = F.organ.indentation_m;
+  t.in_contact = F.organ.in_contact;
+  return t;
+}
+
+PlantEnergy RcmPlant::energy() const {
+  PlantEnergy e = energy_;
+  const auto f = chain_.frames(q_);
+  double T = chain_.kinetic_energy(f, qd_);
+  for (int j = 0; j < 4; ++j) T += 0.5 * reflected_inertia(p_.drives[static_cast<std::size_t>(j)]) * qd_(j) * qd_(j);
+  const Eigen::Vector3d handle = f.origin[3] - p_.arm.handle_to_tip_m * f.axis[3];
+  const Eigen::Vector3d v2 = chain_.point_jacobian(f, 3, handle).topRows<3>() * qd_;
+  T += 0.5 * p_.surgeon.mass_kg * v2.squaredNorm();
+  e.stored = T + chain_.potential_energy(f);
+  return e;
+}
+
+law::RawSample<4> RcmPlant::sample(std::uint32_t tick) {
+  law::RawSample<4> s;
+  s.tick = tick;
+  const PlantTruth t = truth();
+  const auto f = chain_.frames(q_);
+  const Eigen::Matrix3d R_ins = f.R[3];
+  const Eigen::Matrix3d R1 = R_ins * p_.arm.sensor1_in_instrument, R2 = R_ins * p_.arm.sensor2_in_instrument;
+  s.sensor1_counts = sensor1_.counts(pure_force(t.organ_force_N), R1, p_.arm.gravity_mps2, rng_);
+  s.sensor2_counts = sensor2_.counts(pure_force(t.surgeon_force_N), R2, p_.arm.gravity_mps2, rng_);
+  for (std::size_t j = 0; j < 4; ++j) {
+    const auto& d = p_.drives[j];
+    const auto i = static_cast<Eigen::Index>(j);
+    s.encoder_counts[j] = encoder_counter(d, q_(i), encoder_origin_[j]);
+    double amps = current_A_(i);
+    if (d.current_noise_A_rms > 0.0) amps += std::normal_distribution<double>(0.0, d.current_noise_A_rms)(rng_);
+    const double c = std::round(amps / d.amps_per_count + d.current_zero_counts);
+    s.motor_current_counts[j] = static_cast<std::uint16_t>(std::clamp(c, 0.0, 4095.0));
+  }
+  s.bus_voltage_counts = static_cast<std::uint16_t>(std::clamp(std::round(p_.bus_V / p_.bus_volts_per_count), 0.0, 4095.0));
+  return s;
+}
+
+}  // namespace comanip::sim

@@ -1,0 +1,100 @@
+#pragma once
+// The simulator's plant (DESIGN.md §5): the 4-joint RCM arm as a rigid serial chain, its four
+// drives (H-bridge, DC motor with inductance, gear, friction, reflected rotor inertia), mechanical
+// end stops, two 6-axis F/T sensors, encoders, the organ and the surgeon's hand. It produces the
+// raw sample the board's drivers would (RawSample) and takes the PWM duties; time is the caller's
+// (lockstep). Its figures are its own: the controller's estimates may differ on purpose.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <random>
+
+#include "firmware/arm/rcm_arm_params.hpp"
+#include "firmware/law/law_io.hpp"
+#include "sim_host/plant/ft_sensor_device.hpp"
+#include "sim_host/plant/joint_drive.hpp"
+#include "sim_host/plant/organ.hpp"
+#include "sim_host/plant/rcm_arm_chain.hpp"
+#include "sim_host/plant/surgeon_hand.hpp"
+
+namespace comanip::sim {
+
+struct RcmPlantParams {
+  arm::RcmArmParams<double> arm{};
+  std::array<JointDriveParams, 4> drives{};
+  // Mechanical end stops (a stiff spring-damper beyond the range).
+  Eigen::Vector4d joint_min = Eigen::Vector4d(-0.8, -0.4, -3.3, 0.01);
+  Eigen::Vector4d joint_max = Eigen::Vector4d(0.8, 1.0, 3.3, 0.22);
+  Eigen::Vector4d stop_stiffness = Eigen::Vector4d(200.0, 200.0, 20.0, 2.0e4);
+  Eigen::Vector4d stop_damping = Eigen::Vector4d(5.0, 5.0, 0.5, 200.0);
+  double bus_V = 24.0;
+  double bus_volts_per_count = 3.3 * 11.0 / 4096.0;
+  FtSensorDeviceParams sensor1{}, sensor2{};
+  OrganParams organ{};
+  SurgeonParams surgeon{};
+  std::uint64_t seed = 1;
+  double max_substep_s = 1e-4;  // the integrator's step is at most this
+};
+
+// What really acts on the instrument (F_r), for logs and tests.
+struct PlantTruth {
+  Eigen::Vector3d organ_force_N = Eigen::Vector3d::Zero();    // organ on instrument at O1 (−w_e)
+  Eigen::Vector3d surgeon_force_N = Eigen::Vector3d::Zero();  // hand on handle at O2 (−w_s)
+  Eigen::Vector4d tau_s = Eigen::Vector4d::Zero();  // J_O2ᵀ(−w_s): the surgeon's joint torque
+  Eigen::Vector4d tau_e = Eigen::Vector4d::Zero();  // J_O1ᵀ w_e: the instrument's on the organ
+  double indentation_m = 0.0;
+  bool in_contact = false;
+};
+
+// Energy bookkeeping (J), integrated over the run.
+struct PlantEnergy {
+  double electrical_in = 0.0;  // Σ ∫ V i dt from the bus
+  double drive_work = 0.0;     // Σ ∫ τ_drive q̇ dt, friction included (what the drives did on the arm)
+  double organ_work = 0.0;     // ∫ f_organᵀ v_O1 dt (negative: the organ takes energy)
+  double surgeon_work = 0.0;   // ∫ f_handᵀ v_O2 dt
+  double stored = 0.0;         // kinetic + potential now (arm and hand mass)
+};
+
+class RcmPlant {
+ public:
+  RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0);
+
+  void step(const std::array<float, 4>& duty, double dt_s);
+  law::RawSample<4> sample(std::uint32_t tick);
+
+  const Eigen::Vector4d& q() const { return q_; }
+  const Eigen::Vector4d& qd() const { return qd_; }
+  double time_s() const { return t_; }
+  PlantTruth truth() const;
+  PlantEnergy energy() const;
+  const Eigen::Vector4d& current_A() const { return current_A_; }
+  // The handle's start point (the surgeon's waypoints are offsets from it) and the tip's.
+  const Eigen::Vector3d& handle_start_m() const { return handle_start_; }
+  Eigen::Vector3d tip_m() const;
+  const RcmPlantParams& params() const { return p_; }
+  RcmPlantParams& params() { return p_; }
+
+ private:
+  struct Forces {
+    RcmChain::Frames frames;
+    Eigen::Matrix<double, 6, 4> J1, J2;  // at O1 and O2
+    OrganContact organ;
+    Eigen::Vector3d hand_N;
+  };
+  Forces forces() const;
+  void substep(const std::array<float, 4>& duty, double dt);
+
+  RcmPlantParams p_;
+  RcmChain chain_;
+  FtSensorDevice sensor1_, sensor2_;
+  Eigen::Vector4d q_, qd_;
+  Eigen::Vector4d current_A_ = Eigen::Vector4d::Zero();
+  Eigen::Vector3d handle_start_;
+  Eigen::Vector3d handle_accel_ = Eigen::Vector3d::Zero();  // last step's, for the hand's inertia
+  std::array<std::int64_t, 4> encoder_origin_{};
+  std::mt19937_64 rng_;
+  double t_ = 0.0;
+  PlantEnergy energy_{};
+};
+
+}  // namespace comanip::sim

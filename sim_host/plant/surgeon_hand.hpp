@@ -1,0 +1,76 @@
+#pragma once
+// The surgeon's hand on the handle (DESIGN.md §5): an impedance that tracks an intended handle
+// motion, F = K (x_i − x_O2) + D (ẋ_i − ẋ_O2), with the hand's mass riding on the handle (the plant
+// adds it to the arm's inertia at O2), plus an optional constant push, plus physiological tremor
+// (8–12 Hz, 50–200 µm RMS) added to the intended motion. A stiff hand holds the handle where the
+// surgeon intends, so what the surgeon keeps constant is the instrument's position — hence the
+// organ's indentation and torque — while the force it takes follows from the law.
+#include <Eigen/Core>
+#include <cmath>
+#include <vector>
+
+namespace comanip::sim {
+
+struct HandWaypoint {
+  double t_s;
+  Eigen::Vector3d offset_m;  // intended handle position relative to where it started
+};
+
+struct SurgeonParams {
+  double stiffness_N_per_m = 3000.0;
+  double damping_Ns_per_m = 15.0;
+  double mass_kg = 0.3;  // the part of the hand that moves with the handle
+  // Intended motion: straight-line interpolation between waypoints (held after the last).
+  std::vector<HandWaypoint> waypoints{};
+  // A push on the handle on top of the impedance (N, in F_r): a force-controlled surgeon is
+  // stiffness 0 with a push.
+  Eigen::Vector3d push_N = Eigen::Vector3d::Zero();
+  // Tremor: a sinusoid along a direction (intended-motion frame, F_r).
+  double tremor_rms_m = 0.0;
+  double tremor_frequency_Hz = 10.0;
+  Eigen::Vector3d tremor_direction = Eigen::Vector3d::UnitX();
+};
+
+struct HandTarget {
+  Eigen::Vector3d position_m, velocity_mps;
+};
+
+// Intended handle position and velocity at time t (relative offsets added to `start`).
+inline HandTarget hand_target(const SurgeonParams& s, const Eigen::Vector3d& start, double t) {
+  Eigen::Vector3d x = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+  const auto& w = s.waypoints;
+  if (!w.empty()) {
+    if (t <= w.front().t_s) {
+      x = w.front().offset_m;
+    } else if (t >= w.back().t_s) {
+      x = w.back().offset_m;
+    } else {
+      for (std::size_t i = 1; i < w.size(); ++i) {
+        if (t < w[i].t_s) {
+          const double span = w[i].t_s - w[i - 1].t_s;
+          const double a = (t - w[i - 1].t_s) / span;
+          x = (1.0 - a) * w[i - 1].offset_m + a * w[i].offset_m;
+          v = (w[i].offset_m - w[i - 1].offset_m) / span;
+          break;
+        }
+      }
+    }
+  }
+  if (s.tremor_rms_m > 0.0) {
+    constexpr double kTwoPi = 6.28318530717958647692;
+    const double amplitude = s.tremor_rms_m * std::sqrt(2.0);  // RMS of a sinusoid is A/√2
+    const double w_t = kTwoPi * s.tremor_frequency_Hz;
+    x += amplitude * std::sin(w_t * t) * s.tremor_direction;
+    v += amplitude * w_t * std::cos(w_t * t) * s.tremor_direction;
+  }
+  return {start + x, v};
+}
+
+// The hand's force on the handle (N, F_r), without its inertia (the plant carries that).
+inline Eigen::Vector3d hand_force(const SurgeonParams& s, const HandTarget& target, const Eigen::Vector3d& handle_m,
+                                  const Eigen::Vector3d& handle_velocity) {
+  return s.stiffness_N_per_m * (target.position_m - handle_m) +
+         s.damping_Ns_per_m * (target.velocity_mps - handle_velocity) + s.push_N;
+}
+
+}  // namespace comanip::sim

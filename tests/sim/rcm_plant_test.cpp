@@ -1,0 +1,167 @@
+// The simulator's plant (sim_host/plant/): its parts against their equations, and the whole
+// against energy balance and determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "firmware/sensing/ft_sensor.hpp"
+#include "sim_host/plant/rcm_plant.hpp"
+
+using namespace comanip::sim;
+
+namespace {
+RcmPlantParams quiet_params() {
+  RcmPlantParams p;
+  p.organ.stiffness = 0.0;
+  p.surgeon.stiffness_N_per_m = 0.0;
+  p.surgeon.damping_Ns_per_m = 0.0;
+  return p;
+}
+}  // namespace
+
+// The winding current follows i(t) = i_ss + (i0 − i_ss) e^{−t R/L}, i_ss = (V − k_e N q̇)/R.
+TEST(JointDrive, CurrentFollowsTheFirstOrderSolution) {
+  JointDriveParams d;
+  double i = 0.0;
+  for (int k = 1; k <= 20; ++k) {
+    i = advance_current(d, i, 12.0, 0.5, 1e-4);
+    const double i_ss = (12.0 - 0.02 * 100.0 * 0.5) / 4.0;
+    EXPECT_NEAR(i, i_ss * (1.0 - std::exp(-k * 1e-4 * 4.0 / 0.5e-3)), 1e-12);
+  }
+}
+
+TEST(JointDrive, TorqueThroughTheGearLessFriction) {
+  JointDriveParams d;
+  d.coulomb_friction = 0.05;
+  // 0.5 A through k_t 0.02 and 1:100 → 1 N·m; at 1 rad/s friction takes 0.02 + 0.05.
+  EXPECT_NEAR(joint_drive_torque(d, 0.5, 1.0), 1.0 - 0.02 - 0.05, 1e-9);
+  EXPECT_NEAR(joint_drive_torque(d, 0.0, 0.0), 0.0, 1e-12);
+  EXPECT_NEAR(reflected_inertia(d), 0.01, 1e-15);
+}
+
+TEST(JointDrive, EncoderCountsAndWraps) {
+  JointDriveParams d;
+  d.counter_bits = 16;
+  // 2π/409600 rad a count: q = 1000 counts' worth from an origin 10 below the wrap.
+  const double q = 1000.5 * 6.28318530717958647692 / 409600.0;
+  EXPECT_EQ(encoder_counter(d, q, 65526), 990u);  // 65526 + 1000 − 65536
+}
+
+TEST(Organ, ContactLossAndRegain) {
+  OrganParams o;
+  o.stiffness = 800.0;
+  o.damping = 0.0;
+  o.surface_point_m = Eigen::Vector3d(0, 0, -0.05);
+  EXPECT_FALSE(organ_contact(o, Eigen::Vector3d(0, 0, -0.049), Eigen::Vector3d::Zero()).in_contact);
+  const auto c = organ_contact(o, Eigen::Vector3d(0.01, 0, -0.053), Eigen::Vector3d::Zero());
+  EXPECT_TRUE(c.in_contact);
+  EXPECT_NEAR(c.force_on_instrument_N.z(), 800.0 * 0.003, 1e-9);
+  EXPECT_NEAR(c.force_on_instrument_N.head<2>().norm(), 0.0, 1e-12);
+  // A fast withdrawal: Kelvin–Voigt damping would pull; the tissue only pushes.
+  o.damping = 100.0;
+  const auto r = organ_contact(o, Eigen::Vector3d(0, 0, -0.051), Eigen::Vector3d(0, 0, 1.0));
+  EXPECT_EQ(r.force_on_instrument_N.z(), 0.0);
+}
+
+TEST(Organ, HuntCrossleyIsPowerLaw) {
+  OrganParams o;
+  o.law = ContactLaw::kHuntCrossley;
+  o.stiffness = 2.0e4;  // N/m^1.5
+  o.damping = 0.0;
+  const auto c = organ_contact(o, Eigen::Vector3d(0, 0, -0.004), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(c.force_on_instrument_N.z(), 2.0e4 * std::pow(0.004, 1.5), 1e-9);  // 5.06 N
+}
+
+TEST(SurgeonHand, WaypointsAndTremor) {
+  SurgeonParams s;
+  s.waypoints = {{1.0, Eigen::Vector3d::Zero()}, {3.0, Eigen::Vector3d(0.0, 0.0, -0.01)}};
+  const Eigen::Vector3d start(0.1, 0.0, 0.2);
+  EXPECT_NEAR((hand_target(s, start, 2.0).position_m - Eigen::Vector3d(0.1, 0.0, 0.195)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(hand_target(s, start, 2.0).velocity_mps.z(), -0.005, 1e-12);
+  EXPECT_NEAR((hand_target(s, start, 5.0).position_m - Eigen::Vector3d(0.1, 0.0, 0.19)).norm(), 0.0, 1e-12);
+  // Tremor of 100 µm RMS at 10 Hz: the RMS over a whole period is 100 µm.
+  s.tremor_rms_m = 100e-6;
+  double sq = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    const double d = (hand_target(s, start, 5.0 + k * 1e-4).position_m - Eigen::Vector3d(0.1, 0.0, 0.19)).norm();
+    sq += d * d;
+  }
+  EXPECT_NEAR(std::sqrt(sq / 1000.0), 100e-6, 1e-7);
+}
+
+// The sensor device inverts what the firmware's pipeline computes: its counts, read back with the
+// same calibration and offsets, give the wrench to a count's resolution.
+TEST(FtSensorDevice, FirmwarePipelineReadsItBack) {
+  FtSensorDeviceParams d;
+  d.calibration = Eigen::Matrix<double, 6, 6>::Identity() * 12.0;
+  d.calibration(0, 1) = 0.8;
+  d.carried_mass_kg = 0.05;
+  d.carried_com_m = Eigen::Vector3d(0, 0, -0.1);
+  const FtSensorDevice dev(d);
+  std::mt19937_64 rng(1);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  Eigen::Matrix<double, 6, 1> w;
+  w << 1.5, -2.0, 3.0, 0.01, -0.02, 0.005;
+  const auto counts = dev.counts(w, R, Eigen::Vector3d(0, 0, -9.81), rng);
+  comanip::sensing::FtSensorConfig fw;
+  fw.calibration = d.calibration.cast<float>();
+  fw.bias_V = d.offset_V.cast<float>();
+  fw.volts_per_count = static_cast<float>(d.volts_per_count);
+  fw.carried_mass_kg = 0.05f;
+  fw.carried_com_m = Eigen::Vector3f(0, 0, -0.1f);
+  const auto r = comanip::sensing::read_wrench(fw, counts, R.cast<float>(), Eigen::Vector3f(0, 0, -9.81f));
+  EXPECT_FALSE(r.saturated);
+  EXPECT_LT((r.wrench_r.cast<double>() - w).head<3>().norm(), 0.03);  // ≈ 12 N/V · 0.8 mV · √3
+  EXPECT_LT((r.wrench_r.cast<double>() - w).tail<3>().norm(), 0.03);
+}
+
+// Energy balance of the whole plant under drive, organ contact and a hand: the change of stored
+// energy equals the work of the drives, the organ and the hand (what is not conserved is the
+// integrator's O(dt) error, bounded here to 1 % of the work that flowed).
+TEST(RcmPlant, EnergyBalance) {
+  RcmPlantParams p;
+  p.drives[0].coulomb_friction = 0.0;
+  const Eigen::Vector4d q0(0.1, 0.2, 0.0, 0.08);
+  p.organ.stiffness = 600.0;
+  p.organ.damping = 3.0;
+  p.surgeon.stiffness_N_per_m = 2000.0;
+  p.surgeon.damping_Ns_per_m = 10.0;
+  p.surgeon.waypoints = {{0.0, Eigen::Vector3d::Zero()}, {1.0, Eigen::Vector3d(0.004, 0.0, -0.006)}};
+  RcmPlant plant(p, q0);
+  plant.params().organ.surface_point_m = plant.tip_m() + Eigen::Vector3d(0, 0, -0.001);
+  const double E0 = plant.energy().stored;
+  double flow = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    const double t = k * 1e-4;
+    const float d = static_cast<float>(0.05 * std::sin(6.0 * t));
+    plant.step({d, -d, 0.5f * d, 0.2f * d}, 1e-4);
+  }
+  const PlantEnergy e = plant.energy();
+  flow = std::fabs(e.drive_work) + std::fabs(e.organ_work) + std::fabs(e.surgeon_work);
+  const double balance = (e.stored - E0) - (e.drive_work + e.organ_work + e.surgeon_work);
+  EXPECT_GT(flow, 0.01);
+  EXPECT_LT(std::fabs(balance), 0.01 * flow) << "stored " << e.stored - E0 << " flow " << flow;
+  // The drives cannot give more than the bus: the copper loss is the difference.
+  EXPECT_GE(e.electrical_in, e.drive_work - 1e-9);
+}
+
+TEST(RcmPlant, SameSeedSameSamples) {
+  RcmPlantParams p = quiet_params();
+  p.sensor1.noise_V_rms = p.sensor2.noise_V_rms = 2e-3;
+  p.drives[1].current_noise_A_rms = 0.01;
+  RcmPlant a(p, Eigen::Vector4d(0.1, 0.2, 0.0, 0.08)), b(p, Eigen::Vector4d(0.1, 0.2, 0.0, 0.08));
+  p.seed = 2;
+  RcmPlant c(p, Eigen::Vector4d(0.1, 0.2, 0.0, 0.08));
+  bool differs = false;
+  for (std::uint32_t k = 0; k < 100; ++k) {
+    const auto sa = a.sample(k), sb = b.sample(k), sc = c.sample(k);
+    EXPECT_EQ(sa.sensor1_counts, sb.sensor1_counts);
+    EXPECT_EQ(sa.sensor2_counts, sb.sensor2_counts);
+    EXPECT_EQ(sa.motor_current_counts, sb.motor_current_counts);
+    differs = differs || sa.sensor1_counts != sc.sensor1_counts;
+    a.step({0.01f, 0, 0, 0}, 1e-4);
+    b.step({0.01f, 0, 0, 0}, 1e-4);
+    c.step({0.01f, 0, 0, 0}, 1e-4);
+  }
+  EXPECT_TRUE(differs);
+}
