@@ -3,7 +3,7 @@
 # simulation issue.
 # The plant of the Host-simulation issue: its own rigid-body dynamics, drives, sensors, organ and
 # surgeon.
-add_library(comanip_plant STATIC plant/rcm_plant.cpp)
+add_library(comanip_plant STATIC plant/rcm_plant.cpp plant/reference_plant.cpp)
 target_link_libraries(comanip_plant PUBLIC comanip_firmware)
 comanip_warnings(comanip_plant)
 

@@ -7,6 +7,11 @@
 // with δ the indentation and δ̇ its rate; F is clamped at zero (tissue pushes, never pulls: a
 // Kelvin–Voigt organ would otherwise "stick" during a fast release). Stiffness from 0 (free space)
 // to 1e5 N/m (rigid).
+//
+// Tangentially the tissue holds the point where contact began (it deforms with the tip): a spring
+// of `tangential_stiffness` to that anchor, with Coulomb slip when the tangential force would exceed
+// μ times the normal one (the anchor is dragged along). Without it a lateral push would slide the
+// tip for ever and no equilibrium would exist.
 #include <Eigen/Core>
 #include <cmath>
 
@@ -21,8 +26,9 @@ struct OrganParams {
   double exponent = 1.5;     // n of Hunt–Crossley
   Eigen::Vector3d surface_point_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d outward_normal = Eigen::Vector3d::UnitZ();  // unit; out of the tissue
-  // Lateral drag of the tissue on the tip while in contact (N·s/m): tissue is not frictionless.
-  double lateral_damping = 0.0;
+  double tangential_stiffness = 0.0;  // N/m, to the contact's anchor point
+  double friction_coefficient = 1.0;  // μ: slip beyond μ F_normal
+  double lateral_damping = 0.0;       // N·s/m on the tangential velocity while in contact
 };
 
 struct OrganContact {
@@ -31,11 +37,15 @@ struct OrganContact {
   bool in_contact = false;
 };
 
-inline OrganContact organ_contact(const OrganParams& p, const Eigen::Vector3d& tip_m, const Eigen::Vector3d& tip_velocity) {
+// The contact force for the tip at `tip_m` moving at `tip_velocity`, given the tangential anchor
+// (where contact began, possibly dragged by slip). Pure: the anchor is advanced by Organ below.
+inline OrganContact organ_contact(const OrganParams& p, const Eigen::Vector3d& tip_m, const Eigen::Vector3d& tip_velocity,
+                                  const Eigen::Vector3d* anchor_m = nullptr) {
   OrganContact c;
-  const double delta = (p.surface_point_m - tip_m).dot(p.outward_normal);
+  const Eigen::Vector3d& n = p.outward_normal;
+  const double delta = (p.surface_point_m - tip_m).dot(n);
   if (delta <= 0.0) return c;
-  const double delta_rate = -tip_velocity.dot(p.outward_normal);
+  const double delta_rate = -tip_velocity.dot(n);
   double f = 0.0;
   if (p.law == ContactLaw::kKelvinVoigt) {
     f = p.stiffness * delta + p.damping * delta_rate;
@@ -44,11 +54,56 @@ inline OrganContact organ_contact(const OrganParams& p, const Eigen::Vector3d& t
     f = p.stiffness * dn + p.damping * dn * delta_rate;
   }
   f = std::fmax(f, 0.0);
-  const Eigen::Vector3d lateral_v = tip_velocity - tip_velocity.dot(p.outward_normal) * p.outward_normal;
-  c.force_on_instrument_N = f * p.outward_normal - p.lateral_damping * lateral_v;
+  const Eigen::Vector3d v_t = tip_velocity - tip_velocity.dot(n) * n;
+  Eigen::Vector3d f_t = -p.lateral_damping * v_t;
+  if (anchor_m != nullptr && p.tangential_stiffness > 0.0) {
+    const Eigen::Vector3d d = tip_m - *anchor_m;
+    Eigen::Vector3d spring = -p.tangential_stiffness * (d - d.dot(n) * n);
+    const double limit = p.friction_coefficient * f;
+    if (spring.norm() > limit) spring *= limit / spring.norm();
+    f_t += spring;
+  }
+  c.force_on_instrument_N = f * n + f_t;
   c.indentation_m = delta;
   c.in_contact = true;
   return c;
 }
+
+// The organ with its contact state: the tangential anchor is set where contact begins, dragged
+// along when the tip slips, and forgotten when contact is lost.
+class Organ {
+ public:
+  explicit Organ(const OrganParams& p) : p_(p) {}
+  OrganContact contact(const Eigen::Vector3d& tip_m, const Eigen::Vector3d& tip_velocity) const {
+    return organ_contact(p_, tip_m, tip_velocity, has_anchor_ ? &anchor_ : nullptr);
+  }
+  // After an integration step at the new tip position.
+  void advance(const Eigen::Vector3d& tip_m) {
+    const Eigen::Vector3d& n = p_.outward_normal;
+    const double delta = (p_.surface_point_m - tip_m).dot(n);
+    if (delta <= 0.0) {
+      has_anchor_ = false;
+      return;
+    }
+    if (!has_anchor_) {
+      anchor_ = tip_m;
+      has_anchor_ = true;
+      return;
+    }
+    if (p_.tangential_stiffness <= 0.0) return;
+    const double f_n = p_.law == ContactLaw::kKelvinVoigt ? p_.stiffness * delta : p_.stiffness * std::pow(delta, p_.exponent);
+    Eigen::Vector3d d = tip_m - anchor_;
+    d -= d.dot(n) * n;
+    const double max_stretch = p_.friction_coefficient * f_n / p_.tangential_stiffness;
+    if (d.norm() > max_stretch) anchor_ += d * (1.0 - max_stretch / d.norm());  // slip
+  }
+  OrganParams& params() { return p_; }
+  const OrganParams& params() const { return p_; }
+
+ private:
+  OrganParams p_;
+  Eigen::Vector3d anchor_ = Eigen::Vector3d::Zero();
+  bool has_anchor_ = false;
+};
 
 }  // namespace comanip::sim

@@ -15,7 +15,7 @@ Eigen::Matrix<double, 6, 1> pure_force(const Eigen::Vector3d& f) {
 }  // namespace
 
 RcmPlant::RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0)
-    : p_(p), chain_(rcm_chain(p.arm)), sensor1_(p.sensor1), sensor2_(p.sensor2), q_(q0), qd_(Eigen::Vector4d::Zero()),
+    : p_(p), chain_(rcm_chain(p.arm)), sensor1_(p.sensor1), sensor2_(p.sensor2), organ_(p.organ), q_(q0), qd_(Eigen::Vector4d::Zero()),
       rng_(p.seed) {
   const auto f = chain_.frames(q0);
   handle_start_ = f.origin[3] - p_.arm.handle_to_tip_m * f.axis[3];
@@ -36,7 +36,7 @@ RcmPlant::Forces RcmPlant::forces() const {
   F.J1 = chain_.point_jacobian(F.frames, 3, tip);
   F.J2 = chain_.point_jacobian(F.frames, 3, handle);
   const Eigen::Vector3d v1 = F.J1.topRows<3>() * qd_, v2 = F.J2.topRows<3>() * qd_;
-  F.organ = organ_contact(p_.organ, tip, v1);
+  F.organ = organ_.contact(tip, v1);
   F.hand_N = hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), handle, v2);
   return F;
 }
@@ -75,6 +75,7 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
   qd_ += dt * qdd;
   q_ += dt * qd_;
   t_ += dt;
+  organ_.advance(chain_.frames(q_).origin[3]);
 }
 
 void RcmPlant::step(const std::array<float, 4>& duty, double dt_s) {

@@ -30,7 +30,7 @@ struct RcmPlantParams {
   double bus_V = 24.0;
   double bus_volts_per_count = 3.3 * 11.0 / 4096.0;
   FtSensorDeviceParams sensor1{}, sensor2{};
-  OrganParams organ{};
+  OrganParams organ{};  // the initial organ (RcmPlant::organ() changes it during a run)
   SurgeonParams surgeon{};
   std::uint64_t seed = 1;
   double max_substep_s = 1e-4;  // the integrator's step is at most this
@@ -73,6 +73,7 @@ class RcmPlant {
   Eigen::Vector3d tip_m() const;
   const RcmPlantParams& params() const { return p_; }
   RcmPlantParams& params() { return p_; }
+  Organ& organ() { return organ_; }
 
  private:
   struct Forces {
@@ -87,6 +88,7 @@ class RcmPlant {
   RcmPlantParams p_;
   RcmChain chain_;
   FtSensorDevice sensor1_, sensor2_;
+  Organ organ_;
   Eigen::Vector4d q_, qd_;
   Eigen::Vector4d current_A_ = Eigen::Vector4d::Zero();
   Eigen::Vector3d handle_start_;

@@ -63,6 +63,28 @@ TEST(Organ, ContactLossAndRegain) {
   EXPECT_EQ(r.force_on_instrument_N.z(), 0.0);
 }
 
+// Tangentially the tissue holds where contact began, until the force would exceed μ F_n.
+TEST(Organ, TangentialHoldAndSlip) {
+  OrganParams o;
+  o.stiffness = 1000.0;
+  o.damping = 0.0;
+  o.tangential_stiffness = 500.0;
+  o.friction_coefficient = 0.5;
+  Organ organ(o);
+  organ.advance(Eigen::Vector3d(0, 0, -0.002));  // contact begins: anchor here, F_n = 2 N
+  auto c = organ.contact(Eigen::Vector3d(0.001, 0, -0.002), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(c.force_on_instrument_N.x(), -0.5, 1e-12);  // 500 N/m · 1 mm, under μ F_n = 1 N
+  c = organ.contact(Eigen::Vector3d(0.004, 0, -0.002), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(c.force_on_instrument_N.x(), -1.0, 1e-12);  // capped at μ F_n
+  organ.advance(Eigen::Vector3d(0.004, 0, -0.002));        // slip: the anchor follows to 2 mm behind
+  c = organ.contact(Eigen::Vector3d(0.004, 0, -0.002), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(c.force_on_instrument_N.x(), -1.0, 1e-12);
+  c = organ.contact(Eigen::Vector3d(0.003, 0, -0.002), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(c.force_on_instrument_N.x(), -0.5, 1e-12);   // coming back: the spring from the new anchor
+  organ.advance(Eigen::Vector3d(0.003, 0, 0.001));         // lift off: contact and anchor lost
+  EXPECT_FALSE(organ.contact(Eigen::Vector3d(0.003, 0, 0.001), Eigen::Vector3d::Zero()).in_contact);
+}
+
 TEST(Organ, HuntCrossleyIsPowerLaw) {
   OrganParams o;
   o.law = ContactLaw::kHuntCrossley;
@@ -128,7 +150,8 @@ TEST(RcmPlant, EnergyBalance) {
   p.surgeon.damping_Ns_per_m = 10.0;
   p.surgeon.waypoints = {{0.0, Eigen::Vector3d::Zero()}, {1.0, Eigen::Vector3d(0.004, 0.0, -0.006)}};
   RcmPlant plant(p, q0);
-  plant.params().organ.surface_point_m = plant.tip_m() + Eigen::Vector3d(0, 0, -0.001);
+  plant.organ().params().surface_point_m = plant.tip_m() + Eigen::Vector3d(0, 0, -0.001);
+  plant.organ().params().tangential_stiffness = 300.0;
   const double E0 = plant.energy().stored;
   double flow = 0.0;
   for (int k = 0; k < 20000; ++k) {
