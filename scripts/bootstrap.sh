@@ -12,6 +12,7 @@ packages=(
   gcc-arm-none-eabi binutils-arm-none-eabi      # STM32F405 cross build
   libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
   gnuplot-nox                                   # plots of the demo and the simulator
+  qemu-system-arm                               # emulated-target tests (netduinoplus2)
 )
 
 missing=()

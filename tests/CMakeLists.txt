@@ -1,5 +1,6 @@
 # Host tests, through GoogleTest and ctest. Labels: unit (one block against independent numbers),
-# loop (the law closing a loop on a plant, in simulated time).
+# loop (the law closing a loop on a plant, in simulated time), target (the cross-built images of
+# build/stm32f405 run under QEMU: build that preset first; scripts/build.sh does).
 #
 # The law's unit tests use only TEST and the EXPECT_/ASSERT_ comparison macros (no fixtures, no
 # gmock, no death tests), so that the same sources can also run on the emulated Cortex-M4F through
@@ -19,4 +20,5 @@ target_include_directories(comanip_test_support INTERFACE ${CMAKE_CURRENT_SOURCE
 
 add_subdirectory(unit)
 add_subdirectory(loop)
+add_subdirectory(target)
 add_subdirectory(sim)

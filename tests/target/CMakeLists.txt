@@ -1,0 +1,107 @@
+# Tests on the emulated Cortex-M4F (QEMU 7.2 netduinoplus2), ctest label `target`. This file is
+# read by both trees:
+#   - the cross tree (stm32f405 preset, from board/CMakeLists.txt) builds one image per unit-test
+#     source below: the unmodified test source, the minitest runner in place of GoogleTest, the
+#     board's startup and the firmware library;
+#   - the host tree (from tests/CMakeLists.txt) builds the host side of the comparison and
+#     registers the tests, which run the cross tree's images in QEMU (cmake/qemu_run.sh). The
+#     images are looked for in COMANIP_TARGET_BUILD_DIR; a missing image or a missing
+#     qemu-system-arm fails the test (it does not skip): build both presets first
+#     (scripts/build.sh does).
+
+# The unit tests that also run on the target (tests/unit/<dir>/<name>.cpp). Left out:
+# law/comanip_law_test.cpp (links sim_host, a host-only library) and passivity/ (no sources yet).
+set(COMANIP_TARGET_UNIT_TESTS
+  math/fixed_point_test
+  arm/kinematics_test
+  arm/dynamics_test
+  arm/float_build_test
+  sensing/ft_sensor_test
+  sensing/transport_test
+  control/low_pass_test
+  control/joint_channel_test
+  control/motor_model_test
+  control/organ_force_ceiling_test
+  encoders/joint_encoder_test
+  law/law_params_test
+)
+# Main stack of the test images: the arm tests run Eigen in double (JacobiSVD, LLT) on the stack.
+set(COMANIP_TARGET_TEST_STACK 32768)
+
+if(CMAKE_CROSSCOMPILING)
+  # ---- cross tree: the images ----
+  add_library(comanip_minitest STATIC minitest.cpp minitest_main.cpp)
+  target_include_directories(comanip_minitest PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR})
+  target_link_libraries(comanip_minitest PUBLIC comanip_qemu_support comanip_firmware)
+  comanip_warnings(comanip_minitest)
+  set(images "")
+  foreach(test IN LISTS COMANIP_TARGET_UNIT_TESTS)
+    get_filename_component(stem ${test} NAME)
+    set(name comanip_target_${stem})
+    # The test source, compiled as is for the target (minitest's <gtest/gtest.h> comes first).
+    add_library(${name}_source OBJECT ${PROJECT_SOURCE_DIR}/tests/unit/${test}.cpp)
+    target_link_libraries(${name}_source PRIVATE comanip_minitest)
+    comanip_warnings(${name}_source)
+    # Its heap calls renamed to minitest's traps (a call fails the image): Eigen's dynamic-size
+    # paths, never taken with fixed sizes but referenced by test-only code (a 6x6 double
+    # inverse), would otherwise pull newlib's malloc into a link that refuses a heap.
+    set(object ${CMAKE_CURRENT_BINARY_DIR}/${name}_no_heap.obj)
+    add_custom_command(OUTPUT ${object}
+      COMMAND ${CMAKE_OBJCOPY}
+              --redefine-sym malloc=comanip_target_malloc --redefine-sym calloc=comanip_target_calloc
+              --redefine-sym realloc=comanip_target_realloc --redefine-sym free=comanip_target_free
+              $<TARGET_OBJECTS:${name}_source> ${object}
+      DEPENDS $<TARGET_OBJECTS:${name}_source>
+      COMMENT "${name}: heap calls to minitest's traps"
+      VERBATIM)
+    comanip_qemu_image(${name}
+      SOURCES ${object}
+      LIBS comanip_minitest
+      STACK ${COMANIP_TARGET_TEST_STACK}
+      FAULT_LATCH semihosted)
+    # minitest's main() lives in a library: keep it from being dropped.
+    target_link_options(${name} PRIVATE -Wl,--undefined=main)
+    list(APPEND images ${name})
+  endforeach()
+  add_custom_target(comanip_target_tests DEPENDS ${images})
+  return()
+endif()
+
+# ---- host tree: the comparison program and the tests ----
+option(COMANIP_TARGET_TESTS
+       "Register the tests on the emulated Cortex-M4F (label target: qemu-system-arm and the stm32f405 build)"
+       ON)
+if(NOT COMANIP_TARGET_TESTS)
+  return()
+endif()
+set(COMANIP_TARGET_BUILD_DIR "${PROJECT_SOURCE_DIR}/build/stm32f405" CACHE PATH
+    "Build tree of the stm32f405 preset, whose QEMU images the target tests run")
+set(qemu_run ${PROJECT_SOURCE_DIR}/cmake/qemu_run.sh)
+set(board_images ${COMANIP_TARGET_BUILD_DIR}/board/qemu_netduinoplus2)
+set(test_images ${COMANIP_TARGET_BUILD_DIR}/tests/target)
+
+# The host build of the law on the emulated board's input sequence, compared with the image's
+# USART1 output.
+add_executable(comanip_host_vs_target host_vs_target.cpp)
+target_link_libraries(comanip_host_vs_target PRIVATE comanip_firmware)
+comanip_warnings(comanip_host_vs_target)
+
+add_test(NAME target_emulated_board_matches_host
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/compare_with_host.sh
+                 $<TARGET_FILE:comanip_host_vs_target> ${qemu_run}
+                 ${board_images}/comanip_qemu_netduinoplus2.elf
+                 ${CMAKE_CURRENT_BINARY_DIR}/emulated_board_usart1.log)
+set(target_tests target_emulated_board_matches_host)
+
+foreach(test IN LISTS COMANIP_TARGET_UNIT_TESTS)
+  get_filename_component(stem ${test} NAME)
+  add_test(NAME target_unit_${stem}
+           COMMAND sh ${qemu_run} ${test_images}/comanip_target_${stem}.elf)
+  list(APPEND target_tests target_unit_${stem})
+endforeach()
+
+add_test(NAME target_step_instructions
+         COMMAND sh ${qemu_run} ${board_images}/comanip_qemu_bench.elf)
+list(APPEND target_tests target_step_instructions)
+
+set_tests_properties(${target_tests} PROPERTIES LABELS target TIMEOUT 120)
