@@ -1,0 +1,290 @@
+#pragma once
+// Small fixed-size Hermitian (or real symmetric) eigenvalue routines for the passivity check.
+//
+// Written here rather than taken from Eigen's SelfAdjointEigenSolver because that one applies
+// its Householder reflections through block products whose temporaries Eigen puts on the stack
+// only where EIGEN_ALLOCA exists: on arm-none-eabi it calls aligned_malloc instead, which the
+// board image cannot link (and EIGEN_NO_MALLOC forbids). The same goes for triangular solves.
+// These loops touch fixed-size storage only, allocate nothing and run a bounded number of steps.
+//
+//  - min_hermitian_eigenvalue: Householder reduction to a tridiagonal matrix, then bisection on
+//    the Sturm sequence of its leading minors (a fixed number of halvings: the precision of the
+//    scalar). The work per call is fixed; it is what the sweep calls thousands of times.
+//  - min_hermitian_eigenpair: cyclic Jacobi rotations with the eigenvectors, for the few calls
+//    that also want the direction (which joint dominates it).
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <cstddef>
+#include <limits>
+
+namespace comanip::passivity {
+
+namespace detail {
+
+template <class T>
+struct RealOf {
+  using type = T;
+};
+template <class T>
+struct RealOf<std::complex<T>> {
+  using type = T;
+};
+
+template <class T>
+T conj_of(const T& x) {
+  return x;
+}
+template <class T>
+std::complex<T> conj_of(const std::complex<T>& x) {
+  return std::conj(x);
+}
+
+template <class T>
+T abs2_of(const T& x) {
+  return x * x;
+}
+template <class T>
+T abs2_of(const std::complex<T>& x) {
+  return x.real() * x.real() + x.imag() * x.imag();
+}
+
+template <class T>
+T real_of(const T& x) {
+  return x;
+}
+template <class T>
+T real_of(const std::complex<T>& x) {
+  return x.real();
+}
+
+template <class T>
+T imag_of(const T&) {
+  return T(0);
+}
+template <class T>
+T imag_of(const std::complex<T>& x) {
+  return x.imag();
+}
+
+// a·b and a·conj(b) in plain arithmetic: std::complex's operator* also checks the result for
+// NaN and calls __mulsc3 (Annex G), which costs as much again on a Cortex-M4.
+template <class T>
+T mul(const T& a, const T& b) {
+  return a * b;
+}
+template <class T>
+std::complex<T> mul(const std::complex<T>& a, const std::complex<T>& b) {
+  return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+}
+template <class T>
+T mul_conj(const T& a, const T& b) {
+  return a * b;
+}
+template <class T>
+std::complex<T> mul_conj(const std::complex<T>& a, const std::complex<T>& b) {
+  return {a.real() * b.real() + a.imag() * b.imag(), a.imag() * b.real() - a.real() * b.imag()};
+}
+
+}  // namespace detail
+
+// A lower bound of the smallest eigenvalue (Gershgorin, with |z| ≤ |Re z| + |Im z|): cheap, and
+// tight for the nearly diagonal matrices of a nearly decoupled arm. Reads the lower triangle.
+template <class Mat>
+typename detail::RealOf<typename Mat::Scalar>::type hermitian_eigenvalue_lower_bound(const Mat& A) {
+  using R = typename detail::RealOf<typename Mat::Scalar>::type;
+  constexpr int n = Mat::RowsAtCompileTime;
+  std::array<R, static_cast<std::size_t>(n)> radius{};
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < i; ++j) {
+      const auto& z = A(i, j);
+      const R r = std::fabs(detail::real_of(z)) + std::fabs(detail::imag_of(z));
+      radius[static_cast<std::size_t>(i)] += r;
+      radius[static_cast<std::size_t>(j)] += r;
+    }
+  R lo = std::numeric_limits<R>::infinity();
+  for (int i = 0; i < n; ++i) lo = std::fmin(lo, detail::real_of(A(i, i)) - radius[static_cast<std::size_t>(i)]);
+  return lo;
+}
+
+// The smallest eigenvalue of the Hermitian matrix A (only its lower triangle is read). With a
+// `floor`, the bisection stops as soon as the eigenvalue is known to be ≥ floor and returns a
+// value ≥ floor (for callers that only want it if it is below).
+template <class Mat>
+typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue(
+    const Mat& A_in,
+    typename detail::RealOf<typename Mat::Scalar>::type floor = -std::numeric_limits<
+        typename detail::RealOf<typename Mat::Scalar>::type>::infinity()) {
+  using C = typename Mat::Scalar;
+  using R = typename detail::RealOf<C>::type;
+  constexpr int n = Mat::RowsAtCompileTime;
+  static_assert(n >= 1 && n == Mat::ColsAtCompileTime, "a fixed-size square matrix");
+  if constexpr (n == 1) {
+    return detail::real_of(A_in(0, 0));
+  } else {
+    constexpr std::size_t N = static_cast<std::size_t>(n);
+    // Lower triangle into a full Hermitian working copy.
+    std::array<std::array<C, N>, N> a{};
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) {
+        a[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = A_in(i, j);
+        a[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] = detail::conj_of(A_in(i, j));
+      }
+    auto at = [&a](int i, int j) -> C& { return a[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]; };
+    std::array<R, N> d{};
+    std::array<R, N> e2{};  // |T(k+1, k)|²
+    // Householder: for each column k, a reflection H = I − 2vvᴴ of rows k+1… zeroes A(k+2…, k);
+    // the trailing block becomes H B H = B − v wᴴ − w vᴴ with p = 2Bv, w = p − (vᴴp)v (‖v‖ = 1).
+    for (int k = 0; k + 2 < n; ++k) {
+      R x2 = R(0);
+      for (int i = k + 1; i < n; ++i) x2 += detail::abs2_of(at(i, k));
+      const R head2 = detail::abs2_of(at(k + 1, k));
+      e2[static_cast<std::size_t>(k)] = x2;
+      if (!(x2 - head2 > R(0))) continue;  // the column is already tridiagonal
+      const R xn = std::sqrt(x2);
+      const R ax0 = std::sqrt(head2);
+      const C phase = ax0 > R(0) ? at(k + 1, k) / ax0 : C(R(1));
+      std::array<C, N> v{}, p{};
+      const R inv_vn = R(1) / std::sqrt(R(2) * xn * (xn + ax0));
+      v[static_cast<std::size_t>(k + 1)] = phase * (ax0 + xn) * inv_vn;
+      for (int i = k + 2; i < n; ++i) v[static_cast<std::size_t>(i)] = at(i, k) * inv_vn;
+      R vp = R(0);
+      for (int i = k + 1; i < n; ++i) {
+        C s = C(R(0));
+        for (int j = k + 1; j < n; ++j) s += detail::mul(at(i, j), v[static_cast<std::size_t>(j)]);
+        p[static_cast<std::size_t>(i)] = R(2) * s;
+        vp += detail::real_of(detail::mul_conj(p[static_cast<std::size_t>(i)], v[static_cast<std::size_t>(i)]));
+      }
+      for (int i = k + 1; i < n; ++i) p[static_cast<std::size_t>(i)] -= vp * v[static_cast<std::size_t>(i)];
+      for (int i = k + 1; i < n; ++i)
+        for (int j = k + 1; j <= i; ++j) {
+          const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
+          at(i, j) -= detail::mul_conj(v[ui], p[uj]) + detail::mul_conj(p[ui], v[uj]);
+          at(j, i) = detail::conj_of(at(i, j));
+        }
+    }
+    e2[static_cast<std::size_t>(n - 2)] = detail::abs2_of(at(n - 1, n - 2));
+    for (int i = 0; i < n; ++i) d[static_cast<std::size_t>(i)] = detail::real_of(at(i, i));
+
+    // Scale to order one, so that the leading minors neither overflow nor underflow.
+    R scale = R(0);
+    for (int i = 0; i < n; ++i) {
+      scale = std::fmax(scale, std::fabs(d[static_cast<std::size_t>(i)]));
+      scale = std::fmax(scale, std::sqrt(e2[static_cast<std::size_t>(i)]));
+    }
+    if (!(scale > R(0))) return R(0);
+    if (!std::isfinite(scale)) return std::numeric_limits<R>::quiet_NaN();
+    const R inv = R(1) / scale;
+    std::array<R, N> off{};  // |e_k| scaled
+    for (int i = 0; i < n; ++i) {
+      d[static_cast<std::size_t>(i)] *= inv;
+      e2[static_cast<std::size_t>(i)] *= inv * inv;
+      off[static_cast<std::size_t>(i)] = std::sqrt(e2[static_cast<std::size_t>(i)]);
+    }
+    // Gershgorin: λ_min ∈ [min(d_i − |e_{i−1}| − |e_i|), min d_i].
+    R lo = d[0] - off[0], hi = d[0];
+    for (int i = 1; i < n; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      const R r = off[u - 1] + (i + 1 < n ? off[u] : R(0));
+      lo = std::fmin(lo, d[u] - r);
+      hi = std::fmin(hi, d[u]);
+    }
+    // Sturm: the number of sign changes of p_0 = 1, p_i = (d_i − λ)p_{i−1} − e²_{i−1} p_{i−2} is
+    // the number of eigenvalues below λ (a zero takes the sign opposite to its predecessor's).
+    auto below = [&](R lam) {
+      int changes = 0;
+      R pm2 = R(1), pm1 = d[0] - lam;
+      bool neg_prev = false;
+      bool neg = pm1 < R(0) || (pm1 == R(0) && !neg_prev);
+      changes += neg != neg_prev ? 1 : 0;
+      neg_prev = neg;
+      for (int i = 1; i < n; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        const R pi = (d[u] - lam) * pm1 - e2[u - 1] * pm2;
+        neg = pi < R(0) || (pi == R(0) && !neg_prev);
+        changes += neg != neg_prev ? 1 : 0;
+        neg_prev = neg;
+        pm2 = pm1;
+        pm1 = pi;
+      }
+      return changes;
+    };
+    constexpr int kHalvings = std::numeric_limits<R>::digits + 3;
+    const bool use_floor = floor > -std::numeric_limits<R>::infinity();
+    const R floor_scaled = floor * inv;
+    for (int it = 0; it < kHalvings; ++it) {
+      if (use_floor && lo >= floor_scaled) return lo * scale;  // ≥ floor: the caller needs no more
+      const R mid = R(0.5) * (lo + hi);
+      if (!(mid > lo && mid < hi)) break;  // the interval is down to adjacent numbers
+      if (below(mid) >= 1)
+        hi = mid;
+      else
+        lo = mid;
+    }
+    return R(0.5) * (lo + hi) * scale;
+  }
+}
+
+// The smallest eigenvalue and its unit eigenvector, by cyclic Jacobi rotations (a bounded number
+// of sweeps). For the few calls that report a direction.
+template <class Mat>
+typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenpair(
+    const Mat& A_in, Eigen::Matrix<typename Mat::Scalar, Mat::RowsAtCompileTime, 1>* vector) {
+  using C = typename Mat::Scalar;
+  using R = typename detail::RealOf<C>::type;
+  constexpr int n = Mat::RowsAtCompileTime;
+  Mat A;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j <= i; ++j) {
+      A(i, j) = A_in(i, j);
+      A(j, i) = detail::conj_of(A_in(i, j));
+    }
+  Mat V = Mat::Identity();
+  constexpr int kSweeps = 30;
+  for (int sweep = 0; sweep < kSweeps; ++sweep) {
+    R off = R(0), diag = R(0);
+    for (int i = 0; i < n; ++i) {
+      diag += detail::abs2_of(A(i, i));
+      for (int j = 0; j < i; ++j) off += detail::abs2_of(A(i, j));
+    }
+    if (!(off > std::numeric_limits<R>::epsilon() * std::numeric_limits<R>::epsilon() * diag)) break;
+    for (int p = 0; p < n; ++p)
+      for (int q = p + 1; q < n; ++q) {
+        const R b = std::sqrt(detail::abs2_of(A(p, q)));
+        if (!(b > R(0))) continue;
+        // With A(p,q) = b e^{iφ}: D = diag(1, e^{−iφ}) makes the 2×2 block real, then the real
+        // rotation [[c, s], [−s, c]] with t = tan θ from τ = (a_qq − a_pp)/(2b) diagonalises it.
+        const C ph = A(p, q) / b;  // e^{iφ}
+        const R app = detail::real_of(A(p, p)), aqq = detail::real_of(A(q, q));
+        const R tau = (aqq - app) / (R(2) * b);
+        const R t = (tau >= R(0) ? R(1) : R(-1)) / (std::fabs(tau) + std::sqrt(R(1) + tau * tau));
+        const R c = R(1) / std::sqrt(R(1) + t * t), s = t * c;
+        const C phc = detail::conj_of(ph);  // e^{−iφ}
+        // A ← A U with U = D R = [[c, s], [−s e^{−iφ}, c e^{−iφ}]] (columns p, q) …
+        for (int k = 0; k < n; ++k) {
+          const C akp = A(k, p), akq = A(k, q);
+          A(k, p) = c * akp - s * phc * akq;
+          A(k, q) = s * akp + c * phc * akq;
+          const C vkp = V(k, p), vkq = V(k, q);
+          V(k, p) = c * vkp - s * phc * vkq;
+          V(k, q) = s * vkp + c * phc * vkq;
+        }
+        // … then A ← Uᴴ A (rows p, q).
+        for (int k = 0; k < n; ++k) {
+          const C apk = A(p, k), aqk = A(q, k);
+          A(p, k) = c * apk - s * ph * aqk;
+          A(q, k) = s * apk + c * ph * aqk;
+        }
+        A(p, q) = C(R(0));
+        A(q, p) = C(R(0));
+      }
+  }
+  int m = 0;
+  for (int i = 1; i < n; ++i)
+    if (detail::real_of(A(i, i)) < detail::real_of(A(m, m))) m = i;
+  if (vector) *vector = V.col(m);
+  return detail::real_of(A(m, m));
+}
+
+}  // namespace comanip::passivity
