@@ -46,8 +46,8 @@ RcmParams reference_rcm_params() {
   // Motors: k_t 20 mN·m/A, 4 Ω, 1:100 gears on the rotations; the insertion through a 1:10 gear
   // and a 20 mm capstan (500 motor rad per m). Encoders: 1024 lines ×4 on the motor shaft.
   // The transmissions are chosen so that the electrical damping (N k_t)²/R stays modest (1 N·m·s/rad,
-  // 25 N·s/m): the law cancels it with the estimated q̇, and the estimate's lag τ turns the residue
-  // into a negative inertia (N k_t)²τ/R that must stay far below the joint's own (docs/control-law.md).
+  // 25 N·s/m): the law cancels it with the estimated q̇, whose lag τ leaves an inertia (N k_t)²τ/R
+  // that must stay far below the joint's own (docs/control-law.md).
   constexpr float kTwoPi = 6.28318530717958647692f;
   const float counts_per_motor_rev = 4096.0f;
   for (std::size_t j = 0; j < 3; ++j) {
