@@ -20,6 +20,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # firmware/ is built for every target: the same control code on the board and in the simulator.
 add_subdirectory(firmware)
+add_subdirectory(drivers)
 
 if(CMAKE_CROSSCOMPILING)
   add_subdirectory(board)

@@ -1,0 +1,18 @@
+# drivers/: the STM32F4 register-level drivers. Built for the host too: the unit tests
+# (tests/unit/drivers) run the same sources against register blocks in RAM.
+add_library(comanip_drivers_stm32f4 STATIC
+  stm32f4/clock_tree.cpp
+  stm32f4/gpio.cpp
+  stm32f4/pwm_timer.cpp
+  stm32f4/encoder_timer.cpp
+  stm32f4/dma_stream.cpp
+  stm32f4/adc_sampling.cpp
+  stm32f4/bxcan.cpp
+  stm32f4/debug_usart.cpp
+  stm32f4/watchdog.cpp
+  stm32f4/flash_storage.cpp
+)
+target_include_directories(comanip_drivers_stm32f4 PUBLIC ${PROJECT_SOURCE_DIR})
+# The raw sample type of the law (firmware/law/law_io.hpp) is what the sampling driver fills.
+target_link_libraries(comanip_drivers_stm32f4 PUBLIC comanip_firmware)
+comanip_warnings(comanip_drivers_stm32f4)
