@@ -9,7 +9,7 @@
 // 20 kHz PWM and a 10 kHz control period: ARR = 168 MHz / (2 * 20 kHz) = 4200, RCR = 3.
 //
 // Safe state (DESIGN.md §4, dynamic braking): MOE = 0 with OSSI = 1, OISx = 0, OISxN = 1. RM0090
-// §17.4.18 / Table 86: with MOE cleared the outputs first go to their inactive level, then, after
+// §17.4.18 and its table of output control bits for complementary channels: with MOE cleared the outputs first go to their inactive level, then, after
 // the dead time, to the idle levels: every high side off (OCx = OISx = 0), every low side on
 // (OCxN = OISxN = 1). Chosen over forcing OCxM to "force inactive" because
 //   - it is a single write of BDTR, safe from a fault handler with the stack in any state;
@@ -24,8 +24,8 @@
 //
 // The F405's regular ADC triggers include no TIM1 TRGO (RM0090 §13.13.3, EXTSEL): the sampling
 // trigger is TIM8's TRGO, TIM8 being started in step by TIM1 (TIM1 MMS = enable, TIM8 slave in
-// trigger mode on ITR0 = TIM1 TRGO, RM0090 §17.3.20 / Table 86 "TIMx internal trigger
-// connection"), same PSC/ARR/RCR, TIM8 MMS = update.
+// trigger mode on ITR0 = TIM1 TRGO, RM0090 §17.3 "TIMx internal trigger
+// connection" table; ITR index not confirmed by search, see README), same PSC/ARR/RCR, TIM8 MMS = update.
 #include <cstdint>
 
 #include "drivers/stm32f4/registers/tim.hpp"
