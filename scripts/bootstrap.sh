@@ -9,6 +9,9 @@ packages=(
   googletest libgtest-dev libgmock-dev          # unit and loop tests
   libbenchmark-dev                              # host benchmarks
   libcli11-dev                                  # command lines of the host programs
+  libtomlplusplus-dev                           # scenario and gain files (TOML)
+  nlohmann-json3-dev                            # the simulator's JSON summaries
+  libfmt-dev                                    # formatted tables and messages of the host programs
   gcc-arm-none-eabi binutils-arm-none-eabi      # STM32F405 cross build
   libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
   gnuplot-nox                                   # plots of the demo and the simulator

@@ -1,17 +1,55 @@
-# The host "board": for now the minimal plant the law's first loop tests and the core demo close
-# their loop on. The full plant, scenarios and the comanip-sim command come with the Host
-# simulation issue.
-# The plant of the Host-simulation issue: its own rigid-body dynamics, drives, sensors, organ and
-# surgeon.
+# The host "board" (DESIGN.md §3): the plant the firmware's law closes its loop on, the lockstep rig,
+# scenario files, the runner and the comanip-sim command.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The simulator's speed is a product requirement (≥ 100× real time, docs/simulation.md): its
+# fixed-size Eigen code is built at -O3, where the small matrix products are inlined (-O2 leaves
+# them out of line; the plant then runs ~1.7× slower). Not in Debug builds.
+function(comanip_sim_fast target)
+  target_compile_options(${target} PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)
+endfunction()
+
+# The simulator's plant: its own rigid-body dynamics, drives, sensors, organ and surgeon.
 add_library(comanip_plant STATIC plant/rcm_plant.cpp plant/reference_plant.cpp)
 target_link_libraries(comanip_plant PUBLIC comanip_firmware)
 comanip_warnings(comanip_plant)
+comanip_sim_fast(comanip_plant)
 
+# Scenario files (TOML) → Scenario.
+add_library(comanip_scenario STATIC scenario/toml_fields.cpp scenario/scenario_file.cpp)
+target_link_libraries(comanip_scenario PUBLIC comanip_plant tomlplusplus::tomlplusplus fmt::fmt)
+comanip_warnings(comanip_scenario)
+
+# Scenario → run in lockstep → CSV, summary, plots.
+add_library(comanip_runner STATIC runner/plant_setup.cpp runner/run_metrics.cpp runner/signal_log.cpp
+            runner/passivity_gate.cpp runner/scenario_run.cpp runner/summary_output.cpp runner/plots.cpp
+            app/sweep.cpp)
+target_link_libraries(comanip_runner PUBLIC comanip_scenario nlohmann_json::nlohmann_json Threads::Threads)
+comanip_warnings(comanip_runner)
+comanip_sim_fast(comanip_runner)
+
+add_executable(comanip-sim app/comanip_sim.cpp)
+target_link_libraries(comanip-sim PRIVATE comanip_runner CLI11::CLI11)
+comanip_warnings(comanip-sim)
+
+# The first, simpler plant: still used by the core demo and the first loop tests (to retire).
 add_library(comanip_minimal_plant STATIC minimal_plant/minimal_plant.cpp minimal_plant/loop_rig.cpp)
 target_link_libraries(comanip_minimal_plant PUBLIC comanip_firmware)
 comanip_warnings(comanip_minimal_plant)
 
-find_package(CLI11 CONFIG REQUIRED)
 add_executable(comanip-core-demo core_demo/core_demo.cpp)
 target_link_libraries(comanip-core-demo PRIVATE comanip_minimal_plant CLI11::CLI11)
 comanip_warnings(comanip-core-demo)
+
+# The real-time factor benchmark (docs/simulation.md). Not a test: run it by hand.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(comanip-sim-bench bench/bench_real_time_factor.cpp)
+  target_link_libraries(comanip-sim-bench PRIVATE comanip_runner benchmark::benchmark)
+  target_compile_definitions(comanip-sim-bench PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  comanip_warnings(comanip-sim-bench)
+endif()

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "firmware/sensing/ft_sensor.hpp"
+#include "sim_host/plant/gaussian_noise.hpp"
 
 namespace comanip::sim {
 
@@ -28,16 +29,15 @@ class FtSensorDevice {
 
   // external_r: the world's wrench on the carried body at O_i, F_r. R: the sensor frame in F_r.
   sensing::GaugeCounts counts(const Eigen::Matrix<double, 6, 1>& external_r, const Eigen::Matrix3d& R,
-                              const Eigen::Vector3d& gravity_r, std::mt19937_64& rng) const {
+                              const Eigen::Vector3d& gravity_r, GaussianNoise& noise) const {
     const Eigen::Vector3d weight = p_.carried_mass_kg * (R.transpose() * gravity_r);
     Eigen::Matrix<double, 6, 1> w;
     w << R.transpose() * external_r.head<3>() + weight,
         R.transpose() * external_r.tail<3>() + p_.carried_com_m.cross(weight);
     const Eigen::Matrix<double, 6, 1> volts = volts_of_wrench_ * w + p_.offset_V;
-    std::normal_distribution<double> noise(0.0, p_.noise_V_rms > 0.0 ? p_.noise_V_rms : 1.0);
     sensing::GaugeCounts out{};
     for (int k = 0; k < 6; ++k) {
-      const double v = volts(k) + (p_.noise_V_rms > 0.0 ? noise(rng) : 0.0);
+      const double v = volts(k) + (p_.noise_V_rms > 0.0 ? noise(p_.noise_V_rms) : 0.0);
       const double c = std::round(v / p_.volts_per_count);
       out[static_cast<std::size_t>(k)] =
           static_cast<std::uint16_t>(std::clamp(c, 0.0, static_cast<double>(p_.full_scale_counts)));

@@ -17,8 +17,8 @@ Eigen::Matrix<double, 6, 1> pure_force(const Eigen::Vector3d& f) {
 RcmPlant::RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0)
     : p_(p), chain_(rcm_chain(p.arm)), sensor1_(p.sensor1), sensor2_(p.sensor2), organ_(p.organ), q_(q0), qd_(Eigen::Vector4d::Zero()),
       rng_(p.seed) {
-  const auto f = chain_.frames(q0);
-  handle_start_ = f.origin[3] - p_.arm.handle_to_tip_m * f.axis[3];
+  update_kinematics();
+  handle_start_ = kin_.handle;
   // Counters start near their wrap, so a run crosses it.
   for (std::size_t j = 0; j < 4; ++j) {
     const std::uint8_t bits = p_.drives[j].counter_bits;
@@ -26,23 +26,27 @@ RcmPlant::RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0)
   }
 }
 
-Eigen::Vector3d RcmPlant::tip_m() const { return chain_.frames(q_).origin[3]; }
+Eigen::Vector3d RcmPlant::tip_m() const { return kin_.tip; }
+
+void RcmPlant::update_kinematics() {
+  kin_.frames = chain_.frames(q_);
+  kin_.tip = kin_.frames.origin[3];
+  kin_.handle = kin_.tip - p_.arm.handle_to_tip_m * kin_.frames.axis[3];
+  kin_.J1 = chain_.point_jacobian(kin_.frames, 3, kin_.tip);
+  kin_.J2 = chain_.point_jacobian(kin_.frames, 3, kin_.handle);
+}
 
 RcmPlant::Forces RcmPlant::forces() const {
   Forces F;
-  F.frames = chain_.frames(q_);
-  const Eigen::Vector3d tip = F.frames.origin[3];
-  const Eigen::Vector3d handle = tip - p_.arm.handle_to_tip_m * F.frames.axis[3];
-  F.J1 = chain_.point_jacobian(F.frames, 3, tip);
-  F.J2 = chain_.point_jacobian(F.frames, 3, handle);
-  const Eigen::Vector3d v1 = F.J1.topRows<3>() * qd_, v2 = F.J2.topRows<3>() * qd_;
-  F.organ = organ_.contact(tip, v1);
-  F.hand_N = hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), handle, v2);
+  const Eigen::Vector3d v1 = kin_.J1.topRows<3>() * qd_, v2 = kin_.J2.topRows<3>() * qd_;
+  F.organ = organ_.contact(kin_.tip, v1);
+  F.hand_N = hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), kin_.handle, v2);
   return F;
 }
 
 void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
   const Forces F = forces();
+  const Kinematics& K = kin_;
   Eigen::Vector4d tau_drive, V;
   for (int j = 0; j < 4; ++j) {
     const auto& d = p_.drives[static_cast<std::size_t>(j)];
@@ -56,26 +60,28 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
     if (below > 0.0) tau_stop(j) = std::fmax(0.0, p_.stop_stiffness(j) * below - p_.stop_damping(j) * qd_(j));
     if (above > 0.0) tau_stop(j) = -std::fmax(0.0, p_.stop_stiffness(j) * above + p_.stop_damping(j) * qd_(j));
   }
-  Eigen::Matrix4d M = chain_.inertia(F.frames);
+  Eigen::Matrix4d M = chain_.inertia(K.frames);
   for (int j = 0; j < 4; ++j) M(j, j) += reflected_inertia(p_.drives[static_cast<std::size_t>(j)]);
-  const Eigen::Matrix<double, 3, 4> J2v = F.J2.topRows<3>();
+  const Eigen::Matrix<double, 3, 4> J2v = K.J2.topRows<3>();
   M += p_.surgeon.mass_kg * J2v.transpose() * J2v;
-  const Eigen::Vector4d h = chain_.inverse_dynamics(F.frames, qd_, Eigen::Vector4d::Zero(), true);
+  const Eigen::Vector4d h = chain_.inverse_dynamics(K.frames, qd_, Eigen::Vector4d::Zero(), true);
   const Eigen::Vector4d tau_ext =
-      F.J1.transpose() * pure_force(F.organ.force_on_instrument_N) + F.J2.transpose() * pure_force(F.hand_N);
-  const Eigen::Vector4d qdd = M.ldlt().solve(tau_drive + tau_stop + tau_ext - h);
+      K.J1.transpose() * pure_force(F.organ.force_on_instrument_N) + K.J2.transpose() * pure_force(F.hand_N);
+  // M is symmetric positive definite (a physical inertia plus the rotors' and the hand's): Cholesky.
+  const Eigen::Vector4d qdd = M.llt().solve(tau_drive + tau_stop + tau_ext - h);
   handle_accel_ = J2v * qdd;
 
   energy_.electrical_in += V.dot(current_A_) * dt;
   energy_.drive_work += tau_drive.dot(qd_) * dt;
-  energy_.organ_work += F.organ.force_on_instrument_N.dot(F.J1.topRows<3>() * qd_) * dt;
+  energy_.organ_work += F.organ.force_on_instrument_N.dot(K.J1.topRows<3>() * qd_) * dt;
   energy_.surgeon_work += F.hand_N.dot(J2v * qd_) * dt;
 
   // Semi-implicit (symplectic) Euler: velocity first, then position with the new velocity.
   qd_ += dt * qdd;
   q_ += dt * qd_;
   t_ += dt;
-  organ_.advance(chain_.frames(q_).origin[3]);
+  update_kinematics();
+  organ_.advance(kin_.tip);
 }
 
 void RcmPlant::step(const std::array<float, 4>& duty, double dt_s) {
@@ -89,8 +95,8 @@ PlantTruth RcmPlant::truth() const {
   t.organ_force_N = F.organ.force_on_instrument_N;
   // What sensor 2 feels: the hand's force less what accelerates the hand's own mass.
   t.surgeon_force_N = F.hand_N - p_.surgeon.mass_kg * handle_accel_;
-  t.tau_s = F.J2.transpose() * pure_force(t.surgeon_force_N);
-  t.tau_e = -(F.J1.transpose() * pure_force(t.organ_force_N));
+  t.tau_s = kin_.J2.transpose() * pure_force(t.surgeon_force_N);
+  t.tau_e = -(kin_.J1.transpose() * pure_force(t.organ_force_N));
   t.indentation_m = F.organ.indentation_m;
   t.in_contact = F.organ.in_contact;
   return t;
@@ -98,11 +104,10 @@ PlantTruth RcmPlant::truth() const {
 
 PlantEnergy RcmPlant::energy() const {
   PlantEnergy e = energy_;
-  const auto f = chain_.frames(q_);
+  const auto& f = kin_.frames;
   double T = chain_.kinetic_energy(f, qd_);
   for (int j = 0; j < 4; ++j) T += 0.5 * reflected_inertia(p_.drives[static_cast<std::size_t>(j)]) * qd_(j) * qd_(j);
-  const Eigen::Vector3d handle = f.origin[3] - p_.arm.handle_to_tip_m * f.axis[3];
-  const Eigen::Vector3d v2 = chain_.point_jacobian(f, 3, handle).topRows<3>() * qd_;
+  const Eigen::Vector3d v2 = kin_.J2.topRows<3>() * qd_;
   T += 0.5 * p_.surgeon.mass_kg * v2.squaredNorm();
   e.stored = T + chain_.potential_energy(f);
   return e;
@@ -112,8 +117,7 @@ law::RawSample<4> RcmPlant::sample(std::uint32_t tick) {
   law::RawSample<4> s;
   s.tick = tick;
   const PlantTruth t = truth();
-  const auto f = chain_.frames(q_);
-  const Eigen::Matrix3d R_ins = f.R[3];
+  const Eigen::Matrix3d& R_ins = kin_.frames.R[3];
   const Eigen::Matrix3d R1 = R_ins * p_.arm.sensor1_in_instrument, R2 = R_ins * p_.arm.sensor2_in_instrument;
   s.sensor1_counts = sensor1_.counts(pure_force(t.organ_force_N), R1, p_.arm.gravity_mps2, rng_);
   s.sensor2_counts = sensor2_.counts(pure_force(t.surgeon_force_N), R2, p_.arm.gravity_mps2, rng_);
@@ -122,7 +126,7 @@ law::RawSample<4> RcmPlant::sample(std::uint32_t tick) {
     const auto i = static_cast<Eigen::Index>(j);
     s.encoder_counts[j] = encoder_counter(d, q_(i), encoder_origin_[j]);
     double amps = current_A_(i);
-    if (d.current_noise_A_rms > 0.0) amps += std::normal_distribution<double>(0.0, d.current_noise_A_rms)(rng_);
+    if (d.current_noise_A_rms > 0.0) amps += rng_(d.current_noise_A_rms);
     const double c = std::round(amps / d.amps_per_count + d.current_zero_counts);
     s.motor_current_counts[j] = static_cast<std::uint16_t>(std::clamp(c, 0.0, 4095.0));
   }

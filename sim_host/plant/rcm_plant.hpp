@@ -12,6 +12,7 @@
 #include "firmware/arm/rcm_arm_params.hpp"
 #include "firmware/law/law_io.hpp"
 #include "sim_host/plant/ft_sensor_device.hpp"
+#include "sim_host/plant/gaussian_noise.hpp"
 #include "sim_host/plant/joint_drive.hpp"
 #include "sim_host/plant/organ.hpp"
 #include "sim_host/plant/rcm_arm_chain.hpp"
@@ -76,12 +77,19 @@ class RcmPlant {
   Organ& organ() { return organ_; }
 
  private:
-  struct Forces {
+  // What depends on q only, computed once per pose (after each integration step) and shared by
+  // the dynamics, the sensors, the truth and the energy.
+  struct Kinematics {
     RcmChain::Frames frames;
     Eigen::Matrix<double, 6, 4> J1, J2;  // at O1 and O2
+    Eigen::Vector3d tip, handle;
+  };
+  struct Forces {
     OrganContact organ;
     Eigen::Vector3d hand_N;
   };
+  void update_kinematics();
+  // The organ's and the hand's forces now (the organ and the surgeon may be changed between steps).
   Forces forces() const;
   void substep(const std::array<float, 4>& duty, double dt);
 
@@ -90,11 +98,12 @@ class RcmPlant {
   FtSensorDevice sensor1_, sensor2_;
   Organ organ_;
   Eigen::Vector4d q_, qd_;
+  Kinematics kin_;
   Eigen::Vector4d current_A_ = Eigen::Vector4d::Zero();
   Eigen::Vector3d handle_start_;
   Eigen::Vector3d handle_accel_ = Eigen::Vector3d::Zero();  // last step's, for the hand's inertia
   std::array<std::int64_t, 4> encoder_origin_{};
-  std::mt19937_64 rng_;
+  GaussianNoise rng_;
   double t_ = 0.0;
   PlantEnergy energy_{};
 };

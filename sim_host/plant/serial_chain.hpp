@@ -42,10 +42,16 @@ class SerialChain {
     std::array<Mat3, kN> R;       // body frames in the world
     std::array<Vec3, kN> origin;  // body (= joint) origins in the world
     std::array<Vec3, kN> axis;    // joint axes in the world
+    // Each body's COM offset from its origin and inertia about its COM, both in world axes
+    // (computed once per pose: the inertia matrix and the Newton–Euler pass both need them).
+    std::array<Vec3, kN> com_offset;
+    std::array<Mat3, kN> inertia_world;
   };
 
   SerialChain(const std::array<ChainJoint, kN>& joints, const std::array<ChainBody, kN>& bodies, const Vec3& gravity)
-      : joints_(joints), bodies_(bodies), gravity_(gravity) {}
+      : joints_(joints), bodies_(bodies), gravity_(gravity) {
+    for (std::size_t i = 0; i < kN; ++i) fixed_identity_[i] = joints_[i].fixed_rotation.isIdentity(0.0);
+  }
 
   Frames frames(const Vector& q) const {
     Frames f;
@@ -54,7 +60,7 @@ class SerialChain {
     for (int i = 0; i < n; ++i) {
       const ChainJoint& j = joints_[idx(i)];
       o = o + R * j.fixed_offset;
-      R = R * j.fixed_rotation;
+      if (!fixed_identity_[idx(i)]) R = R * j.fixed_rotation;  // most joints have none: skip the product
       const Vec3 z = R * j.axis;
       if (j.type == JointType::kRevolute) {
         R = R * Eigen::AngleAxisd(q(i), j.axis).toRotationMatrix();
@@ -64,33 +70,54 @@ class SerialChain {
       f.R[idx(i)] = R;
       f.origin[idx(i)] = o;
       f.axis[idx(i)] = z;
+      const ChainBody& b = bodies_[idx(i)];
+      f.com_offset[idx(i)] = R * b.com_m;
+      f.inertia_world[idx(i)] = R * b.inertia_kgm2 * R.transpose();
     }
     return f;
   }
 
-  // [v; ω] Jacobian of a point fixed on body k (point given in the world).
+  // [v; ω] Jacobian of a point fixed on body k (point given in the world). Columns past k are zero.
   Jacobian point_jacobian(const Frames& f, int k, const Vec3& point) const {
     Jacobian J = Jacobian::Zero();
     for (int i = 0; i <= k; ++i) {
       const Vec3& z = f.axis[idx(i)];
       if (joints_[idx(i)].type == JointType::kRevolute) {
-        J.col(i) << z.cross(point - f.origin[idx(i)]), z;
+        const Vec3 r = point - f.origin[idx(i)];
+        J(0, i) = z.y() * r.z() - z.z() * r.y();
+        J(1, i) = z.z() * r.x() - z.x() * r.z();
+        J(2, i) = z.x() * r.y() - z.y() * r.x();
+        J(3, i) = z.x();
+        J(4, i) = z.y();
+        J(5, i) = z.z();
       } else {
-        J.col(i) << z, Vec3::Zero();
+        J(0, i) = z.x();
+        J(1, i) = z.y();
+        J(2, i) = z.z();
       }
     }
     return J;
   }
 
+  // M = Σ_k m_k J_v,kᵀ J_v,k + J_ω,kᵀ I_k J_ω,k over the bodies, J at each body's COM; body k
+  // moves with joints 0..k only, so its term fills the leading (k+1)×(k+1) block.
   Matrix inertia(const Frames& f) const {
     Matrix M = Matrix::Zero();
     for (int k = 0; k < n; ++k) {
       const ChainBody& b = bodies_[idx(k)];
-      const Mat3& R = f.R[idx(k)];
-      const Jacobian J = point_jacobian(f, k, f.origin[idx(k)] + R * b.com_m);
-      const Mat3 I = R * b.inertia_kgm2 * R.transpose();
-      M += b.mass_kg * J.template topRows<3>().transpose() * J.template topRows<3>() +
-           J.template bottomRows<3>().transpose() * I * J.template bottomRows<3>();
+      const Jacobian J = point_jacobian(f, k, f.origin[idx(k)] + f.com_offset[idx(k)]);
+      const Mat3& I = f.inertia_world[idx(k)];
+      // I J_ω, column by column.
+      Eigen::Matrix<double, 3, n> IJw;
+      for (int c = 0; c <= k; ++c) IJw.col(c) = I * J.template block<3, 1>(3, c);
+      for (int r = 0; r <= k; ++r) {
+        for (int c = r; c <= k; ++c) {
+          const double v = b.mass_kg * J.template block<3, 1>(0, r).dot(J.template block<3, 1>(0, c)) +
+                           J.template block<3, 1>(3, r).dot(IJw.col(c));
+          M(r, c) += v;
+          if (c != r) M(c, r) += v;
+        }
+      }
     }
     return M;
   }
@@ -126,9 +153,8 @@ class SerialChain {
     for (int i = n - 1; i >= 0; --i) {
       const auto u = idx(i);
       const ChainBody& b = bodies_[u];
-      const Mat3& R = f.R[u];
-      const Vec3 r = R * b.com_m;
-      const Mat3 I = R * b.inertia_kgm2 * R.transpose();
+      const Vec3& r = f.com_offset[u];
+      const Mat3& I = f.inertia_world[u];
       const Vec3 a_com = a_origin[u] + alpha[u].cross(r) + w[u].cross(w[u].cross(r));
       const Vec3 f_body = b.mass_kg * a_com;
       force[u] = f_body + f_next;
@@ -147,7 +173,7 @@ class SerialChain {
   // q̈ from M q̈ = τ − h(q, q̇).
   Vector forward_dynamics(const Frames& f, const Vector& qd, const Vector& tau) const {
     const Vector h = inverse_dynamics(f, qd, Vector::Zero(), true);
-    return inertia(f).ldlt().solve(tau - h);
+    return inertia(f).llt().solve(tau - h);
   }
 
   double kinetic_energy(const Frames& f, const Vector& qd) const { return 0.5 * qd.dot(inertia(f) * qd); }
@@ -155,7 +181,7 @@ class SerialChain {
     double U = 0.0;
     for (int k = 0; k < n; ++k) {
       const ChainBody& b = bodies_[idx(k)];
-      U -= b.mass_kg * gravity_.dot(f.origin[idx(k)] + f.R[idx(k)] * b.com_m);
+      U -= b.mass_kg * gravity_.dot(f.origin[idx(k)] + f.com_offset[idx(k)]);
     }
     return U;
   }
@@ -167,6 +193,7 @@ class SerialChain {
   std::array<ChainJoint, kN> joints_;
   std::array<ChainBody, kN> bodies_;
   Vec3 gravity_;
+  std::array<bool, kN> fixed_identity_{};
 };
 
 }  // namespace comanip::sim

@@ -3,3 +3,7 @@ comanip_test(test_loop_equilibrium loop equilibrium_test.cpp)
 target_link_libraries(test_loop_equilibrium PRIVATE comanip_minimal_plant)
 comanip_test(test_plant_equilibrium loop plant_equilibrium_test.cpp)
 target_link_libraries(test_plant_equilibrium PRIVATE comanip_plant)
+# The shipped scenarios through the runner (scenarios/*.toml).
+comanip_test(test_scenario_loop loop scenario_loop_test.cpp)
+target_link_libraries(test_scenario_loop PRIVATE comanip_runner)
+target_compile_definitions(test_scenario_loop PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

@@ -120,7 +120,7 @@ TEST(FtSensorDevice, FirmwarePipelineReadsItBack) {
   d.carried_mass_kg = 0.05;
   d.carried_com_m = Eigen::Vector3d(0, 0, -0.1);
   const FtSensorDevice dev(d);
-  std::mt19937_64 rng(1);
+  comanip::sim::GaussianNoise rng(1);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   Eigen::Matrix<double, 6, 1> w;
   w << 1.5, -2.0, 3.0, 0.01, -0.02, 0.005;

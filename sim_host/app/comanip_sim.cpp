@@ -1,0 +1,231 @@
+// comanip-sim: the firmware's control law on the simulated arm, in simulated time.
+//   comanip-sim run SCENARIO.toml [--out DIR]       one experiment: CSV, summary (JSON + table), plots
+//   comanip-sim sweep SCENARIO.toml --stiffness … --beta … --kp …   a grid on all cores, one table
+//   comanip-sim check SCENARIO.toml                 load and gate only: what is wrong, or the verdict
+// Exit codes: sim_host/app/exit_codes.hpp.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "sim_host/app/exit_codes.hpp"
+#include "sim_host/app/progress_bar.hpp"
+#include "sim_host/app/sweep.hpp"
+#include "sim_host/runner/passivity_gate.hpp"
+#include "sim_host/runner/plots.hpp"
+#include "sim_host/runner/scenario_run.hpp"
+#include "sim_host/runner/summary_output.hpp"
+#include "sim_host/scenario/scenario_file.hpp"
+
+namespace {
+
+using namespace comanip::sim;
+namespace fs = std::filesystem;
+
+struct Common {
+  std::string scenario;
+  std::string out_dir;
+  bool allow_non_passive = false;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
+};
+
+// Loads the scenario or prints its error (file:line: key 'k': message) and returns false.
+bool load(const Common& c, Scenario& s) {
+  auto loaded = load_scenario_file(c.scenario);
+  if (const auto* e = std::get_if<ScenarioError>(&loaded)) {
+    std::fprintf(stderr, "comanip-sim: %s\n", e->text().c_str());
+    return false;
+  }
+  s = std::get<Scenario>(std::move(loaded));
+  if (c.seed_given) s.seed = c.seed;
+  return true;
+}
+
+void print_gate_refusal(const PassivityVerdict& v) {
+  std::fprintf(stderr, "comanip-sim: the passivity gate refuses these gains");
+  if (!v.input_error.empty()) {
+    std::fprintf(stderr, ": %s\n", v.input_error.c_str());
+  } else {
+    std::fprintf(stderr, ":\n");
+    if (!v.surgeon_passive)
+      std::fprintf(stderr, "  Y_u (surgeon port) not passive at beta %g, margin %g; binding: %s\n", v.surgeon_beta,
+                   v.surgeon_margin, v.surgeon_binding.c_str());
+    if (!v.organ_passive)
+      std::fprintf(stderr, "  Y_e (organ port) not passive at beta %g, margin %g; binding: %s\n", v.organ_beta,
+                   v.organ_margin, v.organ_binding.c_str());
+  }
+  std::fprintf(stderr, "  (run with --allow-non-passive to see what these gains do)\n");
+}
+
+int run_command(const Common& c, bool plots, int plot_joint) {
+  Scenario s;
+  if (!load(c, s)) return exit_code::kBadInput;
+  const PassivityVerdict verdict = passivity_verdict(s);
+  if (!verdict.passive && !c.allow_non_passive) {
+    print_gate_refusal(verdict);
+    return exit_code::kNotPassive;
+  }
+  const std::string dir = c.out_dir.empty() ? (fs::path("out") / s.name).string() : c.out_dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "comanip-sim: cannot create %s: %s\n", dir.c_str(), ec.message().c_str());
+    return exit_code::kOutputError;
+  }
+  const std::string csv = (fs::path(dir) / "signals.csv").string();
+  RunOptions options;
+  options.csv_path = csv;
+  ProgressBar bar(s.name);
+  options.progress = [&bar](double f) { bar.update(f); };
+  RunResult r = run_scenario(s, options);
+  bar.done();
+  r.summary.passivity = verdict;
+  if (!r.error.empty()) {
+    std::fprintf(stderr, "comanip-sim: %s\n", r.error.c_str());
+    return exit_code::kOutputError;
+  }
+  std::fputs(summary_table(r.summary).c_str(), stdout);
+  const std::string json_path = (fs::path(dir) / "summary.json").string();
+  std::ofstream json(json_path);
+  json << summary_json(r.summary).dump(2) << "\n";
+  json.close();
+  if (!json) {
+    std::fprintf(stderr, "comanip-sim: cannot write %s\n", json_path.c_str());
+    return exit_code::kOutputError;
+  }
+  std::printf("\nsignals: %s\nsummary: %s\n", csv.c_str(), json_path.c_str());
+  if (plots) {
+    PlotFiles files;
+    if (const std::string e = write_plots(dir, csv, s.name, plot_joint, &files); !e.empty()) {
+      std::fprintf(stderr, "comanip-sim: %s\n", e.c_str());
+      return exit_code::kOutputError;
+    }
+    std::printf("plots:   %s, %s, %s\n", files.beta.c_str(), files.torques.c_str(), files.error.c_str());
+  }
+  const bool unstable = r.summary.stability.diverged_at_s >= 0.0 || r.summary.stability.non_finite;
+  return unstable ? exit_code::kUnstable : exit_code::kOk;
+}
+
+int check_command(const Common& c) {
+  Scenario s;
+  if (!load(c, s)) return exit_code::kBadInput;
+  const PassivityVerdict v = passivity_verdict(s);
+  RunSummary r;
+  r.name = s.name;
+  r.passivity = v;
+  std::printf("%s: loads (%g s, %g Hz control, %zu beta changes)\n", c.scenario.c_str(), s.duration_s,
+              static_cast<double>(s.law.config.control_rate_Hz), s.beta.changes().size());
+  if (!v.passive) {
+    print_gate_refusal(v);
+    return exit_code::kNotPassive;
+  }
+  std::printf("gains: PASSIVE (Y_u margin %.3f at beta %g, Y_e margin %.3f at beta %g)\n", v.surgeon_margin,
+              v.surgeon_beta, v.organ_margin, v.organ_beta);
+  return exit_code::kOk;
+}
+
+void sweep_progress(int done, int total, void* ctx) {
+  static_cast<ProgressBar*>(ctx)->update(static_cast<double>(done) / static_cast<double>(total));
+}
+
+int sweep_command(const Common& c, const SweepGrid& grid, int threads) {
+  Scenario s;
+  if (!load(c, s)) return exit_code::kBadInput;
+  std::string error;
+  auto points = sweep_points(s, grid, c.allow_non_passive, &error);
+  if (!error.empty()) {
+    std::fprintf(stderr, "comanip-sim: %s\n", error.c_str());
+    return exit_code::kBadInput;
+  }
+  const std::string dir = c.out_dir.empty() ? (fs::path("out") / (s.name + "_sweep")).string() : c.out_dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "comanip-sim: cannot create %s: %s\n", dir.c_str(), ec.message().c_str());
+    return exit_code::kOutputError;
+  }
+  const int n = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::printf("sweep of %s: %zu points on %d threads\n", s.name.c_str(), points.size(), n);
+  ProgressBar bar("sweep");
+  run_sweep(points, n, sweep_progress, &bar);
+  bar.done();
+  std::fputs(sweep_table(points).c_str(), stdout);
+  const std::string csv_path = (fs::path(dir) / "sweep.csv").string();
+  std::ofstream csv(csv_path);
+  csv << sweep_csv(points);
+  const std::string json_path = (fs::path(dir) / "sweep.json").string();
+  std::ofstream json(json_path);
+  nlohmann::json all = nlohmann::json::array();
+  for (const SweepPoint& p : points) {
+    nlohmann::json j = summary_json(p.summary);
+    j["scenario"] = p.scenario.name;
+    j["refused"] = p.refused;
+    j["error"] = p.error;
+    all.push_back(j);
+  }
+  json << all.dump(2) << "\n";
+  csv.close();
+  json.close();
+  if (!csv || !json) {
+    std::fprintf(stderr, "comanip-sim: cannot write %s\n", dir.c_str());
+    return exit_code::kOutputError;
+  }
+  std::printf("\ntable: %s\nsummaries: %s\n", csv_path.c_str(), json_path.c_str());
+  bool unstable = false;
+  for (const SweepPoint& p : points)
+    unstable = unstable || p.summary.stability.diverged_at_s >= 0.0 || p.summary.stability.non_finite;
+  return unstable ? exit_code::kUnstable : exit_code::kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"comanip-sim: the firmware's control law on the simulated arm, in simulated time"};
+  app.require_subcommand(1);
+  Common c;
+  bool plots = true;
+  int plot_joint = 2;
+  SweepGrid grid;
+  int threads = 0;
+
+  auto add_common = [&c](CLI::App* sub) {
+    sub->add_option("scenario", c.scenario, "scenario file (TOML; schema in docs/scenarios.md)")->required();
+    sub->add_flag("--allow-non-passive", c.allow_non_passive,
+                  "run gains the passivity gate refuses (to see what instability looks like)");
+    sub->add_option("--seed", c.seed, "override the scenario's noise seed")->each([&c](const std::string&) { c.seed_given = true; });
+  };
+  CLI::App* run = app.add_subcommand("run", "run one scenario: CSV, summary (JSON and table) and the paper's plots");
+  add_common(run);
+  run->add_option("--out", c.out_dir, "output directory (default out/<scenario name>)");
+  run->add_flag("!--no-plots", plots, "do not run gnuplot");
+  run->add_option("--plot-joint", plot_joint, "joint of Figure 6 (1 yaw, 2 pitch, 3 roll, 4 insertion)")
+      ->check(CLI::Range(1, 4))
+      ->capture_default_str();
+  CLI::App* sweep = app.add_subcommand("sweep", "run a scenario over a grid of stiffness x beta x kp on all cores");
+  add_common(sweep);
+  sweep->add_option("--out", c.out_dir, "output directory (default out/<scenario name>_sweep)");
+  sweep->add_option("--stiffness", grid.stiffness, "organ stiffness values (N/m), comma-separated")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1e7));
+  sweep->add_option("--beta", grid.beta, "constant beta values, comma-separated (replaces the schedule)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.01, 1.0));
+  sweep->add_option("--kp", grid.kp, "K_p values (all joints), comma-separated")->delimiter(',')->check(CLI::Range(0.0, 50.0));
+  sweep->add_option("-j,--jobs", threads, "threads (default: all cores)")->check(CLI::Range(1, 1024));
+  CLI::App* check = app.add_subcommand("check", "load a scenario and ask the passivity gate, without running it");
+  add_common(check);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : exit_code::kBadInput;
+  }
+  if (*run) return run_command(c, plots, plot_joint);
+  if (*sweep) return sweep_command(c, grid, threads);
+  return check_command(c);
+}

@@ -1,0 +1,239 @@
+#include "sim_host/runner/run_metrics.hpp"
+
+#include "sim_host/runner/band_rms.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace comanip::sim {
+
+namespace {
+// Below this, a joint's mean surgeon torque (N·m or N) is within a few sensor counts of zero
+// (a count is ~10 mN, through a ~0.1 m lever ~1 mN·m) and a ratio to it is noise.
+constexpr double kResolvedTorque = 0.01;
+// Below this q̇ RMS (rad/s, m/s) a joint is at rest: its growth ratio is not computed.
+constexpr double kRestSpeed = 1e-4;
+
+// Index range [a, b) of sorted times in [from, to).
+std::pair<std::size_t, std::size_t> span(const std::vector<double>& t, double from, double to) {
+  const auto a = std::lower_bound(t.begin(), t.end(), from);
+  const auto b = std::lower_bound(a, t.end(), to);
+  return {static_cast<std::size_t>(a - t.begin()), static_cast<std::size_t>(b - t.begin())};
+}
+}  // namespace
+
+RunMetrics::RunMetrics(const Scenario& s, const Eigen::Vector3d& tremor_direction)
+    : s_(s), tremor_direction_(tremor_direction) {
+  const auto steps = static_cast<std::size_t>(s.duration_s * static_cast<double>(s.law.config.control_rate_Hz) + 1.0);
+  t_.reserve(steps);
+  eps_.reserve(steps);
+  samples_.reserve(static_cast<std::size_t>(s.duration_s * s.output_rate_Hz + 1.0));
+}
+
+void RunMetrics::on_step(double t_s, const law::Telemetry<4>& tm) {
+  t_.push_back(t_s);
+  eps_.push_back(tm.eps);
+  status_ |= tm.status;
+  if (tm.status & law::kNonFinite) non_finite_ = true;
+}
+
+void RunMetrics::on_sample(double t_s, const law::Telemetry<4>& tm, const PlantTruth& truth,
+                           const Eigen::Vector4d& qd, double stored_J) {
+  Sample x{t_s, truth.tau_s, truth.tau_e, Eigen::Vector4d::Zero(), qd,
+           truth.organ_force_N.dot(tremor_direction_), truth.surgeon_force_N.dot(tremor_direction_)};
+  for (int j = 0; j < 4; ++j) x.tau_d(j) = static_cast<double>(tm.tau_d[static_cast<std::size_t>(j)]);
+  if (!x.tau_s.allFinite() || !x.tau_e.allFinite() || !qd.allFinite() || !std::isfinite(stored_J)) non_finite_ = true;
+  samples_.push_back(x);
+  if (!have_stored_) stored_start_J_ = stored_max_J_ = stored_J;
+  have_stored_ = true;
+  stored_max_J_ = std::max(stored_max_J_, stored_J);
+}
+
+std::vector<RunMetrics::Window> RunMetrics::phases() const {
+  std::vector<Window> w;
+  double start = 0.0;
+  for (const BetaChange& c : s_.beta.changes()) {
+    w.push_back({start, c.t_s});
+    start = c.t_s + c.ramp_s;
+  }
+  w.push_back({start, s_.duration_s});
+  return w;
+}
+
+RunSummary RunMetrics::finish(const PlantEnergy& end) const {
+  RunSummary r;
+  r.name = s_.name;
+  r.source = s_.source;
+  r.duration_s = s_.duration_s;
+  r.control_rate_Hz = static_cast<double>(s_.law.config.control_rate_Hz);
+  r.output_rate_Hz = s_.output_rate_Hz;
+  r.seed = s_.seed;
+  r.steps = static_cast<long>(t_.size());
+  r.status_seen = status_;
+
+  // Whole run, every step.
+  for (std::size_t j = 0; j < 4; ++j) {
+    double sq = 0.0, peak = 0.0;
+    for (const auto& e : eps_) {
+      const double v = static_cast<double>(e[j]);
+      sq += v * v;
+      peak = std::max(peak, std::fabs(v));
+    }
+    r.eps_rms[j] = eps_.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(eps_.size()));
+    r.eps_peak[j] = peak;
+  }
+
+  std::vector<double> sample_t;
+  sample_t.reserve(samples_.size());
+  for (const Sample& x : samples_) sample_t.push_back(x.t_s);
+
+  // Phases and their steady windows.
+  const auto windows = phases();
+  for (std::size_t p = 0; p < windows.size(); ++p) {
+    PhaseSummary ph;
+    ph.start_s = windows[p].from_s;
+    ph.end_s = windows[p].to_s;
+    ph.beta = s_.beta.at(ph.start_s);
+    ph.window_s = std::min(s_.steady_window_s, 0.25 * (ph.end_s - ph.start_s));
+    const double w0 = ph.end_s - ph.window_s;
+    const auto [a, b] = span(sample_t, w0, ph.end_s);
+    const auto [ea, eb] = span(t_, w0, ph.end_s);
+    for (std::size_t j = 0; j < 4; ++j) {
+      JointSteady& js = ph.joint[j];
+      const auto i = static_cast<Eigen::Index>(j);
+      if (b > a) {
+        for (std::size_t k = a; k < b; ++k) {
+          js.tau_s += samples_[k].tau_s(i);
+          js.tau_e += samples_[k].tau_e(i);
+        }
+        js.tau_s /= static_cast<double>(b - a);
+        js.tau_e /= static_cast<double>(b - a);
+      }
+      js.resolved = std::fabs(js.tau_s) > kResolvedTorque;
+      js.ratio = js.tau_s != 0.0 ? js.tau_e / js.tau_s : 0.0;
+      if (eb > ea) {
+        double sum = 0.0, sq = 0.0;
+        for (std::size_t k = ea; k < eb; ++k) sum += static_cast<double>(eps_[k][j]);
+        js.eps_mean = sum / static_cast<double>(eb - ea);
+        for (std::size_t k = ea; k < eb; ++k) {
+          const double d = static_cast<double>(eps_[k][j]) - js.eps_mean;
+          sq += d * d;
+        }
+        js.eps_rms = std::sqrt(sq / static_cast<double>(eb - ea));
+      }
+    }
+    r.phases.push_back(ph);
+  }
+
+  // After each change: peak and settling against the new phase's steady window.
+  const auto& changes = s_.beta.changes();
+  for (std::size_t c = 0; c < changes.size(); ++c) {
+    const PhaseSummary& ph = r.phases[c + 1];
+    ChangeSummary ch;
+    ch.t_s = changes[c].t_s;
+    ch.ramp_s = changes[c].ramp_s;
+    ch.beta_from = s_.beta.at(ch.t_s - 1e-12);
+    ch.beta_to = changes[c].beta;
+    const double settle_from = ch.t_s + ch.ramp_s;
+    const double w0 = ph.end_s - ph.window_s;
+    const auto [a, b] = span(t_, ch.t_s, ph.end_s);
+    const auto [wa, wb] = span(t_, w0, ph.end_s);
+    const auto [sa, sb] = span(sample_t, w0, ph.end_s);
+    for (std::size_t j = 0; j < 4; ++j) {
+      const double mean = ph.joint[j].eps_mean;
+      double peak = 0.0;
+      for (std::size_t k = a; k < b; ++k) peak = std::max(peak, std::fabs(static_cast<double>(eps_[k][j]) - mean));
+      ch.peak_eps[j] = peak;
+      double envelope = 0.0;
+      for (std::size_t k = wa; k < wb; ++k) envelope = std::max(envelope, std::fabs(static_cast<double>(eps_[k][j]) - mean));
+      double tau_d = 0.0;
+      for (std::size_t k = sa; k < sb; ++k) tau_d += samples_[k].tau_d(static_cast<Eigen::Index>(j));
+      if (sb > sa) tau_d /= static_cast<double>(sb - sa);
+      ch.band[j] = 1.5 * envelope + 0.02 * std::fabs(tau_d);
+      // Still drifting: the mean over the window's two halves differ by more than half the band.
+      const std::size_t mid = wa + (wb - wa) / 2;
+      double m1 = 0.0, m2 = 0.0;
+      for (std::size_t k = wa; k < mid; ++k) m1 += static_cast<double>(eps_[k][j]);
+      for (std::size_t k = mid; k < wb; ++k) m2 += static_cast<double>(eps_[k][j]);
+      const bool drifting = mid > wa && wb > mid &&
+                            std::fabs(m2 / static_cast<double>(wb - mid) - m1 / static_cast<double>(mid - wa)) > 0.5 * ch.band[j];
+      double last_out = settle_from;
+      for (std::size_t k = a; k < b; ++k)
+        if (t_[k] >= settle_from && std::fabs(static_cast<double>(eps_[k][j]) - mean) > ch.band[j]) last_out = t_[k];
+      ch.settling_s[j] = drifting ? -1.0 : last_out - settle_from;
+    }
+    r.changes.push_back(ch);
+  }
+
+  // Energy.
+  r.energy.electrical_in_J = end.electrical_in;
+  r.energy.drive_work_J = end.drive_work;
+  r.energy.organ_work_J = end.organ_work;
+  r.energy.surgeon_work_J = end.surgeon_work;
+  r.energy.stored_start_J = stored_start_J_;
+  r.energy.stored_end_J = end.stored;
+  r.energy.stored_max_J = std::max(stored_max_J_, end.stored);
+
+  // Growth of motion over the last two quarters.
+  const double q3 = 0.75 * s_.duration_s, q2 = 0.5 * s_.duration_s;
+  const auto [la, lb] = span(sample_t, q3, s_.duration_s + 1.0);
+  const auto [pa, pb] = span(sample_t, q2, q3);
+  const auto [ela, elb] = span(t_, q3, s_.duration_s + 1.0);
+  for (std::size_t j = 0; j < 4; ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    auto rms = [&](std::size_t a, std::size_t b) {
+      double sq = 0.0;
+      for (std::size_t k = a; k < b; ++k) sq += samples_[k].qd(i) * samples_[k].qd(i);
+      return b > a ? std::sqrt(sq / static_cast<double>(b - a)) : 0.0;
+    };
+    r.stability.qd_rms_last[j] = rms(la, lb);
+    r.stability.qd_rms_prev[j] = rms(pa, pb);
+    if (r.stability.qd_rms_last[j] > kRestSpeed)
+      r.stability.growth = std::max(r.stability.growth,
+                                    r.stability.qd_rms_last[j] / std::max(r.stability.qd_rms_prev[j], kRestSpeed));
+    double peak = 0.0;
+    for (std::size_t k = ela; k < elb; ++k) peak = std::max(peak, std::fabs(static_cast<double>(eps_[k][j])));
+    r.stability.eps_peak_last[j] = peak;
+  }
+  r.stability.non_finite = non_finite_;
+
+  const SurgeonParams& h = s_.plant.surgeon;
+  if (h.tremor_rms_m > 0.0) {
+    TremorSummary& t = r.tremor;
+    t.present = true;
+    t.frequency_Hz = h.tremor_frequency_Hz;
+    t.to_s = s_.duration_s;
+    const double periods = std::floor(0.5 * s_.duration_s * h.tremor_frequency_Hz);
+    t.from_s = t.to_s - periods / h.tremor_frequency_Hz;
+    const auto [a, b] = span(sample_t, t.from_s - 0.5 / s_.output_rate_Hz, t.to_s);
+    std::vector<double> organ, hand;
+    for (std::size_t k = a; k < b; ++k) {
+      organ.push_back(samples_[k].organ_along_tremor_N);
+      hand.push_back(samples_[k].hand_along_tremor_N);
+    }
+    t.organ_band_rms_N = band_rms(organ, s_.output_rate_Hz, 8.0, 12.0);
+    t.surgeon_band_rms_N = band_rms(hand, s_.output_rate_Hz, 8.0, 12.0);
+    t.transmission = t.surgeon_band_rms_N > 0.0 ? t.organ_band_rms_N / t.surgeon_band_rms_N : 0.0;
+  }
+  return r;
+}
+
+std::string status_names(std::uint32_t status) {
+  static constexpr std::pair<std::uint32_t, const char*> kNames[] = {
+      {law::kNotConfigured, "not_configured"}, {law::kNotReset, "not_reset"},
+      {law::kSensor1Saturated, "sensor1_saturated"}, {law::kSensor2Saturated, "sensor2_saturated"},
+      {law::kTorqueLimited, "torque_limited"}, {law::kForceCeiling, "force_ceiling"},
+      {law::kKinematicSingular, "kinematic_singular"}, {law::kBusUndervoltage, "bus_undervoltage"},
+      {law::kTickIrregular, "tick_irregular"}, {law::kOverCurrent, "over_current"},
+      {law::kNonFinite, "non_finite"},
+  };
+  std::string s;
+  for (const auto& [bit, name] : kNames) {
+    if (!(status & bit)) continue;
+    if (!s.empty()) s += ',';
+    s += name;
+  }
+  return s.empty() ? "none" : s;
+}
+
+}  // namespace comanip::sim

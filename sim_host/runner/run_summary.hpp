@@ -1,0 +1,102 @@
+#pragma once
+// What a run reports (printed as a table, written as JSON): per joint, the steady-state ratio
+// τ_e/τ_s of each β phase against β (eq. 7: the organ gets β times the surgeon's torque), the
+// RMS and peak torque error ε_τ, the peak and settling time after each β change; the energy the
+// controller put in; signs of instability; and the passivity verdict of the gains.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace comanip::sim {
+
+using JointValues = std::array<double, 4>;
+
+struct PassivityVerdict {
+  bool evaluated = false;
+  std::string input_error;      // the check refused its input (non-empty: no verdict)
+  bool passive = false;         // both ports, at every β the schedule takes
+  bool surgeon_passive = false; // Y_u
+  bool organ_passive = false;   // Y_e
+  double surgeon_margin = 0.0, organ_margin = 0.0;  // worst normalised margin over the β values
+  double surgeon_beta = 0.0, organ_beta = 0.0;      // at which β
+  std::string surgeon_binding, organ_binding;
+  double sampled_surgeon_margin = 0.0, sampled_organ_margin = 0.0;  // the warning (T, ZOH, delay)
+};
+
+struct JointSteady {
+  double tau_s = 0.0;    // mean true surgeon torque over the window (N·m, N)
+  double tau_e = 0.0;    // mean true organ torque
+  double ratio = 0.0;    // tau_e / tau_s
+  bool resolved = false; // |tau_s| large enough for the ratio to mean something
+  double eps_rms = 0.0;  // RMS of ε_τ about its mean over the window (the steady-state noise)
+  double eps_mean = 0.0;
+};
+
+struct PhaseSummary {
+  double start_s = 0.0, end_s = 0.0;  // the phase: from the end of a change to the next change
+  double beta = 1.0;
+  double window_s = 0.0;              // the steady-state window: its last window_s
+  std::array<JointSteady, 4> joint{};
+};
+
+struct ChangeSummary {
+  double t_s = 0.0, ramp_s = 0.0, beta_from = 1.0, beta_to = 1.0;
+  JointValues peak_eps{};   // max |ε_τ − steady mean| from the change to the end of its phase
+  JointValues settling_s{}; // from the end of the ramp until the error stays in its band; < 0: never
+  JointValues band{};       // the band: 1.5 × the steady window's envelope, + 2 % of |τ_d|
+};
+
+struct EnergySummary {
+  double electrical_in_J = 0.0;  // from the bus
+  double drive_work_J = 0.0;     // the drives' work on the arm (what the controller put in)
+  double organ_work_J = 0.0;     // the organ's on the instrument (< 0: the organ took energy)
+  double surgeon_work_J = 0.0;
+  double stored_start_J = 0.0, stored_end_J = 0.0, stored_max_J = 0.0;
+};
+
+struct StabilitySummary {
+  JointValues qd_rms_last{};  // RMS of q̇ over the last quarter of the run
+  JointValues qd_rms_prev{};  // over the quarter before
+  double growth = 0.0;        // max over joints of last/prev (above the noise floor), 0 if at rest
+  JointValues eps_peak_last{};  // peak |ε| over the last quarter
+  bool non_finite = false;      // a NaN reached the plant or the law
+  double diverged_at_s = -1.0;  // the run was stopped here: the plant left any physical state
+};
+
+// The surgeon's tremor against what reaches the organ (present only if the scenario has tremor):
+// the RMS of the true forces along the tremor's direction in the 8–12 Hz band, over the second
+// half of the run. The paper's G(s) is there to cut it: with ω_c well below 8 Hz the organ should
+// get about β |G(j2πf)| of it.
+struct TremorSummary {
+  bool present = false;
+  double frequency_Hz = 0.0;
+  double from_s = 0.0, to_s = 0.0;  // the window (a whole number of tremor periods)
+  double organ_band_rms_N = 0.0;
+  double surgeon_band_rms_N = 0.0;
+  double transmission = 0.0;        // organ / surgeon
+};
+
+struct RunSummary {
+  std::string name;
+  std::string source;
+  double duration_s = 0.0;
+  double control_rate_Hz = 0.0;
+  double output_rate_Hz = 0.0;
+  std::uint64_t seed = 0;
+  long steps = 0;
+  JointValues eps_rms{}, eps_peak{};  // over the whole run, every control step
+  std::vector<PhaseSummary> phases;
+  std::vector<ChangeSummary> changes;
+  EnergySummary energy{};
+  StabilitySummary stability{};
+  TremorSummary tremor{};
+  std::uint32_t status_seen = 0;  // OR of the law's status bits
+  PassivityVerdict passivity{};
+  double wall_s = 0.0;  // host time the run took (for the real-time factor; not a result)
+};
+
+// Names of the status bits set in `status`, comma-separated.
+std::string status_names(std::uint32_t status);
+
+}  // namespace comanip::sim

@@ -1,0 +1,260 @@
+#include "sim_host/scenario/scenario_file.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "sim_host/plant/reference_plant.hpp"
+
+namespace comanip::sim {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// [gains]: every gain of the law's table, under its GainSpec name and range (law_params.hpp), so
+// the file takes exactly what the board takes.
+void read_gains(TomlFields& f, law::Gains<4>& g) {
+  const auto range = [](const law::GainSpec& s) {
+    return std::pair{static_cast<double>(s.min), static_cast<double>(s.max)};
+  };
+  auto [bmin, bmax] = range(law::kBetaSpec);
+  f.number(law::kBetaSpec.name, g.beta, bmin, bmax);
+  const std::pair<const law::GainSpec*, std::array<float, 4>*> per_joint[] = {
+      {&law::kKpSpec, &g.kp},
+      {&law::kKiSpec, &g.ki_per_s},
+      {&law::kDampingSpec, &g.damping},
+      {&law::kCutoffSpec, &g.filter_cutoff_Hz},
+      {&law::kTorqueLimitSpec, &g.torque_limit},
+  };
+  for (const auto& [spec, value] : per_joint) {
+    auto [lo, hi] = range(*spec);
+    f.joint4(spec->name, *value, lo, hi);
+  }
+  auto [olo, ohi] = range(law::kOrganForceSpec);
+  f.number(law::kOrganForceSpec.name, g.organ_force_limit_N, olo, ohi);
+  f.finish();
+}
+
+void read_beta_schedule(const std::string& file, const toml::array& list, double initial, double duration_s,
+                        std::vector<BetaChange>& out, std::optional<ScenarioError>& error) {
+  double previous_end = 0.0;
+  for (std::size_t i = 0; i < list.size() && !error; ++i) {
+    const toml::table& t = *list[i].as_table();
+    TomlFields f(file, t, fmt::format("beta_schedule[{}]", i + 1), error);
+    BetaChange c;
+    c.t_s = -1.0;
+    c.beta = -1.0;
+    c.line = f.line();
+    f.number("t_s", c.t_s, 0.0, kInf);
+    f.number("beta", c.beta, static_cast<double>(law::kBetaSpec.min), static_cast<double>(law::kBetaSpec.max));
+    f.number("ramp_s", c.ramp_s, 0.0, 3600.0);
+    f.finish();
+    if (f.failed()) return;
+    if (c.t_s < 0.0) return f.fail("t_s", "missing: when the change starts (s)");
+    if (c.beta < 0.0) return f.fail("beta", "missing: the value beta changes to");
+    if (c.t_s >= duration_s) return f.fail("t_s", fmt::format("{:g} s is not before the end of the run ({:g} s)", c.t_s, duration_s));
+    if (c.t_s < previous_end)
+      return f.fail("t_s", fmt::format("{:g} s is before the previous change has ended ({:g} s): changes are in time order "
+                                       "and do not overlap", c.t_s, previous_end));
+    previous_end = c.t_s + c.ramp_s;
+    out.push_back(c);
+  }
+  (void)initial;
+}
+
+void read_plant(TomlFields& f, Scenario& s) {
+  auto& p = s.plant;
+  f.boolean("model_error", s.plant_model_error);
+  // The initial pose must be inside the arm's end stops (insertion > 0: the tip past the fulcrum).
+  f.list4("initial_q", s.initial_q, p.joint_min, p.joint_max);
+  f.number("bus_V", p.bus_V, 5.0, 60.0);
+  double sensor_noise = p.sensor1.noise_V_rms;
+  f.number("sensor_noise_V", sensor_noise, 0.0, 0.5);
+  p.sensor1.noise_V_rms = p.sensor2.noise_V_rms = sensor_noise;
+  Eigen::Vector4d inductance, viscous, coulomb, current_noise;
+  for (int j = 0; j < 4; ++j) {
+    const auto& d = p.drives[static_cast<std::size_t>(j)];
+    inductance(j) = d.inductance_H;
+    viscous(j) = d.viscous_friction;
+    coulomb(j) = d.coulomb_friction;
+    current_noise(j) = d.current_noise_A_rms;
+  }
+  f.joint4("inductance_H", inductance, 0.0, 0.1);
+  f.joint4("viscous_friction", viscous, 0.0, 100.0);
+  f.joint4("coulomb_friction", coulomb, 0.0, 100.0);
+  f.joint4("current_noise_A", current_noise, 0.0, 1.0);
+  for (int j = 0; j < 4; ++j) {
+    auto& d = p.drives[static_cast<std::size_t>(j)];
+    d.inductance_H = inductance(j);
+    d.viscous_friction = viscous(j);
+    d.coulomb_friction = coulomb(j);
+    d.current_noise_A_rms = current_noise(j);
+  }
+  f.number("max_substep_s", p.max_substep_s, 1e-7, 1e-3);
+  f.finish();
+}
+
+void read_organ(const std::string& file, TomlFields& f, Scenario& s, std::optional<ScenarioError>& error) {
+  auto& o = s.plant.organ;
+  std::string contact = "kelvin_voigt";
+  f.choice("contact", contact, {"kelvin_voigt", "hunt_crossley", "none"});
+  s.organ_placement.present = contact != "none";
+  o.law = contact == "hunt_crossley" ? ContactLaw::kHuntCrossley : ContactLaw::kKelvinVoigt;
+  f.number("stiffness", o.stiffness, 0.0, 1e7);
+  f.number("damping", o.damping, 0.0, 1e5);
+  f.number("exponent", o.exponent, 1.0, 3.0);
+  f.number("initial_indentation_m", s.organ_placement.initial_indentation_m, -0.2, 0.05);
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  f.vec3("normal", normal, -kInf, kInf);
+  if (!f.failed() && normal != Eigen::Vector3d::Zero()) {
+    if (normal.norm() < 1e-9) return f.fail("normal", "must not be the zero vector");
+    s.organ_placement.normal_along_instrument = false;
+    s.organ_placement.normal = normal.normalized();
+  }
+  f.number("tangential_stiffness", o.tangential_stiffness, 0.0, 1e7);
+  f.number("friction_coefficient", o.friction_coefficient, 0.0, 100.0);
+  f.number("lateral_damping", o.lateral_damping, 0.0, 1e5);
+  if (const toml::array* motion = f.table_array("motion")) {
+    double previous = -1.0;
+    for (std::size_t i = 0; i < motion->size() && !error; ++i) {
+      TomlFields m(file, *(*motion)[i].as_table(), fmt::format("organ.motion[{}]", i + 1), error);
+      OrganMotionPoint pt;
+      pt.t_s = -1.0;
+      m.number("t_s", pt.t_s, 0.0, kInf);
+      m.number("offset_m", pt.offset_m, -0.5, 0.5);
+      m.finish();
+      if (m.failed()) return;
+      if (pt.t_s < 0.0) return m.fail("t_s", "missing: the time of this point (s)");
+      if (pt.t_s <= previous) return m.fail("t_s", "points must be in increasing time order");
+      previous = pt.t_s;
+      s.organ_motion.push_back(pt);
+    }
+  }
+  f.finish();
+}
+
+void read_surgeon(const std::string& file, TomlFields& f, Scenario& s, std::optional<ScenarioError>& error) {
+  auto& h = s.plant.surgeon;
+  f.number("stiffness_N_per_m", h.stiffness_N_per_m, 0.0, 1e6);
+  f.number("damping_Ns_per_m", h.damping_Ns_per_m, 0.0, 1e4);
+  f.number("mass_kg", h.mass_kg, 0.0, 5.0);
+  f.vec3("push_N", h.push_N, -50.0, 50.0);
+  f.number("push_axial_N", s.push_axial_N, -50.0, 50.0);
+  f.number("tremor_rms_m", h.tremor_rms_m, 0.0, 0.005);
+  f.number("tremor_frequency_Hz", h.tremor_frequency_Hz, 0.1, 100.0);
+  f.boolean("tremor_along_instrument", s.tremor_along_instrument);
+  Eigen::Vector3d direction = h.tremor_direction;
+  f.vec3("tremor_direction", direction, -kInf, kInf);
+  if (!f.failed()) {
+    if (direction.norm() < 1e-9) return f.fail("tremor_direction", "must not be the zero vector");
+    h.tremor_direction = direction.normalized();
+  }
+  if (const toml::array* waypoints = f.table_array("waypoints")) {
+    double previous = -1.0;
+    for (std::size_t i = 0; i < waypoints->size() && !error; ++i) {
+      TomlFields w(file, *(*waypoints)[i].as_table(), fmt::format("surgeon.waypoints[{}]", i + 1), error);
+      HandWaypointSpec pt;
+      pt.t_s = -1.0;
+      w.number("t_s", pt.t_s, 0.0, kInf);
+      w.vec3("offset_m", pt.offset_m, -0.5, 0.5);
+      w.number("axial_m", pt.axial_m, -0.5, 0.5);
+      w.finish();
+      if (w.failed()) return;
+      if (pt.t_s < 0.0) return w.fail("t_s", "missing: the time the hand reaches this point (s)");
+      if (pt.t_s <= previous) return w.fail("t_s", "waypoints must be in increasing time order");
+      previous = pt.t_s;
+      s.hand_waypoints.push_back(pt);
+    }
+  }
+  f.finish();
+}
+
+ScenarioOrError parse(const toml::table& doc, const std::string& file) {
+  std::optional<ScenarioError> error;
+  Scenario s;
+  s.source = file;
+  s.law = law::reference_rcm_params();
+  TomlFields root(file, doc, "", error);
+
+  if (const toml::table* t = root.table("scenario")) {
+    TomlFields f(file, *t, "scenario", error);
+    f.text("name", s.name);
+    f.text("description", s.description);
+    f.number("duration_s", s.duration_s, 1e-3, 3600.0);
+    f.number("output_rate_Hz", s.output_rate_Hz, 1.0, 40000.0);
+    f.integer("seed", s.seed, 0, std::numeric_limits<std::uint64_t>::max());
+    f.number("steady_window_s", s.steady_window_s, 0.01, 600.0);
+    f.finish();
+  }
+  if (const toml::table* t = root.table("controller")) {
+    TomlFields f(file, *t, "controller", error);
+    f.number("control_rate_Hz", s.law.config.control_rate_Hz, 500.0, 40000.0);
+    f.number("velocity_cutoff_Hz", s.law.config.velocity_cutoff_Hz, 1.0, 10000.0);
+    f.finish();
+    s.law.config.tick_rate_Hz = s.law.config.control_rate_Hz;
+  }
+  int gains_line = 0;
+  if (const toml::table* t = root.table("gains")) {
+    TomlFields f(file, *t, "gains", error);
+    gains_line = f.line();
+    read_gains(f, s.law.gains);
+  }
+  // The plant starts from the reference plant for these controller figures; [plant] overrides it.
+  s.plant = reference_plant(s.law);
+  const toml::table* plant = root.table("plant");
+  if (plant) {
+    TomlFields f(file, *plant, "plant", error);
+    read_plant(f, s);
+  }
+  if (const toml::table* t = root.table("organ")) {
+    TomlFields f(file, *t, "organ", error);
+    read_organ(file, f, s, error);
+  }
+  if (const toml::table* t = root.table("surgeon")) {
+    TomlFields f(file, *t, "surgeon", error);
+    read_surgeon(file, f, s, error);
+  }
+  std::vector<BetaChange> changes;
+  if (const toml::array* a = root.table_array("beta_schedule"))
+    read_beta_schedule(file, *a, static_cast<double>(s.law.gains.beta), s.duration_s, changes, error);
+  root.finish();
+  if (error) return *error;
+
+  // Checks across tables.
+  const double rate = static_cast<double>(s.law.config.control_rate_Hz);
+  const double per_row = rate / s.output_rate_Hz;
+  if (s.output_rate_Hz > rate || std::fabs(per_row - std::round(per_row)) > 1e-9)
+    return ScenarioError{file, 0, "scenario.output_rate_Hz",
+                         fmt::format("{:g} Hz must divide the control rate ({:g} Hz)", s.output_rate_Hz, rate)};
+  if (const law::ParamError e = law::validate(s.law))
+    return ScenarioError{file, gains_line, e.joint >= 0 ? fmt::format("{}[{}]", e.name, e.joint + 1) : e.name,
+                         fmt::format("the law refuses the set: {}", law::describe(e.code))};
+  s.beta = BetaSchedule(static_cast<double>(s.law.gains.beta), std::move(changes));
+  return s;
+}
+
+}  // namespace
+
+ScenarioOrError parse_scenario(const std::string& text, const std::string& name) {
+  toml::table doc;
+  try {
+    doc = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    return ScenarioError{name, static_cast<int>(e.source().begin.line), "",
+                         fmt::format("not valid TOML (column {}): {}", e.source().begin.column, e.description())};
+  }
+  return parse(doc, name);
+}
+
+ScenarioOrError load_scenario_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return ScenarioError{path, 0, "", "cannot open the file"};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), path);
+}
+
+}  // namespace comanip::sim

@@ -1,0 +1,151 @@
+// Scenario files: what a user writes either loads as meant or is refused with the file, the line
+// and the key; and the shipped scenarios all load and pass the passivity gate.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <variant>
+
+#include "firmware/law/rcm_law.hpp"
+#include "sim_host/runner/passivity_gate.hpp"
+#include "sim_host/runner/plant_setup.hpp"
+#include "sim_host/scenario/scenario_file.hpp"
+
+namespace {
+
+using namespace comanip::sim;
+
+ScenarioError error_of(const std::string& text) {
+  auto r = parse_scenario(text, "test.toml");
+  if (std::holds_alternative<Scenario>(r)) {
+    ADD_FAILURE() << "accepted:\n" << text;
+    return {};
+  }
+  return std::get<ScenarioError>(r);
+}
+
+Scenario scenario_of(const std::string& text) {
+  auto r = parse_scenario(text, "test.toml");
+  if (const auto* e = std::get_if<ScenarioError>(&r)) {
+    ADD_FAILURE() << e->text();
+    return {};
+  }
+  return std::get<Scenario>(r);
+}
+
+void expect_error(const std::string& text, int line, const std::string& key, const std::string& message) {
+  const ScenarioError e = error_of(text);
+  EXPECT_EQ(e.file, "test.toml");
+  EXPECT_EQ(e.line, line) << e.text();
+  EXPECT_EQ(e.key, key) << e.text();
+  EXPECT_NE(e.message.find(message), std::string::npos) << e.text();
+}
+
+TEST(ScenarioFile, ShippedScenariosLoadAndPassTheGate) {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(COMANIP_SCENARIO_DIR)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++n;
+    auto r = load_scenario_file(entry.path().string());
+    if (const auto* e = std::get_if<ScenarioError>(&r)) {
+      ADD_FAILURE() << e->text();
+      continue;
+    }
+    EXPECT_TRUE(passivity_verdict(std::get<Scenario>(r)).passive) << entry.path();
+  }
+  EXPECT_GE(n, 5);  // the paper's, free space, stiff wall, contact loss, tremor
+}
+
+TEST(ScenarioFile, EmptyFileIsTheReferenceSet) {
+  const Scenario s = scenario_of("");
+  const auto ref = comanip::law::reference_rcm_params();
+  EXPECT_EQ(s.law.gains.kp, ref.gains.kp);
+  EXPECT_EQ(s.law.gains.damping, ref.gains.damping);
+  EXPECT_EQ(s.beta.initial(), static_cast<double>(ref.gains.beta));
+  EXPECT_TRUE(s.beta.changes().empty());
+  EXPECT_EQ(s.output_rate_Hz, 1000.0);
+}
+
+TEST(ScenarioFile, PerJointValuesBroadcastOrList) {
+  const Scenario s = scenario_of("[gains]\nkp = 2\ndamping = [1, 2, 0.5, 30]\n");
+  for (std::size_t j = 0; j < 4; ++j) EXPECT_EQ(s.law.gains.kp[j], 2.0f);
+  EXPECT_EQ(s.law.gains.damping[2], 0.5f);
+  EXPECT_EQ(s.law.gains.damping[3], 30.0f);
+}
+
+TEST(ScenarioFile, BetaScheduleStepsAndRamps) {
+  const Scenario s = scenario_of(
+      "[scenario]\nduration_s = 10\n[gains]\nbeta = 1\n"
+      "[[beta_schedule]]\nt_s = 2\nbeta = 0.5\n"
+      "[[beta_schedule]]\nt_s = 5\nbeta = 0.25\nramp_s = 2\n");
+  EXPECT_EQ(s.beta.at(1.999), 1.0);
+  EXPECT_EQ(s.beta.at(2.0), 0.5);
+  EXPECT_DOUBLE_EQ(s.beta.at(6.0), 0.5 + (0.25 - 0.5) * 0.5);  // halfway through the ramp
+  EXPECT_EQ(s.beta.at(7.0), 0.25);
+}
+
+TEST(ScenarioFile, UnknownKeysAreRefusedWithWhereAndWhat) {
+  expect_error("[organ]\nstiffness = 100\nstifness = 200\n", 3, "organ.stifness", "unknown key (known here: contact,");
+  expect_error("\n[organs]\nstiffness = 100\n", 2, "organs", "unknown key");
+  expect_error("[surgeon]\n[[surgeon.waypoints]]\nt_s = 1\noffset = [0, 0, 0]\n", 4, "surgeon.waypoints[1].offset",
+               "unknown key");
+}
+
+TEST(ScenarioFile, WrongTypesAndRanges) {
+  expect_error("[organ]\nstiffness = \"soft\"\n", 2, "organ.stiffness", "expected a number");
+  expect_error("[gains]\nbeta = 1.5\n", 2, "gains.beta", "1.5 is out of range [0.01, 1]");
+  expect_error("[gains]\ndamping = [1, 2, 3]\n", 2, "gains.damping", "a list of 4 numbers");
+  expect_error("[gains]\nkp = [1, 2, \"x\", 4]\n", 2, "gains.kp", "joint 3: expected a number");
+  expect_error("[organ]\ncontact = \"jelly\"\n", 2, "organ.contact", "\"jelly\" is not one of");
+  expect_error("[plant]\ninitial_q = [0, 0.2, 0, -0.01]\n", 2, "plant.initial_q", "joint 4: -0.01 is out of range");
+  expect_error("[scenario]\nseed = -1\n", 2, "scenario.seed", "out of range");
+  expect_error("[surgeon]\ntremor_direction = [0, 0, 0]\n", 2, "surgeon.tremor_direction", "zero vector");
+  expect_error("organ = 3\n", 1, "organ", "expected a table");
+}
+
+TEST(ScenarioFile, ScheduleOrderAndSpan) {
+  expect_error("[scenario]\nduration_s = 5\n[[beta_schedule]]\nt_s = 6\nbeta = 0.5\n", 4, "beta_schedule[1].t_s",
+               "not before the end of the run");
+  expect_error("[[beta_schedule]]\nt_s = 2\nbeta = 0.5\nramp_s = 2\n[[beta_schedule]]\nt_s = 3\nbeta = 0.4\n", 6,
+               "beta_schedule[2].t_s", "before the previous change has ended");
+  expect_error("[[beta_schedule]]\nbeta = 0.5\n", 1, "beta_schedule[1].t_s", "missing");
+  expect_error("[organ]\n[[organ.motion]]\nt_s = 2\n[[organ.motion]]\nt_s = 1\n", 5, "organ.motion[2].t_s",
+               "increasing time order");
+}
+
+TEST(ScenarioFile, SetsTheLawRefusesAsAWhole) {
+  // Each value in range alone, but G's cutoff above a twentieth of the control rate (the law's
+  // rule: the discrete filter would no longer be a filter).
+  expect_error("[controller]\ncontrol_rate_Hz = 1000\n[gains]\nfilter_cutoff = 100\n", 3, "filter_cutoff[1]",
+               "the law refuses the set");
+  expect_error("[scenario]\noutput_rate_Hz = 3000\n", 0, "scenario.output_rate_Hz", "must divide the control rate");
+}
+
+TEST(ScenarioFile, SyntaxErrorsAndMissingFiles) {
+  const ScenarioError e = error_of("[gains]\nbeta = = 1\n");
+  EXPECT_EQ(e.line, 2);
+  EXPECT_NE(e.message.find("not valid TOML"), std::string::npos);
+  auto r = load_scenario_file("/no/such/scenario.toml");
+  ASSERT_TRUE(std::holds_alternative<ScenarioError>(r));
+  EXPECT_NE(std::get<ScenarioError>(r).text().find("/no/such/scenario.toml: cannot open"), std::string::npos);
+}
+
+// Placement relative to the instrument: the tip starts `initial_indentation_m` below a surface
+// facing back up the instrument, and an axial waypoint moves the hand along the instrument.
+TEST(ScenarioFile, PlacementIsRelativeToTheInstrument) {
+  const Scenario s = scenario_of(
+      "[organ]\ninitial_indentation_m = 0.002\n[surgeon]\npush_axial_N = 1.5\n"
+      "[[surgeon.waypoints]]\nt_s = 1\noffset_m = [0.01, 0, 0]\naxial_m = 0.003\n");
+  const PlantSetup setup = resolve_plant(s);
+  const RcmPlant plant(setup.params, s.initial_q);
+  const Eigen::Vector3d axis = (plant.tip_m() - plant.handle_start_m()).normalized();
+  const auto& organ = setup.params.organ;
+  EXPECT_LT((organ.outward_normal + axis).norm(), 1e-12);
+  EXPECT_NEAR((organ.surface_point_m - plant.tip_m()).dot(organ.outward_normal), 0.002, 1e-12);
+  const auto& w = setup.params.surgeon.waypoints;
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_LT((w[0].offset_m - (Eigen::Vector3d(0.01, 0, 0) + 0.003 * axis)).norm(), 1e-12);
+  EXPECT_LT((setup.params.surgeon.push_N - 1.5 * axis).norm(), 1e-12);
+}
+
+}  // namespace
