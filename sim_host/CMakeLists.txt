@@ -36,15 +36,6 @@ add_executable(comanip-sim app/comanip_sim.cpp)
 target_link_libraries(comanip-sim PRIVATE comanip_runner CLI11::CLI11)
 comanip_warnings(comanip-sim)
 
-# The first, simpler plant: still used by the core demo and the first loop tests (to retire).
-add_library(comanip_minimal_plant STATIC minimal_plant/minimal_plant.cpp minimal_plant/loop_rig.cpp)
-target_link_libraries(comanip_minimal_plant PUBLIC comanip_firmware)
-comanip_warnings(comanip_minimal_plant)
-
-add_executable(comanip-core-demo core_demo/core_demo.cpp)
-target_link_libraries(comanip-core-demo PRIVATE comanip_minimal_plant CLI11::CLI11)
-comanip_warnings(comanip-core-demo)
-
 # The real-time factor benchmark (docs/simulation.md). Not a test: run it by hand.
 find_package(benchmark QUIET)
 if(benchmark_FOUND)

@@ -4,8 +4,7 @@
 
 namespace comanip::sim {
 
-namespace {
-FtSensorDeviceParams device_of(const sensing::FtSensorConfig& c) {
+FtSensorDeviceParams sensor_device_for(const sensing::FtSensorConfig& c) {
   FtSensorDeviceParams d;
   d.calibration = c.calibration.cast<double>();
   d.offset_V = c.bias_V.cast<double>();
@@ -15,7 +14,6 @@ FtSensorDeviceParams device_of(const sensing::FtSensorConfig& c) {
   d.full_scale_counts = c.adc_full_scale_counts;
   return d;
 }
-}  // namespace
 
 RcmPlantParams reference_plant(const law::RcmParams& controller) {
   const auto& c = controller.config;
@@ -54,8 +52,8 @@ RcmPlantParams reference_plant(const law::RcmParams& controller) {
   p.drives[3].coulomb_friction = 0.1;
   p.bus_V = 24.0;
   p.bus_volts_per_count = static_cast<double>(c.bus_volts_per_count);
-  p.sensor1 = device_of(c.sensor1);
-  p.sensor2 = device_of(c.sensor2);
+  p.sensor1 = sensor_device_for(c.sensor1);
+  p.sensor2 = sensor_device_for(c.sensor2);
   return p;
 }
 

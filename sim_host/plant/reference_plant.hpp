@@ -10,4 +10,8 @@ namespace comanip::sim {
 
 RcmPlantParams reference_plant(const law::RcmParams& controller);
 
+// The physical sensor the firmware's configuration describes (calibration, offsets, carried
+// body), without noise: what the firmware would read from a perfect instance of it.
+FtSensorDeviceParams sensor_device_for(const sensing::FtSensorConfig& c);
+
 }  // namespace comanip::sim

@@ -6,3 +6,26 @@ comanip_test(test_scenario_file unit scenario_file_test.cpp)
 target_link_libraries(test_scenario_file PRIVATE comanip_runner)
 target_compile_definitions(test_scenario_file PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 comanip_test(test_signal_analysis unit signal_analysis_test.cpp)
+
+# comanip-sim's command line: exit codes (sim_host/app/exit_codes.hpp) and what it says.
+set(sim_check ${PROJECT_SOURCE_DIR}/host_tools/passivity/check_exit.cmake)
+set(sim_data ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+function(sim_cli_test name expect regex)
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:comanip-sim> "-DARGS=${ARGN}" -DEXPECT=${expect} "-DREGEX=${regex}"
+                   -P ${sim_check})
+  set_tests_properties(${name} PROPERTIES LABELS unit)
+endfunction()
+sim_cli_test(sim_cli_check_paper 0 "gains: PASSIVE" check ${PROJECT_SOURCE_DIR}/scenarios/paper_beta_switch.toml)
+sim_cli_test(sim_cli_misspelt_key 2 "misspelt_key.toml:4: key 'organ.stifness': unknown key" run ${sim_data}/misspelt_key.toml)
+sim_cli_test(sim_cli_missing_file 2 "no_such.toml: cannot open the file" run ${sim_data}/no_such.toml)
+sim_cli_test(sim_cli_gate_refuses 3 "passivity gate refuses these gains:.*Y_u \\(surgeon port\\) not passive"
+             run ${sim_data}/not_passive.toml --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_np)
+sim_cli_test(sim_cli_gate_override 0 "gains: NOT PASSIVE"
+             run ${sim_data}/not_passive.toml --allow-non-passive --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_np)
+sim_cli_test(sim_cli_run 0 "beta changes.*signals: .*signals.csv\nsummary: .*summary.json\nplots: .*fig5_beta.png"
+             run ${sim_data}/short.toml --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_run)
+sim_cli_test(sim_cli_sweep 0 "4 points on 2 threads.*bounded.*sweep.csv"
+             sweep ${sim_data}/short.toml --stiffness 100,1e4 --beta 1,0.5 -j 2 --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_sweep)
+sim_cli_test(sim_cli_bad_option 2 "" run ${sim_data}/short.toml --no-such-option)
+sim_cli_test(sim_cli_bad_beta 2 "beta" sweep ${sim_data}/short.toml --beta 1.5)

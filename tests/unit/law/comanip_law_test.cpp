@@ -7,8 +7,9 @@
 #include <vector>
 
 #include "firmware/law/rcm_law.hpp"
-#include "sim_host/minimal_plant/loop_rig.hpp"
-#include "sim_host/minimal_plant/sensor_model.hpp"
+#include "sim_host/plant/ft_sensor_device.hpp"
+#include "sim_host/plant/rcm_plant.hpp"
+#include "sim_host/plant/reference_plant.hpp"
 
 using namespace comanip;
 using law::RcmLaw;
@@ -28,9 +29,13 @@ RcmParams massless_params() {
   return p;
 }
 
-sim::SensorTruth truth(const sensing::FtSensorConfig& c) {
-  return {c.calibration, c.bias_V, c.volts_per_count, c.carried_mass_kg, c.carried_com_m,
-          c.adc_full_scale_counts};
+// The physical sensor the configuration describes, noiseless: the simulator's device model,
+// written from the physics (weight of the carried body, inverse calibration, ADC), not from the
+// firmware's pipeline.
+sensing::GaugeCounts sensor_counts(const sensing::FtSensorConfig& c, const Eigen::Matrix<double, 6, 1>& external_r,
+                                   const Eigen::Matrix3d& R, const Eigen::Vector3d& g) {
+  sim::GaussianNoise unused(1);
+  return sim::FtSensorDevice(sim::sensor_device_for(c)).counts(external_r, R, g, unused);
 }
 
 // A sample at pose kQ0 (encoders at zero counts), the given wrenches on the instrument (in F_r:
@@ -41,8 +46,8 @@ law::RawSample<4> sample_with(const RcmParams& p, const Eigen::Matrix<double, 6,
   const auto k = arm.kinematics(kQ0.cast<double>());
   const Eigen::Vector3d g = p.config.arm.gravity_mps2.cast<double>();
   law::RawSample<4> s;
-  s.sensor1_counts = sim::sensor_counts(truth(p.config.sensor1), organ_O1, k.R_sensor1, g);
-  s.sensor2_counts = sim::sensor_counts(truth(p.config.sensor2), surgeon_O2, k.R_sensor2, g);
+  s.sensor1_counts = sensor_counts(p.config.sensor1, organ_O1, k.R_sensor1, g);
+  s.sensor2_counts = sensor_counts(p.config.sensor2, surgeon_O2, k.R_sensor2, g);
   s.motor_current_counts.fill(2048);
   s.bus_voltage_counts = static_cast<std::uint16_t>(std::lround(24.0 / static_cast<double>(p.config.bus_volts_per_count)));
   s.tick = tick;
@@ -251,15 +256,18 @@ TEST(ComanipLaw, OrganForceCeilingLimitsTheCommandedForce) {
 }
 
 // The fixed-point build of the per-joint path against float, on the same 2 s of samples recorded
-// from a closed loop (surgeon pushing into a spring organ). Bound on the duty: 2e-4, i.e. the
-// 2e-4 N·m of the joint-channel test through R/(N k_t V_bus) ≤ 1.
+// from a closed loop (surgeon pushing into a spring organ, the simulator's plant). Bound on the
+// duty: 2e-4, i.e. the 2e-4 N·m of the joint-channel test through R/(N k_t V_bus) ≤ 1.
 TEST(ComanipLaw, FixedPointBuildTracksFloat) {
   const auto p = law::reference_rcm_params();
-  auto plant = sim::plant_for(p);
-  const sim::Vec4d q0 = kQ0.cast<double>();
-  plant.organ_rest_point_m = arm::RcmArm4<double>(plant.arm).kinematics(q0).tip_m;
-  plant.surgeon_wrench << 0.4, -0.3, -1.5, 0.01, 0.004, 0.006;
-  sim::MinimalPlant world(plant, q0);
+  auto pp = sim::reference_plant(p);
+  const Eigen::Vector4d q0 = kQ0.cast<double>();
+  pp.surgeon.stiffness_N_per_m = pp.surgeon.damping_Ns_per_m = pp.surgeon.mass_kg = 0.0;
+  pp.surgeon.push_N = Eigen::Vector3d(0.4, -0.3, -1.5);
+  pp.organ.stiffness = 800.0;
+  sim::RcmPlant world(pp, q0);
+  world.organ().params().surface_point_m = world.tip_m();
+  world.organ().params().outward_normal = (world.handle_start_m() - world.tip_m()).normalized();
   RcmLaw lf;
   law::RcmLawFixed lq;
   const auto first = world.sample(0);
@@ -270,6 +278,7 @@ TEST(ComanipLaw, FixedPointBuildTracksFloat) {
   lf.reset(first, kQ0);
   lq.reset(first, kQ0);
   float worst_duty = 0.0f, worst_tau = 0.0f;
+  std::array<float, 4> applied{};
   for (std::uint32_t k = 1; k <= 20000; ++k) {
     const auto s = world.sample(k);
     const auto a = lf.step(s);
@@ -278,7 +287,8 @@ TEST(ComanipLaw, FixedPointBuildTracksFloat) {
       worst_duty = std::fmax(worst_duty, std::fabs(a.duty[j] - b.duty[j]));
       worst_tau = std::fmax(worst_tau, std::fabs(a.telemetry.tau[j] - b.telemetry.tau[j]));
     }
-    world.step(a.duty, 1e-4);
+    world.step(applied, 1e-4);  // one period of actuation delay, as on the board
+    applied = a.duty;
   }
   std::printf("fixed vs float law over 2 s: worst |Δduty| %.3g, worst |Δτ| %.3g\n",
               static_cast<double>(worst_duty), static_cast<double>(worst_tau));
