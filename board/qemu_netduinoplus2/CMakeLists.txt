@@ -3,6 +3,8 @@
 #                                   synthetic inputs, output on USART1, exit through semihosting
 #                                   (+ .bin, .map, and the product's memory budget check)
 #   comanip_qemu_bench.elf          instruction count of one control step (docs/target-benchmarks.md)
+#   comanip_qemu_passivity_bench.elf  instruction count and stack of one passivity check
+#                                   (docs/passivity.md §6)
 # The target tests (tests/target, label `target`) run them in QEMU from the host tree.
 include(${PROJECT_SOURCE_DIR}/cmake/comanip_qemu.cmake)
 
@@ -37,6 +39,11 @@ target_compile_definitions(${image} PRIVATE COMANIP_QEMU_STEPS=${COMANIP_QEMU_ST
 comanip_qemu_image(comanip_qemu_bench SOURCES bench_main.cpp FAULT_LATCH semihosted)
 target_compile_definitions(comanip_qemu_bench PRIVATE
   COMANIP_STEP_INSTRUCTION_LIMIT=${COMANIP_STEP_INSTRUCTION_LIMIT})
+
+# Instruction count, stack and verdicts of one passivity check (firmware/passivity/, the gate a
+# parameter write goes through) on the board grid, docs/passivity.md §6. Linked like the board's
+# images, without a heap: the check must not need malloc.
+comanip_qemu_image(comanip_qemu_passivity_bench SOURCES bench_passivity_main.cpp FAULT_LATCH semihosted)
 
 # The emulated image against the product's budget (64 KB flash, 32 KB RAM): it carries the
 # product's code plus USART1, SysTick and formatting.

@@ -7,6 +7,7 @@
 // Every term is written out for this structure rather than computed by a general recursive
 // algorithm: it is what keeps one control step within the instruction budget of the board.
 #include <Eigen/Core>
+#include <cmath>
 
 #include "firmware/arm/rcm_arm_params.hpp"
 #include "firmware/math/geometry.hpp"
@@ -144,44 +145,73 @@ class RcmArm4 {
     return c;
   }
 
-  // M(q) = Σ_b m_b J_vbᵀ J_vb + J_ωbᵀ I_b J_ωb (not used in the interrupt: the passivity analysis
-  // and the tests use it).
+  // M(q) = Σ_b m_b J_vbᵀ J_vb + J_ωbᵀ I_b J_ωb, written out for this structure (not used in the
+  // interrupt: the passivity analysis and the tests use it). In the cradle frame u1 = (0, −s, −c),
+  // u2 = x, a = z with φ = q2 + θ0, s = sin φ, c = cos φ; body 2's COM p = (p_x, p_y, p_z) and
+  // principal inertias (I_x, I_y, I_z); bodies 3, 4 axisymmetric with COMs d3 a and ρ a,
+  // ρ = q4 + d4 (d4 = insertion_com_from_tip_m); I∥ = I∥3 + I∥4, I⊥ = I⊥3 + I⊥4:
+  //   M11 = J1 + m2 p_x² + I⊥ + A_s s² + A_c c² + A_sc s c
+  //         A_s = m2 p_z² + I_y + m3 d3² + m4 ρ²,  A_c = m2 p_y² + I_z + I∥ − I⊥,  A_sc = −2 m2 p_y p_z
+  //   M22 = m2 (p_y² + p_z²) + I_x + m3 d3² + m4 ρ² + I⊥
+  //   M33 = I∥,  M44 = m4
+  //   M12 = m2 p_x (s p_y + c p_z),  M13 = −I∥ c,  M14 = M23 = M24 = M34 = 0
+  // (u2 ⊥ a and u1 ⊥ u2 make the other products vanish; tests/unit/arm check M against the bodies'
+  // kinetic energy). So M depends on q2 and, through ρ² only, on q4 — not on q1 or q3 — and its
+  // zeros are exact, which the passivity analysis uses (docs/passivity.md §3.5).
   JointMatrix inertia(const JointVector& q) const {
-    const Kinematics k = kinematics(q);
-    const Vec3& a = k.axis;
-    using Jac3 = Eigen::Matrix<S, 3, 4>;
+    const InertiaTerms t = inertia_terms(q(3) + p_.insertion_com_from_tip_m);
+    const S phi = q(1) + p_.pitch_tilt_rad;
+    const S s = std::sin(phi), c = std::cos(phi);
     JointMatrix M = JointMatrix::Zero();
-    M(0, 0) += p_.yaw_inertia_kgm2;
-    auto add_body = [&M](S mass, const Jac3& Jv, const Mat3& I, const Jac3& Jw) {
-      M += mass * Jv.transpose() * Jv + Jw.transpose() * I * Jw;
-    };
-    {
-      const Vec3 p2 = k.R_pitch * p_.pitch_com_m;
-      Jac3 Jv, Jw;
-      Jv << k.u1.cross(p2), k.u2.cross(p2), Vec3::Zero(), Vec3::Zero();
-      Jw << k.u1, k.u2, Vec3::Zero(), Vec3::Zero();
-      add_body(p_.pitch_mass_kg, Jv,
-               k.R_pitch * p_.pitch_inertia_kgm2.asDiagonal() * k.R_pitch.transpose(), Jw);
-    }
-    {
-      const Vec3 p3 = p_.roll_com_on_axis_m * a;
-      Jac3 Jv, Jw;
-      Jv << k.u1.cross(p3), k.u2.cross(p3), Vec3::Zero(), Vec3::Zero();
-      Jw << k.u1, k.u2, a, Vec3::Zero();
-      add_body(p_.roll_mass_kg, Jv,
-               axisymmetric_inertia(a, p_.roll_inertia_perp_kgm2, p_.roll_inertia_axial_kgm2), Jw);
-    }
-    {
-      const Vec3 p4 = (k.insertion_m + p_.insertion_com_from_tip_m) * a;
-      Jac3 Jv, Jw;
-      Jv << k.u1.cross(p4), k.u2.cross(p4), Vec3::Zero(), a;
-      Jw << k.u1, k.u2, a, Vec3::Zero();
-      add_body(p_.insertion_mass_kg, Jv,
-               axisymmetric_inertia(a, p_.insertion_inertia_perp_kgm2,
-                                    p_.insertion_inertia_axial_kgm2),
-               Jw);
-    }
+    M(0, 0) = t.m11_const + t.a_s * s * s + t.a_c * c * c + t.a_sc * s * c;
+    M(1, 1) = t.m22;
+    M(2, 2) = t.axial;
+    M(3, 3) = p_.insertion_mass_kg;
+    M(0, 1) = M(1, 0) = t.m12_amplitude_y * s + t.m12_amplitude_z * c;
+    M(0, 2) = M(2, 0) = -t.axial * c;
     return M;
+  }
+
+  // Bounds over the joint ranges (params().joint_min/max) of the second derivatives of M in q2 and
+  // q4, entrywise: what the passivity analysis needs to bound M between the configurations of its
+  // grid (linear interpolation over a step h errs by at most h²/8 · max|f''|). From the closed
+  // form above, with ρ² over its range:
+  //   ∂²M11/∂q2² = 2(A_s − A_c) cos 2φ − 2 A_sc sin 2φ   → ≤ 2 √((A_s − A_c)² + A_sc²)
+  //   ∂²M12/∂q2² = −M12                                → ≤ m2 |p_x| √(p_y² + p_z²)
+  //   ∂²M13/∂q2² = I∥ c                                → ≤ I∥
+  //   ∂²M11/∂q4² = 2 m4 s² ≤ 2 m4,  ∂²M22/∂q4² = 2 m4, every other entry 0.
+  struct InertiaCurvature {
+    JointMatrix pitch;      // |∂²M/∂q2²| ≤ pitch (entrywise)
+    JointMatrix insertion;  // |∂²M/∂q4²| ≤ insertion
+  };
+  InertiaCurvature inertia_curvature() const {
+    InertiaCurvature k{JointMatrix::Zero(), JointMatrix::Zero()};
+    const InsertionExtremes x = insertion_extremes();
+    for (const S q4 : {x.q4_min_rho2, x.q4_max_rho2}) {
+      const InertiaTerms t = inertia_terms(q4 + p_.insertion_com_from_tip_m);
+      const S d = t.a_s - t.a_c;
+      k.pitch(0, 0) = std::fmax(k.pitch(0, 0), S(2) * std::sqrt(d * d + t.a_sc * t.a_sc));
+    }
+    const Vec3& pc = p_.pitch_com_m;
+    k.pitch(0, 1) = k.pitch(1, 0) = p_.pitch_mass_kg * std::fabs(pc(0)) * std::sqrt(pc(1) * pc(1) + pc(2) * pc(2));
+    k.pitch(0, 2) = k.pitch(2, 0) = p_.roll_inertia_axial_kgm2 + p_.insertion_inertia_axial_kgm2;
+    k.insertion(0, 0) = k.insertion(1, 1) = S(2) * p_.insertion_mass_kg;
+    return k;
+  }
+
+  // M depends on q4 through ρ² = (q4 + d4)² only, affinely: the insertions of the range where ρ²
+  // is smallest and largest. At any q4 of the range, M(q2, q4) is a convex combination of
+  // M(q2, q4_min_rho2) and M(q2, q4_max_rho2), exactly.
+  struct InsertionExtremes {
+    S q4_min_rho2, q4_max_rho2;
+  };
+  InsertionExtremes insertion_extremes() const {
+    const S lo = p_.joint_min(3), hi = p_.joint_max(3), d4 = p_.insertion_com_from_tip_m;
+    const S r_lo = lo + d4, r_hi = hi + d4;
+    const S q4_max = r_lo * r_lo >= r_hi * r_hi ? lo : hi;
+    S q4_min = r_lo * r_lo <= r_hi * r_hi ? lo : hi;
+    if (r_lo < S(0) && r_hi > S(0)) q4_min = -d4;  // ρ changes sign inside the range: ρ² = 0
+    return {q4_min, q4_max};
   }
 
   // The centres of mass of bodies 2–4 in F_r, for energy checks (body 1's lies on the yaw axis).
@@ -195,14 +225,34 @@ class RcmArm4 {
   }
 
  private:
-  static Mat3 axisymmetric_inertia(const Vec3& a, S perp, S axial) {
-    return perp * Mat3::Identity() + (axial - perp) * a * a.transpose();
-  }
   // I α + ω × I ω for I = I⊥ 1 + (I∥ − I⊥) a aᵀ: ω × I ω = (I∥ − I⊥)(a·ω) ω × a.
   static Vec3 axisymmetric_torque(const Vec3& a, const Vec3& w, const Vec3& alpha, S perp,
                                   S axial) {
     const S delta = axial - perp;
     return perp * alpha + delta * a.dot(alpha) * a + delta * a.dot(w) * w.cross(a);
+  }
+
+  // The q2-independent factors of M's closed form at ρ = q4 + d4 (see inertia()).
+  struct InertiaTerms {
+    S m11_const, a_s, a_c, a_sc, m22, axial, m12_amplitude_y, m12_amplitude_z;
+  };
+  InertiaTerms inertia_terms(S rho) const {
+    const math::Vec3<S>& pc = p_.pitch_com_m;
+    const math::Vec3<S>& pi = p_.pitch_inertia_kgm2;
+    const S m2 = p_.pitch_mass_kg, m3 = p_.roll_mass_kg, m4 = p_.insertion_mass_kg;
+    const S d3 = p_.roll_com_on_axis_m;
+    const S perp = p_.roll_inertia_perp_kgm2 + p_.insertion_inertia_perp_kgm2;
+    const S axial = p_.roll_inertia_axial_kgm2 + p_.insertion_inertia_axial_kgm2;
+    InertiaTerms t;
+    t.m11_const = p_.yaw_inertia_kgm2 + m2 * pc(0) * pc(0) + perp;
+    t.a_s = m2 * pc(2) * pc(2) + pi(1) + m3 * d3 * d3 + m4 * rho * rho;
+    t.a_c = m2 * pc(1) * pc(1) + pi(2) + axial - perp;
+    t.a_sc = S(-2) * m2 * pc(1) * pc(2);
+    t.m22 = m2 * (pc(1) * pc(1) + pc(2) * pc(2)) + pi(0) + m3 * d3 * d3 + m4 * rho * rho + perp;
+    t.axial = axial;
+    t.m12_amplitude_y = m2 * pc(0) * pc(1);
+    t.m12_amplitude_z = m2 * pc(0) * pc(2);
+    return t;
   }
 
   Params p_{};

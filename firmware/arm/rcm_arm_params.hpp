@@ -49,13 +49,47 @@ struct RcmArmParams {
   S insertion_com_from_tip_m = S(-0.20);
   S insertion_inertia_perp_kgm2 = S(0.004);
   S insertion_inertia_axial_kgm2 = S(0.0001);
+
+  // --- workspace ----------------------------------------------------------------------------
+  // The joint ranges (rad ×3, m): what the arm may reach, and the workspace the passivity gate
+  // sweeps M(q) over (firmware/passivity/rcm_passivity.hpp). They must exclude both structural
+  // singularities: q4 = 0 (the tip at the fulcrum) and q2 + θ0 ∈ {0, π} (a ∥ u1: yaw and roll turn
+  // about one axis). See joint_range_error().
+  Eigen::Matrix<S, 4, 1> joint_min = Eigen::Matrix<S, 4, 1>(S(-0.6), S(-0.3), S(-3.14159265358979323846), S(0.02));
+  Eigen::Matrix<S, 4, 1> joint_max = Eigen::Matrix<S, 4, 1>(S(0.6), S(0.9), S(3.14159265358979323846), S(0.2));
 };
 
 }  // namespace comanip::arm
 
 namespace comanip::arm {
 
-// Nullptr if the parameters describe a physical arm, else the name of the first that does not.
+struct JointRangeError {
+  const char* what = nullptr;  // "arm.joint_min", "arm.joint_max" or "arm.joint_range"; nullptr: valid
+  int joint = -1;              // 0 … 3
+  explicit operator bool() const { return what != nullptr; }
+};
+
+// The joint ranges: finite, min < max on every joint, the insertion's min > 0 (q4 = 0 puts the tip
+// at the fulcrum, where J_v loses rank), and the pitch range inside (−θ0, π − θ0) (at q2 + θ0 = 0
+// or π the instrument axis is the yaw axis). Needs a valid pitch_tilt_rad (params_error checks it
+// first).
+template <class S>
+JointRangeError joint_range_error(const RcmArmParams<S>& p) {
+  using std::isfinite;
+  for (int j = 0; j < 4; ++j) {
+    if (!isfinite(p.joint_min(j))) return {"arm.joint_min", j};
+    if (!isfinite(p.joint_max(j))) return {"arm.joint_max", j};
+    if (!(p.joint_min(j) < p.joint_max(j))) return {"arm.joint_range", j};
+  }
+  if (!(p.joint_min(3) > S(0))) return {"arm.joint_min", 3};
+  const S pi = S(3.14159265358979323846);
+  if (!(p.joint_min(1) + p.pitch_tilt_rad > S(0))) return {"arm.joint_min", 1};
+  if (!(p.joint_max(1) + p.pitch_tilt_rad < pi)) return {"arm.joint_max", 1};
+  return {};
+}
+
+// Nullptr if the parameters describe a physical arm, else the name of the first that does not
+// (the joint ranges included: joint_range_error() says which joint).
 template <class S>
 const char* params_error(const RcmArmParams<S>& p) {
   using std::isfinite;
@@ -77,6 +111,7 @@ const char* params_error(const RcmArmParams<S>& p) {
       (p.pitch_inertia_kgm2.array() < S(0)).any())
     return "arm.pitch_body";
   if (!isfinite(p.roll_com_on_axis_m) || !isfinite(p.insertion_com_from_tip_m)) return "arm.com";
+  if (const JointRangeError e = joint_range_error(p)) return e.what;
   return nullptr;
 }
 
@@ -105,6 +140,8 @@ RcmArmParams<To> cast_params(const RcmArmParams<From>& p) {
   o.insertion_com_from_tip_m = static_cast<To>(p.insertion_com_from_tip_m);
   o.insertion_inertia_perp_kgm2 = static_cast<To>(p.insertion_inertia_perp_kgm2);
   o.insertion_inertia_axial_kgm2 = static_cast<To>(p.insertion_inertia_axial_kgm2);
+  o.joint_min = p.joint_min.template cast<To>();
+  o.joint_max = p.joint_max.template cast<To>();
   return o;
 }
 

@@ -232,9 +232,10 @@ SampledScalars<S> sampled_scalars(const SampledLoop<n, S>& sd, S omega) {
   const Cx delay(std::cos(dwT), -std::sin(dwT));
   SampledScalars<S> s;
   s.z_inv = z_inv;
-  s.hold = delay * one_minus * per_jwT;
+  const Cx difference = mul(one_minus, per_jwT);  // (1 − z⁻¹)/(jωT)
+  s.hold = mul(delay, difference);
   const S a = sd.velocity_alpha;
-  s.velocity = a * cinv(Cx(S(1), S(0)) - (S(1) - a) * z_inv) * one_minus * per_jwT;
+  s.velocity = a * mul(cinv(Cx(S(1), S(0)) - (S(1) - a) * z_inv), difference);
   s.integrator = sd.period_s * cinv(one_minus);
   return s;
 }
@@ -427,16 +428,15 @@ S two_port_margin(const LoopGains<n, S>& g, const Normaliser<n, S>& norm,
   const ComplexMatrix<n, S> Xu = continuous_e<n, S>(Port::kSurgeon, g, omega) * W.adjoint();
   const ComplexMatrix<n, S> Xe = continuous_e<n, S>(Port::kOrgan, g, omega) * W.adjoint();
   const ComplexMatrix<n, S> R = W + W.adjoint();
-  Big P;
-  P.template topLeftCorner<n, n>() = R + Xu + Xu.adjoint();
-  P.template topRightCorner<n, n>() = R + Xe + Xu.adjoint();
-  P.template bottomLeftCorner<n, n>() = R + Xu + Xe.adjoint();
-  P.template bottomRightCorner<n, n>() = R + Xe + Xe.adjoint();
+  // Block by block, Q_ab = L̃ P_ab L̃ᵀ (L̃ = √½ L⁻¹): n×n products only (an 2n×2n product would
+  // take Eigen's general matrix product, with its blocking buffers).
   const ComplexMatrix<n, S> Li = detail::to_complex<n, S>(norm.half_inverse_factor());
-  Big D = Big::Zero();
-  D.template topLeftCorner<n, n>() = Li;
-  D.template bottomRightCorner<n, n>() = Li;
-  const Big Q = D * P * D.transpose();
+  const ComplexMatrix<n, S> LiT = Li.transpose();
+  Big Q;
+  Q.template topLeftCorner<n, n>() = (Li * (R + Xu + Xu.adjoint()).eval()).eval() * LiT;
+  Q.template topRightCorner<n, n>() = (Li * (R + Xe + Xu.adjoint()).eval()).eval() * LiT;
+  Q.template bottomLeftCorner<n, n>() = (Li * (R + Xu + Xe.adjoint()).eval()).eval() * LiT;
+  Q.template bottomRightCorner<n, n>() = (Li * (R + Xe + Xe.adjoint()).eval()).eval() * LiT;
   return min_eigenvalue(Q);
 }
 

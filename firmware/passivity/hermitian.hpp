@@ -87,6 +87,17 @@ std::complex<T> mul_conj(const std::complex<T>& a, const std::complex<T>& b) {
   return {a.real() * b.real() + a.imag() * b.imag(), a.imag() * b.real() - a.real() * b.imag()};
 }
 
+// min and max by comparison: std::fmin/fmax are library calls on arm-none-eabi (newlib's, with
+// __fpclassifyf), a tenth of the check's time. A NaN in `x` is taken (so it shows), in `acc` kept.
+template <class T>
+T min_of(T acc, T x) {
+  return !(x >= acc) ? x : acc;
+}
+template <class T>
+T max_of(T acc, T x) {
+  return !(x <= acc) ? x : acc;
+}
+
 }  // namespace detail
 
 // A lower bound of the smallest eigenvalue (Gershgorin, with |z| ≤ |Re z| + |Im z|): cheap, and
@@ -104,7 +115,7 @@ typename detail::RealOf<typename Mat::Scalar>::type hermitian_eigenvalue_lower_b
       radius[static_cast<std::size_t>(j)] += r;
     }
   R lo = std::numeric_limits<R>::infinity();
-  for (int i = 0; i < n; ++i) lo = std::fmin(lo, detail::real_of(A(i, i)) - radius[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < n; ++i) lo = detail::min_of(lo, detail::real_of(A(i, i)) - radius[static_cast<std::size_t>(i)]);
   return lo;
 }
 
@@ -125,7 +136,7 @@ typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue(
   } else {
     constexpr std::size_t N = static_cast<std::size_t>(n);
     // Lower triangle into a full Hermitian working copy.
-    std::array<std::array<C, N>, N> a{};
+    std::array<std::array<C, N>, N> a;  // every entry written below
     for (int i = 0; i < n; ++i)
       for (int j = 0; j <= i; ++j) {
         a[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = A_in(i, j);
@@ -145,7 +156,7 @@ typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue(
       const R xn = std::sqrt(x2);
       const R ax0 = std::sqrt(head2);
       const C phase = ax0 > R(0) ? at(k + 1, k) / ax0 : C(R(1));
-      std::array<C, N> v{}, p{};
+      std::array<C, N> v, p;  // entries k+1 … n−1 used, all written
       const R inv_vn = R(1) / std::sqrt(R(2) * xn * (xn + ax0));
       v[static_cast<std::size_t>(k + 1)] = phase * (ax0 + xn) * inv_vn;
       for (int i = k + 2; i < n; ++i) v[static_cast<std::size_t>(i)] = at(i, k) * inv_vn;
@@ -170,8 +181,8 @@ typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue(
     // Scale to order one, so that the leading minors neither overflow nor underflow.
     R scale = R(0);
     for (int i = 0; i < n; ++i) {
-      scale = std::fmax(scale, std::fabs(d[static_cast<std::size_t>(i)]));
-      scale = std::fmax(scale, std::sqrt(e2[static_cast<std::size_t>(i)]));
+      scale = detail::max_of(scale, std::fabs(d[static_cast<std::size_t>(i)]));
+      scale = detail::max_of(scale, std::sqrt(e2[static_cast<std::size_t>(i)]));
     }
     if (!(scale > R(0))) return R(0);
     if (!std::isfinite(scale)) return std::numeric_limits<R>::quiet_NaN();
@@ -187,8 +198,8 @@ typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue(
     for (int i = 1; i < n; ++i) {
       const auto u = static_cast<std::size_t>(i);
       const R r = off[u - 1] + (i + 1 < n ? off[u] : R(0));
-      lo = std::fmin(lo, d[u] - r);
-      hi = std::fmin(hi, d[u]);
+      lo = detail::min_of(lo, d[u] - r);
+      hi = detail::min_of(hi, d[u]);
     }
     // Sturm: the number of sign changes of p_0 = 1, p_i = (d_i − λ)p_{i−1} − e²_{i−1} p_{i−2} is
     // the number of eigenvalues below λ (a zero takes the sign opposite to its predecessor's).
@@ -263,18 +274,18 @@ typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenpair(
         const C phc = detail::conj_of(ph);  // e^{−iφ}
         // A ← A U with U = D R = [[c, s], [−s e^{−iφ}, c e^{−iφ}]] (columns p, q) …
         for (int k = 0; k < n; ++k) {
-          const C akp = A(k, p), akq = A(k, q);
-          A(k, p) = c * akp - s * phc * akq;
-          A(k, q) = s * akp + c * phc * akq;
-          const C vkp = V(k, p), vkq = V(k, q);
-          V(k, p) = c * vkp - s * phc * vkq;
-          V(k, q) = s * vkp + c * phc * vkq;
+          const C akp = A(k, p), akq = detail::mul(phc, A(k, q));
+          A(k, p) = c * akp - s * akq;
+          A(k, q) = s * akp + c * akq;
+          const C vkp = V(k, p), vkq = detail::mul(phc, V(k, q));
+          V(k, p) = c * vkp - s * vkq;
+          V(k, q) = s * vkp + c * vkq;
         }
         // … then A ← Uᴴ A (rows p, q).
         for (int k = 0; k < n; ++k) {
-          const C apk = A(p, k), aqk = A(q, k);
-          A(p, k) = c * apk - s * ph * aqk;
-          A(q, k) = s * apk + c * ph * aqk;
+          const C apk = A(p, k), aqk = detail::mul(ph, A(q, k));
+          A(p, k) = c * apk - s * aqk;
+          A(q, k) = s * apk + c * aqk;
         }
         A(p, q) = C(R(0));
         A(q, p) = C(R(0));

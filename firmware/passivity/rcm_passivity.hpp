@@ -21,39 +21,58 @@ namespace comanip::passivity {
 
 using RcmLawParams = law::LawParams<4, arm::RcmArmParams<float>>;
 
-// The reference arm's joint ranges (rad ×3, m). M(q) of this structure depends on q2 and q4
-// only (q1 turns everything about the fixed yaw axis; the bodies that q3 rolls are
-// axisymmetric): tests/unit/passivity check that, which is why the board grid takes one point
-// in q1 and q3 and the fine grid several.
-template <class S>
-WorkspaceGrid<4, S> rcm_workspace(const std::array<int, 4>& counts) {
-  WorkspaceGrid<4, S> w;
-  w.lo << S(-0.6), S(-0.3), S(-3.14159265358979323846), S(0.02);
-  w.hi << S(0.6), S(0.9), S(3.14159265358979323846), S(0.2);
-  w.count = counts;
-  return w;
-}
-
 enum class GridPreset : unsigned char {
-  // On the board, per parameter write: 1×5×1×3 = 15 configurations; 43 frequencies (6 a decade,
-  // 0.01 to 1e5 rad/s); the sampled-data warning at the 4 corner configurations, on the same
-  // frequencies up to Nyquist. See docs/passivity.md §6.
+  // On the board, per parameter write: q2 at kBoardPitchPoints points over its range, q4 at the two
+  // insertions where ρ² = (q4 + d4)² is smallest and largest, q1 and q3 at one point (M depends on
+  // neither): 9 × 2 = 18 configurations, covering the whole workspace through the bound
+  // CheckOptions::inertia_error; 43 frequencies (6 a decade, 0.01 to 1e5 rad/s); the sampled-data
+  // warning at the 4 corner configurations, on the same frequencies up to Nyquist.
+  // See docs/passivity.md §3.5 and §6.
   kBoard,
-  // Host cross-check: 3×13×5×7 = 1365 configurations, 24 a decade from 1e-3 to 1e6 rad/s.
+  // Host cross-check, not relying on the structure of M: 3×13×5×7 = 1365 configurations spread
+  // uniformly over every joint's range, 24 a decade from 1e-3 to 1e6 rad/s.
   kFine,
 };
 
+inline constexpr int kBoardPitchPoints = 9;
+
+// The workspace grid and the bound on M between its configurations, from the arm's joint ranges
+// (arm::RcmArmParams::joint_min/max) and its closed-form M(q) (arm/rcm_arm.hpp):
+//   - M does not depend on q1 or q3: one point each is exact;
+//   - at fixed q2, M is affine in ρ², so with q4 at the two insertions where ρ² is extreme every
+//     q4 of the range gives a convex combination of those two inertias, exactly; with q4 on a
+//     uniform grid of step h4 the linear interpolation errs by ≤ h4²/8 · max|∂²M/∂q4²|;
+//   - in q2 (uniform, step h2) the linear interpolation errs by ≤ h2²/8 · max|∂²M/∂q2²|, entrywise.
+// So for every q of the workspace M(q) is a convex combination of the inertias at its cell's corners
+// plus an error bounded entrywise by inertia_error, which the check turns into margin_bound.
 template <class S>
-CheckOptions<4, S> rcm_options(GridPreset preset) {
+CheckOptions<4, S> rcm_options(const arm::RcmArmParams<float>& arm_params, GridPreset preset) {
+  using Vec = RealVector<4, S>;
+  const arm::RcmArm4<S> arm(arm::cast_params<S>(arm_params));
+  const Vec lo = arm.params().joint_min, hi = arm.params().joint_max;
+  const typename arm::RcmArm4<S>::InertiaCurvature k = arm.inertia_curvature();
   CheckOptions<4, S> o;
+  o.workspace.lo = lo;
+  o.workspace.hi = hi;
+  auto step = [&](int j) {
+    const int c = o.workspace.count[static_cast<std::size_t>(j)];
+    return c > 1 ? (hi(j) - lo(j)) / static_cast<S>(c - 1) : hi(j) - lo(j);
+  };
   if (preset == GridPreset::kBoard) {
-    o.workspace = rcm_workspace<S>({1, 5, 1, 3});
+    o.workspace.count = {1, kBoardPitchPoints, 1, 2};
+    const typename arm::RcmArm4<S>::InsertionExtremes x = arm.insertion_extremes();
+    o.workspace.lo(3) = std::fmin(x.q4_min_rho2, x.q4_max_rho2);
+    o.workspace.hi(3) = std::fmax(x.q4_min_rho2, x.q4_max_rho2);
+    const S h2 = step(1);
+    o.inertia_error = (h2 * h2 / S(8)) * k.pitch;
     o.frequencies = FrequencyGrid<S>{S(1e-2), S(1e5), 6};
     o.refine_iterations = 16;
     o.sampled_corners_only = true;   // the warning at the 4 corners of (q2, q4)
     o.exact_sweep_minimum = false;   // solve a sweep point only if it could be below the limits
   } else {
-    o.workspace = rcm_workspace<S>({3, 13, 5, 7});
+    o.workspace.count = {3, 13, 5, 7};
+    const S h2 = step(1), h4 = step(3);
+    o.inertia_error = (h2 * h2 / S(8)) * k.pitch + (h4 * h4 / S(8)) * k.insertion;
     o.frequencies = FrequencyGrid<S>{S(1e-3), S(1e6), 24};
     o.refine_iterations = 30;
   }
@@ -108,16 +127,27 @@ class RcmInertia {
   RealVector<4, S> rotor_;
 };
 
+// The joint ranges the grid is built from (arm::joint_range_error), as an input error.
+inline InputError joint_range_input_error(const arm::RcmArmParams<float>& a) {
+  const arm::JointRangeError e = arm::joint_range_error(a);
+  return e ? InputError{InputErrorCode::kOutOfRange, e.what, e.joint} : InputError{};
+}
+
 template <class S>
 Report<4, S> check_rcm(const RcmLawParams& p, const CheckOptions<4, S>& opt) {
   const LoopGains<4, S> g = loop_gains<4, S>(p.gains);
   const SampledLoop<4, S> sd = sampled_loop<4, S>(p.config);
-  return check<4, S>(g, RcmInertia<S>(p), opt, &sd);
+  return check<4, S, /*kFullMatrices=*/false>(g, RcmInertia<S>(p), opt, &sd);
 }
 
 template <class S>
 Report<4, S> check_rcm(const RcmLawParams& p, GridPreset preset = GridPreset::kBoard) {
-  return check_rcm<S>(p, rcm_options<S>(preset));
+  if (const InputError e = joint_range_input_error(p.config.arm)) {
+    Report<4, S> r;
+    r.error = e;
+    return r;
+  }
+  return check_rcm<S>(p, rcm_options<S>(p.config.arm, preset));
 }
 
 }  // namespace comanip::passivity

@@ -18,7 +18,16 @@ function(passivity_cli_test name expect regex)
 endfunction()
 # The reference set passes (DESIGN.md: the board starts from it, so the gate must accept it).
 passivity_cli_test(passivity_cli_reference 0 "verdict: PASSIVE")
-passivity_cli_test(passivity_cli_reference_float 0 "Y_u \\(surgeon port\\): +PASSIVE +worst margin 0\\.255" --scalar float)
+# Its margins, derived by hand in tests/unit/passivity/rcm_passivity_test.cpp
+# (ReferenceSetPassesWithTheHandMargins): Y_u at omega -> inf, 1 - 1.5 x 4pi x lambda_max of the
+# yaw-roll block of B^-1/2 M B^-1/2 at q2 = 0.9, q4 = 0.02 (0.039505) = 0.2554; certified over the
+# workspace 0.2554 - 1.5 x 4pi x (e11/B1 + e13/sqrt(B1 B3)) = 0.2536.
+passivity_cli_test(passivity_cli_reference_float 0
+                   "Y_u \\(surgeon port\\): +PASSIVE +worst margin 0\\.255[34].*\n.*\n.*certified: margin >= 0\\.253[67]"
+                   --scalar float)
+# K_p unequal on yaw and roll, which M couples: Y_e refused, its Hermitian part indefinite above
+# omega* = 1.026e4 rad/s (by hand: UnequalYawAndRollGainsAreRefusedWithTheOnsetByHand).
+passivity_cli_test(passivity_cli_unequal_yaw_roll 1 "indefinite above omega = 1\\.02[56]e\\+04 rad/s" --kp 0.5,0.5,1,0.5)
 passivity_cli_test(passivity_cli_reference_file 0 "verdict: PASSIVE" --gains ${data}/reference.toml)
 # The set the law's owner first ran (K_p 1, f_c 5 Hz, B 1/1/0.1/10): meets the paper's eq. 22 but
 # not Y_u with G(s), which binds at omega -> inf (the lag of G against the inertia).

@@ -61,6 +61,16 @@ void print_port(const char* title, Port port, const R& r) {
   if (r.binding != Condition::kIntegratorResidue) std::printf(", %s", qstr(r.q).c_str());
   if (r.joint >= 0) std::printf(", joint %d (%s)", r.joint + 1, kJointNames[r.joint]);
   std::printf("\n%-22s binding: %s\n", "", passivity::describe(r.binding, port));
+  if (r.binding == Condition::kHighFrequencyGrowth) {
+    const double onset = static_cast<double>(r.growth_onset_rad_s);
+    std::printf("%-22s (K_p differs on joints that M couples; the Hermitian part is indefinite above %s:\n"
+                "%-22s  no such set is positive real, give coupled joints, e.g. yaw and roll, the same K_p)\n",
+                "", std::isinf(onset) ? "no finite omega" : omega_str(onset).c_str(), "");
+  } else if (r.binding != Condition::kIntegratorResidue) {
+    std::printf("%-22s certified: margin >= %s over the whole workspace (the grid's, less what M(q) can do\n"
+                "%-22s  between its configurations); the verdict is taken on this bound\n",
+                "", margin_str(static_cast<double>(r.margin_bound)).c_str(), "");
+  }
   std::printf("%-22s parts: omega -> 0+ %s, omega -> inf %s, sweep min %s at %s\n", "",
               margin_str(static_cast<double>(r.low_limit)).c_str(),
               margin_str(static_cast<double>(r.high_limit)).c_str(),
@@ -88,7 +98,7 @@ void print_sampled(const char* title, const R& r, bool continuous_passive, doubl
 template <class S>
 int run(const host::PassivityInput& in, passivity::GridPreset preset, bool two_port, bool sampled, bool verbose,
         int delay) {
-  passivity::CheckOptions<4, S> opt = passivity::rcm_options<S>(preset);
+  passivity::CheckOptions<4, S> opt = passivity::rcm_options<S>(in.params.config.arm, preset);
   opt.two_port = two_port;
   opt.sampled = sampled;
   opt.exact_sweep_minimum = true;  // show the sweep's own minimum too (same verdict and margin)
@@ -103,6 +113,10 @@ int run(const host::PassivityInput& in, passivity::GridPreset preset, bool two_p
   }
   passivity::SampledLoop<4, S> sd = passivity::sampled_loop<4, S>(in.params.config);
   sd.delay_periods = delay;
+  if (const passivity::InputError e = passivity::joint_range_input_error(in.params.config.arm)) {
+    std::fprintf(stderr, "comanip-passivity: %s[%d]: %s\n", e.what, e.joint, passivity::describe(e.code));
+    return 2;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const passivity::Report<4, S> rep = passivity::check<4, S>(g, passivity::RcmInertia<S>(in.params), opt, &sd);
   const auto t1 = std::chrono::steady_clock::now();
@@ -141,9 +155,10 @@ int run(const host::PassivityInput& in, passivity::GridPreset preset, bool two_p
     print_sampled("Y_e sampled:", rep.sampled_organ, rep.organ.passive, lowest);
   }
   if (verbose) {
-    std::printf("work: %ld M(q), %ld Hermitian 4x4 formed (%ld eigenvalues solved), %ld Hermitian 8x8, %ld real "
-                "symmetric 4x4; %.3f ms on this host (%s)\n",
-                rep.work.inertia, rep.work.points, rep.work.hermitian, rep.work.hermitian_2n, rep.work.real_symmetric,
+    std::printf("work: %ld M(q), %ld Hermitian 4x4 formed (%ld in closed form, %ld by the general eigenvalue routine), "
+                "%ld Hermitian 8x8, %ld real symmetric 4x4; %.3f ms on this host (%s)\n",
+                rep.work.inertia, rep.work.points, rep.work.closed_form, rep.work.hermitian, rep.work.hermitian_2n,
+                rep.work.real_symmetric,
                 std::chrono::duration<double, std::milli>(t1 - t0).count(), sizeof(S) == 4 ? "float" : "double");
   }
   const bool passive = rep.passive();

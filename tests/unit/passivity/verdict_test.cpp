@@ -214,6 +214,58 @@ TEST(PassivityVerdict, BetaAtTheEndsOfItsRange) {
   EXPECT_NEAR(r.surgeon.margin, 1.0 - 2.0 * kPi * 2.0 * 0.05, 1e-12);
 }
 
+// β on the passivity edge: with K_i = 0, μ_u(∞) = 1 − β(1+K_p)ω_c M/B vanishes at
+// β* = B/((1+K_p)ω_c M) = 1/(2·10π·0.05) = 1/π (M = 0.05, B = 1, K_p = 1, f_c = 5 Hz), while
+// μ_u(0⁺) = 1 + 2β* > 0 and μ_e = 2: passive at β* (the lossless boundary, μ = 0 to rounding),
+// not passive 0.1 % above it, μ_u = −0.001.
+TEST(PassivityVerdict, BetaOnThePassivityEdge) {
+  Scalar s{0.05, 1.0, 1.0, 0.0, 1.0 / kPi, 10.0 * kPi};
+  Report<1, double> r = check_constant<1>(s.gains(), s.inertia());
+  EXPECT_TRUE(r.surgeon.passive);
+  EXPECT_NEAR(r.surgeon.margin, 0.0, 1e-14);
+  EXPECT_EQ(r.surgeon.binding, Condition::kHighFrequencyLimit);
+  EXPECT_NEAR(r.surgeon.low_limit, 1.0 + 2.0 / kPi, 1e-12);
+  s.beta = 1.001 / kPi;
+  r = check_constant<1>(s.gains(), s.inertia());
+  EXPECT_FALSE(r.surgeon.passive);
+  EXPECT_NEAR(r.surgeon.margin, -0.001, 1e-12);
+  EXPECT_TRUE(r.organ.passive);
+  EXPECT_NEAR(r.organ.margin, 2.0, 1e-12);
+}
+
+// The certified bound with an inertia known only to within ±e of the grid's (inertia_error): for one
+// joint μ is affine in M with slope b(ω) = ω Im N(jω)/B < 0 at every ω (Im N_u = −βω_c((1+K_p)ω +
+// K_iω_c/ω)/(ω² + ω_c²), Im N_e = −K_i/ω), so the bound is μ at M + e: here M = 0.05, e = 0.005,
+// B = 1, K_p = 1, K_i = 5, β = 0.2, f_c = 5 Hz:
+//   Y_u: margin 1 − 0.2·2·10π·0.05 = 0.371681, bound 1 − 0.2·2·10π·0.055 = 0.308850 (ω → ∞ binds;
+//        at ω → 0⁺ 1.4 − 0.2·5(1/10π + M) is larger for both);
+//   Y_e: margin 2 − 5·0.05 = 1.75, bound 2 − 5·0.055 = 1.725.
+// With e large enough to cross zero (0.1: bound 1 − 0.2·2·10π·0.15 < 0) the set is refused although
+// its grid margin is positive.
+TEST(PassivityVerdict, CertifiedBoundIsTheMarginAtTheWorstInertia) {
+  const Scalar s{0.05, 1.0, 1.0, 5.0, 0.2, 10.0 * kPi};
+  CheckOptions<1, double> o = one_point_options<1>();
+  o.inertia_error(0, 0) = 0.005;
+  Report<1, double> r = check<1, double>(s.gains(), ConstantInertia<1>{s.inertia()}, o);
+  ASSERT_FALSE(r.error);
+  EXPECT_NEAR(r.surgeon.margin, 1.0 - 0.2 * 2.0 * 10.0 * kPi * 0.05, 1e-12);
+  EXPECT_NEAR(r.surgeon.margin_bound, 1.0 - 0.2 * 2.0 * 10.0 * kPi * 0.055, 1e-12);
+  EXPECT_NEAR(r.organ.margin, 1.75, 1e-12);
+  EXPECT_NEAR(r.organ.margin_bound, 1.725, 1e-12);
+  EXPECT_TRUE(r.passive());
+  o.inertia_error(0, 0) = 0.1;
+  r = check<1, double>(s.gains(), ConstantInertia<1>{s.inertia()}, o);
+  EXPECT_GT(r.surgeon.margin, 0.3);
+  EXPECT_LT(r.surgeon.margin_bound, 0.0);
+  EXPECT_FALSE(r.surgeon.passive);
+  // Malformed: negative, non-finite or asymmetric.
+  auto code = [&] { return check<1, double>(s.gains(), ConstantInertia<1>{s.inertia()}, o).error.code; };
+  o.inertia_error(0, 0) = -0.1;
+  EXPECT_EQ(code(), InputErrorCode::kOutOfRange);
+  o.inertia_error(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(code(), InputErrorCode::kNotFinite);
+}
+
 // P_u is affine in β and equals 2B at β = 0, so μ_u is concave in β with μ_u(0) = 1: for
 // β ∈ (0, 1], μ_u(β) ≥ (1 − β) + β μ_u(1). A set that passes at β = 1 passes for every β in
 // range (what lets β be switched live without a new check). Checked on the full-M case.
@@ -290,6 +342,47 @@ TEST(PassivityVerdict, FastPathEqualsTheGeneralPath) {
       const ComplexMatrix<4, double> fast_d = normalised_part_diagonal<4, double>(M, w, dd, Ed, h);
       EXPECT_LT((general_d - fast_d).norm(), 1e-10 * (1.0 + general_d.norm())) << "omega = " << w;
       EXPECT_NEAR(min_hermitian_eigenvalue(fastq), min_hermitian_eigenvalue(general), 1e-9 * (1.0 + general.norm()));
+      // The check's affine form (Q_ii = a_i + b_i M_ii, Q_ij = c_ij M_ij) gives the same matrix, and
+      // its block-wise eigenvalue the same λ_min, for a full M and for M with the RCM arm's pattern
+      // (yaw–roll coupled: 2×2 block) or with yaw–pitch–roll coupled (3×3 block).
+      const detail::ErrorPattern<4, double> none(RealMatrix<4, double>::Zero());
+      detail::CVector<4, double> Ec, wbar, Es, wbs;
+      for (int i = 0; i < 4; ++i) {
+        Ec.set(i, E(i, i));
+        wbar.set(i, Cx(g.damping(i, i), 0.0));
+        Es.set(i, Ed(i, i));
+        wbs.set(i, Wd(i, i) - Cx(0.0, w * M(i, i)));
+      }
+      const detail::Affine<4, double> fc = detail::affine_at<4, double>(Ec, wbar, h, w, none);
+      const detail::Affine<4, double> fs = detail::affine_at<4, double>(Es, wbs, h, w, none);
+      EXPECT_LT((detail::affine_matrix<4, double>(fc, M) - general).norm(), 1e-10 * (1.0 + general.norm()));
+      EXPECT_LT((detail::affine_matrix<4, double>(fs, M) - general_d).norm(), 1e-10 * (1.0 + general_d.norm()));
+      for (int pattern = 0; pattern < 2; ++pattern) {
+        RealMatrix<4, double> Mp = M;
+        for (int r = 0; r < 4; ++r)
+          for (int c = 0; c < 4; ++c)
+            if (r != c && !((r == 0 && c == 2) || (r == 2 && c == 0) || (pattern == 1 && (r + c == 1 || r + c == 3) && r < 3 && c < 3)))
+              Mp(r, c) = 0.0;
+        const detail::Coupling<4> cp = detail::coupling<4, double>(Mp);
+        ASSERT_TRUE(cp.small);
+        EXPECT_EQ(cp.pairs_only, pattern == 0);
+        const ComplexMatrix<4, double> Qp = normalised_part_diagonal<4, double>(Mp, w, continuous_w<4, double>(Mp, g.damping, w).diagonal(), E, h);
+        bool solved = false;
+        long general_count = 0;
+        const double lam = detail::affine_min_blocks<4, double>(fc, Mp, cp, 1e300, &solved, &general_count);
+        EXPECT_NEAR(lam, min_hermitian_eigenvalue(Qp), 1e-9 * (1.0 + Qp.norm()));
+        EXPECT_TRUE(solved);
+        EXPECT_LE(general_count, pattern == 0 ? 0 : 1);  // the 3×3 block only if it could be the smallest
+      }
     }
+  }
+  // The limits in affine form against the closed-form matrices of admittance.hpp.
+  const detail::ErrorPattern<4, double> none(RealMatrix<4, double>::Zero());
+  for (const auto& [port, which] : {std::pair{Port::kSurgeon, detail::Limit::kLow}, std::pair{Port::kSurgeon, detail::Limit::kHigh},
+                                    std::pair{Port::kOrgan, detail::Limit::kLow}}) {
+    const RealMatrix<4, double> P = which == detail::Limit::kLow ? low_frequency_limit(port, g, M) : high_frequency_limit(port, g, M);
+    const ComplexMatrix<4, double> Q = norm.apply(P).cast<Cx>();
+    const ComplexMatrix<4, double> A = detail::affine_matrix<4, double>(detail::affine_limit<4, double>(port, which, g, h, none), M);
+    EXPECT_LT((A - Q).norm(), 1e-12 * (1.0 + Q.norm()));
   }
 }
