@@ -1,0 +1,632 @@
+#pragma once
+// Every message of the comanip CAN protocol (docs/can-protocol.md): its type, fixed length and
+// byte layout, with encode(node, message) → CanFrame and decode(frame, message) → DecodeStatus.
+// The layout of each message is written out here and nowhere else in C++; the DBC
+// (host_tools/can/comanip.dbc) describes the same bytes and a test decodes this codec's frames
+// with it (host_tools/can/check_dbc.py).
+//
+// decode() checks the type, the length and that every enumerated field holds a known code; it
+// does not judge values (a NaN parameter is a well-formed frame; refusing it is the handler's job,
+// with a reason code).
+#include <array>
+#include <cstdint>
+
+#include "firmware/can/can_frame.hpp"
+#include "firmware/law/law_params.hpp"
+
+namespace comanip::can {
+
+inline constexpr std::uint8_t kProtocolVersion = 1;
+
+// Message types (6 bits). Within a node, a lower type wins arbitration.
+enum class MsgType : std::uint8_t {
+  kCommand = 0x01,          // host → board (or broadcast): arm, disarm, tare, clear fault, save
+  kCommandReply = 0x02,     // board → host
+  kRampBeta = 0x03,         // host → board: β to a value over a time
+  kHeartbeat = 0x04,        // board → host, every 100 ms
+  kHostHeartbeat = 0x05,    // host → board (or broadcast), every 100 ms
+  kParamRead = 0x06,        // host → board
+  kParamWrite = 0x07,       // host → board
+  kParamReply = 0x08,       // board → host: ack or nack of a read or a write
+  kStage = 0x09,            // host → board: begin, commit, abort a staged gain set
+  kStageReply = 0x0A,       // board → host
+  kConfigControl = 0x0B,    // host → board: begin, commit, abort a configuration transfer
+  kConfigData = 0x0C,       // host → board: one chunk of 6 bytes
+  kConfigReply = 0x0D,      // board → host
+  kVersionRequest = 0x0E,   // host → board (or broadcast): the board answers Version and BoardInfo
+  kVersion = 0x0F,          // board → host
+  kBoardInfo = 0x10,        // board → host
+  kTelemetryStatus = 0x20,  // board → host: sequence, law status, β, loop timing
+  kTelemetryJoint0 = 0x21,  // board → host: 0x21 + 2j torques of joint j, 0x22 + 2j its motion
+};
+inline constexpr int kMaxTelemetryJoints = 6;  // types 0x21..0x2C
+constexpr std::uint8_t telemetry_torques_type(int joint) { return static_cast<std::uint8_t>(0x21 + 2 * joint); }
+constexpr std::uint8_t telemetry_motion_type(int joint) { return static_cast<std::uint8_t>(0x22 + 2 * joint); }
+
+constexpr std::uint16_t make_id(std::uint8_t node, MsgType t) { return make_id(node, static_cast<std::uint8_t>(t)); }
+
+// ---- codes ------------------------------------------------------------------------------------
+// Why a request was refused (0: it was not). One list for every reply.
+enum class Reason : std::uint8_t {
+  kOk = 0,
+  kUnknownIndex = 1,     // no parameter has this index
+  kNotFinite = 2,        // NaN or Inf
+  kOutOfRange = 3,       // outside the parameter's range
+  kInconsistent = 4,     // in range alone, not with the rest of the set
+  kNotPassive = 5,       // the passivity gate refuses the resulting gain set
+  kBusy = 6,             // a staged set or a transfer is still being applied
+  kNoSession = 7,        // a staged write or a commit without a begin
+  kArmed = 8,            // refused while armed (save, configuration load)
+  kWrongState = 9,       // not possible in the board's state (e.g. arm outside idle)
+  kFaultLatched = 10,    // a fault is latched
+  kCauseActive = 11,     // a fault's cause is still present
+  kBusUndervoltage = 12, // bus voltage under its minimum
+  kBusLoad = 13,         // a telemetry rate the bus cannot carry within its budget
+  kMalformed = 14,       // wrong length or an unknown code in the request
+  kSequence = 15,        // a chunk out of order, or a commit whose count differs from the board's
+  kCrc = 16,             // a transfer whose CRC-32 does not match
+  kFlash = 17,           // the parameter sectors could not be written
+};
+struct ReasonInfo {
+  Reason reason;
+  const char* name;  // as in the DBC's value tables and the tool's messages
+  const char* text;
+};
+inline constexpr std::array<ReasonInfo, 18> kReasonTable{{
+    {Reason::kOk, "ok", "ok"},
+    {Reason::kUnknownIndex, "unknown_index", "no such parameter"},
+    {Reason::kNotFinite, "not_finite", "not a finite number"},
+    {Reason::kOutOfRange, "out_of_range", "out of range"},
+    {Reason::kInconsistent, "inconsistent", "inconsistent with the rest of the set"},
+    {Reason::kNotPassive, "not_passive", "the passivity gate refuses the gain set"},
+    {Reason::kBusy, "busy", "a parameter set or a transfer is still being applied"},
+    {Reason::kNoSession, "no_session", "no staged set is open"},
+    {Reason::kArmed, "armed", "refused while armed"},
+    {Reason::kWrongState, "wrong_state", "not possible in the board's state"},
+    {Reason::kFaultLatched, "fault_latched", "a fault is latched"},
+    {Reason::kCauseActive, "cause_active", "a fault's cause is still present"},
+    {Reason::kBusUndervoltage, "bus_undervoltage", "bus voltage under its minimum"},
+    {Reason::kBusLoad, "bus_load", "the bus cannot carry this telemetry rate"},
+    {Reason::kMalformed, "malformed", "malformed request"},
+    {Reason::kSequence, "sequence", "out of sequence"},
+    {Reason::kCrc, "crc", "CRC mismatch"},
+    {Reason::kFlash, "flash", "the parameters could not be saved"},
+}};
+constexpr bool known_reason(std::uint8_t v) { return v < kReasonTable.size(); }
+constexpr const char* reason_name(Reason r) {
+  const auto i = static_cast<std::size_t>(r);
+  return i < kReasonTable.size() ? kReasonTable[i].name : "unknown";
+}
+constexpr const char* describe(Reason r) {
+  const auto i = static_cast<std::size_t>(r);
+  return i < kReasonTable.size() ? kReasonTable[i].text : "unknown reason";
+}
+// The law's validation codes on the wire.
+constexpr Reason reason_of(law::ParamErrorCode c) {
+  switch (c) {
+    case law::ParamErrorCode::kOk: return Reason::kOk;
+    case law::ParamErrorCode::kNotFinite: return Reason::kNotFinite;
+    case law::ParamErrorCode::kOutOfRange: return Reason::kOutOfRange;
+    case law::ParamErrorCode::kInconsistent: return Reason::kInconsistent;
+    case law::ParamErrorCode::kBusy: return Reason::kBusy;
+  }
+  return Reason::kInconsistent;
+}
+
+// The board's state, the values of app::State (firmware/app/joint_controller.hpp); the handler
+// that binds the two is to check they agree.
+enum class BoardState : std::uint8_t { kBoot = 0, kHoming = 1, kTare = 2, kIdle = 3, kArmed = 4, kFault = 5 };
+inline constexpr std::array<const char*, 6> kBoardStateNames{"boot", "homing", "tare", "idle", "armed", "fault"};
+
+enum class CommandCode : std::uint8_t {
+  kArm = 1,
+  kDisarm = 2,
+  kTare = 3,
+  kClearFault = 4,
+  kSave = 5,      // refused while armed (a flash sector erase stalls the CPU)
+  kRampBeta = 6,  // in CommandReply only: the answer to a RampBeta
+};
+inline constexpr std::array<const char*, 7> kCommandNames{"", "arm", "disarm", "tare", "clear_fault", "save", "ramp_beta"};
+
+// Heartbeat flags.
+enum HeartbeatFlag : std::uint8_t {
+  kFlagHostPresent = 1u << 0,     // a host frame within the host timeout (1 s if the timeout is off)
+  kFlagStagingOpen = 1u << 1,     // a staged gain set is open
+  kFlagTransferOpen = 1u << 2,    // a configuration transfer is open
+  kFlagUnsaved = 1u << 3,         // the parameters in force differ from the saved ones
+  kFlagTelemetryOn = 1u << 4,     // telemetry_rate > 0
+  kFlagBetaRamping = 1u << 5,     // a β ramp is in progress
+  kFlagConfigured = 1u << 6,      // a configuration is in force (else the reference one)
+};
+
+enum class ParamSource : std::uint8_t { kInForce = 0, kStaged = 1 };
+enum class WriteMode : std::uint8_t { kImmediate = 0, kStaged = 1 };
+enum class ParamOp : std::uint8_t { kReadInForce = 0, kReadStaged = 1, kWriteImmediate = 2, kWriteStaged = 3 };
+enum class StageOp : std::uint8_t { kBegin = 1, kCommit = 2, kAbort = 3 };
+enum class ConfigOp : std::uint8_t { kBegin = 1, kCommit = 2, kAbort = 3, kData = 4 /* reply only */ };
+inline constexpr std::uint8_t kNoIndex = 0xFF;  // StageReply::bad_index when no parameter is at fault
+
+// Telemetry scales: counts per unit (exact in float, so the DBC factor is their exact inverse).
+inline constexpr float kTorqueCounts = 1000.0f;     // int16, 1 mN·m (or mN): ±32.767
+inline constexpr float kPositionCounts = 1.0e6f;    // int24, 1 µrad (or µm): ±8.388607
+inline constexpr float kVelocityCounts = 1000.0f;   // int16, 1 mrad/s (or mm/s): ±32.767
+inline constexpr float kDutyCounts = 100.0f;        // int8, 0.01: ±1.27
+inline constexpr float kBetaCounts = 50000.0f;      // uint16, 2e-5: 0..1.3107
+inline constexpr float kStepTimeCounts = 100.0f;    // uint16, 0.01 µs: 0..655.35 µs
+
+// ---- the messages -----------------------------------------------------------------------------
+enum class DecodeStatus : std::uint8_t { kOk = 0, kWrongType, kWrongLength, kBadField };
+
+struct Command {  // 0x01, 2 bytes: [0] code, [1] token
+  static constexpr MsgType kType = MsgType::kCommand;
+  static constexpr std::uint8_t kLen = 2;
+  CommandCode code = CommandCode::kDisarm;
+  std::uint8_t token = 0;  // echoed in the reply
+};
+struct CommandReply {  // 0x02, 4 bytes: [0] code, [1] token, [2] result, [3] state after
+  static constexpr MsgType kType = MsgType::kCommandReply;
+  static constexpr std::uint8_t kLen = 4;
+  CommandCode code = CommandCode::kDisarm;
+  std::uint8_t token = 0;
+  Reason result = Reason::kOk;
+  BoardState state = BoardState::kBoot;
+};
+struct RampBeta {  // 0x03, 7 bytes: [0..3] target f32, [4..5] duration ms u16, [6] token
+  static constexpr MsgType kType = MsgType::kRampBeta;
+  static constexpr std::uint8_t kLen = 7;
+  float target = 1.0f;
+  std::uint16_t duration_ms = 0;  // 0: a step, as in the paper
+  std::uint8_t token = 0;
+};
+struct Heartbeat {  // 0x04, 8 bytes: [0] state, [1] flags, [2..3] faults u16, [4..7] uptime ms u32
+  static constexpr MsgType kType = MsgType::kHeartbeat;
+  static constexpr std::uint8_t kLen = 8;
+  BoardState state = BoardState::kBoot;
+  std::uint8_t flags = 0;        // HeartbeatFlag
+  std::uint16_t faults = 0;      // latched app::FaultBit word (bits 0..15)
+  std::uint32_t uptime_ms = 0;   // since boot; wraps after 49.7 days
+};
+struct HostHeartbeat {  // 0x05, 1 byte: [0] counter
+  static constexpr MsgType kType = MsgType::kHostHeartbeat;
+  static constexpr std::uint8_t kLen = 1;
+  std::uint8_t counter = 0;
+};
+struct ParamRead {  // 0x06, 2 bytes: [0] index, [1] source
+  static constexpr MsgType kType = MsgType::kParamRead;
+  static constexpr std::uint8_t kLen = 2;
+  std::uint8_t index = 0;
+  ParamSource source = ParamSource::kInForce;
+};
+struct ParamWrite {  // 0x07, 6 bytes: [0] index, [1] mode, [2..5] value f32
+  static constexpr MsgType kType = MsgType::kParamWrite;
+  static constexpr std::uint8_t kLen = 6;
+  std::uint8_t index = 0;
+  WriteMode mode = WriteMode::kImmediate;
+  float value = 0.0f;
+};
+struct ParamReply {  // 0x08, 8 bytes: [0] index, [1] op, [2] result, [3] 0, [4..7] value f32
+  static constexpr MsgType kType = MsgType::kParamReply;
+  static constexpr std::uint8_t kLen = 8;
+  std::uint8_t index = 0;
+  ParamOp op = ParamOp::kReadInForce;
+  Reason result = Reason::kOk;
+  float value = 0.0f;  // after the operation: on a refused write, the value still in force (or staged)
+};
+struct Stage {  // 0x09, 2 bytes: [0] op, [1] writes (commit: staged writes the host sent)
+  static constexpr MsgType kType = MsgType::kStage;
+  static constexpr std::uint8_t kLen = 2;
+  StageOp op = StageOp::kBegin;
+  std::uint8_t writes = 0;
+};
+struct StageReply {  // 0x0A, 4 bytes: [0] op, [1] result, [2] bad index, [3] writes counted
+  static constexpr MsgType kType = MsgType::kStageReply;
+  static constexpr std::uint8_t kLen = 4;
+  StageOp op = StageOp::kBegin;
+  Reason result = Reason::kOk;
+  std::uint8_t bad_index = kNoIndex;  // the parameter a refused commit names
+  std::uint8_t writes = 0;            // accepted staged writes since begin
+};
+struct ConfigControl {  // 0x0B, 8 bytes: [0] op, [1] section, [2..3] length u16, [4..7] crc32
+  static constexpr MsgType kType = MsgType::kConfigControl;
+  static constexpr std::uint8_t kLen = 8;
+  ConfigOp op = ConfigOp::kBegin;
+  std::uint8_t section = 0;   // 0: the law's configuration (the only one so far)
+  std::uint16_t length = 0;   // bytes of the blob (begin)
+  std::uint32_t crc = 0;      // CRC-32 of the blob (begin)
+};
+inline constexpr std::size_t kConfigChunkBytes = 6;
+struct ConfigData {  // 0x0C, 8 bytes: [0..1] chunk u16, [2..7] bytes chunk·6 .. chunk·6 + 5
+  static constexpr MsgType kType = MsgType::kConfigData;
+  static constexpr std::uint8_t kLen = 8;
+  std::uint16_t chunk = 0;
+  std::array<std::uint8_t, kConfigChunkBytes> bytes{};  // the last chunk padded with zeros
+};
+struct ConfigReply {  // 0x0D, 8 bytes: [0] op, [1] result, [2..3] next chunk u16, [4..7] crc32
+  static constexpr MsgType kType = MsgType::kConfigReply;
+  static constexpr std::uint8_t kLen = 8;
+  ConfigOp op = ConfigOp::kBegin;
+  Reason result = Reason::kOk;
+  std::uint16_t next_chunk = 0;  // the chunk the board expects next
+  std::uint32_t crc = 0;         // commit: the CRC-32 the board computed over what it received
+};
+struct VersionRequest {  // 0x0E, 0 bytes
+  static constexpr MsgType kType = MsgType::kVersionRequest;
+  static constexpr std::uint8_t kLen = 0;
+};
+struct Version {  // 0x0F, 8 bytes: [0] protocol, [1] major, [2] minor, [3] patch, [4..7] build id
+  static constexpr MsgType kType = MsgType::kVersion;
+  static constexpr std::uint8_t kLen = 8;
+  std::uint8_t protocol = kProtocolVersion;
+  std::uint8_t major = 0, minor = 0, patch = 0;
+  std::uint32_t build_id = 0;  // the first 8 hex digits of the source's git commit
+};
+struct BoardInfo {  // 0x10, 8 bytes: [0] joints, [1] parameters, [2..3] config bytes, [4..7] table crc
+  static constexpr MsgType kType = MsgType::kBoardInfo;
+  static constexpr std::uint8_t kLen = 8;
+  std::uint8_t joints = 0;
+  std::uint8_t param_count = 0;
+  std::uint16_t config_length = 0;   // bytes of the configuration blob the board expects
+  std::uint32_t param_table_crc = 0; // param_table_crc(): host and board agree on every index
+};
+// 0x20, 8 bytes: [0] seq, [1..2] law status u16, [3..4] β u16, [5..6] step time u16, [7] overruns
+struct TelemetryStatus {
+  static constexpr MsgType kType = MsgType::kTelemetryStatus;
+  static constexpr std::uint8_t kLen = 8;
+  std::uint8_t seq = 0;
+  std::uint16_t law_status = 0;  // law::StatusBit word (bits 0..15)
+  float beta = 0.0f;             // 2e-5 a count
+  float step_time_us = 0.0f;     // longest control step since the previous sample, 0.01 µs a count
+  std::uint8_t overruns = 0;     // control steps that overran since the previous sample (saturating)
+};
+// 0x21 + 2j, 8 bytes: [0] seq, [1..2] τ_s, [3..4] τ_e, [5..6] τ_d (int16, 1e-3), [7] duty (int8, 0.01)
+struct TelemetryTorques {
+  std::uint8_t joint = 0;  // from the type
+  std::uint8_t seq = 0;
+  float tau_s = 0.0f, tau_e = 0.0f, tau_d = 0.0f;  // N·m or N
+  float duty = 0.0f;
+};
+// 0x22 + 2j, 8 bytes: [0] seq, [1..2] ε_τ (int16, 1e-3), [3..5] q (int24, 1e-6), [6..7] q̇ (int16, 1e-3)
+struct TelemetryMotion {
+  std::uint8_t joint = 0;
+  std::uint8_t seq = 0;
+  float eps = 0.0f;  // N·m or N
+  float q = 0.0f;    // rad or m
+  float qd = 0.0f;   // rad/s or m/s
+};
+inline constexpr std::uint8_t kTelemetryJointLen = 8;
+
+// ---- encode -----------------------------------------------------------------------------------
+namespace detail {
+constexpr CanFrame frame(std::uint8_t node, std::uint8_t type, std::uint8_t len) {
+  CanFrame f{};
+  f.id = make_id(node, type);
+  f.len = len;
+  return f;
+}
+template <class M>
+constexpr CanFrame frame(std::uint8_t node) {
+  return frame(node, static_cast<std::uint8_t>(M::kType), M::kLen);
+}
+constexpr std::uint8_t u8(auto e) { return static_cast<std::uint8_t>(e); }
+}  // namespace detail
+
+constexpr CanFrame encode(std::uint8_t node, const Command& m) {
+  CanFrame f = detail::frame<Command>(node);
+  put_u8(f, 0, detail::u8(m.code));
+  put_u8(f, 1, m.token);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const CommandReply& m) {
+  CanFrame f = detail::frame<CommandReply>(node);
+  put_u8(f, 0, detail::u8(m.code));
+  put_u8(f, 1, m.token);
+  put_u8(f, 2, detail::u8(m.result));
+  put_u8(f, 3, detail::u8(m.state));
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const RampBeta& m) {
+  CanFrame f = detail::frame<RampBeta>(node);
+  put_f32(f, 0, m.target);
+  put_u16(f, 4, m.duration_ms);
+  put_u8(f, 6, m.token);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const Heartbeat& m) {
+  CanFrame f = detail::frame<Heartbeat>(node);
+  put_u8(f, 0, detail::u8(m.state));
+  put_u8(f, 1, m.flags);
+  put_u16(f, 2, m.faults);
+  put_u32(f, 4, m.uptime_ms);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const HostHeartbeat& m) {
+  CanFrame f = detail::frame<HostHeartbeat>(node);
+  put_u8(f, 0, m.counter);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const ParamRead& m) {
+  CanFrame f = detail::frame<ParamRead>(node);
+  put_u8(f, 0, m.index);
+  put_u8(f, 1, detail::u8(m.source));
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const ParamWrite& m) {
+  CanFrame f = detail::frame<ParamWrite>(node);
+  put_u8(f, 0, m.index);
+  put_u8(f, 1, detail::u8(m.mode));
+  put_f32(f, 2, m.value);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const ParamReply& m) {
+  CanFrame f = detail::frame<ParamReply>(node);
+  put_u8(f, 0, m.index);
+  put_u8(f, 1, detail::u8(m.op));
+  put_u8(f, 2, detail::u8(m.result));
+  put_u8(f, 3, 0);
+  put_f32(f, 4, m.value);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const Stage& m) {
+  CanFrame f = detail::frame<Stage>(node);
+  put_u8(f, 0, detail::u8(m.op));
+  put_u8(f, 1, m.writes);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const StageReply& m) {
+  CanFrame f = detail::frame<StageReply>(node);
+  put_u8(f, 0, detail::u8(m.op));
+  put_u8(f, 1, detail::u8(m.result));
+  put_u8(f, 2, m.bad_index);
+  put_u8(f, 3, m.writes);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const ConfigControl& m) {
+  CanFrame f = detail::frame<ConfigControl>(node);
+  put_u8(f, 0, detail::u8(m.op));
+  put_u8(f, 1, m.section);
+  put_u16(f, 2, m.length);
+  put_u32(f, 4, m.crc);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const ConfigData& m) {
+  CanFrame f = detail::frame<ConfigData>(node);
+  put_u16(f, 0, m.chunk);
+  for (std::size_t i = 0; i < kConfigChunkBytes; ++i) put_u8(f, 2 + i, m.bytes[i]);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const ConfigReply& m) {
+  CanFrame f = detail::frame<ConfigReply>(node);
+  put_u8(f, 0, detail::u8(m.op));
+  put_u8(f, 1, detail::u8(m.result));
+  put_u16(f, 2, m.next_chunk);
+  put_u32(f, 4, m.crc);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const VersionRequest&) { return detail::frame<VersionRequest>(node); }
+constexpr CanFrame encode(std::uint8_t node, const Version& m) {
+  CanFrame f = detail::frame<Version>(node);
+  put_u8(f, 0, m.protocol);
+  put_u8(f, 1, m.major);
+  put_u8(f, 2, m.minor);
+  put_u8(f, 3, m.patch);
+  put_u32(f, 4, m.build_id);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const BoardInfo& m) {
+  CanFrame f = detail::frame<BoardInfo>(node);
+  put_u8(f, 0, m.joints);
+  put_u8(f, 1, m.param_count);
+  put_u16(f, 2, m.config_length);
+  put_u32(f, 4, m.param_table_crc);
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const TelemetryStatus& m) {
+  CanFrame f = detail::frame<TelemetryStatus>(node);
+  put_u8(f, 0, m.seq);
+  put_u16(f, 1, m.law_status);
+  put_u16(f, 3, static_cast<std::uint16_t>(quantise_unsigned<16>(m.beta, kBetaCounts)));
+  put_u16(f, 5, static_cast<std::uint16_t>(quantise_unsigned<16>(m.step_time_us, kStepTimeCounts)));
+  put_u8(f, 7, m.overruns);
+  return f;
+}
+// joint < kMaxTelemetryJoints (a larger one wraps into the next message types: the caller's bug).
+constexpr CanFrame encode(std::uint8_t node, const TelemetryTorques& m) {
+  CanFrame f = detail::frame(node, telemetry_torques_type(m.joint), kTelemetryJointLen);
+  put_u8(f, 0, m.seq);
+  put_i16(f, 1, static_cast<std::int16_t>(quantise_signed<16>(m.tau_s, kTorqueCounts)));
+  put_i16(f, 3, static_cast<std::int16_t>(quantise_signed<16>(m.tau_e, kTorqueCounts)));
+  put_i16(f, 5, static_cast<std::int16_t>(quantise_signed<16>(m.tau_d, kTorqueCounts)));
+  put_i8(f, 7, static_cast<std::int8_t>(quantise_signed<8>(m.duty, kDutyCounts)));
+  return f;
+}
+constexpr CanFrame encode(std::uint8_t node, const TelemetryMotion& m) {
+  CanFrame f = detail::frame(node, telemetry_motion_type(m.joint), kTelemetryJointLen);
+  put_u8(f, 0, m.seq);
+  put_i16(f, 1, static_cast<std::int16_t>(quantise_signed<16>(m.eps, kTorqueCounts)));
+  put_i24(f, 3, quantise_signed<24>(m.q, kPositionCounts));
+  put_i16(f, 6, static_cast<std::int16_t>(quantise_signed<16>(m.qd, kVelocityCounts)));
+  return f;
+}
+
+// ---- decode -----------------------------------------------------------------------------------
+namespace detail {
+constexpr DecodeStatus header(const CanFrame& f, std::uint8_t type, std::uint8_t len) {
+  if (f.id > kMaxStandardId || type_of(f.id) != type) return DecodeStatus::kWrongType;
+  if (f.len != len) return DecodeStatus::kWrongLength;
+  return DecodeStatus::kOk;
+}
+template <class M>
+constexpr DecodeStatus header(const CanFrame& f) {
+  return header(f, static_cast<std::uint8_t>(M::kType), M::kLen);
+}
+constexpr bool in(std::uint8_t v, std::uint8_t lo, std::uint8_t hi) { return v >= lo && v <= hi; }
+}  // namespace detail
+
+constexpr DecodeStatus decode(const CanFrame& f, Command& m) {
+  if (const auto s = detail::header<Command>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t code = get_u8(f, 0);
+  if (!detail::in(code, 1, 5)) return DecodeStatus::kBadField;  // ramp_beta has its own message
+  m.code = static_cast<CommandCode>(code);
+  m.token = get_u8(f, 1);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, CommandReply& m) {
+  if (const auto s = detail::header<CommandReply>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t code = get_u8(f, 0), result = get_u8(f, 2), state = get_u8(f, 3);
+  if (!detail::in(code, 1, 6) || !known_reason(result) || state >= kBoardStateNames.size())
+    return DecodeStatus::kBadField;
+  m.code = static_cast<CommandCode>(code);
+  m.token = get_u8(f, 1);
+  m.result = static_cast<Reason>(result);
+  m.state = static_cast<BoardState>(state);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, RampBeta& m) {
+  if (const auto s = detail::header<RampBeta>(f); s != DecodeStatus::kOk) return s;
+  m.target = get_f32(f, 0);
+  m.duration_ms = get_u16(f, 4);
+  m.token = get_u8(f, 6);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, Heartbeat& m) {
+  if (const auto s = detail::header<Heartbeat>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t state = get_u8(f, 0);
+  if (state >= kBoardStateNames.size()) return DecodeStatus::kBadField;
+  m.state = static_cast<BoardState>(state);
+  m.flags = get_u8(f, 1);
+  m.faults = get_u16(f, 2);
+  m.uptime_ms = get_u32(f, 4);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, HostHeartbeat& m) {
+  if (const auto s = detail::header<HostHeartbeat>(f); s != DecodeStatus::kOk) return s;
+  m.counter = get_u8(f, 0);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, ParamRead& m) {
+  if (const auto s = detail::header<ParamRead>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t source = get_u8(f, 1);
+  if (source > 1) return DecodeStatus::kBadField;
+  m.index = get_u8(f, 0);
+  m.source = static_cast<ParamSource>(source);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, ParamWrite& m) {
+  if (const auto s = detail::header<ParamWrite>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t mode = get_u8(f, 1);
+  if (mode > 1) return DecodeStatus::kBadField;
+  m.index = get_u8(f, 0);
+  m.mode = static_cast<WriteMode>(mode);
+  m.value = get_f32(f, 2);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, ParamReply& m) {
+  if (const auto s = detail::header<ParamReply>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t op = get_u8(f, 1), result = get_u8(f, 2);
+  if (op > 3 || !known_reason(result)) return DecodeStatus::kBadField;
+  m.index = get_u8(f, 0);
+  m.op = static_cast<ParamOp>(op);
+  m.result = static_cast<Reason>(result);
+  m.value = get_f32(f, 4);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, Stage& m) {
+  if (const auto s = detail::header<Stage>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t op = get_u8(f, 0);
+  if (!detail::in(op, 1, 3)) return DecodeStatus::kBadField;
+  m.op = static_cast<StageOp>(op);
+  m.writes = get_u8(f, 1);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, StageReply& m) {
+  if (const auto s = detail::header<StageReply>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t op = get_u8(f, 0), result = get_u8(f, 1);
+  if (!detail::in(op, 1, 3) || !known_reason(result)) return DecodeStatus::kBadField;
+  m.op = static_cast<StageOp>(op);
+  m.result = static_cast<Reason>(result);
+  m.bad_index = get_u8(f, 2);
+  m.writes = get_u8(f, 3);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, ConfigControl& m) {
+  if (const auto s = detail::header<ConfigControl>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t op = get_u8(f, 0);
+  if (!detail::in(op, 1, 3)) return DecodeStatus::kBadField;
+  m.op = static_cast<ConfigOp>(op);
+  m.section = get_u8(f, 1);
+  m.length = get_u16(f, 2);
+  m.crc = get_u32(f, 4);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, ConfigData& m) {
+  if (const auto s = detail::header<ConfigData>(f); s != DecodeStatus::kOk) return s;
+  m.chunk = get_u16(f, 0);
+  for (std::size_t i = 0; i < kConfigChunkBytes; ++i) m.bytes[i] = get_u8(f, 2 + i);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, ConfigReply& m) {
+  if (const auto s = detail::header<ConfigReply>(f); s != DecodeStatus::kOk) return s;
+  const std::uint8_t op = get_u8(f, 0), result = get_u8(f, 1);
+  if (!detail::in(op, 1, 4) || !known_reason(result)) return DecodeStatus::kBadField;
+  m.op = static_cast<ConfigOp>(op);
+  m.result = static_cast<Reason>(result);
+  m.next_chunk = get_u16(f, 2);
+  m.crc = get_u32(f, 4);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, VersionRequest&) { return detail::header<VersionRequest>(f); }
+constexpr DecodeStatus decode(const CanFrame& f, Version& m) {
+  if (const auto s = detail::header<Version>(f); s != DecodeStatus::kOk) return s;
+  m.protocol = get_u8(f, 0);
+  m.major = get_u8(f, 1);
+  m.minor = get_u8(f, 2);
+  m.patch = get_u8(f, 3);
+  m.build_id = get_u32(f, 4);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, BoardInfo& m) {
+  if (const auto s = detail::header<BoardInfo>(f); s != DecodeStatus::kOk) return s;
+  m.joints = get_u8(f, 0);
+  m.param_count = get_u8(f, 1);
+  m.config_length = get_u16(f, 2);
+  m.param_table_crc = get_u32(f, 4);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, TelemetryStatus& m) {
+  if (const auto s = detail::header<TelemetryStatus>(f); s != DecodeStatus::kOk) return s;
+  m.seq = get_u8(f, 0);
+  m.law_status = get_u16(f, 1);
+  m.beta = dequantise_unsigned(get_u16(f, 3), kBetaCounts);
+  m.step_time_us = dequantise_unsigned(get_u16(f, 5), kStepTimeCounts);
+  m.overruns = get_u8(f, 7);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, TelemetryTorques& m) {
+  const std::uint8_t t = type_of(f.id);
+  if (f.id > kMaxStandardId || t < telemetry_torques_type(0) || t > telemetry_torques_type(kMaxTelemetryJoints - 1) ||
+      (t - telemetry_torques_type(0)) % 2 != 0)
+    return DecodeStatus::kWrongType;
+  if (f.len != kTelemetryJointLen) return DecodeStatus::kWrongLength;
+  m.joint = static_cast<std::uint8_t>((t - telemetry_torques_type(0)) / 2);
+  m.seq = get_u8(f, 0);
+  m.tau_s = dequantise_signed<16>(get_i16(f, 1), kTorqueCounts);
+  m.tau_e = dequantise_signed<16>(get_i16(f, 3), kTorqueCounts);
+  m.tau_d = dequantise_signed<16>(get_i16(f, 5), kTorqueCounts);
+  m.duty = dequantise_signed<8>(get_i8(f, 7), kDutyCounts);
+  return DecodeStatus::kOk;
+}
+constexpr DecodeStatus decode(const CanFrame& f, TelemetryMotion& m) {
+  const std::uint8_t t = type_of(f.id);
+  if (f.id > kMaxStandardId || t < telemetry_motion_type(0) || t > telemetry_motion_type(kMaxTelemetryJoints - 1) ||
+      (t - telemetry_motion_type(0)) % 2 != 0)
+    return DecodeStatus::kWrongType;
+  if (f.len != kTelemetryJointLen) return DecodeStatus::kWrongLength;
+  m.joint = static_cast<std::uint8_t>((t - telemetry_motion_type(0)) / 2);
+  m.seq = get_u8(f, 0);
+  m.eps = dequantise_signed<16>(get_i16(f, 1), kTorqueCounts);
+  m.q = dequantise_signed<24>(get_i24(f, 3), kPositionCounts);
+  m.qd = dequantise_signed<16>(get_i16(f, 6), kVelocityCounts);
+  return DecodeStatus::kOk;
+}
+
+}  // namespace comanip::can

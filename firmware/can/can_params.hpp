@@ -1,0 +1,208 @@
+#pragma once
+// The protocol's parameter table: index → name, unit, range, joint. It is not written down here:
+// indices 0.. follow law::for_each_gain (the law's GainSpec table, in its walk order), then the
+// link's own parameters (telemetry rate, host timeout) from for_each_link_param below. Adding a
+// gain to the law adds it to the protocol, the DBC's value tables and the docs' table; the
+// table's CRC-32 (BoardInfo::param_table_crc) lets the tool see that a board's table differs from
+// its own.
+//
+// Gains<n> cannot be built at compile time (its defaults are not constexpr), so the table is
+// walked at run time: a lookup costs one walk of 2 + 5n + 2 entries, no storage.
+#include <cmath>
+#include <cstdint>
+
+#include "firmware/can/can_frame.hpp"
+#include "firmware/can/can_messages.hpp"
+#include "firmware/can/can_telemetry.hpp"
+#include "firmware/law/law_params.hpp"
+
+namespace comanip::can {
+
+// ---- the link's parameters (the application's, reached through the protocol) -----------------
+// Defined once here; the handler applies them (telemetry decimation, host-silence timeout).
+inline constexpr law::GainSpec kTelemetryRateSpec{"telemetry_rate", "Hz", 0.0f, 1000.0f, false};  // 0: off
+inline constexpr law::GainSpec kHostTimeoutSpec{"host_timeout", "s", 0.0f, 10.0f, false};  // 0: off
+// A host heartbeat every 100 ms: a timeout shorter than 2.5 periods would trip on two lost frames.
+inline constexpr float kMinHostTimeout_s = 0.25f;
+
+struct LinkParams {
+  float telemetry_rate_Hz = 0.0f;
+  float host_timeout_s = 0.5f;
+};
+
+template <class L, class F>
+void for_each_link_param(L& p, F&& f) {
+  f(kTelemetryRateSpec, p.telemetry_rate_Hz, -1);
+  f(kHostTimeoutSpec, p.host_timeout_s, -1);
+}
+
+// Everything the protocol's parameter indices address.
+template <int n>
+struct ParamSet {
+  law::Gains<n> gains{};
+  LinkParams link{};
+};
+
+// f(std::uint8_t index, const law::GainSpec&, float& value (const if the set is), int joint).
+template <int n, class P, class F>
+void for_each_param(P& set, F&& f) {
+  int index = 0;
+  auto visit = [&index, &f](const law::GainSpec& s, auto& v, int joint) {
+    f(static_cast<std::uint8_t>(index), s, v, joint);
+    ++index;
+  };
+  law::for_each_gain<n>(set.gains, visit);
+  for_each_link_param(set.link, visit);
+}
+
+template <int n>
+int param_count() {
+  const ParamSet<n> set{};
+  int count = 0;
+  for_each_param<n>(set, [&count](std::uint8_t, const law::GainSpec&, const float&, int) { ++count; });
+  return count;
+}
+
+struct ParamInfo {
+  bool valid = false;
+  std::uint8_t index = kNoIndex;
+  const law::GainSpec* spec = nullptr;
+  int joint = -1;          // −1: one value for the whole arm
+  bool law_gain = false;   // a gain of the law (staged, validated as a set); else a link parameter
+};
+
+template <int n>
+ParamInfo param_info(int index) {
+  ParamInfo info{};
+  const ParamSet<n> set{};
+  const int gains = [] {
+    int c = 0;
+    const law::Gains<n> g{};
+    law::for_each_gain<n>(g, [&c](const law::GainSpec&, const float&, int) { ++c; });
+    return c;
+  }();
+  for_each_param<n>(set, [&](std::uint8_t i, const law::GainSpec& s, const float&, int joint) {
+    if (i == index) info = {true, i, &s, joint, i < gains};
+  });
+  return info;
+}
+
+// The value an index addresses in a set, or nullptr.
+template <int n>
+float* param_value(ParamSet<n>& set, int index) {
+  float* p = nullptr;
+  for_each_param<n>(set, [&](std::uint8_t i, const law::GainSpec&, float& v, int) {
+    if (i == index) p = &v;
+  });
+  return p;
+}
+template <int n>
+const float* param_value(const ParamSet<n>& set, int index) {
+  const float* p = nullptr;
+  for_each_param<n>(set, [&](std::uint8_t i, const law::GainSpec&, const float& v, int) {
+    if (i == index) p = &v;
+  });
+  return p;
+}
+
+namespace detail {
+constexpr bool same_name(const char* a, const char* b) {
+  while (*a != '\0' && *a == *b) {
+    ++a;
+    ++b;
+  }
+  return *a == *b;
+}
+}  // namespace detail
+
+// The index of a parameter by its spec name and joint (what law::ParamError names), or kNoIndex
+// (a configuration field, not a parameter).
+template <int n>
+std::uint8_t param_index(const char* name, int joint) {
+  std::uint8_t found = kNoIndex;
+  const ParamSet<n> set{};
+  for_each_param<n>(set, [&](std::uint8_t i, const law::GainSpec& s, const float&, int j) {
+    if (found == kNoIndex && j == joint && detail::same_name(s.name, name)) found = i;
+  });
+  return found;
+}
+
+// A value alone against its spec: finite and in range. Whether the whole set is consistent and
+// passive is asked at commit (law::validate, the passivity gate) by the handler.
+inline Reason value_error(const law::GainSpec& s, float v) {
+  if (!std::isfinite(v)) return Reason::kNotFinite;
+  if (v < s.min || v > s.max) return Reason::kOutOfRange;
+  return Reason::kOk;
+}
+
+// The link parameters as a whole: the telemetry rate against the bus budget and the control rate,
+// the host timeout against the host's heartbeat period. `bad` gets the offending index.
+template <int n>
+Reason link_error(const LinkParams& p, float control_rate_Hz, std::uint8_t* bad = nullptr) {
+  Reason r = Reason::kOk;
+  std::uint8_t at = kNoIndex;
+  const ParamSet<n> set{};
+  for_each_param<n>(set, [&](std::uint8_t i, const law::GainSpec& s, const float&, int) {
+    if (r != Reason::kOk) return;
+    if (&s == &kTelemetryRateSpec) {
+      r = value_error(s, p.telemetry_rate_Hz);
+      if (r == Reason::kOk) r = telemetry_rate_error(p.telemetry_rate_Hz, control_rate_Hz, n);
+    } else if (&s == &kHostTimeoutSpec) {
+      r = value_error(s, p.host_timeout_s);
+      if (r == Reason::kOk && p.host_timeout_s > 0.0f && p.host_timeout_s < kMinHostTimeout_s)
+        r = Reason::kInconsistent;
+    }
+    if (r != Reason::kOk) at = i;
+  });
+  if (bad != nullptr) *bad = at;
+  return r;
+}
+
+// CRC-32 of the table as the wire sees it: per entry, in index order, the index, the joint
+// (int8), the name and the unit with their terminating NUL, min and max as little-endian binary32.
+template <int n>
+std::uint32_t param_table_crc() {
+  std::uint32_t crc = 0;
+  const ParamSet<n> set{};
+  for_each_param<n>(set, [&crc](std::uint8_t i, const law::GainSpec& s, const float&, int joint) {
+    const std::uint8_t head[2] = {i, static_cast<std::uint8_t>(static_cast<std::int8_t>(joint))};
+    crc = crc32_update(crc, head, 2);
+    for (const char* text : {s.name, s.unit}) {
+      std::size_t len = 0;
+      while (text[len] != '\0') ++len;
+      // The characters as bytes, NUL included (char → unsigned char is value-preserving mod 256).
+      for (std::size_t k = 0; k <= len; ++k) {
+        const auto c = static_cast<std::uint8_t>(text[k]);
+        crc = crc32_update(crc, &c, 1);
+      }
+    }
+    for (const float v : {s.min, s.max}) {
+      const auto u = std::bit_cast<std::uint32_t>(v);
+      const std::uint8_t b[4] = {static_cast<std::uint8_t>(u & 0xFFu), static_cast<std::uint8_t>((u >> 8) & 0xFFu),
+                                 static_cast<std::uint8_t>((u >> 16) & 0xFFu), static_cast<std::uint8_t>(u >> 24)};
+      crc = crc32_update(crc, b, 4);
+    }
+  });
+  return crc;
+}
+
+// "kp[2]" for a per-joint parameter, "beta" otherwise, into buf (always NUL-terminated).
+inline void param_display_name(const ParamInfo& info, char* buf, std::size_t size) {
+  if (size == 0) return;
+  std::size_t k = 0;
+  auto put = [&](char c) {
+    if (k + 1 < size) buf[k++] = c;
+  };
+  if (info.spec != nullptr) {
+    for (const char* p = info.spec->name; *p != '\0'; ++p) put(*p);
+    if (info.joint >= 0) {
+      put('[');
+      if (info.joint >= 10) put(static_cast<char>('0' + info.joint / 10));
+      put(static_cast<char>('0' + info.joint % 10));
+      put(']');
+    }
+  }
+  buf[k] = '\0';
+}
+
+}  // namespace comanip::can

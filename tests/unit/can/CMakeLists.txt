@@ -1,0 +1,6 @@
+# The CAN protocol's codec (firmware/can/): frames and packing, every message against hand-packed
+# bytes and round trips, the parameter table derived from the law's GainSpec walk, the bus load.
+# The DBC's agreement with the codec is tested in host_tools/can/.
+comanip_test(test_can_frame unit can_frame_test.cpp)
+comanip_test(test_can_messages unit can_messages_test.cpp)
+comanip_test(test_can_params unit can_params_test.cpp)
