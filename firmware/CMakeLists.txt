@@ -2,6 +2,8 @@
 # registers; hardware reaches it through the raw sample of law/law_io.hpp.
 add_library(comanip_firmware STATIC
   law/rcm_law.cpp
+  app/joint_controller.cpp
+  app/persistent_faults.cpp
 )
 target_include_directories(comanip_firmware PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(comanip_firmware PUBLIC Eigen3::Eigen)

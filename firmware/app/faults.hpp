@@ -1,0 +1,67 @@
+#pragma once
+// The supervisor's faults (docs/board-firmware.md has the table with causes and clear rules).
+// Each fault is one bit of a 32-bit word: the latched word is what the board keeps across a
+// watchdog reset (persistent_faults.hpp) and what telemetry reports. The names are the ones the
+// CAN protocol and the logs will use; the table below is the one place that lists them.
+#include <array>
+#include <cstdint>
+
+namespace comanip::app {
+
+enum FaultBit : std::uint32_t {
+  kFaultEstop = 1u << 0,              // e-stop input active
+  kFaultDriver = 1u << 1,             // a gate driver reports a fault
+  kFaultSensor1Saturated = 1u << 2,   // a gauge of sensor 1 at a rail: overload or cable off
+  kFaultSensor2Saturated = 1u << 3,
+  kFaultSensor1Frozen = 1u << 4,      // all six gauges of sensor 1 unchanged for frozen_time_s
+  kFaultSensor2Frozen = 1u << 5,
+  kFaultNonFinite = 1u << 6,          // the law met a NaN/Inf
+  kFaultBusUndervoltage = 1u << 7,    // bus below its minimum while armed
+  kFaultOverCurrent = 1u << 8,        // a measured motor current above its limit
+  kFaultI2t = 1u << 9,                // a motor's I²t thermal model over its limit
+  kFaultTickIrregular = 1u << 10,     // the tick did not advance by one control period
+  kFaultOverrun = 1u << 11,           // the board saw the control step overrun its period
+  kFaultJointLimit = 1u << 12,        // a joint beyond its soft limit by more than the margin
+  kFaultHostSilent = 1u << 13,        // no host_alive() within host_timeout_s while armed
+  kFaultTare = 1u << 14,              // the tare could not be computed or applied
+  kFaultBoard = 1u << 15,             // the board latched a CPU fault or a bring-up failure
+};
+inline constexpr int kFaultCount = 16;
+inline constexpr std::uint32_t kAllFaults = (1u << kFaultCount) - 1u;
+
+struct FaultInfo {
+  std::uint32_t bit;
+  const char* name;
+};
+
+inline constexpr std::array<FaultInfo, kFaultCount> kFaultTable{{
+    {kFaultEstop, "estop"},
+    {kFaultDriver, "driver_fault"},
+    {kFaultSensor1Saturated, "sensor1_saturated"},
+    {kFaultSensor2Saturated, "sensor2_saturated"},
+    {kFaultSensor1Frozen, "sensor1_frozen"},
+    {kFaultSensor2Frozen, "sensor2_frozen"},
+    {kFaultNonFinite, "non_finite"},
+    {kFaultBusUndervoltage, "bus_undervoltage"},
+    {kFaultOverCurrent, "over_current"},
+    {kFaultI2t, "i2t"},
+    {kFaultTickIrregular, "tick_irregular"},
+    {kFaultOverrun, "overrun"},
+    {kFaultJointLimit, "joint_limit"},
+    {kFaultHostSilent, "host_silent"},
+    {kFaultTare, "tare_failed"},
+    {kFaultBoard, "board_fault"},
+}};
+
+// The name of one fault bit ("" for a word that is not exactly one known bit).
+constexpr const char* fault_name(std::uint32_t bit) {
+  for (const FaultInfo& f : kFaultTable) {
+    if (f.bit == bit) return f.name;
+  }
+  return "";
+}
+
+// The lowest set bit of a fault word (0 if none): which fault a word "starts with".
+constexpr std::uint32_t lowest_fault(std::uint32_t word) { return word & (~word + 1u); }
+
+}  // namespace comanip::app

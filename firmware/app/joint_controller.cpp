@@ -1,0 +1,472 @@
+#include "firmware/app/joint_controller.hpp"
+
+#include <cmath>
+
+#include "firmware/control/motor_model.hpp"
+#include "firmware/sensing/tare.hpp"
+
+namespace comanip::app {
+namespace {
+
+constexpr std::uint8_t kAllJoints = static_cast<std::uint8_t>((1u << kJointCount) - 1u);
+
+bool finite_in(float v, float lo, float hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+// The mean of `count` samples summed in integer counts, exact up to float's rounding.
+float mean_of(std::uint32_t sum, std::uint32_t count) {
+  return static_cast<float>(sum / count) + static_cast<float>(sum % count) / static_cast<float>(count);
+}
+
+}  // namespace
+
+const char* state_name(State s) {
+  switch (s) {
+    case State::kBoot: return "boot";
+    case State::kHoming: return "homing";
+    case State::kTare: return "tare";
+    case State::kIdle: return "idle";
+    case State::kArmed: return "armed";
+    case State::kFault: return "fault";
+  }
+  return "unknown";
+}
+
+const char* command_result_name(CommandResult r) {
+  switch (r) {
+    case CommandResult::kNone: return "none";
+    case CommandResult::kAccepted: return "accepted";
+    case CommandResult::kRefusedState: return "refused: not in this state";
+    case CommandResult::kRefusedFaultLatched: return "refused: a fault is latched";
+    case CommandResult::kRefusedCauseActive: return "refused: a fault condition is present";
+    case CommandResult::kRefusedBusUndervoltage: return "refused: bus undervoltage";
+  }
+  return "unknown";
+}
+
+const char* config_error(const AppConfig& c) {
+  if (!finite_in(c.frozen_time_s, 0.0f, 60.0f)) return "frozen_time_s";
+  // 12-bit counts summed in 32 bits: at most 2^32 / 4096 samples.
+  if (c.tare_samples < 1u || c.tare_samples > 1'000'000u) return "tare_samples";
+  if (!finite_in(c.tare_rest_speed, 1e-6f, 10.0f)) return "tare_rest_speed";
+  for (const I2tConfig& m : c.i2t) {
+    if (!m.valid()) return "i2t";
+  }
+  if (!finite_in(c.i2t_clear_fraction, 0.0f, 1.0f)) return "i2t_clear_fraction";
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    if (!finite_in(c.joint_limit_margin[j], 0.0f, 10.0f)) return "joint_limit_margin";
+    if (!std::isfinite(c.index_position[j])) return "index_position";
+  }
+  if (!finite_in(c.host_timeout_s, 0.0f, 3600.0f)) return "host_timeout_s";
+  return nullptr;
+}
+
+JointController::JointController(const AppConfig& config, volatile PersistentFaults* record) noexcept
+    : config_(config), config_error_(config_error(config)), record_(record) {
+  if (record_ != nullptr && load_faults(*record_, latched_)) {
+    state_ = State::kFault;
+    // The thermal state of a tripped motor was lost with the reset: it restarts at its limit
+    // and must cool down before the fault can be cleared.
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      if ((latched_.i2t_motors & (1u << j)) != 0u) i2t_[j].set_hot(config_.i2t[j]);
+    }
+  }
+  publish();
+}
+
+std::uint32_t JointController::steps_for(float seconds) const noexcept {
+  if (!(seconds > 0.0f)) return 0u;
+  const float steps = seconds * law_.active_params().config.control_rate_Hz + 0.5f;
+  return steps >= 4.0e9f ? 4'000'000'000u : static_cast<std::uint32_t>(steps);
+}
+
+// ---- interrupt path ----------------------------------------------------------------------------
+
+BoardOutputs JointController::step(const Sample& s, const BoardInputs& in) noexcept {
+  // The law runs in every state once configured: it keeps tracking the encoders and reporting,
+  // whatever the outputs below make of its duties.
+  const law::Outputs<kJoints> lo = law_.step(s);
+  BoardOutputs out{};
+  out.telemetry = lo.telemetry;
+  out.law_status = lo.telemetry.status;
+  bool arming = false;
+
+  const Causes causes = evaluate(s, in, lo);
+  latch(causes.now);
+
+  // One command per step, taken from the slot (which the main loop fills only when empty).
+  const std::uint32_t word = command_.load(std::memory_order_acquire);
+  if (word != 0u) {
+    command_.store(0u, std::memory_order_release);
+    const auto cmd = static_cast<Command>(word & 0xFFu);
+    const CommandResult r = execute(cmd, s, lo, causes);
+    arming = cmd == Command::kArm && r == CommandResult::kAccepted;
+    reply_.store(((word >> 8) << 16) | (static_cast<std::uint32_t>(cmd) << 8) | static_cast<std::uint32_t>(r),
+                 std::memory_order_release);
+  }
+
+  if (latched_.latched != 0u && state_ != State::kFault) enter(State::kFault);
+  switch (state_) {
+    case State::kBoot:
+      if (config_error_ == nullptr && law_.configured()) enter(State::kHoming);
+      break;
+    case State::kHoming: homing_step(s, in); break;
+    case State::kTare: tare_step(s, lo); break;
+    default: break;
+  }
+
+  // Outputs: the safe state unless armed (or coasting for homing by hand).
+  out.state = state_;
+  out.faults = latched_.latched;
+  out.causes = causes.now;
+  out.homed_mask = homed_ ? kAllJoints : homed_mask_;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    if (i2t_[j].energy_A2s() >= config_.i2t[j].limit_A2s()) out.i2t_motors |= static_cast<std::uint8_t>(1u << j);
+  }
+  if (state_ == State::kArmed) {
+    out.motor_enable = true;
+    out.safe_state = false;
+    out.brake_engaged = false;
+    if (!arming) {
+      // Soft limits: beyond a joint's range the torque that pushes it further out is removed
+      // (the duty then only cancels the back-EMF: zero motor current); inward torque and the
+      // law's damping stay.
+      const auto& cfg = law_.active_params().config;
+      const law::Telemetry<kJoints>& tm = lo.telemetry;
+      for (std::size_t j = 0; j < kJointCount; ++j) {
+        const auto i = static_cast<Eigen::Index>(j);
+        float duty = lo.duty[j];
+        const bool above = tm.q[j] > cfg.arm.joint_max(i) && tm.tau[j] > 0.0f;
+        const bool below = tm.q[j] < cfg.arm.joint_min(i) && tm.tau[j] < 0.0f;
+        if (above || below) {
+          duty = control::duty_for_torque(cfg.motors[j], 0.0f, tm.qd[j], tm.bus_V);
+          duty = std::isfinite(duty) ? math::clamp(duty, -cfg.duty_limit, cfg.duty_limit) : 0.0f;
+          out.limit_clamped |= static_cast<std::uint8_t>(1u << j);
+        }
+        out.duty[j] = duty;
+      }
+    }
+    // On the arming step itself the law's integrators were just cleared: zero duty this period.
+  } else if (state_ == State::kHoming && config_.homing_brake_released) {
+    out.safe_state = false;  // coast: bridges off, brake released, the arm moved by hand
+    out.brake_engaged = false;
+  }
+
+  healthy_.store(!in.overrun && (causes.now & kFaultTickIrregular) == 0u, std::memory_order_release);
+  steps_.store(steps_.load(std::memory_order_relaxed) + 1u, std::memory_order_release);
+  publish();
+  return out;
+}
+
+JointController::Causes JointController::evaluate(const Sample& s, const BoardInputs& in,
+                                                  const law::Outputs<kJoints>& lo) noexcept {
+  Causes c;
+  if (in.estop) c.now |= kFaultEstop;
+  if ((in.driver_fault_mask & kAllJoints) != 0u) c.now |= kFaultDriver;
+  if (in.overrun) c.now |= kFaultOverrun;
+  const std::uint32_t board_code = board_fault_.load(std::memory_order_acquire);
+  if (board_code != 0u) {
+    board_fault_.store(0u, std::memory_order_release);
+    latched_.board_code = board_code;
+    c.now |= kFaultBoard;
+  }
+  const std::uint32_t st = lo.telemetry.status;
+  if ((st & law::kNonFinite) != 0u) c.now |= kFaultNonFinite;
+  if ((st & law::kSensor1Saturated) != 0u) c.now |= kFaultSensor1Saturated;
+  if ((st & law::kSensor2Saturated) != 0u) c.now |= kFaultSensor2Saturated;
+  if ((st & law::kOverCurrent) != 0u) c.now |= kFaultOverCurrent;
+
+  if (law_.configured() && config_error_ == nullptr) {
+    const auto& cfg = law_.active_params().config;
+    const float period_s = 1.0f / cfg.control_rate_Hz;
+
+    // Sensors, from the raw counts (the law reports saturation only once referenced).
+    if (sensing::gauge_saturated(cfg.sensor1, s.sensor1_counts)) c.now |= kFaultSensor1Saturated;
+    if (sensing::gauge_saturated(cfg.sensor2, s.sensor2_counts)) c.now |= kFaultSensor2Saturated;
+    const std::uint32_t frozen_steps = steps_for(config_.frozen_time_s);
+    if (frozen_[0].update(s.sensor1_counts, frozen_steps)) c.now |= kFaultSensor1Frozen;
+    if (frozen_[1].update(s.sensor2_counts, frozen_steps)) c.now |= kFaultSensor2Frozen;
+
+    // The tick must advance by one control period per step.
+    const auto ticks_per_step = static_cast<std::uint32_t>(cfg.tick_rate_Hz / cfg.control_rate_Hz + 0.5f);
+    if (have_tick_ && s.tick - last_tick_ != ticks_per_step) c.now |= kFaultTickIrregular;
+    have_tick_ = true;
+    last_tick_ = s.tick;
+
+    // Currents: instantaneous limit and I²t.
+    std::uint32_t i2t_mask = 0;
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      const float i = control::motor_current_A(cfg.motors[j], s.motor_current_counts[j]);
+      if (!(std::fabs(i) <= cfg.motors[j].current_limit_A)) c.now |= kFaultOverCurrent;
+      const I2tConfig& m = config_.i2t[j];
+      if (i2t_[j].update(i, m, period_s)) i2t_mask |= 1u << j;
+      if (i2t_[j].energy_A2s() > config_.i2t_clear_fraction * m.limit_A2s()) c.blocking |= kFaultI2t;
+    }
+    if (i2t_mask != 0u) {
+      c.now |= kFaultI2t;
+      latched_.i2t_motors |= i2t_mask;
+    }
+
+    const float bus_V = static_cast<float>(s.bus_voltage_counts) * cfg.bus_volts_per_count;
+    bus_under_ = !(bus_V >= cfg.bus_undervoltage_V);
+    if (state_ == State::kArmed && bus_under_) c.now |= kFaultBusUndervoltage;
+
+    // Hard joint limits: the soft limit (the arm's range) plus the margin.
+    if (homed_) {
+      for (std::size_t j = 0; j < kJointCount; ++j) {
+        const auto i = static_cast<Eigen::Index>(j);
+        const float q = lo.telemetry.q[j];
+        if (!(q >= cfg.arm.joint_min(i) - config_.joint_limit_margin[j] &&
+              q <= cfg.arm.joint_max(i) + config_.joint_limit_margin[j])) {
+          c.now |= kFaultJointLimit;
+        }
+      }
+    }
+
+    // Host silence (the CAN protocol calls host_alive()).
+    if (config_.host_timeout_s > 0.0f) {
+      const std::uint32_t seen = host_alive_.load(std::memory_order_acquire);
+      if (seen != host_seen_) {
+        host_seen_ = seen;
+        host_silent_steps_ = 0;
+      } else if (host_silent_steps_ < 0xFFFFFFFFu) {
+        ++host_silent_steps_;
+      }
+      if (host_silent_steps_ >= steps_for(config_.host_timeout_s)) {
+        c.blocking |= kFaultHostSilent;
+        if (state_ == State::kArmed) c.now |= kFaultHostSilent;
+      }
+    }
+
+    if (state_ == State::kTare && tare_phase_ == TarePhase::kApply &&
+        tare_result_.load(std::memory_order_acquire) == static_cast<std::uint32_t>(TareResult::kFailed)) {
+      c.now |= kFaultTare;
+    }
+  }
+  // A condition present now refuses a clear, except the one-shot reports.
+  c.blocking |= c.now & ~(kFaultTare | kFaultBoard | kFaultI2t);
+  return c;
+}
+
+void JointController::latch(std::uint32_t causes) noexcept {
+  const std::uint32_t fresh = causes & ~latched_.latched;
+  if (fresh == 0u) return;
+  if (latched_.latched == 0u) latched_.first = lowest_fault(fresh);
+  latched_.latched |= fresh;
+  if (record_ != nullptr) store_faults(*record_, latched_);
+}
+
+CommandResult JointController::execute(Command c, const Sample& s, const law::Outputs<kJoints>& lo,
+                                       const Causes& causes) noexcept {
+  switch (c) {
+    case Command::kNone: return CommandResult::kNone;
+    case Command::kArm: {
+      if (latched_.latched != 0u) return CommandResult::kRefusedFaultLatched;
+      if (state_ != State::kIdle) return CommandResult::kRefusedState;
+      if (causes.now != 0u || causes.blocking != 0u) return CommandResult::kRefusedCauseActive;
+      if (bus_under_) return CommandResult::kRefusedBusUndervoltage;
+      // Clear the law's filters and integrators (they ran on zero duties while idle), with the
+      // encoders referenced where they are at this very sample.
+      law::RcmLaw::JointVector q;
+      for (std::size_t j = 0; j < kJointCount; ++j) q(static_cast<Eigen::Index>(j)) = lo.telemetry.q[j];
+      law_.reset(s, q);
+      enter(State::kArmed);
+      return CommandResult::kAccepted;
+    }
+    case Command::kDisarm:
+      if (state_ == State::kArmed) enter(State::kIdle);
+      return CommandResult::kAccepted;
+    case Command::kClearFault:
+      if (latched_.latched == 0u) return CommandResult::kAccepted;
+      if (causes.blocking != 0u) return CommandResult::kRefusedCauseActive;
+      latched_ = FaultSnapshot{};
+      if (record_ != nullptr) store_faults(*record_, latched_);
+      enter(resume_state());
+      return CommandResult::kAccepted;
+    case Command::kTare:
+      if (latched_.latched != 0u) return CommandResult::kRefusedFaultLatched;
+      if (state_ != State::kIdle) return CommandResult::kRefusedState;
+      enter(State::kTare);
+      return CommandResult::kAccepted;
+  }
+  return CommandResult::kRefusedState;
+}
+
+void JointController::homing_step(const Sample& s, const BoardInputs& in) noexcept {
+  const auto& cfg = law_.active_params().config;
+  const float period_s = 1.0f / cfg.control_rate_Hz;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const auto bit = static_cast<std::uint8_t>(1u << j);
+    encoders::JointEncoder& e = homing_encoders_[j];
+    if ((in.absolute_mask & bit) != 0u) {
+      e.reset(s.encoder_counts[j], in.absolute_position[j]);
+      homed_mask_ |= bit;
+    } else if ((homed_mask_ & bit) != 0u) {
+      e.update(s.encoder_counts[j], cfg.encoders[j], period_s, 0.0f);
+    } else if ((in.index_mask & bit) != 0u) {
+      // The joint was at its index position when the counter read index_counts[j]; follow it
+      // from there to this sample (and on, until every joint is referenced).
+      e.reset(in.index_counts[j], config_.index_position[j]);
+      e.update(s.encoder_counts[j], cfg.encoders[j], period_s, 0.0f);
+      homed_mask_ |= bit;
+    }
+  }
+  if (homed_mask_ == kAllJoints) {
+    law::RcmLaw::JointVector q;
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      q(static_cast<Eigen::Index>(j)) = homing_encoders_[j].position(cfg.encoders[j]);
+    }
+    law_.reset(s, q);
+    homed_ = true;
+    enter(tared_ ? State::kIdle : State::kTare);
+  }
+}
+
+void JointController::tare_step(const Sample& s, const law::Outputs<kJoints>& lo) noexcept {
+  switch (tare_phase_) {
+    case TarePhase::kWaitMain:
+      // The main loop may still be busy with an earlier window; its buffer is its own until then.
+      if (!tare_ready_.load(std::memory_order_acquire)) {
+        tare_result_.store(static_cast<std::uint32_t>(TareResult::kNone), std::memory_order_relaxed);
+        tare_count_ = 0;
+        tare_sum_.fill(0u);
+        tare_q_sum_.fill(0.0f);
+        tare_phase_ = TarePhase::kCollect;
+      }
+      break;
+    case TarePhase::kCollect: {
+      bool at_rest = true;
+      for (std::size_t j = 0; j < kJointCount; ++j) {
+        at_rest = at_rest && std::fabs(lo.telemetry.qd[j]) <= config_.tare_rest_speed;
+      }
+      if (!at_rest) {  // the window restarts
+        tare_count_ = 0;
+        tare_sum_.fill(0u);
+        tare_q_sum_.fill(0.0f);
+        break;
+      }
+      for (std::size_t k = 0; k < 6; ++k) {
+        tare_sum_[k] += s.sensor1_counts[k];
+        tare_sum_[6 + k] += s.sensor2_counts[k];
+      }
+      for (std::size_t j = 0; j < kJointCount; ++j) tare_q_sum_[j] += lo.telemetry.q[j];
+      if (++tare_count_ >= config_.tare_samples) {
+        tare_handoff_sum_ = tare_sum_;
+        tare_handoff_q_sum_ = tare_q_sum_;
+        tare_handoff_count_ = tare_count_;
+        tare_ready_.store(true, std::memory_order_release);
+        tare_phase_ = TarePhase::kApply;
+      }
+      break;
+    }
+    case TarePhase::kApply:
+      // Applied once the main loop has committed the new set and this step's law swapped it in.
+      if (tare_result_.load(std::memory_order_acquire) == static_cast<std::uint32_t>(TareResult::kApplied) &&
+          !law_.commit_pending()) {
+        tared_ = true;
+        enter(State::kIdle);
+      }
+      break;
+  }
+}
+
+void JointController::enter(State st) noexcept {
+  state_ = st;
+  if (st == State::kHoming) homed_mask_ = 0;
+  if (st == State::kTare) tare_phase_ = TarePhase::kWaitMain;
+}
+
+State JointController::resume_state() const noexcept {
+  if (!law_.configured()) return State::kBoot;
+  if (!homed_) return State::kHoming;
+  if (!tared_) return State::kTare;
+  return State::kIdle;
+}
+
+void JointController::publish() noexcept {
+  state_pub_.store(static_cast<std::uint32_t>(state_), std::memory_order_release);
+  faults_pub_.store(latched_.latched, std::memory_order_release);
+  first_pub_.store(latched_.first, std::memory_order_release);
+}
+
+// ---- main loop ---------------------------------------------------------------------------------
+
+law::ParamError JointController::configure(const Params& p) noexcept {
+  if (tare_ready_.load(std::memory_order_acquire) || state() == State::kTare) {
+    return {law::ParamErrorCode::kBusy, "tare", -1};
+  }
+  Params next = p;
+  if (tare_applied_) {
+    next.config.sensor1.bias_V = params_.config.sensor1.bias_V;
+    next.config.sensor2.bias_V = params_.config.sensor2.bias_V;
+  }
+  if (const law::ParamError e = law_.stage(next)) return e;
+  if (!law_.commit()) return {law::ParamErrorCode::kBusy, "commit", -1};
+  params_ = next;
+  have_params_ = true;
+  return {};
+}
+
+std::uint32_t JointController::post(Command c) noexcept {
+  if (c == Command::kNone || command_.load(std::memory_order_acquire) != 0u) return 0u;
+  const std::uint32_t seq = next_sequence_;
+  next_sequence_ = next_sequence_ >= 0xFFFFu ? 1u : next_sequence_ + 1u;
+  command_.store((seq << 8) | static_cast<std::uint32_t>(c), std::memory_order_release);
+  return seq;
+}
+
+CommandReply JointController::reply() const noexcept {
+  const std::uint32_t w = reply_.load(std::memory_order_acquire);
+  return {w >> 16, static_cast<Command>((w >> 8) & 0xFFu), static_cast<CommandResult>(w & 0xFFu)};
+}
+
+void JointController::service() noexcept {
+  if (!tare_ready_.load(std::memory_order_acquire)) return;
+  TareResult result = TareResult::kFailed;
+  const std::uint32_t n = tare_handoff_count_;
+  if (have_params_ && n > 0u) {
+    const auto& cfg = params_.config;
+    sensing::Vec6f v1, v2;
+    for (std::size_t k = 0; k < 6; ++k) {
+      const auto i = static_cast<Eigen::Index>(k);
+      v1(i) = mean_of(tare_handoff_sum_[k], n) * cfg.sensor1.volts_per_count;
+      v2(i) = mean_of(tare_handoff_sum_[6 + k], n) * cfg.sensor2.volts_per_count;
+    }
+    law::RcmLaw::JointVector q;
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      q(static_cast<Eigen::Index>(j)) = tare_handoff_q_sum_[j] / static_cast<float>(n);
+    }
+    // The weight model stays in charge of the pose: the bias is solved for the tare's pose.
+    const auto kin = law_.arm().kinematics(q);
+    const sensing::TareResult t1 = sensing::tare_bias(cfg.sensor1, v1, kin.R_sensor1, cfg.arm.gravity_mps2);
+    const sensing::TareResult t2 = sensing::tare_bias(cfg.sensor2, v2, kin.R_sensor2, cfg.arm.gravity_mps2);
+    if (t1.ok && t2.ok) {
+      Params next = params_;
+      next.config.sensor1.bias_V = t1.bias_V;
+      next.config.sensor2.bias_V = t2.bias_V;
+      if (!law_.stage(next) && law_.commit()) {
+        params_ = next;
+        tare_applied_ = true;
+        result = TareResult::kApplied;
+      }
+    }
+  }
+  tare_result_.store(static_cast<std::uint32_t>(result), std::memory_order_release);
+  tare_ready_.store(false, std::memory_order_release);
+}
+
+void JointController::host_alive() noexcept {
+  host_alive_.store(host_alive_.load(std::memory_order_relaxed) + 1u, std::memory_order_release);
+}
+
+void JointController::report_board_fault(std::uint32_t code) noexcept {
+  board_fault_.store(code == 0u ? 0xFFFFFFFFu : code, std::memory_order_release);
+}
+
+bool JointController::watchdog_may_feed() noexcept {
+  const std::uint32_t n = steps_.load(std::memory_order_acquire);
+  const bool ran = n != fed_steps_;
+  fed_steps_ = n;
+  return ran && healthy_.load(std::memory_order_acquire);
+}
+
+}  // namespace comanip::app

@@ -1,0 +1,228 @@
+#pragma once
+// The application layer of DESIGN.md §3: the state machine, the supervisor and the tare around the
+// law, the same code in the board's control interrupt and in the host simulator. It knows no
+// registers: the board (or the simulator) hands it the raw sample and a few digital inputs each
+// control period and applies what it returns.
+//
+//   interrupt path:  step(sample, inputs) -> outputs          (constant time, no heap, no virtual)
+//   main loop:       configure(params), post(command), service(), host_alive(),
+//                    report_board_fault(code), watchdog_may_feed(), state(), faults(), reply()
+//
+// State machine (docs/board-firmware.md has the diagram):
+//   boot ──(law configured)──> homing ──(every joint referenced)──> tare ──(bias applied)──> idle
+//   idle ──arm──> armed ──disarm──> idle;   idle ──tare──> tare
+//   any state ──(a fault)──> fault ──clear (refused while a cause persists)──> homing | tare | idle
+// A fault latches into a record that survives a reset (persistent_faults.hpp): a controller
+// constructed on a record with faults latched starts in `fault`.
+//
+// Commands reach the interrupt through one single-producer/single-consumer slot (an atomic word:
+// the main loop writes it only when it is empty, the interrupt empties it); the interrupt never
+// waits. Their outcome comes back the same way (reply()).
+#include <array>
+#include <atomic>
+#include <cstdint>
+
+#include "firmware/app/faults.hpp"
+#include "firmware/app/persistent_faults.hpp"
+#include "firmware/app/protection.hpp"
+#include "firmware/encoders/joint_encoder.hpp"
+#include "firmware/law/rcm_law.hpp"
+
+namespace comanip::app {
+
+inline constexpr int kJoints = law::RcmLaw::n;
+inline constexpr std::size_t kJointCount = static_cast<std::size_t>(kJoints);
+using Sample = law::RawSample<kJoints>;
+using JointArray = std::array<float, kJointCount>;
+
+enum class State : std::uint8_t {
+  kBoot = 0,    // no parameter set in force yet
+  kHoming = 1,  // waiting for every joint's reference (encoder index or absolute position)
+  kTare = 2,    // averaging both sensors at rest, then applying the new bias
+  kIdle = 3,    // referenced and tared: motors off, brake on, may be armed
+  kArmed = 4,   // the law drives the motors
+  kFault = 5,   // a fault latched: safe state until cleared
+};
+const char* state_name(State s);
+
+enum class Command : std::uint8_t { kNone = 0, kArm = 1, kDisarm = 2, kClearFault = 3, kTare = 4 };
+
+enum class CommandResult : std::uint8_t {
+  kNone = 0,              // nothing replied yet
+  kAccepted = 1,
+  kRefusedState = 2,      // not possible in the current state (e.g. arm outside idle)
+  kRefusedFaultLatched = 3,
+  kRefusedCauseActive = 4,  // clear or arm while a fault condition is present
+  kRefusedBusUndervoltage = 5,
+};
+const char* command_result_name(CommandResult r);
+
+struct CommandReply {
+  std::uint32_t sequence = 0;  // post()'s number of the command this answers
+  Command command = Command::kNone;
+  CommandResult result = CommandResult::kNone;
+};
+
+// What the board reads besides the raw sample. The tick is the sample's (RawSample::tick).
+struct BoardInputs {
+  bool estop = false;                  // e-stop active (pressed, or its loop open)
+  std::uint8_t driver_fault_mask = 0;  // bit j: motor j's gate driver reports a fault
+  bool overrun = false;                // the previous step overran its period (board's measure)
+  // Homing: bit j of index_mask: an index pulse of joint j was captured since the previous step,
+  // with the counter value at the pulse in index_counts[j] (the joint is then at
+  // AppConfig::index_position[j]). Bit j of absolute_mask: absolute_position[j] is joint j's
+  // position at this sample (an absolute encoder, or a known pose in the simulator).
+  std::uint8_t index_mask = 0;
+  std::array<std::uint32_t, kJointCount> index_counts{};
+  std::uint8_t absolute_mask = 0;
+  JointArray absolute_position{};
+};
+
+struct BoardOutputs {
+  JointArray duty{};          // signed duty per motor (V_motor / V_bus), zero unless motor_enable
+  bool motor_enable = false;  // the bridges follow the duties (PWM outputs on)
+  bool safe_state = true;     // PWM off with every low side on: dynamic braking
+  bool brake_engaged = true;  // the brake (engaged is the safe level)
+  // motor_enable and safe_state are never both true; both false is "coast" (bridges off), used
+  // while homing by hand with the brake released.
+  State state = State::kBoot;
+  std::uint32_t faults = 0;       // latched FaultBit word
+  std::uint32_t causes = 0;       // fault conditions present at this step
+  std::uint32_t law_status = 0;   // law::StatusBit word of this step
+  std::uint8_t i2t_motors = 0;    // bit j: motor j's I²t model at its limit
+  std::uint8_t homed_mask = 0;    // bit j: joint j referenced (while homing; 0xF once homed)
+  std::uint8_t limit_clamped = 0; // bit j: joint j's outward torque removed at its soft limit
+  law::Telemetry<kJoints> telemetry{};
+};
+
+// The application's own parameters, fixed for the life of a controller (the law's set is staged
+// through configure()). Times in seconds, converted with the law's control rate.
+struct AppConfig {
+  float frozen_time_s = 0.05f;         // frozen-sensor detection time; 0: off
+  std::uint32_t tare_samples = 2000;   // samples averaged by the tare (0.2 s at 10 kHz)
+  float tare_rest_speed = 0.01f;       // |q̇| above this (rad/s, m/s) restarts the tare window
+  std::array<I2tConfig, kJointCount> i2t{};
+  float i2t_clear_fraction = 0.5f;     // an I²t fault clears once E ≤ this fraction of E_max
+  // Soft limits are the arm's joint ranges (the workspace the passivity gate checks): beyond them
+  // the outward torque is removed; beyond them by more than this margin, kFaultJointLimit.
+  JointArray joint_limit_margin{0.05f, 0.05f, 0.1f, 0.005f};
+  JointArray index_position{0.0f, 0.2f, 0.0f, 0.08f};  // joint position at each index mark
+  bool homing_brake_released = true;   // homing by hand: brake released, bridges coasting
+  float host_timeout_s = 0.0f;         // host silence timeout while armed; 0: off
+};
+// The name of the first invalid field, or nullptr.
+const char* config_error(const AppConfig& c);
+
+class JointController {
+ public:
+  using Params = law::RcmParams;
+
+  // `record`: where latched faults persist (the board's .noinit record); nullptr: nowhere.
+  // Faults latched in it are restored: the controller starts in kFault.
+  explicit JointController(const AppConfig& config = AppConfig{},
+                           volatile PersistentFaults* record = nullptr) noexcept;
+  JointController(const JointController&) = delete;
+  JointController& operator=(const JointController&) = delete;
+
+  // ---- interrupt path ------------------------------------------------------------------------
+  BoardOutputs step(const Sample& sample, const BoardInputs& inputs) noexcept;
+
+  // ---- main loop -----------------------------------------------------------------------------
+  // Validates and stages `p`, to be swapped in at the next step. The sensors' biases of the set
+  // in force (the last tare's) are kept. Refused (kBusy) while a tare is being taken.
+  law::ParamError configure(const Params& p) noexcept;
+  // Queues a command for the next step: its sequence number (≥ 1), or 0 if one is still queued.
+  std::uint32_t post(Command c) noexcept;
+  CommandReply reply() const noexcept;
+  // Slow work: computes and stages the tare once the interrupt has averaged its window.
+  void service() noexcept;
+  // The host (CAN) is alive; see AppConfig::host_timeout_s.
+  void host_alive() noexcept;
+  // The board latched `code` (a CPU fault or a bring-up failure) before or during this boot:
+  // latched as kFaultBoard at the next step.
+  void report_board_fault(std::uint32_t code) noexcept;
+  // True if the control step ran since the previous call and its last step was on time
+  // (no overrun, regular tick) with finite outputs. Latched faults do not make the loop
+  // unhealthy: the safe state handles them and a reset would not.
+  bool watchdog_may_feed() noexcept;
+
+  State state() const noexcept { return static_cast<State>(state_pub_.load(std::memory_order_acquire)); }
+  std::uint32_t faults() const noexcept { return faults_pub_.load(std::memory_order_acquire); }
+  std::uint32_t first_fault() const noexcept { return first_pub_.load(std::memory_order_acquire); }
+  std::uint32_t steps() const noexcept { return steps_.load(std::memory_order_acquire); }
+  const char* config_problem() const noexcept { return config_error_; }
+  const law::RcmLaw& law() const noexcept { return law_; }
+  const AppConfig& config() const noexcept { return config_; }
+
+ private:
+  enum class TarePhase : std::uint8_t { kWaitMain, kCollect, kApply };
+  enum class TareResult : std::uint32_t { kNone = 0, kApplied = 1, kFailed = 2 };
+
+  struct Causes {
+    std::uint32_t now = 0;       // conditions that latch
+    std::uint32_t blocking = 0;  // conditions that refuse a clear
+  };
+
+  Causes evaluate(const Sample& s, const BoardInputs& in, const law::Outputs<kJoints>& lo) noexcept;
+  void latch(std::uint32_t causes) noexcept;
+  CommandResult execute(Command c, const Sample& s, const law::Outputs<kJoints>& lo,
+                        const Causes& causes) noexcept;
+  void homing_step(const Sample& s, const BoardInputs& in) noexcept;
+  void tare_step(const Sample& s, const law::Outputs<kJoints>& lo) noexcept;
+  void enter(State st) noexcept;
+  State resume_state() const noexcept;
+  void publish() noexcept;
+  std::uint32_t steps_for(float seconds) const noexcept;
+
+  // The law and the application's configuration.
+  law::RcmLaw law_{};
+  AppConfig config_;
+  const char* config_error_ = nullptr;
+  volatile PersistentFaults* record_ = nullptr;
+
+  // Interrupt-owned state.
+  State state_ = State::kBoot;
+  FaultSnapshot latched_{};
+  bool homed_ = false;
+  bool tared_ = false;
+  std::uint8_t homed_mask_ = 0;
+  std::array<encoders::JointEncoder, kJointCount> homing_encoders_{};
+  std::array<I2tModel, kJointCount> i2t_{};
+  std::array<FrozenDetector, 2> frozen_{};
+  bool bus_under_ = false;
+  bool have_tick_ = false;
+  std::uint32_t last_tick_ = 0;
+  std::uint32_t host_seen_ = 0;
+  std::uint32_t host_silent_steps_ = 0;
+  TarePhase tare_phase_ = TarePhase::kWaitMain;
+  std::uint32_t tare_count_ = 0;
+  std::array<std::uint32_t, 12> tare_sum_{};  // gauges of sensor 1 then sensor 2, in counts
+  std::array<float, kJointCount> tare_q_sum_{};
+
+  // Interrupt -> main loop: the tare window (written by the interrupt while tare_ready_ is false).
+  std::array<std::uint32_t, 12> tare_handoff_sum_{};
+  std::array<float, kJointCount> tare_handoff_q_sum_{};
+  std::uint32_t tare_handoff_count_ = 0;
+  std::atomic<bool> tare_ready_{false};
+  std::atomic<std::uint32_t> tare_result_{0};
+
+  // Main-loop state.
+  Params params_{};
+  bool have_params_ = false;
+  bool tare_applied_ = false;
+  std::uint32_t next_sequence_ = 1;
+  std::uint32_t fed_steps_ = 0;
+
+  // Main loop <-> interrupt words.
+  std::atomic<std::uint32_t> command_{0};   // (sequence << 8) | Command; 0: empty
+  std::atomic<std::uint32_t> reply_{0};     // (sequence << 16) | (Command << 8) | CommandResult
+  std::atomic<std::uint32_t> host_alive_{0};
+  std::atomic<std::uint32_t> board_fault_{0};
+  std::atomic<std::uint32_t> steps_{0};
+  std::atomic<bool> healthy_{false};
+  std::atomic<std::uint32_t> state_pub_{0};
+  std::atomic<std::uint32_t> faults_pub_{0};
+  std::atomic<std::uint32_t> first_pub_{0};
+};
+
+}  // namespace comanip::app

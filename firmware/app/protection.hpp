@@ -1,0 +1,81 @@
+#pragma once
+// The supervisor's per-step detectors that keep state: the I²t thermal model of a motor and the
+// frozen-sensor detector. Constant time, no allocation; called from the control interrupt.
+#include <cstdint>
+
+#include "firmware/sensing/ft_sensor.hpp"
+
+namespace comanip::app {
+
+// I²t per motor. The model integrates the heating above what the motor sheds at its continuous
+// rating,
+//     E(t) = ∫ (i² − i_cont²) dt,   clamped at E ≥ 0,
+// and trips when E reaches E_max = (i_peak² − i_cont²) · t_peak: the motor may carry i_peak for
+// t_peak from a model at rest. For a constant current i > i_cont from E = 0 the time to trip is
+//     t_trip = E_max / (i² − i_cont²).
+// The figures come from the motor's data (docs/board-firmware.md): i_cont from the thermal
+// resistance and the winding's temperature limit, i_peak the drive's current limit, t_peak from
+// the winding's thermal time constant. Summed with compensation (Kahan), so that a few 10⁴ steps
+// of 10⁻⁴ s stay within one step of the exact sum in float.
+struct I2tConfig {
+  float continuous_A = 1.0f;
+  float peak_A = 3.0f;
+  float peak_time_s = 1.0f;
+  float limit_A2s() const { return (peak_A * peak_A - continuous_A * continuous_A) * peak_time_s; }
+  bool valid() const {
+    return continuous_A > 0.0f && peak_A > continuous_A && peak_time_s > 0.0f && limit_A2s() < 1.0e6f;
+  }
+};
+
+class I2tModel {
+ public:
+  // One step of dt_s at current i (A, either sign). True while E ≥ E_max.
+  bool update(float current_A, const I2tConfig& c, float dt_s) {
+    const float increment = (current_A * current_A - c.continuous_A * c.continuous_A) * dt_s;
+    const float y = increment - compensation_;
+    const float t = energy_ + y;
+    compensation_ = (t - energy_) - y;
+    energy_ = t;
+    if (!(energy_ > 0.0f)) {  // also NaN: the current was not finite (the law faults on that)
+      energy_ = 0.0f;
+      compensation_ = 0.0f;
+    }
+    return energy_ >= c.limit_A2s();
+  }
+  // Starts the model hot (at its limit): after a reset that lost the state of a tripped motor.
+  void set_hot(const I2tConfig& c) {
+    energy_ = c.limit_A2s();
+    compensation_ = 0.0f;
+  }
+  float energy_A2s() const { return energy_; }
+
+ private:
+  float energy_ = 0.0f;
+  float compensation_ = 0.0f;
+};
+
+// A sensor is frozen when all six gauges read exactly what they read the step before, for
+// `limit_steps` consecutive steps: a live 12-bit gauge chain toggles its last bits every sample
+// (noise), a dead ADC, a stopped DMA or a cable off with a pull-up/down to mid-range does not.
+// A sensor whose last change was at step k trips at step k + limit_steps. limit_steps = 0: off.
+class FrozenDetector {
+ public:
+  bool update(const sensing::GaugeCounts& counts, std::uint32_t limit_steps) {
+    if (primed_ && counts == last_) {
+      if (unchanged_ < 0xFFFFFFFFu) ++unchanged_;
+    } else {
+      unchanged_ = 0;
+    }
+    last_ = counts;
+    primed_ = true;
+    return limit_steps > 0u && unchanged_ >= limit_steps;
+  }
+  std::uint32_t unchanged_steps() const { return unchanged_; }
+
+ private:
+  sensing::GaugeCounts last_{};
+  std::uint32_t unchanged_ = 0;
+  bool primed_ = false;
+};
+
+}  // namespace comanip::app

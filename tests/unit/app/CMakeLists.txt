@@ -1,0 +1,5 @@
+# tests of firmware/app (the application: state machine, supervisor, tare, persistent faults)
+comanip_test(test_app_protection unit protection_test.cpp)
+comanip_test(test_app_persistent_faults unit persistent_faults_test.cpp)
+comanip_test(test_app_joint_controller unit joint_controller_test.cpp)
+comanip_test(test_app_supervisor unit supervisor_test.cpp)
