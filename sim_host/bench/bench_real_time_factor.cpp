@@ -46,25 +46,12 @@ void PaperScenario(benchmark::State& state) {
 }
 BENCHMARK(PaperScenario)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-// The parts: one control period of the plant alone (integration, sensors), and of the law alone.
-void PlantPeriod(benchmark::State& state) {
-  const sim::Scenario& s = paper();
-  const sim::PlantSetup setup = sim::resolve_plant(s);
-  sim::RcmPlant plant(setup.params, s.initial_q);
-  const std::array<float, 4> duty{0.01f, 0.02f, 0.0f, 0.01f};
-  std::uint32_t tick = 0;
-  for (auto _ : state) {
-    auto sample = plant.sample(++tick);
-    benchmark::DoNotOptimize(sample);
-    plant.step(duty, 1e-4);
-  }
-}
-BENCHMARK(PlantPeriod);
-
-void PlantPeriodNoNoise(benchmark::State& state) {
+// The parts: one control period of the plant alone (sensors, integration), with and without the
+// sensors' noise, and of the law alone.
+void plant_period(benchmark::State& state, bool noise) {
   const sim::Scenario& s = paper();
   sim::PlantSetup setup = sim::resolve_plant(s);
-  setup.params.sensor1.noise_V_rms = setup.params.sensor2.noise_V_rms = 0.0;
+  if (!noise) setup.params.sensor1.noise_V_rms = setup.params.sensor2.noise_V_rms = 0.0;
   sim::RcmPlant plant(setup.params, s.initial_q);
   const std::array<float, 4> duty{0.01f, 0.02f, 0.0f, 0.01f};
   std::uint32_t tick = 0;
@@ -74,6 +61,9 @@ void PlantPeriodNoNoise(benchmark::State& state) {
     plant.step(duty, 1e-4);
   }
 }
+void PlantPeriod(benchmark::State& state) { plant_period(state, true); }
+void PlantPeriodNoNoise(benchmark::State& state) { plant_period(state, false); }
+BENCHMARK(PlantPeriod);
 BENCHMARK(PlantPeriodNoNoise);
 
 void LawStep(benchmark::State& state) {

@@ -25,13 +25,14 @@ PassivityVerdict passivity_verdict(const Scenario& s) {
     }
     v.surgeon_passive = v.surgeon_passive && rep.surgeon.passive;
     v.organ_passive = v.organ_passive && rep.organ.passive;
-    if (rep.surgeon.margin < v.surgeon_margin) {
-      v.surgeon_margin = rep.surgeon.margin;
+    // The certified margin: a lower bound over the whole workspace, the one the verdict is taken on.
+    if (rep.surgeon.margin_bound < v.surgeon_margin) {
+      v.surgeon_margin = rep.surgeon.margin_bound;
       v.surgeon_beta = beta;
       v.surgeon_binding = passivity::describe(rep.surgeon.binding, passivity::Port::kSurgeon);
     }
-    if (rep.organ.margin < v.organ_margin) {
-      v.organ_margin = rep.organ.margin;
+    if (rep.organ.margin_bound < v.organ_margin) {
+      v.organ_margin = rep.organ.margin_bound;
       v.organ_beta = beta;
       v.organ_binding = passivity::describe(rep.organ.binding, passivity::Port::kOrgan);
     }

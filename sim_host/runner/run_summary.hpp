@@ -18,7 +18,8 @@ struct PassivityVerdict {
   bool passive = false;         // both ports, at every β the schedule takes
   bool surgeon_passive = false; // Y_u
   bool organ_passive = false;   // Y_e
-  double surgeon_margin = 0.0, organ_margin = 0.0;  // worst normalised margin over the β values
+  // Worst certified normalised margin (a lower bound over the whole workspace) over the β values.
+  double surgeon_margin = 0.0, organ_margin = 0.0;
   double surgeon_beta = 0.0, organ_beta = 0.0;      // at which β
   std::string surgeon_binding, organ_binding;
   double sampled_surgeon_margin = 0.0, sampled_organ_margin = 0.0;  // the warning (T, ZOH, delay)

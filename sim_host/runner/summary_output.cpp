@@ -94,7 +94,7 @@ std::string summary_table(const RunSummary& r) {
     if (!v.input_error.empty()) {
       fmt::format_to(out, "gains: the passivity check refused its input: {}\n", v.input_error);
     } else {
-      fmt::format_to(out, "gains: {} (Y_u surgeon port {}, margin {} at beta {:g}; Y_e organ port {}, margin {} at beta {:g})\n",
+      fmt::format_to(out, "gains: {} (Y_u surgeon port {}, certified margin {} at beta {:g}; Y_e organ port {}, certified margin {} at beta {:g})\n",
                      v.passive ? "PASSIVE" : "NOT PASSIVE", v.surgeon_passive ? "passive" : "NOT passive",
                      margin_text(v.surgeon_margin), v.surgeon_beta, v.organ_passive ? "passive" : "NOT passive",
                      margin_text(v.organ_margin), v.organ_beta);
