@@ -29,3 +29,5 @@ sim_cli_test(sim_cli_sweep 0 "4 points on 2 threads.*bounded.*sweep.csv"
              sweep ${sim_data}/short.toml --stiffness 100,1e4 --beta 1,0.5 -j 2 --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_sweep)
 sim_cli_test(sim_cli_bad_option 2 "" run ${sim_data}/short.toml --no-such-option)
 sim_cli_test(sim_cli_bad_beta 2 "beta" sweep ${sim_data}/short.toml --beta 1.5)
+comanip_test(test_run_metrics unit run_metrics_test.cpp)
+target_link_libraries(test_run_metrics PRIVATE comanip_runner)
