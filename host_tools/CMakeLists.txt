@@ -4,3 +4,4 @@ find_package(tomlplusplus REQUIRED)    # Debian libtomlplusplus-dev: tomlplusplu
 find_package(benchmark QUIET)          # Debian libbenchmark-dev, for the run-time benchmark only
 
 add_subdirectory(passivity)
+add_subdirectory(can)

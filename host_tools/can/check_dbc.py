@@ -1,0 +1,70 @@
+#!/usr/bin/python3
+"""The DBC against the codec: every sample frame comanip-can-dbc encodes with firmware/can is
+decoded with python3-canmatrix from the committed DBC, and each signal is compared with the value
+the codec decodes. Run by ctest (can_dbc_decodes_the_codec); exit 77 (skipped) with the reason if
+canmatrix is missing (Debian: python3-canmatrix).
+
+usage: check_dbc.py DBC COMANIP_CAN_DBC
+"""
+import json
+import math
+import subprocess
+import sys
+
+
+def main():
+    dbc_path, generator = sys.argv[1], sys.argv[2]
+    try:
+        import canmatrix  # noqa: F401
+        import canmatrix.formats
+    except ImportError as e:
+        print(f"SKIPPED: python3-canmatrix is not installed ({e}); apt-get install python3-canmatrix")
+        return 77
+
+    db = canmatrix.formats.loadp_flat(dbc_path)
+    out = subprocess.run([generator, "--samples"], check=True, capture_output=True, text=True).stdout
+    samples = [json.loads(line) for line in out.splitlines() if line.strip()]
+
+    errors = []
+    seen = set()
+    for s in samples:
+        frame = db.frame_by_id(canmatrix.ArbitrationId(s["id"]))
+        data = bytes.fromhex(s["data"])
+        if frame is None:
+            errors.append(f"id 0x{s['id']:03X}: no such message in the DBC")
+            continue
+        seen.add(s["id"])
+        if frame.size != len(data):
+            errors.append(f"{frame.name}: DBC length {frame.size}, codec {len(data)}")
+            continue
+        decoded = frame.decode(bytearray(data)) if data else {}
+        want = s["signals"]
+        got_names = {sig.name for sig in frame.signals}
+        if got_names != set(want):
+            errors.append(f"{frame.name}: DBC signals {sorted(got_names)}, codec fields {sorted(want)}")
+            continue
+        for name, value in want.items():
+            dbc_value = float(decoded[name].phys_value)
+            if not math.isclose(dbc_value, value, rel_tol=1e-6, abs_tol=1e-9):
+                errors.append(f"{frame.name}.{name} (data {s['data']}): DBC {dbc_value!r}, codec {value!r}")
+
+    unsampled = [f"{f.name} (0x{f.arbitration_id.id:03X})" for f in db.frames if f.arbitration_id.id not in seen]
+    if unsampled:
+        errors.append("DBC messages without a sample: " + ", ".join(unsampled))
+
+    # The value tables came through: a reason name and a parameter name.
+    reply = db.frame_by_name("ParamReply")
+    if reply is None or reply.signal_by_name("result").values.get(5) != "not_passive":
+        errors.append("ParamReply.result: value 5 is not 'not_passive'")
+    if reply is None or reply.signal_by_name("index").values.get(0) != "beta":
+        errors.append("ParamReply.index: value 0 is not 'beta'")
+
+    for e in errors:
+        print("MISMATCH:", e)
+    print(f"{len(samples)} frames of {len(seen)} messages decoded with {dbc_path}: "
+          f"{'ok' if not errors else str(len(errors)) + ' mismatches'}")
+    return 1 if errors else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,158 @@
+// comanip-can-dbc: the protocol's descriptions, generated from the codec (firmware/can/).
+//   comanip-can-dbc [--node N] [-o FILE]   the DBC (host_tools/can/comanip.dbc is node 1's)
+//   comanip-can-dbc --params               the parameter table of docs/can-protocol.md (Markdown)
+//   comanip-can-dbc --samples              sample frames encoded by the codec, one JSON object a
+//                                          line: {"id", "data" (hex), "signals": {name: value}}
+//                                          with the values the codec decodes; check_dbc.py decodes
+//                                          the same bytes with the DBC and compares
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "firmware/can/can_messages.hpp"
+#include "firmware/can/can_telemetry.hpp"
+#include "host_tools/can/dbc_spec.hpp"
+
+namespace {
+using namespace comanip::can;
+
+struct Sample {
+  CanFrame frame;
+  std::vector<std::pair<std::string, double>> signals;
+};
+
+std::string hex(const CanFrame& f) {
+  std::string s;
+  char b[4];
+  for (std::size_t i = 0; i < f.len; ++i) {
+    std::snprintf(b, sizeof b, "%02X", f.data[i]);
+    s += b;
+  }
+  return s;
+}
+double code(auto e) { return static_cast<double>(static_cast<unsigned>(e)); }
+double d(float v) { return static_cast<double>(v); }
+
+// Encodes m, decodes the frame back with the codec, and lists the decoded fields under the DBC's
+// signal names.
+template <class M, class Fields>
+void add(std::vector<Sample>& out, std::uint8_t node, const M& m, Fields fields) {
+  const CanFrame f = encode(node, m);
+  M back{};
+  if (decode(f, back) != DecodeStatus::kOk) {
+    std::cerr << "comanip-can-dbc: the codec does not decode its own frame 0x" << std::hex << f.id << "\n";
+    std::exit(1);
+  }
+  out.push_back({f, fields(back)});
+}
+
+std::vector<Sample> samples(std::uint8_t node) {
+  using V = std::vector<std::pair<std::string, double>>;
+  std::vector<Sample> s;
+  for (const std::uint8_t n : {node, kBroadcastNode}) {
+    add(s, n, Command{CommandCode::kSave, 201}, [](const Command& m) { return V{{"code", code(m.code)}, {"token", m.token}}; });
+    add(s, n, HostHeartbeat{77}, [](const HostHeartbeat& m) { return V{{"counter", m.counter}}; });
+    add(s, n, VersionRequest{}, [](const VersionRequest&) { return V{}; });
+  }
+  add(s, node, CommandReply{CommandCode::kRampBeta, 3, Reason::kCauseActive, BoardState::kFault},
+      [](const CommandReply& m) {
+        return V{{"code", code(m.code)}, {"token", m.token}, {"result", code(m.result)}, {"state", code(m.state)}};
+      });
+  add(s, node, RampBeta{0.37f, 65000, 250},
+      [](const RampBeta& m) { return V{{"target", d(m.target)}, {"duration", m.duration_ms / 1000.0}, {"token", m.token}}; });
+  add(s, node, Heartbeat{BoardState::kIdle, 0x5A, 0x8001, 0xF0E1D2C3u}, [](const Heartbeat& m) {
+    return V{{"state", code(m.state)}, {"flags", m.flags}, {"faults", m.faults}, {"uptime", m.uptime_ms / 1000.0}};
+  });
+  add(s, node, ParamRead{23, ParamSource::kStaged}, [](const ParamRead& m) { return V{{"index", m.index}, {"source", code(m.source)}}; });
+  add(s, node, ParamWrite{9, WriteMode::kStaged, -1234.5678f},
+      [](const ParamWrite& m) { return V{{"index", m.index}, {"mode", code(m.mode)}, {"value", d(m.value)}}; });
+  add(s, node, ParamReply{21, ParamOp::kWriteStaged, Reason::kOutOfRange, 10.0f}, [](const ParamReply& m) {
+    return V{{"index", m.index}, {"op", code(m.op)}, {"result", code(m.result)}, {"value", d(m.value)}};
+  });
+  add(s, node, Stage{StageOp::kAbort, 17}, [](const Stage& m) { return V{{"op", code(m.op)}, {"writes", m.writes}}; });
+  add(s, node, StageReply{StageOp::kCommit, Reason::kNotPassive, 13, 22}, [](const StageReply& m) {
+    return V{{"op", code(m.op)}, {"result", code(m.result)}, {"bad_index", m.bad_index}, {"writes", m.writes}};
+  });
+  add(s, node, ConfigControl{ConfigOp::kBegin, 0, 770, 0x89ABCDEFu}, [](const ConfigControl& m) {
+    return V{{"op", code(m.op)}, {"section", m.section}, {"length", m.length}, {"crc", m.crc}};
+  });
+  add(s, node, ConfigData{0x1234, {0x00, 0x11, 0x22, 0xAA, 0xBB, 0xFF}}, [](const ConfigData& m) {
+    V v{{"chunk", m.chunk}};
+    for (std::size_t i = 0; i < m.bytes.size(); ++i) v.emplace_back("byte" + std::to_string(i), m.bytes[i]);
+    return v;
+  });
+  add(s, node, ConfigReply{ConfigOp::kCommit, Reason::kCrc, 129, 0x01020304u}, [](const ConfigReply& m) {
+    return V{{"op", code(m.op)}, {"result", code(m.result)}, {"next_chunk", m.next_chunk}, {"crc", m.crc}};
+  });
+  add(s, node, Version{kProtocolVersion, 1, 2, 3, 0xDEADBEEFu}, [](const Version& m) {
+    return V{{"protocol", m.protocol}, {"major", m.major}, {"minor", m.minor}, {"patch", m.patch}, {"build_id", m.build_id}};
+  });
+  add(s, node, BoardInfo{4, 24, 770, 0xCAFEF00Du}, [](const BoardInfo& m) {
+    return V{{"joints", m.joints}, {"param_count", m.param_count}, {"config_length", m.config_length},
+             {"param_table_crc", m.param_table_crc}};
+  });
+  for (const float beta : {1.0f, 0.01f, 0.4321f}) {
+    add(s, node, TelemetryStatus{200, 0x07FF, beta, 99.99f, 255}, [](const TelemetryStatus& m) {
+      return V{{"seq", m.seq}, {"law_status", m.law_status}, {"beta", d(m.beta)}, {"step_time", d(m.step_time_us)},
+               {"overruns", m.overruns}};
+    });
+  }
+  // Every joint, with values of both signs, off the grid and at saturation.
+  for (int j = 0; j < dbc::kJoints; ++j) {
+    const float k = static_cast<float>(j + 1);
+    for (const float x : {0.0f, 1.2345f * k, -3.3333f * k, 99.0f}) {
+      add(s, node, TelemetryTorques{static_cast<std::uint8_t>(j), 17, x, -x, 0.5f * x, x / 9.0f}, [](const TelemetryTorques& m) {
+        return V{{"seq", m.seq}, {"tau_s", d(m.tau_s)}, {"tau_e", d(m.tau_e)}, {"tau_d", d(m.tau_d)}, {"duty", d(m.duty)}};
+      });
+      add(s, node, TelemetryMotion{static_cast<std::uint8_t>(j), 18, -x, x / 10.0f, 2.0f * x}, [](const TelemetryMotion& m) {
+        return V{{"seq", m.seq}, {"eps", d(m.eps)}, {"q", d(m.q)}, {"qd", d(m.qd)}};
+      });
+    }
+  }
+  return s;
+}
+
+void print_samples(const std::vector<Sample>& samples) {
+  for (const Sample& s : samples) {
+    std::printf("{\"id\": %u, \"data\": \"%s\", \"signals\": {", static_cast<unsigned>(s.frame.id), hex(s.frame).c_str());
+    for (std::size_t i = 0; i < s.signals.size(); ++i) {
+      std::printf("%s\"%s\": %.17g", i == 0 ? "" : ", ", s.signals[i].first.c_str(), s.signals[i].second);
+    }
+    std::printf("}}\n");
+  }
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"comanip-can-dbc: the CAN protocol's DBC, parameter table and sample frames, from the codec"};
+  int node = 1;
+  std::string out;
+  bool params = false, sample_mode = false;
+  app.add_option("--node", node, "the board's node id, 1..31")->check(CLI::Range(1, 31));
+  app.add_option("-o,--output", out, "write to this file instead of stdout");
+  app.add_flag("--params", params, "the parameter table (Markdown)");
+  app.add_flag("--samples", sample_mode, "sample frames with the codec's values (JSON lines)");
+  CLI11_PARSE(app, argc, argv);
+  const auto id = static_cast<std::uint8_t>(node);
+  if (sample_mode) {
+    print_samples(samples(id));
+    return 0;
+  }
+  const std::string text = params ? comanip::can::dbc::params_markdown() : comanip::can::dbc::dbc_text(id);
+  if (out.empty()) {
+    std::cout << text;
+    return 0;
+  }
+  std::ofstream f(out, std::ios::binary);
+  f << text;
+  if (!f) {
+    std::cerr << "comanip-can-dbc: cannot write " << out << "\n";
+    return 4;
+  }
+  return 0;
+}
