@@ -205,7 +205,7 @@ int main(int argc, char** argv) {
   run->add_option("--plot-joint", plot_joint, "joint of Figure 6 (1 yaw, 2 pitch, 3 roll, 4 insertion)")
       ->check(CLI::Range(1, 4))
       ->capture_default_str();
-  CLI::App* sweep = app.add_subcommand("sweep", "run a scenario over a grid of stiffness x beta x kp on all cores");
+  CLI::App* sweep = app.add_subcommand("sweep", "run a scenario over a grid of stiffness x beta x kp x cutoff on all cores");
   add_common(sweep);
   sweep->add_option("--out", c.out_dir, "output directory (default out/<scenario name>_sweep)");
   sweep->add_option("--stiffness", grid.stiffness, "organ stiffness values (N/m), comma-separated")
@@ -215,6 +215,9 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::Range(0.01, 1.0));
   sweep->add_option("--kp", grid.kp, "K_p values (all joints), comma-separated")->delimiter(',')->check(CLI::Range(0.0, 50.0));
+  sweep->add_option("--cutoff", grid.cutoff_Hz, "G's cutoff values (Hz, all joints), comma-separated")
+      ->delimiter(',')
+      ->check(CLI::Range(0.1, 200.0));
   sweep->add_option("-j,--jobs", threads, "threads (default: all cores)")->check(CLI::Range(1, 1024));
   CLI::App* check = app.add_subcommand("check", "load a scenario and ask the passivity gate, without running it");
   add_common(check);

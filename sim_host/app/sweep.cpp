@@ -18,10 +18,12 @@ std::vector<SweepPoint> sweep_points(const Scenario& base, const SweepGrid& grid
   const auto& ks = grid.stiffness.empty() ? keep : grid.stiffness;
   const auto& bs = grid.beta.empty() ? keep : grid.beta;
   const auto& ps = grid.kp.empty() ? keep : grid.kp;
+  const auto& cs = grid.cutoff_Hz.empty() ? keep : grid.cutoff_Hz;
   std::vector<SweepPoint> points;
   for (const double k : ks) {
     for (const double b : bs) {
       for (const double kp : ps) {
+       for (const double fc : cs) {
         SweepPoint pt;
         Scenario s = base;
         if (!std::isnan(k)) {
@@ -33,20 +35,22 @@ std::vector<SweepPoint> sweep_points(const Scenario& base, const SweepGrid& grid
           s.beta = BetaSchedule(b, {});
         }
         if (!std::isnan(kp)) s.law.gains.kp.fill(static_cast<float>(kp));
+        if (!std::isnan(fc)) s.law.gains.filter_cutoff_Hz.fill(static_cast<float>(fc));
         if (const law::ParamError e = law::validate(s.law)) {
-          *error = fmt::format("stiffness {:g}, beta {:g}, kp {:g}: the law refuses the set: {} ({})", k, b, kp,
-                               law::describe(e.code), e.name);
+          *error = fmt::format("stiffness {:g}, beta {:g}, kp {:g}, cutoff {:g} Hz: the law refuses the set: {} ({})", k, b,
+                               kp, fc, law::describe(e.code), e.name);
           return {};
         }
-        s.name = fmt::format("{} k={:g} beta={:g} kp={:g}", base.name, s.plant.organ.stiffness, s.beta.initial(),
-                             static_cast<double>(s.law.gains.kp[1]));
         pt.stiffness = s.plant.organ.stiffness;
         pt.beta = s.beta.initial();
         pt.kp = static_cast<double>(s.law.gains.kp[1]);
+        pt.cutoff_Hz = static_cast<double>(s.law.gains.filter_cutoff_Hz[1]);
+        s.name = fmt::format("{} k={:g} beta={:g} kp={:g} fc={:g}", base.name, pt.stiffness, pt.beta, pt.kp, pt.cutoff_Hz);
         pt.summary.passivity = passivity_verdict(s);
         pt.refused = !pt.summary.passivity.passive && !allow_non_passive;
         pt.scenario = std::move(s);
         points.push_back(std::move(pt));
+       }
       }
     }
   }
@@ -117,13 +121,13 @@ std::string outcome(const SweepPoint& p) {
 
 std::string sweep_csv(const std::vector<SweepPoint>& points) {
   std::string s =
-      "stiffness,beta,kp,passive,margin_Yu,margin_Ye,ratio_joint,ratio,eps_rms_max,eps_peak_max,growth,stored_max_J,"
+      "stiffness,beta,kp,cutoff_Hz,passive,margin_Yu,margin_Ye,ratio_joint,ratio,eps_rms_max,eps_peak_max,growth,stored_max_J,"
       "drive_work_J,outcome,status\n";
   for (const SweepPoint& p : points) {
     const PointFigures f = figures(p);
     const auto& v = p.summary.passivity;
-    s += fmt::format("{:g},{:g},{:g},{:d},{:g},{:g},{},{:g},{:g},{:g},{:g},{:g},{:g},{},{}\n", p.stiffness, p.beta, p.kp,
-                     v.passive ? 1 : 0, v.surgeon_margin, v.organ_margin, f.joint, f.ratio, f.eps_rms, f.peak,
+    s += fmt::format("{:g},{:g},{:g},{:g},{:d},{:g},{:g},{},{:g},{:g},{:g},{:g},{:g},{:g},{},{}\n", p.stiffness, p.beta, p.kp,
+                     p.cutoff_Hz, v.passive ? 1 : 0, v.surgeon_margin, v.organ_margin, f.joint, f.ratio, f.eps_rms, f.peak,
                      p.summary.stability.growth, p.summary.energy.stored_max_J, p.summary.energy.drive_work_J, outcome(p),
                      status_names(p.summary.status_seen));
   }
@@ -133,12 +137,12 @@ std::string sweep_csv(const std::vector<SweepPoint>& points) {
 std::string sweep_table(const std::vector<SweepPoint>& points) {
   std::string s;
   auto out = std::back_inserter(s);
-  fmt::format_to(out, "  stiffness   beta    kp  gains        tau_e/tau_s (joint)  eps RMS   eps peak  growth  stored max (J)  outcome\n");
+  fmt::format_to(out, "  stiffness   beta    kp  fc (Hz)  gains        tau_e/tau_s (joint)  eps RMS   eps peak  growth  stored max (J)  outcome\n");
   for (const SweepPoint& p : points) {
     const PointFigures f = figures(p);
     const std::string ratio = std::isnan(f.ratio) ? "-" : fmt::format("{:+.3f} (j{})", f.ratio, f.joint);
-    fmt::format_to(out, "  {:>9g}  {:>5.2f}  {:>4g}  {:<11}  {:>19}  {:>8.2e}  {:>8.2e}  {:>6.2f}  {:>14.4f}  {}\n", p.stiffness,
-                   p.beta, p.kp, p.summary.passivity.passive ? "passive" : "NOT passive", ratio, f.eps_rms, f.peak,
+    fmt::format_to(out, "  {:>9g}  {:>5.2f}  {:>4g}  {:>7g}  {:<11}  {:>19}  {:>8.2e}  {:>8.2e}  {:>6.2f}  {:>14.4f}  {}\n",
+                   p.stiffness, p.beta, p.kp, p.cutoff_Hz, p.summary.passivity.passive ? "passive" : "NOT passive", ratio, f.eps_rms, f.peak,
                    p.summary.stability.growth, p.summary.energy.stored_max_J, outcome(p));
   }
   return s;

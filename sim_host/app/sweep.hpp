@@ -1,5 +1,5 @@
 #pragma once
-// `comanip-sim sweep`: one scenario run over a grid of organ stiffness × β × K_p (each axis
+// `comanip-sim sweep`: one scenario run over a grid of organ stiffness × β × K_p × G's cutoff (each axis
 // optional; an absent axis keeps the scenario's value), every point on its own thread (all cores
 // by default), one table out. A point whose gains the passivity gate refuses is listed as refused
 // and not run, unless non-passive sets are allowed.
@@ -15,10 +15,11 @@ struct SweepGrid {
   std::vector<double> stiffness;  // organ stiffness (N/m, or N/m^n for Hunt–Crossley)
   std::vector<double> beta;       // constant β (the schedule is dropped)
   std::vector<double> kp;         // K_p on every joint
+  std::vector<double> cutoff_Hz;  // G's cutoff on every joint
 };
 
 struct SweepPoint {
-  double stiffness = 0.0, beta = 0.0, kp = 0.0;
+  double stiffness = 0.0, beta = 0.0, kp = 0.0, cutoff_Hz = 0.0;
   Scenario scenario;
   bool refused = false;  // by the gate
   RunSummary summary;

@@ -25,8 +25,8 @@ sim_cli_test(sim_cli_gate_override 0 "gains: NOT PASSIVE"
              run ${sim_data}/not_passive.toml --allow-non-passive --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_np)
 sim_cli_test(sim_cli_run 0 "beta changes.*signals: .*signals.csv\nsummary: .*summary.json\nplots: .*fig5_beta.png"
              run ${sim_data}/short.toml --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_run)
-sim_cli_test(sim_cli_sweep 0 "4 points on 2 threads.*bounded.*sweep.csv"
-             sweep ${sim_data}/short.toml --stiffness 100,1e4 --beta 1,0.5 -j 2 --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_sweep)
+sim_cli_test(sim_cli_sweep 0 "4 points on 2 threads.*bounded.*refused \\(not passive\\).*sweep.csv"
+             sweep ${sim_data}/short.toml --stiffness 100,1e4 --cutoff 2,20 -j 2 --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_sweep)
 sim_cli_test(sim_cli_bad_option 2 "" run ${sim_data}/short.toml --no-such-option)
 sim_cli_test(sim_cli_bad_beta 2 "beta" sweep ${sim_data}/short.toml --beta 1.5)
 comanip_test(test_run_metrics unit run_metrics_test.cpp)
