@@ -4,3 +4,4 @@
 comanip_test(test_can_frame unit can_frame_test.cpp)
 comanip_test(test_can_messages unit can_messages_test.cpp)
 comanip_test(test_can_params unit can_params_test.cpp)
+comanip_test(test_can_transfer unit can_transfer_test.cpp)
