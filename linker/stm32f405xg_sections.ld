@@ -36,6 +36,16 @@ SECTIONS
     _evector = .;
   } > FLASH
 
+  /* The firmware's identity (firmware/app/firmware_info.hpp) at a fixed offset, 0x188, right after
+   * the vector table, so that a tool finds it in any .bin without the symbol table. Empty in
+   * images that define none. */
+  .firmware_info :
+  {
+    _sfirmware_info = .;
+    KEEP(*(.firmware_info))
+    _efirmware_info = .;
+  } > FLASH
+
   .text :
   {
     . = ALIGN(4);
@@ -171,6 +181,9 @@ SECTIONS
 
 ASSERT(_svector == ORIGIN(FLASH), "the vector table must sit at the start of flash")
 ASSERT(_evector - _svector == 392, "the STM32F405 vector table is 16 + 82 words")
+ASSERT(_sfirmware_info == ORIGIN(FLASH) + 392, "the firmware info must follow the vector table")
+ASSERT(_efirmware_info == _sfirmware_info || _efirmware_info - _sfirmware_info == 104,
+       "one FirmwareInfo (104 B) at most")
 ASSERT(_snoinit == ORIGIN(SRAM), ".noinit must stay at the start of SRAM")
 ASSERT(_eheap <= _stack_guard_start, "data + bss run into the stack reservation")
 ASSERT(_stack_guard_start % _stack_guard_size == 0, "the stack guard must be aligned to its size (MPU)")

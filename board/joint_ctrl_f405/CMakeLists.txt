@@ -8,14 +8,46 @@ set(out_dir ${CMAKE_CURRENT_BINARY_DIR})
 # Memory budget of the image (flash: text + data; RAM: data + bss without the stack reservation).
 set(COMANIP_F405_FLASH_BUDGET 65536 CACHE STRING "Flash budget of the F405 image, bytes")
 set(COMANIP_F405_RAM_BUDGET 32768 CACHE STRING "RAM budget of the F405 image, bytes")
+# Worst-case stack (the main loop's deepest chain + an exception frame + the control interrupt's,
+# from -fcallgraph-info): half the 8 KB reservation, the rest a margin for what has no figure.
+set(COMANIP_F405_STACK_BUDGET 4096 CACHE STRING "Worst-case stack budget of the F405 image, bytes")
+
+# Build id: git state and first build time, regenerated at every build (only rewritten when the
+# git state changes, so an unchanged tree relinks nothing).
+set(build_id_header ${CMAKE_CURRENT_BINARY_DIR}/generated/comanip_build_id.h)
+add_custom_target(${image}_build_id
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${build_id_header}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/build_id.cmake
+  BYPRODUCTS ${build_id_header}
+  COMMENT "${image}: build id"
+  VERBATIM)
 
 add_executable(${image}
   startup.cpp
   fault_latch.cpp
+  board_io.cpp
+  firmware_info.cpp
   main.cpp
 )
+add_dependencies(${image} ${image}_build_id)
 set_target_properties(${image} PROPERTIES SUFFIX ".elf")
-target_link_libraries(${image} PRIVATE comanip_firmware)
+target_include_directories(${image} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(${image} PRIVATE comanip_firmware comanip_drivers_stm32f4)
+# The board's own code at -O2 like the control code (the interrupt path runs here too).
+target_compile_options(${image} PRIVATE -O2)
+# Per-function stack frames and call graphs (.su, .ci next to each object) of everything the
+# image's own code comes from, for the worst-case stack report below. No effect on the code.
+foreach(t ${image} comanip_firmware comanip_drivers_stm32f4)
+  target_compile_options(${t} PRIVATE -fstack-usage -fcallgraph-info=su)
+endforeach()
+set(callgraph_dirs
+  ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/${image}.dir
+  ${PROJECT_BINARY_DIR}/firmware/CMakeFiles/comanip_firmware.dir
+  ${PROJECT_BINARY_DIR}/drivers/CMakeFiles/comanip_drivers_stm32f4.dir)
+string(REPLACE ";" "$<SEMICOLON>" callgraph_dirs_arg "${callgraph_dirs}")
+# What can be on the stack at once: the main loop preempted by the control interrupt; the startup
+# (constructors) before it; the fault path, which restarts at the top of the stack.
+set(stack_chains "main+isr=main+DMA2_Stream0_IRQHandler$<SEMICOLON>startup=comanip_startup$<SEMICOLON>fault=comanip_fault_entry")
 comanip_warnings(${image})
 # No crt0/crti/crtbegin: startup.cpp is the C runtime start (it runs the init arrays itself).
 # No system-call layer (neither nosys nor rdimon): the image needs none, and whatever would
@@ -50,10 +82,25 @@ add_custom_command(
           -DBIN=${out_dir}/${image}.bin
           -DBIN_LIMIT=786432
           -DSTAMP=${out_dir}/${image}.size_ok
+          -DCALLGRAPH_DIRS=${callgraph_dirs_arg}
+          -DSTACK_BUDGET=${COMANIP_F405_STACK_BUDGET}
+          -DSTACK_CHAINS=${stack_chains}
           -P ${check_script}
   DEPENDS ${image} ${check_script}
-  COMMENT "${image}: .bin, .hex, size against the budget"
+  COMMENT "${image}: .bin, .hex, size and worst-case stack against the budget"
   VERBATIM
 )
 add_custom_target(${image}_image ALL
   DEPENDS ${out_dir}/${image}.bin ${out_dir}/${image}.hex ${out_dir}/${image}.size_ok)
+
+# The real image under QEMU's netduinoplus2 (README.md, "Under QEMU"): not part of ALL, run with
+#   cmake --build <dir> --target comanip_joint_ctrl_f405_qemu_boot
+find_program(COMANIP_QEMU_SYSTEM_ARM qemu-system-arm)
+if(COMANIP_QEMU_SYSTEM_ARM)
+  add_custom_target(${image}_qemu_boot
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${COMANIP_QEMU_SYSTEM_ARM} -DELF=$<TARGET_FILE:${image}>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/qemu_boot_check.cmake
+    DEPENDS ${image}
+    COMMENT "${image}: boot under QEMU netduinoplus2"
+    VERBATIM)
+endif()

@@ -18,6 +18,16 @@ inline constexpr std::uintptr_t kMpuCtrl = 0xE000ED94;
 inline constexpr std::uintptr_t kMpuRnr = 0xE000ED98;
 inline constexpr std::uintptr_t kMpuRbar = 0xE000ED9C;
 inline constexpr std::uintptr_t kMpuRasr = 0xE000EDA0;
+inline constexpr std::uintptr_t kAircr = 0xE000ED0C;  // application interrupt and reset control
+inline constexpr std::uintptr_t kDemcr = 0xE000EDFC;  // debug exception and monitor control
+inline constexpr std::uintptr_t kDwtCtrl = 0xE0001000;
+inline constexpr std::uintptr_t kDwtCyccnt = 0xE0001004;
+// NVIC (ARMv7-M ARM B3.4): set-enable, clear-enable, clear-pending (one bit per IRQ, 32 a word)
+// and priority (one byte per IRQ; the STM32F4 implements the top 4 bits).
+inline constexpr std::uintptr_t kNvicIser = 0xE000E100;
+inline constexpr std::uintptr_t kNvicIcer = 0xE000E180;
+inline constexpr std::uintptr_t kNvicIcpr = 0xE000E280;
+inline constexpr std::uintptr_t kNvicIpr = 0xE000E400;
 
 // SHCSR: let MemManage, BusFault and UsageFault reach their own handlers (otherwise they
 // escalate to HardFault and the fault record loses which one it was).
@@ -37,6 +47,13 @@ inline constexpr std::uint32_t kRasrApNoAccess = 0u << 24;      // AP = 000: no 
 inline constexpr std::uint32_t kRasrNormalSram = (1u << 18) | (1u << 17);  // S=1, C=1 (TEX 000, B 0)
 inline constexpr std::uint32_t rasr_size(std::uint32_t log2_bytes) { return (log2_bytes - 1u) << 1; }
 
+// DEMCR.TRCENA powers the DWT; DWT_CTRL.CYCCNTENA starts the cycle counter (ARMv7-M C1.8).
+inline constexpr std::uint32_t kDemcrTrcena = 1u << 24;
+inline constexpr std::uint32_t kDwtCtrlCyccntena = 1u << 0;
+// AIRCR: the write key and SYSRESETREQ.
+inline constexpr std::uint32_t kAircrVectkey = 0x05FAu << 16;
+inline constexpr std::uint32_t kAircrSysresetreq = 1u << 2;
+
 inline void write(std::uintptr_t address, std::uint32_t value) {
   *reinterpret_cast<volatile std::uint32_t*>(address) = value;
 }
@@ -47,6 +64,24 @@ inline std::uint32_t read(std::uintptr_t address) {
 inline void data_sync_barrier() { __asm__ volatile("dsb" ::: "memory"); }
 inline void instruction_sync_barrier() { __asm__ volatile("isb" ::: "memory"); }
 inline void disable_interrupts() { __asm__ volatile("cpsid i" ::: "memory"); }
+
+inline void enable_interrupts() { __asm__ volatile("cpsie i" ::: "memory"); }
+
+// The cycle counter (0 where it is not implemented: QEMU).
+inline void enable_cycle_counter() {
+  write(kDemcr, read(kDemcr) | kDemcrTrcena);
+  write(kDwtCyccnt, 0);
+  write(kDwtCtrl, read(kDwtCtrl) | kDwtCtrlCyccntena);
+}
+inline std::uint32_t cycle_count() { return read(kDwtCyccnt); }
+
+// Device interrupt `irq` (0..81) at `priority` (0 most urgent .. 15), enabled, nothing pending.
+inline void nvic_enable(unsigned irq, std::uint8_t priority) {
+  *reinterpret_cast<volatile std::uint8_t*>(kNvicIpr + irq) = static_cast<std::uint8_t>(priority << 4);
+  write(kNvicIcpr + 4u * (irq / 32u), 1u << (irq % 32u));
+  write(kNvicIser + 4u * (irq / 32u), 1u << (irq % 32u));
+}
+inline void nvic_disable(unsigned irq) { write(kNvicIcer + 4u * (irq / 32u), 1u << (irq % 32u)); }
 
 // IPSR: the active exception number (0 in thread mode, 16 + n for device interrupt n).
 inline std::uint32_t active_exception() {

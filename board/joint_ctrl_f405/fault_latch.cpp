@@ -4,6 +4,9 @@
 
 #include "board/joint_ctrl_f405/cortex_m4.hpp"
 
+// The board's safe-state writes (board_io.cpp), if the image has any.
+extern "C" void comanip_board_safe_outputs() noexcept __attribute__((weak));
+
 namespace comanip::board {
 namespace {
 
@@ -68,11 +71,13 @@ void latch_fault(FaultCode code, std::uint32_t exception, std::uint32_t pc) noex
 
 void safe_stop() noexcept {
   cortex_m4::disable_interrupts();
-  // Safe state: this image drives no outputs yet (no clocks, no GPIO, no timers), so the motors
-  // are unpowered and the brake is in its unpowered (engaged) state already. The safe-state
-  // writes of DESIGN.md §4 (PWM off with the low-side switches on, brake engaged) arrive with the
-  // drivers/ issue and go here, before the wait. The wait ends with the independent watchdog's
-  // reset once drivers/ starts the IWDG; in this image it lasts until a debugger or a power cycle.
+  // Safe state (DESIGN.md §4): PWM off with every low side on, brake engaged. Single register
+  // writes, no stack to speak of: safe from any fault. Before the board's bring-up has clocked
+  // the GPIO and timers these writes are lost, and the reset state holds: every pin an input,
+  // the board's pull-downs keep the gate drivers off and the brake unpowered (engaged).
+  if (comanip_board_safe_outputs != nullptr) comanip_board_safe_outputs();
+  // The wait ends with the independent watchdog's reset (nothing feeds it from here), or lasts
+  // until a debugger or a power cycle if the IWDG was not started yet (a bring-up failure).
   for (;;) {
     __asm__ volatile("nop");
   }

@@ -18,12 +18,18 @@ enum class FaultCode : std::uint32_t {
   kUnexpectedException = 6,  // an exception or interrupt fired that has no handler
   kMainReturned = 7,
   kStartup = 8,              // the board could not bring the control law up
+  // Bring-up failures (board_io.cpp): the record's `pc` word holds the detail, the drivers'
+  // DriverError in bits 0..7 and the step that failed (BringUpStep) in bits 8..15.
+  kClockTree = 9,            // HSE, PLL, voltage scale or clock switch never became ready
+  kPeripheral = 10,          // a peripheral's configuration was refused
+  kWatchdog = 11,            // the IWDG could not be started (LSI not running)
 };
 
 struct FaultRecord {
   std::uint32_t code;       // FaultCode
   std::uint32_t exception;  // active exception number (IPSR) when it latched; 0: thread mode
   std::uint32_t pc;         // stacked PC of the interrupted code, 0 if the frame was unusable
+                            // (bring-up failures: the detail word, see FaultCode)
   std::uint32_t cfsr;       // SCB registers at the time: configurable fault status,
   std::uint32_t hfsr;       //   hard fault status,
   std::uint32_t mmfar;      //   MemManage fault address,
@@ -42,7 +48,10 @@ void clear_latched_fault() noexcept;
 void latch_fault(FaultCode code, std::uint32_t exception, std::uint32_t pc) noexcept;
 
 // Disables interrupts, puts the outputs in their safe state and waits there for the watchdog's
-// reset. Latches nothing itself.
+// reset. Latches nothing itself. The safe-state writes are the board's
+// `comanip_board_safe_outputs()` (board_io.cpp: PWM main output off so every low side is on,
+// gate drivers enabled for the dynamic braking, brake engaged); an image that links no board I/O
+// (the emulated variant) has none, and safe_stop() only waits.
 [[noreturn]] void safe_stop() noexcept;
 
 // latch_fault(code, active exception, no PC), then safe_stop().

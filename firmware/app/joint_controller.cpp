@@ -394,14 +394,14 @@ law::ParamError JointController::configure(const Params& p) noexcept {
   if (tare_ready_.load(std::memory_order_acquire) || state() == State::kTare) {
     return {law::ParamErrorCode::kBusy, "tare", -1};
   }
-  Params next = p;
+  next_ = p;
   if (tare_applied_) {
-    next.config.sensor1.bias_V = params_.config.sensor1.bias_V;
-    next.config.sensor2.bias_V = params_.config.sensor2.bias_V;
+    next_.config.sensor1.bias_V = params_.config.sensor1.bias_V;
+    next_.config.sensor2.bias_V = params_.config.sensor2.bias_V;
   }
-  if (const law::ParamError e = law_.stage(next)) return e;
+  if (const law::ParamError e = law_.stage(next_)) return e;
   if (!law_.commit()) return {law::ParamErrorCode::kBusy, "commit", -1};
-  params_ = next;
+  params_ = next_;
   have_params_ = true;
   return {};
 }
@@ -440,11 +440,11 @@ void JointController::service() noexcept {
     const sensing::TareResult t1 = sensing::tare_bias(cfg.sensor1, v1, kin.R_sensor1, cfg.arm.gravity_mps2);
     const sensing::TareResult t2 = sensing::tare_bias(cfg.sensor2, v2, kin.R_sensor2, cfg.arm.gravity_mps2);
     if (t1.ok && t2.ok) {
-      Params next = params_;
-      next.config.sensor1.bias_V = t1.bias_V;
-      next.config.sensor2.bias_V = t2.bias_V;
-      if (!law_.stage(next) && law_.commit()) {
-        params_ = next;
+      next_ = params_;
+      next_.config.sensor1.bias_V = t1.bias_V;
+      next_.config.sensor2.bias_V = t2.bias_V;
+      if (!law_.stage(next_) && law_.commit()) {
+        params_ = next_;
         tare_applied_ = true;
         result = TareResult::kApplied;
       }

@@ -206,8 +206,10 @@ class JointController {
   std::atomic<bool> tare_ready_{false};
   std::atomic<std::uint32_t> tare_result_{0};
 
-  // Main-loop state.
+  // Main-loop state: the set in force and the next one being prepared (a member, not a local:
+  // a parameter set is about 1 KB, too much for the main stack's budget).
   Params params_{};
+  Params next_{};
   bool have_params_ = false;
   bool tare_applied_ = false;
   std::uint32_t next_sequence_ = 1;

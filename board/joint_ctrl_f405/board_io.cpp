@@ -1,0 +1,361 @@
+#include "board/joint_ctrl_f405/board_io.hpp"
+
+#include <array>
+#include <atomic>
+
+#include "board/joint_ctrl_f405/cortex_m4.hpp"
+#include "board/joint_ctrl_f405/pin_map.hpp"
+#include "drivers/stm32f4/adc_sampling.hpp"
+#include "drivers/stm32f4/clock_tree.hpp"
+#include "drivers/stm32f4/debug_usart.hpp"
+#include "drivers/stm32f4/encoder_timer.hpp"
+#include "drivers/stm32f4/gpio.hpp"
+#include "drivers/stm32f4/peripheral_clocks.hpp"
+#include "drivers/stm32f4/pwm_timer.hpp"
+#include "drivers/stm32f4/registers/memory_map.hpp"
+#include "drivers/stm32f4/watchdog.hpp"
+
+namespace comanip::board {
+namespace {
+
+namespace d = comanip::drivers::stm32f4;
+namespace mm = comanip::drivers::stm32f4::memory_map;
+namespace m4 = comanip::board::cortex_m4;
+
+// ---- peripherals --------------------------------------------------------------------------------
+
+d::RccRegs& rcc() { return mm::at<d::RccRegs>(mm::kRcc); }
+d::FlashRegs& flash() { return mm::at<d::FlashRegs>(mm::kFlashInterface); }
+d::PwrRegs& pwr() { return mm::at<d::PwrRegs>(mm::kPwr); }
+d::TimRegs& tim1() { return mm::at<d::TimRegs>(mm::kTim1); }
+d::TimRegs& tim8() { return mm::at<d::TimRegs>(mm::kTim8); }
+d::DmaRegs& dma2() { return mm::at<d::DmaRegs>(mm::kDma2); }
+d::UsartRegs& usart1() { return mm::at<d::UsartRegs>(mm::kUsart1); }
+d::IwdgRegs& iwdg() { return mm::at<d::IwdgRegs>(mm::kIwdg); }
+d::GpioRegs& gpio(d::Port p) { return mm::at<d::GpioRegs>(d::gpio_base(p)); }
+d::TimRegs& encoder_timer(std::size_t joint) {
+  constexpr std::array<std::uint32_t, 4> base{mm::kTim2, mm::kTim3, mm::kTim4, mm::kTim5};
+  return mm::at<d::TimRegs>(base[joint]);
+}
+d::TimRegs& leg_timer(const pins::Leg& l) { return l.timer == 1 ? tim1() : tim8(); }
+void write(const pins::Pin& p, bool high) { d::write_pin(gpio(p.port), p.pin, high); }
+bool read(const pins::Pin& p) { return d::read_pin(gpio(p.port), p.pin); }
+
+constexpr d::ClockConfig kClocks = d::kJointControllerClocks;
+constexpr std::uint32_t kCoreHz = d::hclk_Hz(kClocks);
+constexpr std::uint32_t kControlHz = 10'000;
+constexpr std::uint32_t kCyclesPerPeriod = kCoreHz / kControlHz;  // 16,800
+constexpr std::uint32_t kStepsPerWindow = kControlHz;             // cycle statistics: 1 s
+// The deadline of the PWM write, from the interrupt's entry: the compares are preloaded and taken
+// at the timers' next update, one period after the one that triggered the ADCs; the interrupt
+// enters after the 7.7 µs conversion sequence (adc_sampling.hpp). Later than this, the duties
+// miss their period: an overrun.
+constexpr std::uint32_t kSequenceCycles =
+    static_cast<std::uint32_t>(static_cast<std::uint64_t>(d::sequence_ns(d::kGaugesPerSensor, 1, 21'000'000u)) * kCoreHz /
+                               1'000'000'000u);
+constexpr std::uint32_t kPwmDeadlineCycles = kCyclesPerPeriod - kSequenceCycles - 200u;  // margin: entry, jitter
+static_assert(kPwmDeadlineCycles > 15'000u && kPwmDeadlineCycles < 15'400u);
+constexpr std::uint32_t kBaud = 115'200;
+constexpr unsigned kControlIrq = 56;  // DMA2 stream 0 (RM0090 Table 61)
+constexpr d::PwmConfig kPwmBase{d::apb2_timer_Hz(kClocks), 20'000, kControlHz, 500, 0xF, 0x0,
+                                d::TriggerOutput::kEnable, false, true, false};
+static_assert(kCyclesPerPeriod == 16'800);
+static_assert(d::centre_aligned_period(kPwmBase.timer_Hz, kPwmBase.pwm_Hz) == 4200u);
+
+// No pin twice in the map.
+constexpr bool pins_unique() {
+  for (std::size_t a = 0; a < pins::kPinMap.size(); ++a) {
+    for (std::size_t b = a + 1; b < pins::kPinMap.size(); ++b) {
+      if (pins::kPinMap[a].port == pins::kPinMap[b].port && pins::kPinMap[a].pin == pins::kPinMap[b].pin) return false;
+    }
+  }
+  return true;
+}
+static_assert(pins_unique(), "a pin appears twice in pin_map.hpp");
+
+// ---- state ---------------------------------------------------------------------------------------
+
+// The DMA buffers: SRAM (DMA2 cannot reach CCM).
+alignas(4) volatile std::uint32_t g_dual[d::kGaugesPerSensor];
+alignas(4) volatile std::uint16_t g_adc3[d::kAdc3Conversions];
+
+// The application's persistent faults (app/persistent_faults.hpp), never cleared at reset.
+[[gnu::noinit]] volatile app::PersistentFaults g_app_faults;
+
+app::JointController g_app{app::AppConfig{}, &g_app_faults};
+
+// Control interrupt state.
+std::uint32_t g_last_entry = 0;
+std::uint32_t g_tick = 0;
+bool g_first_step = true;
+bool g_overrun_pending = false;
+std::uint32_t g_overruns = 0;
+std::uint32_t g_min = 0xFFFFFFFFu, g_max = 0, g_window_steps = 0;
+std::uint32_t g_sum = 0;  // ≤ 10,000 steps of ≤ 2^18 cycles each (capped): no overflow
+// Published once per window (a sequence lock: odd while the interrupt writes).
+volatile std::uint32_t g_stats_seq = 0;
+volatile CycleStats g_stats{};
+
+std::uint32_t g_pclk2 = 16'000'000;  // the debug USART's clock: HSI until the PLL runs
+
+BringUpResult fail(BringUpStep s, DriverError e) { return {s, e}; }
+
+// APB2's clock as the RCC has it now (the PLL's, or HSI's through PPRE2).
+std::uint32_t current_pclk2() {
+  const std::uint32_t cfgr = rcc().CFGR;
+  if (((cfgr >> d::rcc::kSwsPos) & 3u) == d::rcc::kSwPll) return d::pclk2_Hz(kClocks);
+  const std::uint32_t ppre2 = (cfgr >> d::rcc::kPpre2Pos) & 7u;
+  return 16'000'000u >> (ppre2 >= 4u ? ppre2 - 3u : 0u);
+}
+
+// Duty d in [-1, 1] of motor j's bridge as two compare values (unipolar).
+void write_bridge(std::size_t j, float duty, std::uint32_t arr) {
+  const float a = 0.5f + 0.5f * duty;
+  const float b = 0.5f - 0.5f * duty;
+  const auto& legs = pins::kMotorLegs[j];
+  d::pwm_set_compare(leg_timer(legs[0]), legs[0].channel, d::compare_for_duty(a, arr));
+  d::pwm_set_compare(leg_timer(legs[1]), legs[1].channel, d::compare_for_duty(b, arr));
+}
+
+void apply(const app::BoardOutputs& o) {
+  const std::uint32_t arr = tim1().ARR;
+  if (o.motor_enable) {
+    for (std::size_t j = 0; j < app::kJointCount; ++j) write_bridge(j, o.duty[j], arr);
+    write(pins::kGateEnable, true);
+    write(pins::kBrakeRelease, !o.brake_engaged);
+    if (!d::pwm_outputs_enabled(tim1())) d::pwm_enable_outputs(tim1());
+    if (!d::pwm_outputs_enabled(tim8())) d::pwm_enable_outputs(tim8());
+    return;
+  }
+  // Outputs off first, then the brake. The compares wait at half period (zero volts), so that
+  // the first period after the next arming starts from zero.
+  d::pwm_safe_state(tim1());
+  d::pwm_safe_state(tim8());
+  for (std::size_t j = 0; j < app::kJointCount; ++j) write_bridge(j, 0.0f, arr);
+  write(pins::kGateEnable, o.safe_state);  // off: coast (homing by hand)
+  write(pins::kBrakeRelease, !o.brake_engaged);
+}
+
+void record_timing(std::uint32_t cycles) {
+  if (cycles < g_min) g_min = cycles;
+  if (cycles > g_max) g_max = cycles;
+  g_sum += cycles < (1u << 18) ? cycles : (1u << 18);
+  if (++g_window_steps < kStepsPerWindow) return;
+  g_stats_seq = g_stats_seq + 1u;
+  g_stats.min_cycles = g_min;
+  g_stats.max_cycles = g_max;
+  g_stats.mean_cycles = g_sum / g_window_steps;
+  g_stats.steps = g_window_steps;
+  g_stats.overruns = g_overruns;
+  g_stats.window = g_stats.window + 1u;
+  g_stats_seq = g_stats_seq + 1u;
+  g_min = 0xFFFFFFFFu;
+  g_max = 0;
+  g_sum = 0;
+  g_window_steps = 0;
+}
+
+}  // namespace
+
+const char* bring_up_step_name(BringUpStep s) {
+  switch (s) {
+    case BringUpStep::kNone: return "none";
+    case BringUpStep::kClocks: return "clock tree";
+    case BringUpStep::kGpio: return "GPIO";
+    case BringUpStep::kUsart: return "debug USART";
+    case BringUpStep::kPwmTim8: return "TIM8 PWM";
+    case BringUpStep::kPwmTim1: return "TIM1 PWM";
+    case BringUpStep::kEncoders: return "encoders";
+    case BringUpStep::kSampling: return "ADC/DMA sampling";
+    case BringUpStep::kWatchdog: return "IWDG";
+  }
+  return "unknown";
+}
+
+app::JointController& controller() noexcept { return g_app; }
+
+BringUpResult early_init() noexcept {
+  d::enable_joint_controller_clocks(rcc());
+  for (const d::PinSpec& p : pins::kPinMap) {
+    if (const DriverError e = d::configure_pin(gpio(p.port), p.pin, p.config); e != DriverError::kOk) {
+      return fail(BringUpStep::kGpio, e);
+    }
+  }
+  m4::enable_cycle_counter();
+  g_pclk2 = current_pclk2();
+  if (const DriverError e = d::usart_init(usart1(), g_pclk2, kBaud); e != DriverError::kOk) {
+    return fail(BringUpStep::kUsart, e);
+  }
+  return {};
+}
+
+BringUpResult bring_up_clocks() noexcept {
+  const DriverError e = d::configure_clock_tree(rcc(), flash(), pwr(), kClocks);
+  // Whatever the outcome, the USART follows the clock APB2 runs at now.
+  g_pclk2 = current_pclk2();
+  (void)d::usart_flush(usart1());
+  const DriverError u = d::usart_init(usart1(), g_pclk2, kBaud);
+  if (e != DriverError::kOk) return fail(BringUpStep::kClocks, e);
+  if (u != DriverError::kOk) return fail(BringUpStep::kUsart, u);
+  return {};
+}
+
+BringUpResult bring_up_peripherals() noexcept {
+  // PWM: TIM8 first (the slave, started by TIM1's enable through ITR0, TRGO = update: the ADC
+  // trigger), then TIM1. Outputs off (MOE = 0) until the application arms.
+  d::PwmConfig c8 = kPwmBase;
+  c8.trgo = d::TriggerOutput::kUpdate;
+  c8.slave_on_itr0 = true;
+  c8.break_enabled = false;  // no TIM8_BKIN pin on this package (pin_map.hpp)
+  if (const DriverError e = d::configure_pwm(tim8(), c8); e != DriverError::kOk) return fail(BringUpStep::kPwmTim8, e);
+  if (const DriverError e = d::configure_pwm(tim1(), kPwmBase); e != DriverError::kOk) {
+    return fail(BringUpStep::kPwmTim1, e);
+  }
+  const std::uint32_t arr = tim1().ARR;
+  for (std::size_t j = 0; j < app::kJointCount; ++j) write_bridge(j, 0.0f, arr);
+  // With the timers holding every leg input low (MOE = 0, OISx = 0), the gate drivers may be
+  // enabled: every low side on, the motors short-circuited (dynamic braking).
+  write(pins::kGateEnable, true);
+
+  // Encoders: TIM2 and TIM5 count 32 bits, TIM3 and TIM4 16 (as law::reference_rcm_params()).
+  for (std::size_t j = 0; j < app::kJointCount; ++j) {
+    d::EncoderConfig e{};
+    e.counter_bits = (j == 0 || j == 3) ? std::uint8_t{32} : std::uint8_t{16};
+    if (const DriverError r = d::configure_encoder(encoder_timer(j), e); r != DriverError::kOk) {
+      return fail(BringUpStep::kEncoders, r);
+    }
+  }
+
+  // Sampling: ADC1 + ADC2 (both sensors, the same instants) and ADC3, on TIM8 TRGO.
+  d::SamplingConfig s{};
+  s.sensor1_channels = pins::kSensor1Channels;
+  s.sensor2_channels = pins::kSensor2Channels;
+  s.adc3_channels = pins::kAdc3Channels;
+  s.dual_buffer_address = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&g_dual[0]));
+  s.adc3_buffer_address = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&g_adc3[0]));
+  if (const DriverError e = d::configure_sampling(mm::at<d::AdcCommonRegs>(mm::kAdcCommon), mm::at<d::AdcRegs>(mm::kAdc1),
+                                                  mm::at<d::AdcRegs>(mm::kAdc2), mm::at<d::AdcRegs>(mm::kAdc3), dma2(), s);
+      e != DriverError::kOk) {
+    return fail(BringUpStep::kSampling, e);
+  }
+  m4::nvic_enable(kControlIrq, 0);  // the most urgent interrupt of the board
+  return {};
+}
+
+void start_control_loop() noexcept {
+  g_first_step = true;
+  d::pwm_start(tim1());  // TRGO = enable: TIM8 starts on the same clock edge
+}
+
+BringUpResult start_watchdog(std::uint32_t timeout_ms) noexcept {
+  const DriverError e = d::iwdg_start(iwdg(), timeout_ms);
+  return e == DriverError::kOk ? BringUpResult{} : fail(BringUpStep::kWatchdog, e);
+}
+
+void feed_watchdog() noexcept { d::iwdg_feed(iwdg()); }
+
+void set_led(bool on) noexcept { write(pins::kLed, on); }
+
+CycleStats cycle_stats() noexcept {
+  CycleStats s;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const std::uint32_t before = g_stats_seq;
+    s.min_cycles = g_stats.min_cycles;
+    s.max_cycles = g_stats.max_cycles;
+    s.mean_cycles = g_stats.mean_cycles;
+    s.steps = g_stats.steps;
+    s.overruns = g_stats.overruns;
+    s.window = g_stats.window;
+    if (before % 2u == 0u && before == g_stats_seq) break;
+  }
+  return s;
+}
+
+void debug_write(const char* text) noexcept {
+  std::size_t n = 0;
+  while (text[n] != '\0') ++n;
+  (void)d::usart_write(usart1(), reinterpret_cast<const std::uint8_t*>(text), n);
+}
+
+void debug_write_u32(std::uint32_t value) noexcept {
+  char buf[11];
+  std::size_t i = sizeof buf;
+  buf[--i] = '\0';
+  do {
+    buf[--i] = static_cast<char>('0' + value % 10u);
+    value /= 10u;
+  } while (value != 0u);
+  debug_write(&buf[i]);
+}
+
+void debug_write_hex(std::uint32_t value) noexcept {
+  char buf[11] = {'0', 'x'};
+  for (int k = 0; k < 8; ++k) {
+    const std::uint32_t nibble = (value >> (28 - 4 * k)) & 0xFu;
+    buf[2 + k] = static_cast<char>(nibble < 10u ? '0' + nibble : 'a' + nibble - 10u);
+  }
+  buf[10] = '\0';
+  debug_write(buf);
+}
+
+}  // namespace comanip::board
+
+extern "C" void comanip_board_safe_outputs() noexcept {
+  using namespace comanip::board;
+  namespace d = comanip::drivers::stm32f4;
+  d::pwm_safe_state(tim1());
+  d::pwm_safe_state(tim8());
+  write(pins::kGateEnable, true);
+  write(pins::kBrakeRelease, false);
+}
+
+// The control interrupt: ADC1/ADC2's sequence is complete (DMA2 stream 0 TC), ADC3's too (its
+// sequence is shorter, adc_sampling.hpp). Timeline in README.md.
+extern "C" void DMA2_Stream0_IRQHandler() noexcept {
+  using namespace comanip::board;
+  namespace d = comanip::drivers::stm32f4;
+  const std::uint32_t entry = m4::cycle_count();
+  const std::uint32_t flags = d::dma_flags(dma2(), d::kDualDmaStream);
+  d::dma_clear_flags(dma2(), d::kDualDmaStream, flags);
+  // TIM8's legs have no hardware break input: an open e-stop loop stops them here, before the
+  // step (TIM1's stop in hardware through BKIN).
+  const bool estop = read(pins::kEstop);
+  if (estop) d::pwm_safe_state(tim8());
+
+  // The sample: both sensors and the currents from the DMA buffers, the encoders now.
+  comanip::app::Sample s{};
+  d::unpack_sample(g_dual, g_adc3, s);
+  for (std::size_t j = 0; j < comanip::app::kJointCount; ++j) s.encoder_counts[j] = d::encoder_count(encoder_timer(j));
+  // The tick counts control periods of the core clock between interrupt entries, so a missed
+  // interrupt shows as a jump of two (the application's tick check) however late it comes.
+  if (g_first_step) {
+    g_first_step = false;
+    g_tick += 1u;
+  } else {
+    g_tick += (entry - g_last_entry + kCyclesPerPeriod / 2u) / kCyclesPerPeriod;
+  }
+  g_last_entry = entry;
+  s.tick = g_tick;
+
+  comanip::app::BoardInputs in{};
+  in.estop = estop;
+  for (std::size_t j = 0; j < comanip::app::kJointCount; ++j) {
+    if (!read(pins::kDriverFault[j])) in.driver_fault_mask = static_cast<std::uint8_t>(in.driver_fault_mask | (1u << j));
+    std::uint32_t at_index = 0;
+    if (d::take_index_capture(encoder_timer(j), at_index)) {
+      in.index_mask = static_cast<std::uint8_t>(in.index_mask | (1u << j));
+      in.index_counts[j] = at_index;
+    }
+  }
+  in.overrun = g_overrun_pending || (flags & comanip::drivers::stm32f4::dma::kTeif) != 0u;
+
+  const comanip::app::BoardOutputs out = g_app.step(s, in);
+  apply(out);
+
+  // Overrun: the PWM write missed its update, or the next sequence completed meanwhile.
+  const std::uint32_t cycles = m4::cycle_count() - entry;
+  g_overrun_pending = cycles >= kPwmDeadlineCycles ||
+                      (d::dma_flags(dma2(), d::kDualDmaStream) & comanip::drivers::stm32f4::dma::kTcif) != 0u;
+  if (g_overrun_pending) ++g_overruns;
+  record_timing(cycles);
+}

@@ -1,0 +1,83 @@
+#pragma once
+// The joint controller's hardware, behind the drivers of drivers/stm32f4: bring-up in steps that
+// each end in a named result (every wait bounded), the control interrupt (DMA2 stream 0 transfer
+// complete: the ADC1/ADC2 sequence of both sensors, triggered by TIM8 TRGO at 10 kHz), the
+// application it steps, the safe-state writes, the watchdog and the debug port. README.md has the
+// pin map, the peripheral table and the interrupt's timeline.
+#include <cstdint>
+
+#include "drivers/stm32f4/status.hpp"
+#include "firmware/app/joint_controller.hpp"
+
+namespace comanip::board {
+
+using drivers::stm32f4::DriverError;
+
+enum class BringUpStep : std::uint8_t {
+  kNone = 0,
+  kClocks = 1,
+  kGpio = 2,
+  kUsart = 3,
+  kPwmTim8 = 4,
+  kPwmTim1 = 5,
+  kEncoders = 6,
+  kSampling = 7,
+  kWatchdog = 8,
+};
+const char* bring_up_step_name(BringUpStep s);
+
+struct BringUpResult {
+  BringUpStep step = BringUpStep::kNone;
+  DriverError error = DriverError::kOk;
+  bool ok() const { return error == DriverError::kOk; }
+  // The detail word of the fault record (fault_latch.hpp): error in bits 0..7, step in 8..15.
+  std::uint32_t detail() const {
+    return static_cast<std::uint32_t>(error) | (static_cast<std::uint32_t>(step) << 8);
+  }
+};
+
+// Peripheral clock gates, every pin at its safe level, the debug USART at the reset clock
+// (HSI 16 MHz), the cycle counter. No wait in here.
+BringUpResult early_init() noexcept;
+// HSE 8 MHz -> PLL -> 168 MHz (drivers/stm32f4/clock_tree.hpp), then the debug USART again at the
+// new APB2 clock. On an error the core stays on HSI.
+BringUpResult bring_up_clocks() noexcept;
+// TIM8 and TIM1 (PWM, outputs off), TIM2-TIM5 (encoders), ADC1/2/3 with DMA2 streams 0 and 1,
+// the control interrupt enabled in the NVIC. Nothing runs until start_control_loop().
+BringUpResult bring_up_peripherals() noexcept;
+// Starts TIM1, which starts TIM8 in step, whose update triggers the ADCs: the control interrupt
+// runs from here on, 10,000 times a second.
+void start_control_loop() noexcept;
+BringUpResult start_watchdog(std::uint32_t timeout_ms) noexcept;
+void feed_watchdog() noexcept;
+void set_led(bool on) noexcept;
+
+// The application the control interrupt steps (static storage; its latched faults persist in a
+// .noinit record next to the CPU-fault record).
+app::JointController& controller() noexcept;
+
+// Timing of the control interrupt over the last published window (one second): DWT cycles at
+// 168 MHz from entry to the PWM write, and the overruns counted since boot.
+struct CycleStats {
+  std::uint32_t min_cycles = 0;
+  std::uint32_t max_cycles = 0;
+  std::uint32_t mean_cycles = 0;
+  std::uint32_t steps = 0;     // steps in the window
+  std::uint32_t overruns = 0;  // since boot
+  std::uint32_t window = 0;    // windows published since boot (0: none yet)
+};
+CycleStats cycle_stats() noexcept;
+
+// Debug port (USART1, 115200 8N1, polled with bounded waits; main loop only).
+void debug_write(const char* text) noexcept;
+void debug_write_u32(std::uint32_t value) noexcept;
+void debug_write_hex(std::uint32_t value) noexcept;
+
+}  // namespace comanip::board
+
+// The safe-state writes (fault_latch.cpp's safe_stop() calls them): TIM1/TIM8 MOE off (every
+// leg input at its idle level, low: every low side on), gate drivers enabled so that the low
+// sides conduct (dynamic braking), brake engaged.
+extern "C" void comanip_board_safe_outputs() noexcept;
+// The control interrupt.
+extern "C" void DMA2_Stream0_IRQHandler() noexcept;
