@@ -348,6 +348,14 @@ extern "C" void DMA2_Stream0_IRQHandler() noexcept {
     }
   }
   in.overrun = g_overrun_pending || (flags & comanip::drivers::stm32f4::dma::kTeif) != 0u;
+  // TIM1's break input fired (e-stop loop or a gate driver's nFAULT, wired-OR): the timer cleared
+  // its MOE in hardware. Reported as a driver fault of motors 0 and 1 (their legs), so that the
+  // application latches it and the PWM comes back only with an explicit clear and arm, never by
+  // apply() re-enabling an output the hardware switched off.
+  if ((tim1().SR & d::tim::kBif) != 0u) {
+    tim1().SR = ~d::tim::kBif;  // rc_w0
+    in.driver_fault_mask = static_cast<std::uint8_t>(in.driver_fault_mask | 0x3u);
+  }
 
   const comanip::app::BoardOutputs out = g_app.step(s, in);
   apply(out);
