@@ -14,7 +14,8 @@ packages=(
   libfmt-dev                                    # formatted tables and messages of the host programs
   gcc-arm-none-eabi binutils-arm-none-eabi      # STM32F405 cross build
   libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
-  gnuplot-nox                                   # plots of the demo and the simulator
+  gnuplot-nox                                   # plots of the simulator
+  python3-can python3-canmatrix                 # CAN: the DBC checked against the codec (Debian's /usr/bin/python3)
   qemu-system-arm                               # emulated-target tests (netduinoplus2)
 )
 

@@ -25,10 +25,10 @@ target_link_libraries(comanip_scenario PUBLIC comanip_plant tomlplusplus::tomlpl
 comanip_warnings(comanip_scenario)
 
 # Scenario → run in lockstep → CSV, summary, plots.
-add_library(comanip_runner STATIC runner/plant_setup.cpp runner/run_metrics.cpp runner/signal_log.cpp
+add_library(comanip_runner STATIC lockstep/board_rig.cpp runner/plant_setup.cpp runner/run_metrics.cpp runner/signal_log.cpp
             runner/passivity_gate.cpp runner/scenario_run.cpp runner/summary_output.cpp runner/plots.cpp
             app/sweep.cpp)
-target_link_libraries(comanip_runner PUBLIC comanip_scenario nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(comanip_runner PUBLIC comanip_scenario nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 comanip_warnings(comanip_runner)
 comanip_sim_fast(comanip_runner)
 

@@ -86,7 +86,7 @@ int run_command(const Common& c, bool plots, int plot_joint) {
   r.summary.passivity = verdict;
   if (!r.error.empty()) {
     std::fprintf(stderr, "comanip-sim: %s\n", r.error.c_str());
-    return exit_code::kOutputError;
+    return r.summary.steps == 0 ? exit_code::kBoardFault : exit_code::kOutputError;
   }
   std::fputs(summary_table(r.summary).c_str(), stdout);
   const std::string json_path = (fs::path(dir) / "summary.json").string();
@@ -107,7 +107,8 @@ int run_command(const Common& c, bool plots, int plot_joint) {
     std::printf("plots:   %s, %s, %s\n", files.beta.c_str(), files.torques.c_str(), files.error.c_str());
   }
   const bool unstable = r.summary.stability.diverged_at_s >= 0.0 || r.summary.stability.non_finite;
-  return unstable ? exit_code::kUnstable : exit_code::kOk;
+  if (unstable) return exit_code::kUnstable;
+  return r.summary.board_faults != 0u ? exit_code::kBoardFault : exit_code::kOk;
 }
 
 int check_command(const Common& c) {

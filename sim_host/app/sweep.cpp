@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "sim_host/lockstep/board_rig.hpp"
 #include "sim_host/runner/passivity_gate.hpp"
 #include "sim_host/runner/scenario_run.hpp"
 
@@ -115,6 +116,7 @@ std::string outcome(const SweepPoint& p) {
   if (!p.error.empty()) return "error: " + p.error;
   if (p.summary.stability.diverged_at_s >= 0.0) return fmt::format("DIVERGED at {:.3f} s", p.summary.stability.diverged_at_s);
   if (p.summary.stability.non_finite) return "NON-FINITE";
+  if (p.summary.board_faults != 0u) return "bounded, BOARD FAULT " + fault_names(p.summary.board_faults);
   return "bounded";
 }
 }  // namespace

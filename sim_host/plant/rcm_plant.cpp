@@ -16,7 +16,7 @@ Eigen::Matrix<double, 6, 1> pure_force(const Eigen::Vector3d& f) {
 
 RcmPlant::RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0)
     : p_(p), chain_(rcm_chain(p.arm)), sensor1_(p.sensor1), sensor2_(p.sensor2), organ_(p.organ), q_(q0), qd_(Eigen::Vector4d::Zero()),
-      rng_(p.seed) {
+      rng_(p.seed), t_(p.start_time_s) {
   update_kinematics();
   handle_start_ = kin_.handle;
   // Counters start near their wrap, so a run crosses it.
@@ -27,6 +27,11 @@ RcmPlant::RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0)
 }
 
 Eigen::Vector3d RcmPlant::tip_m() const { return kin_.tip; }
+
+void RcmPlant::set_brake(bool engaged) {
+  if (engaged && !brake_engaged_) brake_anchor_ = q_;
+  brake_engaged_ = engaged;
+}
 
 void RcmPlant::update_kinematics() {
   kin_.frames = chain_.frames(q_);
@@ -40,7 +45,8 @@ RcmPlant::Forces RcmPlant::forces() const {
   Forces F;
   const Eigen::Vector3d v1 = kin_.J1.topRows<3>() * qd_, v2 = kin_.J2.topRows<3>() * qd_;
   F.organ = organ_.contact(kin_.tip, v1);
-  F.hand_N = hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), kin_.handle, v2);
+  F.hand_N = hand_on() ? hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), kin_.handle, v2)
+                       : Eigen::Vector3d::Zero();
   return F;
 }
 
@@ -51,7 +57,10 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
   for (int j = 0; j < 4; ++j) {
     const auto& d = p_.drives[static_cast<std::size_t>(j)];
     V(j) = std::clamp(static_cast<double>(duty[static_cast<std::size_t>(j)]), -1.0, 1.0) * p_.bus_V;
-    current_A_(j) = advance_current(d, current_A_(j), V(j), qd_(j), dt);
+    // Open bridges: the winding is disconnected, its current decays through the freewheel diodes
+    // into the bus within microseconds; modelled as gone at once.
+    current_A_(j) = bridges_open_ ? 0.0 : advance_current(d, current_A_(j), V(j), qd_(j), dt);
+    if (bridges_open_) V(j) = 0.0;
     tau_drive(j) = joint_drive_torque(d, current_A_(j), qd_(j));
   }
   Eigen::Vector4d tau_stop = Eigen::Vector4d::Zero();
@@ -60,10 +69,21 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
     if (below > 0.0) tau_stop(j) = std::fmax(0.0, p_.stop_stiffness(j) * below - p_.stop_damping(j) * qd_(j));
     if (above > 0.0) tau_stop(j) = -std::fmax(0.0, p_.stop_stiffness(j) * above + p_.stop_damping(j) * qd_(j));
   }
+  if (brake_engaged_) {
+    for (int j = 0; j < 4; ++j) {
+      double hold = -p_.brake_stiffness(j) * (q_(j) - brake_anchor_(j)) - p_.brake_damping(j) * qd_(j);
+      if (std::fabs(hold) > p_.brake_holding(j)) {
+        hold = std::copysign(p_.brake_holding(j), hold);
+        // Slipping: the anchor follows so that the spring carries the holding torque.
+        brake_anchor_(j) = q_(j) + (hold + p_.brake_damping(j) * qd_(j)) / p_.brake_stiffness(j);
+      }
+      tau_stop(j) += hold;
+    }
+  }
   Eigen::Matrix4d M = chain_.inertia(K.frames);
   for (int j = 0; j < 4; ++j) M(j, j) += reflected_inertia(p_.drives[static_cast<std::size_t>(j)]);
   const Eigen::Matrix<double, 3, 4> J2v = K.J2.topRows<3>();
-  M += p_.surgeon.mass_kg * J2v.transpose() * J2v;
+  M += hand_mass_kg() * J2v.transpose() * J2v;
   const Eigen::Vector4d h = chain_.inverse_dynamics(K.frames, qd_, Eigen::Vector4d::Zero(), true);
   const Eigen::Vector4d tau_ext =
       K.J1.transpose() * pure_force(F.organ.force_on_instrument_N) + K.J2.transpose() * pure_force(F.hand_N);
@@ -94,7 +114,7 @@ PlantTruth RcmPlant::truth() const {
   PlantTruth t;
   t.organ_force_N = F.organ.force_on_instrument_N;
   // What sensor 2 feels: the hand's force less what accelerates the hand's own mass.
-  t.surgeon_force_N = F.hand_N - p_.surgeon.mass_kg * handle_accel_;
+  t.surgeon_force_N = F.hand_N - hand_mass_kg() * handle_accel_;
   t.tau_s = kin_.J2.transpose() * pure_force(t.surgeon_force_N);
   t.tau_e = -(kin_.J1.transpose() * pure_force(t.organ_force_N));
   t.indentation_m = F.organ.indentation_m;
@@ -108,7 +128,7 @@ PlantEnergy RcmPlant::energy() const {
   double T = chain_.kinetic_energy(f, qd_);
   for (int j = 0; j < 4; ++j) T += 0.5 * reflected_inertia(p_.drives[static_cast<std::size_t>(j)]) * qd_(j) * qd_(j);
   const Eigen::Vector3d v2 = kin_.J2.topRows<3>() * qd_;
-  T += 0.5 * p_.surgeon.mass_kg * v2.squaredNorm();
+  T += 0.5 * hand_mass_kg() * v2.squaredNorm();
   e.stored = T + chain_.potential_energy(f);
   return e;
 }

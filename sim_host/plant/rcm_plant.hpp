@@ -35,6 +35,13 @@ struct RcmPlantParams {
   SurgeonParams surgeon{};
   std::uint64_t seed = 1;
   double max_substep_s = 1e-4;  // the integrator's step is at most this
+  // The holding brake (engaged when the board's brake output says so): each joint held to where
+  // it was when the brake engaged by a stiff spring-damper, slipping beyond its holding torque.
+  Eigen::Vector4d brake_holding = Eigen::Vector4d(5.0, 5.0, 1.0, 50.0);       // N·m, N
+  // Stiff enough that gravity's sag on the brake is a few µrad (the tare is taken on the brake).
+  Eigen::Vector4d brake_stiffness = Eigen::Vector4d(1.0e5, 1.0e5, 1.0e4, 1.0e6);
+  Eigen::Vector4d brake_damping = Eigen::Vector4d(50.0, 50.0, 5.0, 1000.0);
+  double start_time_s = 0.0;  // the plant's clock at construction (the surgeon's and organ's time)
 };
 
 // What really acts on the instrument (F_r), for logs and tests.
@@ -61,6 +68,10 @@ class RcmPlant {
   RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0);
 
   void step(const std::array<float, 4>& duty, double dt_s);
+  // The board's digital outputs: bridges open (coasting: no current can flow), and the brake.
+  void set_bridges_open(bool open) { bridges_open_ = open; }
+  void set_brake(bool engaged);
+  bool brake_engaged() const { return brake_engaged_; }
   law::RawSample<4> sample(std::uint32_t tick);
 
   const Eigen::Vector4d& q() const { return q_; }
@@ -89,6 +100,8 @@ class RcmPlant {
     Eigen::Vector3d hand_N;
   };
   void update_kinematics();
+  bool hand_on() const { return t_ >= p_.surgeon.grasp_time_s; }
+  double hand_mass_kg() const { return hand_on() ? p_.surgeon.mass_kg : 0.0; }
   // The organ's and the hand's forces now (the organ and the surgeon may be changed between steps).
   Forces forces() const;
   void substep(const std::array<float, 4>& duty, double dt);
@@ -106,6 +119,9 @@ class RcmPlant {
   GaussianNoise rng_;
   double t_ = 0.0;
   PlantEnergy energy_{};
+  bool bridges_open_ = false;
+  bool brake_engaged_ = false;
+  Eigen::Vector4d brake_anchor_ = Eigen::Vector4d::Zero();
 };
 
 }  // namespace comanip::sim

@@ -17,6 +17,9 @@ struct HandWaypoint {
 };
 
 struct SurgeonParams {
+  // The hand takes the handle at this time; before it nothing touches the handle (the board's
+  // tare, at bring-up, is taken with the instrument free, as on the bench).
+  double grasp_time_s = -1e300;
   double stiffness_N_per_m = 3000.0;
   double damping_Ns_per_m = 15.0;
   double mass_kg = 0.3;  // the part of the hand that moves with the handle

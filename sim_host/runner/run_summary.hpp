@@ -93,6 +93,11 @@ struct RunSummary {
   StabilitySummary stability{};
   TremorSummary tremor{};
   std::uint32_t status_seen = 0;  // OR of the law's status bits
+  // The board's supervisor: the faults it latched during the run (the safe state followed), when
+  // the first one latched (< 0: none), and its state at the end.
+  std::uint32_t board_faults = 0;
+  double first_fault_s = -1.0;
+  std::string board_state = "armed";
   PassivityVerdict passivity{};
   double wall_s = 0.0;  // host time the run took (for the real-time factor; not a result)
 };

@@ -8,7 +8,7 @@
 #include <cstring>
 
 #include "firmware/law/rcm_law.hpp"
-#include "sim_host/lockstep/lockstep_rig.hpp"
+#include "sim_host/lockstep/board_rig.hpp"
 #include "sim_host/runner/plant_setup.hpp"
 #include "sim_host/runner/run_metrics.hpp"
 #include "sim_host/runner/signal_log.hpp"
@@ -19,17 +19,30 @@ namespace {
 // A plant speed beyond any a real arm reaches (rad/s, m/s): the loop has gone unstable and the
 // run stops there rather than integrating nonsense.
 constexpr double kDivergedSpeed = 1e3;
+// The board comes up (configured, homed, tared at rest with the brake on, armed) before the
+// scenario's t = 0; the plant's clock starts this much earlier.
+constexpr double kBringUp_s = 0.5;
 }  // namespace
 
 RunResult run_scenario(const Scenario& s, const RunOptions& options) {
   RunResult result;
   const auto wall_start = std::chrono::steady_clock::now();  // only to report the real-time factor
-  const PlantSetup setup = resolve_plant(s);
-  LockstepRig<law::RcmLaw, RcmPlant> rig(s.law, RcmPlant(setup.params, s.initial_q), s.initial_q);
-  if (!rig.configured()) {
-    result.error = "the law refused the scenario's parameter set";
+  PlantSetup setup = resolve_plant(s);
+  setup.params.start_time_s = -kBringUp_s;
+  BoardRig rig(s.law, RcmPlant(setup.params, s.initial_q));
+  if (!rig.bring_up(0.0)) {
+    result.error = rig.why();
     return result;
   }
+  // Energies are counted from t = 0 (the bring-up's holding currents are not the experiment's).
+  const PlantEnergy e0 = rig.plant().energy();
+  const auto since_start = [&e0](PlantEnergy e) {
+    e.electrical_in -= e0.electrical_in;
+    e.drive_work -= e0.drive_work;
+    e.organ_work -= e0.organ_work;
+    e.surgeon_work -= e0.surgeon_work;
+    return e;
+  };
   SignalLog log;
   if (!options.csv_path.empty() && !log.open(options.csv_path)) {
     result.error = fmt::format("cannot write {}: {}", options.csv_path, std::strerror(errno));
@@ -41,6 +54,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
   const long per_row = std::lround(rate / s.output_rate_Hz);
   const long per_progress = std::max(1L, steps / 200);
   RunMetrics metrics(s, setup.params.surgeon.tremor_direction);
+  double first_fault_s = -1.0;
   law::RcmParams staged = s.law;
   float beta_active = s.law.gains.beta;
 
@@ -48,14 +62,13 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
     const double t = static_cast<double>(k) / rate;  // the sample's instant
     // β: stage and commit a whole set whenever the schedule moves it (each step during a ramp).
     const auto beta = static_cast<float>(s.beta.at(t));
-    if (beta != beta_active && !rig.law().commit_pending()) {
+    if (beta != beta_active && !rig.commit_pending()) {
       staged.gains.beta = beta;
-      if (const law::ParamError e = rig.law().stage(staged)) {
-        result.error = fmt::format("the law refused beta = {:g} at t = {:g} s: {} ({})", beta, t,
+      if (const law::ParamError e = rig.configure(staged)) {
+        result.error = fmt::format("the board refused beta = {:g} at t = {:g} s: {} ({})", beta, t,
                                    law::describe(e.code), e.name);
         break;
       }
-      rig.law().commit();
       beta_active = beta;
     }
     apply_organ_motion(s, setup, t, rig.plant());
@@ -66,11 +79,12 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
     Eigen::Vector4d q = rig.plant().q(), qd = rig.plant().qd();
     if (row) {
       truth = rig.plant().truth();
-      energy = rig.plant().energy();
+      energy = since_start(rig.plant().energy());
     }
     const std::array<float, 4> applied = rig.applied_duty();
-    const auto& out = rig.step();
+    const app::BoardOutputs& out = rig.step();
     metrics.on_step(t, out.telemetry);
+    if (out.faults != 0u && first_fault_s < 0.0) first_fault_s = t;
     if (row) {
       metrics.on_sample(t, out.telemetry, truth, qd, energy.stored);
       if (log.is_open()) log.write({t, &out.telemetry, &truth, &energy, q, qd, applied});
@@ -84,8 +98,11 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
     if (options.progress && k % per_progress == 0) options.progress(static_cast<double>(k) / static_cast<double>(steps));
   }
   const double diverged = result.summary.stability.diverged_at_s;
-  result.summary = metrics.finish(rig.plant().energy());
+  result.summary = metrics.finish(since_start(rig.plant().energy()));
   result.summary.stability.diverged_at_s = diverged;
+  result.summary.board_faults = rig.app().faults();
+  result.summary.first_fault_s = first_fault_s;
+  result.summary.board_state = app::state_name(rig.app().state());
   if (log.is_open() && !log.close() && result.error.empty())
     result.error = fmt::format("writing {} failed: {}", options.csv_path, std::strerror(errno));
   if (options.progress) options.progress(1.0);

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "sim_host/lockstep/board_rig.hpp"
+
 namespace comanip::sim {
 
 namespace {
@@ -68,6 +70,9 @@ nlohmann::json summary_json(const RunSummary& r) {
                    {"surgeon_8_12Hz_rms_N", r.tremor.surgeon_band_rms_N},
                    {"transmission", r.tremor.transmission}};
   j["status_seen"] = status_names(r.status_seen);
+  j["board"] = {{"state_at_end", r.board_state},
+                {"faults", fault_names(r.board_faults)},
+                {"first_fault_s", r.first_fault_s >= 0.0 ? nlohmann::json(r.first_fault_s) : nlohmann::json()}};
   const PassivityVerdict& v = r.passivity;
   if (v.evaluated) {
     j["passivity"] = {{"passive", v.passive},
@@ -146,6 +151,11 @@ std::string summary_table(const RunSummary& r) {
   if (r.stability.diverged_at_s >= 0.0) fmt::format_to(out, "; DIVERGED at t = {:.3f} s (run stopped)", r.stability.diverged_at_s);
   if (r.stability.non_finite) fmt::format_to(out, "; NON-FINITE values");
   fmt::format_to(out, "\nstatus bits seen: {}\n", status_names(r.status_seen));
+  if (r.board_faults != 0u)
+    fmt::format_to(out, "BOARD FAULT latched at t = {:.4f} s: {} (safe state; state at the end: {})\n", r.first_fault_s,
+                   fault_names(r.board_faults), r.board_state);
+  else
+    fmt::format_to(out, "board: no fault latched, {} at the end\n", r.board_state);
   return s;
 }
 

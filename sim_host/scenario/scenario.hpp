@@ -12,6 +12,7 @@
 
 #include "firmware/law/rcm_law.hpp"
 #include "sim_host/plant/rcm_plant.hpp"
+#include "sim_host/plant/reference_plant.hpp"
 #include "sim_host/scenario/beta_schedule.hpp"
 
 namespace comanip::sim {
@@ -39,6 +40,11 @@ struct HandWaypointSpec {
   double axial_m = 0.0;
 };
 
+inline RcmPlantParams with_sensor_noise(RcmPlantParams p, double noise_V_rms) {
+  p.sensor1.noise_V_rms = p.sensor2.noise_V_rms = noise_V_rms;
+  return p;
+}
+
 struct Scenario {
   std::string name = "unnamed";
   std::string description;
@@ -51,7 +57,10 @@ struct Scenario {
   law::RcmParams law = law::reference_rcm_params();  // gains (β initial) and configuration
   BetaSchedule beta{1.0, {}};                        // initial β = law.gains.beta
 
-  RcmPlantParams plant{};        // organ surface point and surgeon waypoints resolved at build
+  // The plant: the reference plant for the controller's figures, with live sensors (a sensor whose
+  // counts never change looks frozen to the supervisor, as a dead ADC would). The organ's surface
+  // point and the surgeon's waypoints are resolved at build.
+  RcmPlantParams plant = with_sensor_noise(reference_plant(law), 0.0005);
   bool plant_model_error = true; // the reference plant's deliberate arm errors (false: exact model)
   Eigen::Vector4d initial_q = Eigen::Vector4d(0.1, 0.2, 0.0, 0.08);
 

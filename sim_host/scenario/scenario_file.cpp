@@ -73,6 +73,9 @@ void read_plant(TomlFields& f, Scenario& s) {
   f.number("bus_V", p.bus_V, 5.0, 60.0);
   double sensor_noise = p.sensor1.noise_V_rms;
   f.number("sensor_noise_V", sensor_noise, 0.0, 0.5);
+  if (!f.failed() && sensor_noise == 0.0)
+    return f.fail("sensor_noise_V", "0 makes the sensors' counts constant at rest, which the board's supervisor takes "
+                                    "for a dead sensor (frozen); use at least 1e-4 V");
   p.sensor1.noise_V_rms = p.sensor2.noise_V_rms = sensor_noise;
   Eigen::Vector4d inductance, viscous, coulomb, current_noise;
   for (int j = 0; j < 4; ++j) {
@@ -203,7 +206,7 @@ ScenarioOrError parse(const toml::table& doc, const std::string& file) {
     read_gains(f, s.law.gains);
   }
   // The plant starts from the reference plant for these controller figures; [plant] overrides it.
-  s.plant = reference_plant(s.law);
+  s.plant = with_sensor_noise(reference_plant(s.law), s.plant.sensor1.noise_V_rms);
   const toml::table* plant = root.table("plant");
   if (plant) {
     TomlFields f(file, *plant, "plant", error);

@@ -1,0 +1,65 @@
+#include "sim_host/lockstep/board_rig.hpp"
+
+#include <fmt/format.h>
+
+namespace comanip::sim {
+
+BoardRig::BoardRig(const law::RcmParams& params, RcmPlant plant, const app::AppConfig& config)
+    : app_(config), plant_(std::move(plant)), period_s_(1.0 / static_cast<double>(params.config.control_rate_Hz)) {
+  const law::ParamError e = app_.configure(params);
+  configured_ = !e;
+  if (e) why_ = fmt::format("the board refused the parameter set: {} ({})", law::describe(e.code), e.name);
+}
+
+const app::BoardOutputs& BoardRig::step() {
+  ++tick_;
+  const law::RawSample<4> sample = plant_.sample(tick_);
+  app::BoardInputs in;
+  if (app_.state() == app::State::kHoming) {
+    in.absolute_mask = 0xF;
+    for (std::size_t j = 0; j < 4; ++j) in.absolute_position[j] = static_cast<float>(plant_.q()(static_cast<Eigen::Index>(j)));
+  }
+  last_ = app_.step(sample, in);
+  // Digital outputs act now; the duties written this period drive the bridges from the next.
+  plant_.set_brake(last_.brake_engaged);
+  plant_.set_bridges_open(!last_.motor_enable && !last_.safe_state);
+  plant_.step(applied_duty_, period_s_);
+  if (last_.motor_enable) {
+    applied_duty_ = last_.duty;
+  } else {
+    applied_duty_.fill(0.0f);  // braking (low sides on) or open: no mean voltage
+  }
+  app_.service();
+  return last_;
+}
+
+bool BoardRig::bring_up(double until_s) {
+  if (!configured_) return false;
+  bool arm_posted = false;
+  while (plant_.time_s() + 0.5 * period_s_ < until_s) {
+    step();
+    if (app_.faults() != 0u) {
+      why_ = fmt::format("the board latched a fault while coming up: {}", fault_names(app_.faults()));
+      return false;
+    }
+    if (app_.state() == app::State::kIdle && !arm_posted) arm_posted = app_.post(app::Command::kArm) != 0u;
+  }
+  if (app_.state() != app::State::kArmed) {
+    why_ = fmt::format("the board was not armed by t = {:g} s (state {})", until_s, app::state_name(app_.state()));
+    return false;
+  }
+  return true;
+}
+
+std::string fault_names(std::uint32_t faults) {
+  std::string s;
+  for (int b = 0; b < app::kFaultCount; ++b) {
+    const std::uint32_t bit = 1u << b;
+    if ((faults & bit) == 0u) continue;
+    if (!s.empty()) s += ',';
+    s += app::fault_name(bit);
+  }
+  return s.empty() ? "none" : s;
+}
+
+}  // namespace comanip::sim

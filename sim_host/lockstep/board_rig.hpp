@@ -1,0 +1,56 @@
+#pragma once
+// The host "board" (DESIGN.md §3): the firmware's application — the JointController the board's
+// control interrupt steps, with its state machine, supervisor and the law inside — run against the
+// simulator's plant in lockstep, in simulated time. Each control period, as the board does it:
+//   interrupt:  sample at tick k → JointController::step(sample, inputs) → digital outputs at
+//               once (brake, bridges enabled / braking / open); duties from the compare
+//               registers' preload, i.e. from the next period on (one period of delay);
+//   main loop:  JointController::service() (the tare's slow half), commands, parameter writes.
+// Homing uses an absolute reference: the simulator knows the pose (BoardInputs::absolute_*).
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "firmware/app/joint_controller.hpp"
+#include "sim_host/plant/rcm_plant.hpp"
+
+namespace comanip::sim {
+
+class BoardRig {
+ public:
+  BoardRig(const law::RcmParams& params, RcmPlant plant, const app::AppConfig& config = app::AppConfig{});
+
+  // Brings the board up the way an operator would: the set configured at construction, homing,
+  // the tare at rest (brake engaged), then arm; steps until the plant's clock reaches `until_s`.
+  // False, with why(), if the board was not armed by then.
+  bool bring_up(double until_s);
+
+  // One control period (interrupt, then the main loop's service()).
+  const app::BoardOutputs& step();
+  // A parameter write from the main loop (validated whole, swapped in at the next step).
+  law::ParamError configure(const law::RcmParams& p) { return app_.configure(p); }
+  bool commit_pending() const { return app_.law().commit_pending(); }
+
+  app::JointController& app() { return app_; }
+  RcmPlant& plant() { return plant_; }
+  const app::BoardOutputs& last() const { return last_; }
+  const std::array<float, 4>& applied_duty() const { return applied_duty_; }
+  double period_s() const { return period_s_; }
+  std::uint32_t tick() const { return tick_; }
+  const std::string& why() const { return why_; }
+
+ private:
+  app::JointController app_;
+  RcmPlant plant_;
+  double period_s_;
+  std::uint32_t tick_ = 0;
+  app::BoardOutputs last_{};
+  std::array<float, 4> applied_duty_{};
+  std::string why_;
+  bool configured_ = false;
+};
+
+// The names of the fault bits set in `faults`, comma-separated ("none").
+std::string fault_names(std::uint32_t faults);
+
+}  // namespace comanip::sim
