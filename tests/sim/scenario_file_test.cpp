@@ -101,6 +101,8 @@ TEST(ScenarioFile, WrongTypesAndRanges) {
   expect_error("[scenario]\nseed = -1\n", 2, "scenario.seed", "out of range");
   expect_error("[surgeon]\ntremor_direction = [0, 0, 0]\n", 2, "surgeon.tremor_direction", "zero vector");
   expect_error("organ = 3\n", 1, "organ", "expected a table");
+  // Noiseless sensors would look frozen (dead) to the board's supervisor.
+  expect_error("[plant]\nsensor_noise_V = 0\n", 2, "plant.sensor_noise_V", "frozen");
 }
 
 TEST(ScenarioFile, ScheduleOrderAndSpan) {
