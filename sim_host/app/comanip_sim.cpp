@@ -86,7 +86,7 @@ int run_command(const Common& c, bool plots, int plot_joint) {
   r.summary.passivity = verdict;
   if (!r.error.empty()) {
     std::fprintf(stderr, "comanip-sim: %s\n", r.error.c_str());
-    return r.summary.steps == 0 ? exit_code::kBoardFault : exit_code::kOutputError;
+    return r.board_not_up ? exit_code::kBoardFault : exit_code::kOutputError;
   }
   std::fputs(summary_table(r.summary).c_str(), stdout);
   const std::string json_path = (fs::path(dir) / "summary.json").string();

@@ -32,6 +32,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
   BoardRig rig(s.law, RcmPlant(setup.params, s.initial_q));
   if (!rig.bring_up(0.0)) {
     result.error = rig.why();
+    result.board_not_up = true;
     return result;
   }
   // Energies are counted from t = 0 (the bring-up's holding currents are not the experiment's).

@@ -19,6 +19,7 @@ struct RunOptions {
 struct RunResult {
   RunSummary summary;
   std::string error;  // non-empty: the run could not be done as asked (file not writable, law refused)
+  bool board_not_up = false;  // the error is the board's: not armed by t = 0, or a fault then
 };
 
 RunResult run_scenario(const Scenario& s, const RunOptions& options = {});
