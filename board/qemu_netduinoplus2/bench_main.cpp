@@ -37,7 +37,7 @@ namespace {
 namespace em = comanip::board::emulated;
 using comanip::law::RcmLaw;
 using JointVector = RcmLaw::JointVector;
-using Kinematics = comanip::law::RcmArm::Kinematics;
+using Pose = comanip::law::RcmArm::Pose;
 constexpr std::size_t kN = static_cast<std::size_t>(em::kJoints);
 
 constexpr std::uint32_t kWarmup = 600;
@@ -46,6 +46,11 @@ constexpr std::uint32_t kSequence = 1000;
 
 RcmLaw g_law;
 RcmLaw::Out g_out;  // trivially destructible: each step's outputs are constructed over it
+// step() through a pointer the compiler cannot see through: the call reaches the out-of-line
+// RcmLaw::step of libcomanip_firmware (rcm_law.cpp's explicit instantiation), as the control
+// interrupt's does, instead of a copy inlined here (the step is small enough to be inlined now).
+// The pointer's load and the indirect call add 3 instructions to the count.
+RcmLaw::Out (RcmLaw::*volatile g_step)(const RcmLaw::Sample&) = &RcmLaw::step;
 
 // Keeps a value alive and its computation before the next timer read.
 template <class T>
@@ -78,45 +83,48 @@ struct Inputs {
 };
 
 [[gnu::noinline]] void piece_encoders(std::array<comanip::encoders::JointEncoder, kN>& enc,
-                                      const RcmLaw::Params& p, const em::Sample& s, float dt_s,
+                                      const RcmLaw::Params& p, const em::Sample& s, float inv_dt_s,
                                       float alpha, JointVector& q, JointVector& qd) {
   for (std::size_t j = 0; j < kN; ++j) {
     const auto i = static_cast<Eigen::Index>(j);
-    enc[j].update(s.encoder_counts[j], p.config.encoders[j], dt_s, alpha);
+    enc[j].update_with_rate(s.encoder_counts[j], p.config.encoders[j], inv_dt_s, alpha);
     q(i) = enc[j].position(p.config.encoders[j]);
     qd(i) = enc[j].velocity();
   }
 }
 
 // Results are constructed in place (placement new of the returned value: no copy counted).
-[[gnu::noinline]] void piece_kinematics(const comanip::law::RcmArm& arm, const JointVector& q,
-                                        Kinematics* out) {
-  ::new (static_cast<void*>(out)) Kinematics(arm.kinematics(q));
+[[gnu::noinline]] void piece_pose(const comanip::law::RcmArm& arm, const JointVector& q, Pose* out) {
+  ::new (static_cast<void*>(out)) Pose(arm.pose(q));
 }
 
-[[gnu::noinline]] float piece_sinf(float x) { return std::sin(x); }
-[[gnu::noinline]] float piece_cosf(float x) { return std::cos(x); }
+[[gnu::noinline]] comanip::math::SinCos piece_sincos(float x) { return comanip::math::sincos(x); }
 
-[[gnu::noinline]] comanip::sensing::FtReading piece_sensor(const comanip::sensing::FtSensorConfig& c,
+[[gnu::noinline]] comanip::sensing::FtReading piece_sensor(const comanip::sensing::FoldedSensor& f,
                                                            const comanip::sensing::GaugeCounts& counts,
                                                            const comanip::sensing::Mat3f& R,
                                                            const comanip::sensing::Vec3f& g) {
-  return comanip::sensing::read_wrench(c, counts, R, g);
+  const comanip::sensing::Vec3f g_ins = R.transpose() * g;
+  return comanip::sensing::read_folded(f, counts, R, g_ins);
 }
 
 struct JointTorques {
   JointVector tau_s, tau_e;
 };
-[[gnu::noinline]] JointTorques piece_transport(const Kinematics& kin,
+[[gnu::noinline]] JointTorques piece_transport(const comanip::law::RcmArm& arm, const Pose& k,
                                                const comanip::sensing::FtReading& organ,
                                                const comanip::sensing::FtReading& surgeon) {
-  const comanip::sensing::Vec6f minus_w_u =
-      comanip::sensing::transport_o2_to_o1(surgeon.wrench_r, kin.o2_to_o1_m);
-  return {kin.jacobian.transpose() * minus_w_u, -(kin.jacobian.transpose() * organ.wrench_r)};
+  const comanip::sensing::Vec3f a = k.R_instrument.col(2);
+  const comanip::sensing::Vec3f f_u = surgeon.wrench_r.head<3>();
+  const comanip::sensing::Vec3f m_u =
+      surgeon.wrench_r.tail<3>() - (arm.params().handle_to_tip_m * a).cross(f_u);
+  return {arm.joint_torques(k, f_u, m_u),
+          -arm.joint_torques(k, organ.wrench_r.head<3>(), organ.wrench_r.tail<3>())};
 }
 
 using Channels = std::array<comanip::control::JointChannel<float>, kN>;
 using Coefficients = std::array<comanip::control::JointCoefficients<float>, kN>;
+using Motors = std::array<comanip::control::MotorCoefficients, kN>;
 
 [[gnu::noinline]] JointVector piece_filters(Channels& ch, const Coefficients& c, const JointVector& tau_s) {
   JointVector tau_d;
@@ -127,44 +135,43 @@ using Coefficients = std::array<comanip::control::JointCoefficients<float>, kN>;
   return tau_d;
 }
 
-[[gnu::noinline]] comanip::control::CeilingResult piece_ceiling(const Kinematics& kin,
-                                                                const JointVector& tau_d, float limit) {
-  return comanip::control::organ_force_ceiling<4>(kin.jacobian.topRows<3>(), tau_d, limit);
+[[gnu::noinline]] float piece_ceiling(const comanip::law::RcmArm& arm, const Pose& k,
+                                      const JointVector& tau_d, float limit) {
+  const auto t = arm.commanded_tip_force(k, tau_d);
+  return t.singular ? 0.0f : (t.norm > limit ? limit / t.norm : 1.0f);
 }
 
-[[gnu::noinline]] JointVector piece_gravity(const comanip::law::RcmArm& arm, const Kinematics& kin) {
-  return arm.gravity_torque(kin);
-}
-[[gnu::noinline]] JointVector piece_coriolis(const comanip::law::RcmArm& arm, const Kinematics& kin,
-                                             const JointVector& qd) {
-  return arm.coriolis_torque(kin, qd);
+[[gnu::noinline]] JointVector piece_feedforward(const comanip::law::RcmArm& arm, const Pose& k,
+                                                const JointVector& qd) {
+  return arm.feedforward_torque(k, qd);
 }
 
 // Steps 5–7 and the motor model for all joints, as the step's joint loop does them.
-[[gnu::noinline]] std::array<float, kN> piece_joint_loop(Channels& ch, const Coefficients& c,
+[[gnu::noinline]] std::array<float, kN> piece_joint_loop(Channels& ch, const Coefficients& c, const Motors& mc,
                                                          const RcmLaw::Params& p, const em::Sample& s,
                                                          const JointVector& tau_d, const JointVector& tau_e,
                                                          const JointVector& qd, const JointVector& ff,
                                                          std::uint32_t& status) {
   const auto& cfg = p.config;
   const float bus_V = static_cast<float>(s.bus_voltage_counts) * cfg.bus_volts_per_count;
+  const float inv_bus_V = 1.0f / bus_V;
   std::array<float, kN> duty{};
-  bool finite = true;
+  float probe = 0.0f;
   for (std::size_t j = 0; j < kN; ++j) {
     const auto i = static_cast<Eigen::Index>(j);
-    const auto& motor = cfg.motors[j];
-    const auto range = comanip::control::reachable_torque(motor, qd(i), bus_V, cfg.duty_limit,
+    const auto range = comanip::control::reachable_torque(mc[j], qd(i), bus_V, cfg.duty_limit,
                                                           p.gains.torque_limit[j]);
     const auto cmd = ch[j].command(tau_d(i), tau_e(i), qd(i), ff(i), range.lo, range.hi, c[j]);
     if (cmd.limited) status |= comanip::law::kTorqueLimited;
-    float d = comanip::control::duty_for_torque(motor, cmd.tau, qd(i), bus_V);
+    float d = comanip::control::duty_for_torque(mc[j], cmd.tau, qd(i), inv_bus_V);
     d = comanip::math::clamp(d, -cfg.duty_limit, cfg.duty_limit);
-    finite = finite && std::isfinite(d) && std::isfinite(cmd.tau);
+    probe += (d - d) + (cmd.tau - cmd.tau);
     duty[j] = d;
+    const auto& motor = cfg.motors[j];
     const float current = comanip::control::motor_current_A(motor, s.motor_current_counts[j]);
     if (!(std::fabs(current) <= motor.current_limit_A)) status |= comanip::law::kOverCurrent;
   }
-  if (!finite) status |= comanip::law::kNonFinite;
+  if (!(probe == 0.0f)) status |= comanip::law::kNonFinite;
   return duty;
 }
 
@@ -228,7 +235,7 @@ int main() {
   for (std::uint32_t k = 1; k <= kSequence; ++k) {
     const em::Sample s = em::synthetic_sample(k);
     // The outputs are constructed in place (no copy counted), as in the control interrupt.
-    const std::uint32_t n = count([&] { ::new (static_cast<void*>(&g_out)) RcmLaw::Out(g_law.step(s)); });
+    const std::uint32_t n = count([&] { ::new (static_cast<void*>(&g_out)) RcmLaw::Out((g_law.*g_step)(s)); });
     const RcmLaw::Out& out = g_out;
     keep(out);
     all.add(n, k);
@@ -299,41 +306,41 @@ int main() {
       "  function inside step(): board/qemu_netduinoplus2/profile_step.py)\n");
   std::uint32_t sum = 0;
   JointVector q_enc, qd_enc;
+  const float inv_period_s = 1.0f / period_s;
   print_piece("encoders, 4 joints (wrap, position, q-dot filter)",
-              count([&] { piece_encoders(enc, p, s, period_s, velocity_alpha, q_enc, qd_enc); keep(q_enc); keep(qd_enc); }), sum);
-  Kinematics kin;
-  const std::uint32_t n_kin = count([&] { piece_kinematics(arm, q, &kin); keep(kin); });
-  print_piece("kinematics: R(q), sensor frames, O2O1, J(q)", n_kin, sum);
-  float sc = 0.0f;
-  // The six calls kinematics() makes: sin and cos of q1, of q2 + tilt, and of q3.
+              count([&] { piece_encoders(enc, p, s, inv_period_s, velocity_alpha, q_enc, qd_enc); keep(q_enc); keep(qd_enc); }), sum);
+  Pose pose;
+  const std::uint32_t n_pose = count([&] { piece_pose(arm, q, &pose); keep(pose); });
+  print_piece("pose: 3 sincos, R_ins (no J, no sensor frames)", n_pose, sum);
+  comanip::math::SinCos sc{};
+  // The three pairs pose() takes: q1, q2 + tilt, q3.
   const float angles[3] = {q(0), q(1) + p.config.arm.pitch_tilt_rad, q(2)};
   std::uint32_t n_trig = 0;
-  for (const float a : angles) {
-    n_trig += count([&] { sc = piece_sinf(a); keep(sc); });
-    n_trig += count([&] { sc = piece_cosf(a); keep(sc); });
-  }
+  for (const float a : angles) n_trig += count([&] { sc = piece_sincos(a); keep(sc); });
   const auto& g = p.config.arm.gravity_mps2;
+  const comanip::sensing::FoldedSensor f1 = comanip::sensing::fold_sensor(p.config.sensor1, p.config.arm.sensor1_in_instrument);
+  const comanip::sensing::FoldedSensor f2 = comanip::sensing::fold_sensor(p.config.sensor2, p.config.arm.sensor2_in_instrument);
   comanip::sensing::FtReading organ{}, surgeon{};
-  print_piece("sensor 1 pipeline (counts to -w_e in F_r)",
-              count([&] { organ = piece_sensor(p.config.sensor1, s.sensor1_counts, kin.R_sensor1, g); keep(organ); }), sum);
-  print_piece("sensor 2 pipeline (counts to -w_s in F_r)",
-              count([&] { surgeon = piece_sensor(p.config.sensor2, s.sensor2_counts, kin.R_sensor2, g); keep(surgeon); }), sum);
+  print_piece("sensor 1 (R^T g, counts to -w_e in F_r, folded 6x9)",
+              count([&] { organ = piece_sensor(f1, s.sensor1_counts, pose.R_instrument, g); keep(organ); }), sum);
+  print_piece("sensor 2 (R^T g, counts to -w_s in F_r, folded 6x9)",
+              count([&] { surgeon = piece_sensor(f2, s.sensor2_counts, pose.R_instrument, g); keep(surgeon); }), sum);
   JointTorques tj{};
-  print_piece("T12 and J^T: tau_s, tau_e", count([&] { tj = piece_transport(kin, organ, surgeon); keep(tj); }), sum);
+  print_piece("T12 and J^T: tau_s, tau_e (closed form)", count([&] { tj = piece_transport(arm, pose, organ, surgeon); keep(tj); }), sum);
   JointVector tau_d;
   print_piece("G(s), 4 joints: tau_d = beta G tau_s",
               count([&] { tau_d = piece_filters(channels, coeff, tj.tau_s); keep(tau_d); }), sum);
-  comanip::control::CeilingResult ceiling{};
-  print_piece("organ-force ceiling (3x3 inverse, |f_d|)",
-              count([&] { ceiling = piece_ceiling(kin, tau_d, p.gains.organ_force_limit_N); keep(ceiling); }), sum);
-  JointVector grav, cor;
-  print_piece("gravity torque G_g(q)", count([&] { grav = piece_gravity(arm, kin); keep(grav); }), sum);
-  print_piece("Coriolis C(q, q-dot) q-dot", count([&] { cor = piece_coriolis(arm, kin, qd); keep(cor); }), sum);
+  float scale = 0.0f;
+  print_piece("organ-force ceiling (closed-form |f_d|)",
+              count([&] { scale = piece_ceiling(arm, pose, tau_d, p.gains.organ_force_limit_N); keep(scale); }), sum);
+  JointVector ff;
+  print_piece("gravity + Coriolis (closed form from M)", count([&] { ff = piece_feedforward(arm, pose, qd); keep(ff); }), sum);
+  Motors motors{};
+  for (std::size_t j = 0; j < kN; ++j) motors[j] = comanip::control::motor_coefficients(p.config.motors[j]);
   std::uint32_t status = 0;
   std::array<float, kN> duty{};
-  const JointVector ff = grav + cor;
   print_piece("joint loop, 4 joints: PI, limits, motor model, duty",
-              count([&] { duty = piece_joint_loop(channels, coeff, p, s, tau_d, tj.tau_e, qd, ff, status); keep(duty); }), sum);
+              count([&] { duty = piece_joint_loop(channels, coeff, motors, p, s, tau_d, tj.tau_e, qd, ff, status); keep(duty); }), sum);
   (void)comanip::board::text::format(line, sizeof line, "  %-56s %6lu\n", "sum of the pieces",
                                      static_cast<unsigned long>(sum));
   print(line);
@@ -342,7 +349,7 @@ int main() {
                                      static_cast<long>(window.mean()) - static_cast<long>(sum));
   print(line);
   (void)comanip::board::text::format(
-      line, sizeof line, "  (of kinematics: its 3 sinf + 3 cosf calls, newlib, at q1 %.3f, q2 + tilt %.3f, q3 %.3f: %lu)\n",
+      line, sizeof line, "  (of pose: its 3 sincos at q1 %.3f, q2 + tilt %.3f, q3 %.3f: %lu)\n",
       static_cast<double>(angles[0]), static_cast<double>(angles[1]), static_cast<double>(angles[2]),
       static_cast<unsigned long>(n_trig));
   print(line);

@@ -26,14 +26,12 @@ STEP = "comanip::law::ComanipLaw<comanip::arm::RcmArm4<float>, float>::step"
 
 # Functions (by demangled-name pattern) grouped into the pieces of the law, in the step's order.
 PIECES = [
-    ("sinf/cosf (newlib, 3 + 3 calls)", r"^(sinf|cosf|__kernel_sinf|__kernel_cosf|__ieee754_rem_pio2f|fabsf|__kernel_rem_pio2f|floorf|scalbnf)$"),
-    ("kinematics: R(q), sensor frames, O2O1, J(q) (without sin/cos)", r"RcmArm4<float>::kinematics"),
-    ("sensor pipelines x2 (read_wrench, carried weight, rotation)", r"read_wrench|carried_weight_wrench|rotate_wrench|gauge_volts|gauge_saturated"),
-    ("T12 transport", r"transport_o2_to_o1"),
-    ("J^T products: tau_s, tau_e (Eigen assignment loops)", r"call_dense_assignment_loop|dense_assignment_loop|Product<"),
-    ("organ-force ceiling (3x3 inverse, |f_d|)", r"organ_force_ceiling|computeInverseWithCheck|compute_inverse"),
-    ("gravity torque", r"gravity_torque"),
-    ("Coriolis torque", r"coriolis_torque|axisymmetric_torque"),
+    ("sinf/cosf (newlib; the step uses math::sincos, inline in pose)", r"^(sinf|cosf|__kernel_sinf|__kernel_cosf|__ieee754_rem_pio2f|fabsf|__kernel_rem_pio2f|floorf|scalbnf)$"),
+    ("pose: 3 sincos, R_ins (RcmArm4::pose)", r"RcmArm4<float>::pose|RcmArm4<float>::kinematics|math::sincos"),
+    ("sensor pipelines x2 (read_folded: 6x9 on centred counts, R_ins)", r"read_folded|read_wrench|carried_weight_wrench|rotate_wrench|gauge_volts|gauge_saturated"),
+    ("J^T closed form: tau_s, tau_e (RcmArm4::joint_torques)", r"joint_torques|transport_o2_to_o1|call_dense_assignment_loop|dense_assignment_loop|Product<"),
+    ("organ-force ceiling (closed-form |f_d|)", r"commanded_tip_force|organ_force_ceiling|computeInverseWithCheck|compute_inverse"),
+    ("gravity + Coriolis (RcmArm4::feedforward_torque)", r"feedforward_torque|gravity_torque|coriolis_torque|axisymmetric_torque"),
     ("memset/memcpy (Outputs zeroed, copies)", r"^(memset|memcpy|memmove)$"),
     ("step itself: encoders, G(s), PI, limits, motor model, duties, telemetry", re.escape(STEP)),
 ]

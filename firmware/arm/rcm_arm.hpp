@@ -8,9 +8,11 @@
 // algorithm: it is what keeps one control step within the instruction budget of the board.
 #include <Eigen/Core>
 #include <cmath>
+#include <type_traits>
 
 #include "firmware/arm/rcm_arm_params.hpp"
 #include "firmware/math/geometry.hpp"
+#include "firmware/math/sincos.hpp"
 
 namespace comanip::arm {
 
@@ -29,6 +31,19 @@ struct RcmKinematics {
   Eigen::Matrix<S, 6, 4> jacobian;  // J(q) at O1: q̇ → [v; ω]
 };
 
+// What the control step needs of the pose, and no more (RcmArm4::pose): the trigonometry, the
+// instrument frame and the axis. J(q), the sensor frames, O2O1 and the body positions are not
+// formed; joint_torques(), commanded_tip_force() and feedforward_torque() use J's structure
+// instead. u1 = z, u2 = (c1, s1, 0), a = R_instrument.col(2), O1 = q4 a.
+template <class S>
+struct RcmPose {
+  S c1, s1;           // cos, sin of q1
+  S cp, sp;           // cos, sin of φ = q2 + θ0 (sp > 0 inside the joint ranges)
+  S q4;               // insertion
+  math::Mat3<S> R_instrument;
+  math::Vec3<S> r2_col1;  // R_pitch's second column (its first is u2, its third a)
+};
+
 template <class S>
 class RcmArm4 {
  public:
@@ -41,8 +56,8 @@ class RcmArm4 {
   using JointMatrix = Eigen::Matrix<S, 4, 4>;
   using Kinematics = RcmKinematics<S>;
 
-  RcmArm4() = default;
-  explicit RcmArm4(const Params& p) : p_(p) {}
+  RcmArm4() : RcmArm4(Params{}) {}
+  explicit RcmArm4(const Params& p) : p_(p), d_(step_constants(p)) {}
   const Params& params() const { return p_; }
 
   Kinematics kinematics(const JointVector& q) const {
@@ -143,6 +158,91 @@ class RcmArm4 {
     JointVector c;
     c << k.u1.dot(moment), k.u2.dot(moment), axial_torque, insertion_force;
     return c;
+  }
+
+  // ---- the control step's closed forms (docs/target-benchmarks.md) --------------------------
+  // The same quantities as kinematics(), Jᵀ, organ_force_ceiling() and gravity_torque() +
+  // coriolis_torque(), up to float rounding (tests/unit/arm/step_forms_test.cpp), written with the
+  // structure's zeros: one shared reduction per sin/cos pair, no J.
+  using Pose = RcmPose<S>;
+  Pose pose(const JointVector& q) const {
+    Pose k;
+    const TrigPair t1 = trig(q(0));
+    const TrigPair tp = trig(q(1) + p_.pitch_tilt_rad);
+    const TrigPair t3 = trig(q(2));
+    k.c1 = t1.c;
+    k.s1 = t1.s;
+    k.cp = tp.c;
+    k.sp = tp.s;
+    k.q4 = q(3);
+    // R2 = [u2, r2_col1, a] (see kinematics()); R_ins = R2 Rz(q3).
+    const Vec3 u2(t1.c, t1.s, S(0));
+    k.r2_col1 = Vec3(t1.s * tp.c, -t1.c * tp.c, -tp.s);
+    k.R_instrument.col(0) = t3.c * u2 + t3.s * k.r2_col1;
+    k.R_instrument.col(1) = t3.c * k.r2_col1 - t3.s * u2;
+    k.R_instrument.col(2) = Vec3(-t1.s * tp.s, t1.c * tp.s, -tp.c);
+    return k;
+  }
+
+  // Jᵀ w for a wrench w = [f; m] at O1 in F_r. With O1 = q4 a, u × O1 = q4 u × a, so
+  // (u × O1)·f + u·m = u·m_F with m_F = m + q4 (a × f), the moment about the fulcrum:
+  // τ = (m_F,z, c1 m_F,x + s1 m_F,y, a·m, a·f).
+  JointVector joint_torques(const Pose& k, const Vec3& f, const Vec3& m) const {
+    const Vec3 a = k.R_instrument.col(2);
+    const Vec3 mf = m + k.q4 * a.cross(f);
+    JointVector t;
+    t << mf(2), k.c1 * mf(0) + k.s1 * mf(1), a.dot(m), a.dot(f);
+    return t;
+  }
+
+  // |f_d| = |(J_v J_vᵀ)⁻¹ J_v τ| in closed form. J_v's columns are q4 b1, q4 b2, 0, a with
+  // b1 = u1 × a (|b1| = sin φ), b2 = u2 × a (|b2| = 1), and b1, b2, a are mutually orthogonal
+  // (u2 ⊥ u1, u2 ⊥ a), so J_v J_vᵀ has eigenvectors b1, b2, a with eigenvalues (q4 sin φ)², q4², 1
+  // and |f_d|² = (τ1/(q4 sin φ))² + (τ2/q4)² + τ4². Singular as organ_force_ceiling() decides it:
+  // det(J_v J_vᵀ) = q4⁴ sin²φ ≤ 1e-12, or a non-finite result.
+  struct TipForce {
+    S norm;
+    bool singular;
+  };
+  TipForce commanded_tip_force(const Pose& k, const JointVector& tau) const {
+    const S q4s = k.q4 * k.sp;
+    const S det = (k.q4 * q4s) * (k.q4 * q4s);
+    if (!(det > S(1e-12))) return {S(0), true};
+    const S t2s = tau(1) * k.sp;
+    const S n2 = (tau(0) * tau(0) + t2s * t2s) / (q4s * q4s) + tau(3) * tau(3);
+    const S norm = std::sqrt(n2);
+    if (!(norm == norm)) return {S(0), true};
+    return {norm, false};
+  }
+
+  // Ĝ_g(q) + Ĉ(q, q̇)q̇, from M's closed form (see inertia()): M depends on φ = q2 + θ0 and
+  // ρ = q4 + d4 only, so c_i = Σ_j Ṁ_ij q̇_j − ½ q̇ᵀ ∂M/∂q_i q̇ with Ṁ = M_φ q̇2 + M_ρ q̇4 gives,
+  // with s = sin φ, c = cos φ, D = ∂M11/∂φ = 2(A_s − A_c) s c + A_sc (c² − s²),
+  // β = ∂M12/∂φ = m2 p_x (p_y c − p_z s), I∥ = I∥3 + I∥4:
+  //   c1 = (D q̇2 + 2 m4 ρ s² q̇4) q̇1 + β q̇2² + I∥ s q̇2 q̇3
+  //   c2 = 2 m4 ρ q̇2 q̇4 − ½ D q̇1² − I∥ s q̇1 q̇3
+  //   c3 = I∥ s q̇1 q̇2,   c4 = −m4 ρ (s² q̇1² + q̇2²)
+  // and Ĝ_g as gravity_torque() with body 2's COM R2 p2 = p_x u2 + p_y r2_col1 + p_z a.
+  JointVector feedforward_torque(const Pose& k, const JointVector& qd) const {
+    const Vec3& g = p_.gravity_mps2;
+    const Vec3 u2(k.c1, k.s1, S(0));
+    const Vec3 a = k.R_instrument.col(2);
+    const S rho = k.q4 + p_.insertion_com_from_tip_m;
+    const Vec3 moment = d_.m2_px * u2 + d_.m2_py * k.r2_col1 + (d_.axial_moment0 + d_.m4 * k.q4) * a;
+    const Vec3 mxg = moment.cross(g);
+    const S s = k.sp, c = k.cp;
+    const S v1 = qd(0), v2 = qd(1), v3 = qd(2), v4 = qd(3);
+    const S a_s = d_.a_s0 + d_.m4 * rho * rho;
+    const S D = S(2) * (a_s - d_.a_c) * s * c + d_.a_sc * (c * c - s * s);
+    const S beta = d_.m12_y * c - d_.m12_z * s;
+    const S m4rho = d_.m4 * rho;
+    const S ax_s = d_.axial * s;
+    JointVector t;
+    t << -mxg(2) + (D * v2 + S(2) * m4rho * s * s * v4) * v1 + beta * v2 * v2 + ax_s * v2 * v3,
+        -(u2.dot(mxg)) + S(2) * m4rho * v2 * v4 - S(0.5) * D * v1 * v1 - ax_s * v1 * v3,
+        ax_s * v1 * v2,
+        -d_.m4 * a.dot(g) - m4rho * (s * s * v1 * v1 + v2 * v2);
+    return t;
   }
 
   // M(q) = Σ_b m_b J_vbᵀ J_vb + J_ωbᵀ I_b J_ωb, written out for this structure (not used in the
@@ -255,7 +355,47 @@ class RcmArm4 {
     return t;
   }
 
+  // sin and cos: math::sincos in float (one reduction, inline), the library's in double.
+  struct TrigPair {
+    S s, c;
+  };
+  static TrigPair trig(S x) {
+    if constexpr (std::is_same_v<S, float>) {
+      const math::SinCos t = math::sincos(x);
+      return {t.s, t.c};
+    } else {
+      return {std::sin(x), std::cos(x)};
+    }
+  }
+
+  // The q-independent factors of feedforward_torque(), computed once per parameter set.
+  struct StepConstants {
+    S m2_px, m2_py, axial_moment0, m4;  // first moment: m2 p2 + (m3 d3 + m4 (q4 + d4)) a
+    S a_s0, a_c, a_sc, m12_y, m12_z, axial;
+  };
+  static StepConstants step_constants(const Params& p) {
+    const S m2 = p.pitch_mass_kg, m3 = p.roll_mass_kg, m4 = p.insertion_mass_kg;
+    const math::Vec3<S>& pc = p.pitch_com_m;
+    const S d3 = p.roll_com_on_axis_m, d4 = p.insertion_com_from_tip_m;
+    const S perp = p.roll_inertia_perp_kgm2 + p.insertion_inertia_perp_kgm2;
+    const S axial = p.roll_inertia_axial_kgm2 + p.insertion_inertia_axial_kgm2;
+    StepConstants d;
+    d.m2_px = m2 * pc(0);
+    d.m2_py = m2 * pc(1);
+    d.axial_moment0 = m2 * pc(2) + m3 * d3 + m4 * d4;
+    d.m4 = m4;
+    // As inertia_terms(): A_s = a_s0 + m4 ρ².
+    d.a_s0 = m2 * pc(2) * pc(2) + p.pitch_inertia_kgm2(1) + m3 * d3 * d3;
+    d.a_c = m2 * pc(1) * pc(1) + p.pitch_inertia_kgm2(2) + axial - perp;
+    d.a_sc = S(-2) * m2 * pc(1) * pc(2);
+    d.m12_y = m2 * pc(0) * pc(1);
+    d.m12_z = m2 * pc(0) * pc(2);
+    d.axial = axial;
+    return d;
+  }
+
   Params p_{};
+  StepConstants d_{};
 };
 
 }  // namespace comanip::arm

@@ -52,6 +52,43 @@ inline TorqueRange reachable_torque(const MotorConfig& m, float qd, float bus_V,
   return {lo, hi};
 }
 
+// The same two functions with the divisions taken when a parameter set is staged (the control
+// step's form, docs/target-benchmarks.md): per_volt = N k_t / R, volts_per_torque = R/(N k_t),
+// back_emf_per_speed = k_t N, and the bus voltage's reciprocal taken once a step.
+struct MotorCoefficients {
+  float per_volt;            // joint torque per volt across the winding, N k_t / R
+  float volts_per_torque;    // winding volts per joint torque, R/(N k_t)
+  float back_emf_per_speed;  // volts per joint speed, k_t N
+  float abs_per_volt;        // |per_volt|
+  float signed_back_emf;     // back_emf_per_speed · sign(per_volt)
+};
+
+inline MotorCoefficients motor_coefficients(const MotorConfig& m) {
+  const float per_volt = m.gear_ratio * m.torque_constant_NmA / m.resistance_ohm;
+  const float emf = m.torque_constant_NmA * m.gear_ratio;
+  return {per_volt, m.resistance_ohm / (m.gear_ratio * m.torque_constant_NmA), emf,
+          per_volt < 0.0f ? -per_volt : per_volt, per_volt < 0.0f ? -emf : emf};
+}
+
+inline float duty_for_torque(const MotorCoefficients& k, float tau, float qd, float inv_bus_V) {
+  return (k.volts_per_torque * tau + k.back_emf_per_speed * qd) * inv_bus_V;
+}
+
+// reachable_torque(MotorConfig) without its ordering test: with p = per_volt, the two ends
+// (±V_d − e)·p are ordered by the sign of p, and (−V_d − e)·p = (−V_d + e)·|p| for p < 0 exactly
+// (a negation is exact), so lo = (−V_d − σe)|p|, hi = (V_d − σe)|p| with σ = sign p: the same bits.
+inline TorqueRange reachable_torque(const MotorCoefficients& k, float qd, float bus_V, float duty_limit,
+                                    float torque_limit) {
+  const float emf = k.signed_back_emf * qd;
+  const float v_d = duty_limit * bus_V;
+  float lo = (-v_d - emf) * k.abs_per_volt;
+  float hi = (v_d - emf) * k.abs_per_volt;
+  lo = lo > -torque_limit ? lo : -torque_limit;
+  hi = hi < torque_limit ? hi : torque_limit;
+  if (hi < lo) lo = hi = (lo > 0.0f) ? lo : hi;
+  return {lo, hi};
+}
+
 inline float motor_current_A(const MotorConfig& m, std::uint16_t counts) {
   return (static_cast<float>(counts) - m.current_zero_counts) * m.amps_per_count;
 }

@@ -44,6 +44,15 @@ class JointEncoder {
     velocity_ += alpha * (speed - velocity_);
   }
 
+  // update() with the interval's reciprocal (the control step takes it once for all joints).
+  void update_with_rate(std::uint32_t raw, const EncoderConfig& c, float inv_dt_s, float alpha) {
+    const std::int32_t delta = wrapped_delta(raw, last_raw_, c.counter_bits);
+    last_raw_ = raw;
+    counts_ += delta;
+    const float speed = static_cast<float>(delta) * c.position_per_count * inv_dt_s;
+    velocity_ += alpha * (speed - velocity_);
+  }
+
   float position(const EncoderConfig& c) const {
     return position_at_reset_ + static_cast<float>(counts_) * c.position_per_count;
   }

@@ -15,11 +15,19 @@
 // inactive half of a double buffer (outside the interrupt); commit() asks the next step() to swap
 // it in. The step allocates nothing, calls nothing virtual and runs in constant time.
 //
+// The step evaluates these in forms prepared at stage() (docs/control-law.md "How the step
+// evaluates it", docs/target-benchmarks.md): each sensor chain folded into one 6×9 map of the
+// centred counts and R_insᵀg (sensing::fold_sensor), the arm's closed forms of Jᵀ, the tip force
+// and Ĝ_g + Ĉq̇ (RcmArm4::pose/joint_torques/commanded_tip_force/feedforward_torque), the motor
+// model's divisions taken once. The same law up to float rounding (the tests compare each form
+// with the general one).
+//
 // JointScalar is the per-joint path's scalar (steps 4–7 but the ceiling): float, or fixed point for
 // a core without an FPU. The arm model and the sensor pipelines run in float.
 #include <Eigen/Core>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 
 #include "firmware/control/joint_channel.hpp"
@@ -57,6 +65,12 @@ class ComanipLaw {
     c.tick_period_s = 1.0f / p.config.tick_rate_Hz;
     c.ticks_per_step = static_cast<std::uint32_t>(p.config.tick_rate_Hz / p.config.control_rate_Hz + 0.5f);
     c.velocity_alpha = control::low_pass_alpha(p.config.velocity_cutoff_Hz, c.period_s);
+    c.inv_period_s = 1.0f / c.period_s;
+    c.inv_step_s = 1.0f / (static_cast<float>(c.ticks_per_step) * c.tick_period_s);
+    c.sensor1 = sensing::fold_sensor(p.config.sensor1, p.config.arm.sensor1_in_instrument);
+    c.sensor2 = sensing::fold_sensor(p.config.sensor2, p.config.arm.sensor2_in_instrument);
+    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j)
+      c.motor[j] = control::motor_coefficients(p.config.motors[j]);
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto& g = p.gains;
       c.joint[j] = {math::from_float<S>(g.beta),
@@ -99,46 +113,54 @@ class ComanipLaw {
       configured_ = true;
       pending_.store(false, std::memory_order_release);
     }
-    Out out{};
-    Telemetry<n>& tm = out.telemetry;
-    tm.tick = s.tick;
-    if (!configured_) {
-      tm.status = kNotConfigured;
-      return out;
-    }
-    if (!referenced_) {
-      tm.status = kNotReset;
+    if (!configured_ || !referenced_) {
+      Out out{};
+      out.telemetry.tick = s.tick;
+      out.telemetry.status = configured_ ? kNotReset : kNotConfigured;
       return out;
     }
     const Compiled& c = sets_[active_.load(std::memory_order_relaxed)];
     const auto& cfg = c.params.config;
     std::uint32_t status = 0;
 
-    // Time since the previous sample, from the tick (wraps safely as unsigned arithmetic).
+    // Time since the previous sample, from the tick (wraps safely as unsigned arithmetic); its
+    // reciprocal, precomputed for the regular interval.
     const std::uint32_t dticks = s.tick - last_tick_;
     last_tick_ = s.tick;
-    if (dticks != c.ticks_per_step) status |= kTickIrregular;
-    const float dt_s = dticks == 0 ? c.period_s : static_cast<float>(dticks) * c.tick_period_s;
+    float inv_dt_s = c.inv_step_s;
+    if (dticks != c.ticks_per_step) {
+      status |= kTickIrregular;
+      inv_dt_s = dticks == 0 ? c.inv_period_s : 1.0f / (static_cast<float>(dticks) * c.tick_period_s);
+    }
 
     // Joint positions and velocities.
     JointVector q, qd;
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
-      encoders_[j].update(s.encoder_counts[j], cfg.encoders[j], dt_s, c.velocity_alpha);
+      encoders_[j].update_with_rate(s.encoder_counts[j], cfg.encoders[j], inv_dt_s, c.velocity_alpha);
       q(i) = encoders_[j].position(cfg.encoders[j]);
       qd(i) = encoders_[j].velocity();
     }
-    const auto kin = c.arm.kinematics(q);
-    const auto& g = cfg.arm.gravity_mps2;
+    const auto pose = c.arm.pose(q);
+    const sensing::Mat3f& R = pose.R_instrument;
+    const sensing::Vec3f a = R.col(2);
 
-    // Steps 1–3.
-    const sensing::FtReading organ = sensing::read_wrench(cfg.sensor1, s.sensor1_counts, kin.R_sensor1, g);
-    const sensing::FtReading surgeon = sensing::read_wrench(cfg.sensor2, s.sensor2_counts, kin.R_sensor2, g);
+    // Steps 1–3, with the constant parts of the sensor chains folded in at stage().
+    const sensing::Vec3f& g = cfg.arm.gravity_mps2;
+    const sensing::Vec3f gravity_ins(R(0, 0) * g(0) + R(1, 0) * g(1) + R(2, 0) * g(2),
+                                     R(0, 1) * g(0) + R(1, 1) * g(1) + R(2, 1) * g(2),
+                                     R(0, 2) * g(0) + R(1, 2) * g(1) + R(2, 2) * g(2));
+    const sensing::FtReading organ = sensing::read_folded(c.sensor1, s.sensor1_counts, R, gravity_ins);
+    const sensing::FtReading surgeon = sensing::read_folded(c.sensor2, s.sensor2_counts, R, gravity_ins);
     if (organ.saturated) status |= kSensor1Saturated;
     if (surgeon.saturated) status |= kSensor2Saturated;
-    const sensing::Vec6f minus_w_u = sensing::transport_o2_to_o1(surgeon.wrench_r, kin.o2_to_o1_m);
-    const JointVector tau_s = kin.jacobian.transpose() * minus_w_u;
-    const JointVector tau_e = -(kin.jacobian.transpose() * organ.wrench_r);
+    // T12: −w_u = [f; m − O2O1 × f] with O2O1 = |O2O1| a.
+    const sensing::Vec3f f_u = surgeon.wrench_r.template head<3>();
+    const sensing::Vec3f m_u =
+        surgeon.wrench_r.template tail<3>() - (cfg.arm.handle_to_tip_m * a).cross(f_u);
+    const JointVector tau_s = c.arm.joint_torques(pose, f_u, m_u);
+    const JointVector tau_e =
+        -c.arm.joint_torques(pose, organ.wrench_r.template head<3>(), organ.wrench_r.template tail<3>());
 
     // Step 4: τ_d = β G τ_s per joint, then the organ-force ceiling on the vector.
     JointVector tau_d;
@@ -146,8 +168,10 @@ class ComanipLaw {
       const auto i = static_cast<Eigen::Index>(j);
       tau_d(i) = math::to_float(channels_[j].desired(math::from_float<S>(tau_s(i)), c.joint[j]));
     }
-    const control::CeilingResult ceiling = control::organ_force_ceiling<n>(
-        kin.jacobian.template topRows<3>(), tau_d, c.params.gains.organ_force_limit_N);
+    const auto tip = c.arm.commanded_tip_force(pose, tau_d);
+    const float force_limit = c.params.gains.organ_force_limit_N;
+    const control::CeilingResult ceiling{
+        tip.singular ? 0.0f : (tip.norm > force_limit ? force_limit / tip.norm : 1.0f), tip.norm, tip.singular};
     if (ceiling.singular) status |= kKinematicSingular;
     if (ceiling.scale < 1.0f) {
       status |= kForceCeiling;
@@ -155,53 +179,57 @@ class ComanipLaw {
     }
 
     // Steps 5–7.
-    const JointVector feedforward = c.arm.gravity_torque(kin) + c.arm.coriolis_torque(kin, qd);
+    const JointVector feedforward = c.arm.feedforward_torque(pose, qd);
     const float bus_V = static_cast<float>(s.bus_voltage_counts) * cfg.bus_volts_per_count;
     const bool undervoltage = !(bus_V >= cfg.bus_undervoltage_V);
     if (undervoltage) status |= kBusUndervoltage;
-    bool finite = true;
+    const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
+    const float bus_for_range = undervoltage ? 0.0f : bus_V;
+    using Joint = typename Telemetry<n>::Joint;
+    Joint duty, eps, tau_cmd, current;
+    // x − x is +0 for every finite x and NaN for ±Inf and NaN: one comparison for all joints.
+    float nonfinite_probe = 0.0f;
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
-      const control::MotorConfig& motor = cfg.motors[j];
+      const control::MotorCoefficients& motor = c.motor[j];
       const control::TorqueRange range = control::reachable_torque(
-          motor, qd(i), undervoltage ? 0.0f : bus_V, cfg.duty_limit, c.params.gains.torque_limit[j]);
+          motor, qd(i), bus_for_range, cfg.duty_limit, c.params.gains.torque_limit[j]);
       const control::JointCommand<S> cmd = channels_[j].command(
           math::from_float<S>(tau_d(i)), math::from_float<S>(tau_e(i)), math::from_float<S>(qd(i)),
           math::from_float<S>(feedforward(i)), math::from_float<S>(range.lo),
           math::from_float<S>(range.hi), c.joint[j]);
       const float tau = math::to_float(cmd.tau);
       if (cmd.limited) status |= kTorqueLimited;
-      float duty = undervoltage ? 0.0f : control::duty_for_torque(motor, tau, qd(i), bus_V);
-      duty = math::clamp(duty, -cfg.duty_limit, cfg.duty_limit);
-      finite = finite && std::isfinite(duty) && std::isfinite(tau);
-      out.duty[j] = duty;
+      float d = undervoltage ? 0.0f : control::duty_for_torque(motor, tau, qd(i), inv_bus_V);
+      d = math::clamp(d, -cfg.duty_limit, cfg.duty_limit);
+      nonfinite_probe += (d - d) + (tau - tau);
+      duty[j] = d;
+      tau_cmd[j] = tau;
+      eps[j] = math::to_float(cmd.eps);
 
-      const float current = control::motor_current_A(motor, s.motor_current_counts[j]);
-      if (!(std::fabs(current) <= motor.current_limit_A)) status |= kOverCurrent;
-
-      tm.q[j] = q(i);
-      tm.qd[j] = qd(i);
-      tm.tau_s[j] = tau_s(i);
-      tm.tau_e[j] = tau_e(i);
-      tm.tau_d[j] = tau_d(i);
-      tm.eps[j] = math::to_float(cmd.eps);
-      tm.tau[j] = tau;
-      tm.current_A[j] = current;
+      const control::MotorConfig& m = cfg.motors[j];
+      const float amps = control::motor_current_A(m, s.motor_current_counts[j]);
+      if (!(std::fabs(amps) <= m.current_limit_A)) status |= kOverCurrent;
+      current[j] = amps;
     }
-    if (!finite) {
+    if (!(nonfinite_probe == 0.0f)) {
       status |= kNonFinite;
-      out.duty.fill(0.0f);
+      duty.fill(0.0f);
     }
-    tm.duty = out.duty;
-    tm.status = status;
-    tm.beta = c.params.gains.beta;
-    tm.bus_V = bus_V;
-    tm.tip_force_command_N = ceiling.tip_force_N;
-    for (int k = 0; k < 6; ++k) {
-      tm.organ_on_instrument[static_cast<std::size_t>(k)] = organ.wrench_r(k);
-      tm.surgeon_on_instrument[static_cast<std::size_t>(k)] = minus_w_u(k);
-    }
-    return out;
+    // Every field named: the record is built once, not zeroed first and overwritten.
+    const auto joint = [](const JointVector& v) {
+      Joint out;
+      for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) out[j] = v(static_cast<Eigen::Index>(j));
+      return out;
+    };
+    const auto six = [](const sensing::Vec3f& head, const sensing::Vec3f& tail) {
+      return std::array<float, 6>{head(0), head(1), head(2), tail(0), tail(1), tail(2)};
+    };
+    return Out{duty,
+               Telemetry<n>{s.tick, status, c.params.gains.beta, bus_V, ceiling.tip_force_N, joint(q),
+                            joint(qd), joint(tau_s), joint(tau_e), joint(tau_d), eps, tau_cmd, current,
+                            duty, six(organ.wrench_r.template head<3>(), organ.wrench_r.template tail<3>()),
+                            six(f_u, m_u)}};
   }
 
   // The arm model in force (for tare and homing, outside the interrupt).
@@ -212,6 +240,10 @@ class ComanipLaw {
     Params params{};
     Arm arm{};
     std::array<control::JointCoefficients<S>, static_cast<std::size_t>(n)> joint{};
+    std::array<control::MotorCoefficients, static_cast<std::size_t>(n)> motor{};
+    sensing::FoldedSensor sensor1{}, sensor2{};
+    float inv_period_s = 0.0f;  // 1/period_s
+    float inv_step_s = 0.0f;    // 1/(ticks_per_step · tick_period_s): the regular interval's
     float period_s = 0.0f;
     float tick_period_s = 0.0f;
     float velocity_alpha = 0.0f;

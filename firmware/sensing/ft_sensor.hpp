@@ -74,4 +74,74 @@ inline FtReading read_wrench(const FtSensorConfig& c, const GaugeCounts& counts,
   return {math::rotate_wrench(R_sensor, w_sensor), gauge_saturated(c, counts)};
 }
 
+// ---- the control step's form of read_wrench (docs/target-benchmarks.md) ----------------------
+// read_wrench() with everything that does not depend on the sample folded in when a parameter set
+// is staged. For sensor i with F_i = R_ins S (S: the sensor in the instrument frame) and
+// k = volts_per_count, the wrench in the instrument frame is
+//   w_ins = diag(S, S) [C (k n − b) − W_i(Sᵀ g_ins)],   g_ins = R_insᵀ g,
+// where W_i(g_i) = [m g_i; c × m g_i] is linear in g_i. So
+//   w_ins = A (n − b/k) − B g_ins,  A = diag(S, S) C k (6×6),  B = diag(S, S) [m Sᵀ; m [c]× Sᵀ] (6×3),
+// one 6×9 multiply-accumulate on the centred counts (n − b/k: no cancellation of large terms, the
+// same accuracy as the volts form) and g_ins, shared by both sensors, then R_ins on the two
+// 3-vectors. The saturation test is one unsigned comparison a gauge.
+struct FoldedSensor {
+  float gain[6][9];          // [A | −B], row-major
+  float bias_counts[6];      // b / k
+  std::uint32_t first_ok;    // rail_margin + 1: counts − first_ok wraps below the lower rail band
+  std::uint32_t ok_width;    // full_scale − 2 rail_margin − 1: the gauge is fine iff counts − first_ok < ok_width
+};
+
+inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_instrument) {
+  FoldedSensor f{};
+  Mat6f rot = Mat6f::Zero();
+  rot.topLeftCorner<3, 3>() = sensor_in_instrument;
+  rot.bottomRightCorner<3, 3>() = sensor_in_instrument;
+  const Mat6f A = rot * c.calibration * c.volts_per_count;
+  Eigen::Matrix<float, 6, 3> W;
+  W.topRows<3>() = c.carried_mass_kg * sensor_in_instrument.transpose();
+  W.bottomRows<3>() = c.carried_mass_kg * (math::skew(c.carried_com_m) * sensor_in_instrument.transpose());
+  const Eigen::Matrix<float, 6, 3> B = rot * W;
+  for (int r = 0; r < 6; ++r) {
+    const auto i = static_cast<std::size_t>(r);
+    for (int j = 0; j < 6; ++j) f.gain[i][static_cast<std::size_t>(j)] = A(r, j);
+    for (int j = 0; j < 3; ++j) f.gain[i][static_cast<std::size_t>(6 + j)] = -B(r, j);
+    f.bias_counts[i] = c.bias_V(r) / c.volts_per_count;
+  }
+  f.first_ok = static_cast<std::uint32_t>(c.rail_margin_counts) + 1u;
+  f.ok_width = static_cast<std::uint32_t>(c.adc_full_scale_counts) - 2u * c.rail_margin_counts - 1u;
+  return f;
+}
+
+// The external wrench at O_i in F_r and the saturation flag, as read_wrench(c, counts,
+// R_ins S, g) gives them up to float rounding; gravity_ins = R_insᵀ g.
+[[gnu::noinline]] inline FtReading read_folded(const FoldedSensor& f, const GaugeCounts& counts, const Mat3f& R_ins,
+                             const Vec3f& gravity_ins) {
+  float x[9];
+  std::uint32_t saturated = 0;
+#pragma GCC unroll 6
+  for (std::size_t i = 0; i < 6; ++i) {
+    const std::uint32_t n = counts[i];
+    saturated |= static_cast<std::uint32_t>(n - f.first_ok >= f.ok_width);
+    x[i] = static_cast<float>(n) - f.bias_counts[i];
+  }
+  x[6] = gravity_ins(0);
+  x[7] = gravity_ins(1);
+  x[8] = gravity_ins(2);
+  float w[6];
+#pragma GCC unroll 6
+  for (std::size_t r = 0; r < 6; ++r) {
+    float acc = f.gain[r][0] * x[0];
+#pragma GCC unroll 9
+    for (std::size_t j = 1; j < 9; ++j) acc += f.gain[r][j] * x[j];
+    w[r] = acc;
+  }
+  FtReading out;
+  for (int r = 0; r < 3; ++r) {
+    out.wrench_r(r) = R_ins(r, 0) * w[0] + R_ins(r, 1) * w[1] + R_ins(r, 2) * w[2];
+    out.wrench_r(3 + r) = R_ins(r, 0) * w[3] + R_ins(r, 1) * w[4] + R_ins(r, 2) * w[5];
+  }
+  out.saturated = saturated != 0;
+  return out;
+}
+
 }  // namespace comanip::sensing

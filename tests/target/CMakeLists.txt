@@ -13,11 +13,14 @@
 # law/comanip_law_test.cpp (links sim_host, a host-only library) and passivity/ (no sources yet).
 set(COMANIP_TARGET_UNIT_TESTS
   math/fixed_point_test
+  math/sincos_test
   arm/kinematics_test
+  arm/step_forms_test
   arm/dynamics_test
   arm/float_build_test
   sensing/ft_sensor_test
   sensing/transport_test
+  sensing/folded_sensor_test
   control/low_pass_test
   control/joint_channel_test
   control/motor_model_test

@@ -2,6 +2,8 @@
 // DC motor's equations solved the other way (torque from voltage), and the reachable-torque range.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "firmware/control/motor_model.hpp"
 
 using comanip::control::MotorConfig;
@@ -61,4 +63,32 @@ TEST(MotorModel, CurrentFromAdcCounts) {
   EXPECT_FLOAT_EQ(comanip::control::motor_current_A(m, 2048), 0.0f);
   EXPECT_NEAR(comanip::control::motor_current_A(m, 2048 + 410), 410.0f * 10.0f / 4096.0f, 1e-6f);
   EXPECT_NEAR(comanip::control::motor_current_A(m, 0), -5.0f, 1e-6f);
+}
+
+// The step's forms with the divisions taken at stage time: the reachable range bit for bit (the
+// ordering test replaced by the sign of N k_t / R), the duty to rounding, for both signs of the
+// gear ratio and at speed.
+TEST(MotorModel, PrecomputedCoefficientsGiveTheSameCommands) {
+  for (const float N : {100.0f, -100.0f, 500.0f}) {
+    comanip::control::MotorConfig m;
+    m.resistance_ohm = 4.0f;
+    m.torque_constant_NmA = 0.02f;
+    m.gear_ratio = N;
+    const auto k = comanip::control::motor_coefficients(m);
+    for (const float qd : {-3.0f, -0.2f, 0.0f, 0.7f, 5.0f}) {
+      for (const float bus : {0.0f, 12.0f, 24.0f}) {
+        const auto a = comanip::control::reachable_torque(m, qd, bus, 0.95f, 3.0f);
+        const auto b = comanip::control::reachable_torque(k, qd, bus, 0.95f, 3.0f);
+        EXPECT_EQ(a.lo, b.lo) << N << " " << qd << " " << bus;
+        EXPECT_EQ(a.hi, b.hi) << N << " " << qd << " " << bus;
+        if (bus > 0.0f) {
+          for (const float tau : {-2.0f, 0.3f, 2.9f}) {
+            const float d0 = comanip::control::duty_for_torque(m, tau, qd, bus);
+            const float d1 = comanip::control::duty_for_torque(k, tau, qd, 1.0f / bus);
+            EXPECT_NEAR(d1, d0, 1e-6f * (1.0f + std::fabs(d0)));
+          }
+        }
+      }
+    }
+  }
 }

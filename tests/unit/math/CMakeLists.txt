@@ -1,1 +1,2 @@
 comanip_test(test_fixed_point unit fixed_point_test.cpp)
+comanip_test(test_sincos unit sincos_test.cpp)

@@ -1,0 +1,53 @@
+#pragma once
+// sin and cos of one float angle with one shared argument reduction, inline (the control step's
+// kinematics: docs/target-benchmarks.md). Replaces newlib's sinf + cosf pair (two calls, two
+// reductions through __ieee754_rem_pio2f, ≈100 instructions a pair on the Cortex-M4F) by ≈30
+// instructions, and computes the same bits on the host and the target up to FMA contraction.
+//
+// Method (Cephes sinf/cosf): k = nearest integer to x·2/π, r = x − k·π/2 by a three-part
+// Cody–Waite reduction (k·P1 and k·P2 exact for |k| < 2^15), so |r| ≤ π/4 (+ rounding); on
+// [−π/4, π/4] sin r and cos r by Cephes' minimax polynomials of degree 7 and 8; the quadrant
+// k mod 4 swaps and negates them.
+//
+// Error bound (tests/unit/math/sincos_test.cpp, against double sin/cos on a grid of 2·10^6 points
+// of [−100, 100] and on the joint ranges): |sin − sin_exact|, |cos − cos_exact| ≤ 2.5e-7 absolute for
+// |x| ≤ 100 (≈ 2 ulp of 1; newlib's sinf is within 1 ulp). Beyond |x| ≈ 5·10^4 the reduction loses
+// accuracy, beyond 2^22 it is meaningless; the step's angles are joint positions (|q| ≤ π in every
+// range the parameters allow, plus the pitch tilt). NaN or ±Inf give NaN (as sinf/cosf do).
+#include <cstdint>
+#include <cstring>
+
+namespace comanip::math {
+
+struct SinCos {
+  float s, c;
+};
+
+[[gnu::always_inline]] inline SinCos sincos(float x) {
+  constexpr float kTwoOverPi = 0.636619772367581343076f;
+  // π/2 = P1 + P2 + P3; P1 and P2 have few significant bits, so k·P1 and k·P2 are exact.
+  constexpr float kP1 = 1.5703125f;
+  constexpr float kP2 = 4.837512969970703125e-4f;
+  constexpr float kP3 = 7.54978995489188216e-8f;
+  // Round to nearest through the float format: adding 1.5·2^23 leaves the integer in the low
+  // mantissa bits (valid for |x·2/π| < 2^22).
+  constexpr float kShift = 12582912.0f;
+  const float shifted = x * kTwoOverPi + kShift;
+  std::uint32_t bits;
+  std::memcpy(&bits, &shifted, sizeof bits);
+  const float k = shifted - kShift;
+  float r = x - k * kP1;
+  r = r - k * kP2;
+  r = r - k * kP3;
+  const float z = r * r;
+  const float sin_r = r + r * z * ((-1.9515295891e-4f * z + 8.3321608736e-3f) * z - 1.6666654611e-1f);
+  const float cos_r =
+      1.0f - 0.5f * z + z * z * ((2.443315711809948e-5f * z - 1.388731625493765e-3f) * z + 4.166664568298827e-2f);
+  // Quadrant: sin(r + kπ/2), cos(r + kπ/2) for k mod 4 = 0, 1, 2, 3.
+  const std::uint32_t quadrant = bits & 3u;
+  const float s = (quadrant & 1u) ? cos_r : sin_r;
+  const float c = (quadrant & 1u) ? sin_r : cos_r;
+  return {(quadrant & 2u) ? -s : s, ((quadrant + 1u) & 2u) ? -c : c};
+}
+
+}  // namespace comanip::math
