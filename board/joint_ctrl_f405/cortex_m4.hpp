@@ -67,7 +67,7 @@ inline void disable_interrupts() { __asm__ volatile("cpsid i" ::: "memory"); }
 
 inline void enable_interrupts() { __asm__ volatile("cpsie i" ::: "memory"); }
 
-// The cycle counter (0 where it is not implemented: QEMU).
+// The DWT cycle counter. QEMU does not model the DWT, so there it always reads 0.
 inline void enable_cycle_counter() {
   write(kDemcr, read(kDemcr) | kDemcrTrcena);
   write(kDwtCyccnt, 0);
