@@ -31,3 +31,7 @@ add_test(NAME can_doc_param_table_in_sync
                  -DDOC=${PROJECT_SOURCE_DIR}/docs/can-protocol.md -DOUT=${CMAKE_CURRENT_BINARY_DIR}/params.md
                  -P ${in_sync})
 set_tests_properties(can_dbc_in_sync can_dbc_decodes_the_codec can_doc_param_table_in_sync PROPERTIES LABELS unit)
+
+# Transports (SocketCAN, socketcand over TCP) and the comanip-can tool.
+add_subdirectory(transport)
+add_subdirectory(tool)

@@ -1,0 +1,1 @@
+# comanip-can: the host tuning tool (owner: tool work).

@@ -1,0 +1,1 @@
+# The host-side CAN transports (owner: transport work). Library: comanip_can_transport.
