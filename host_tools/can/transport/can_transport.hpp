@@ -7,6 +7,7 @@
 //   - socketcand over TCP (`--socketcand HOST:PORT`): the socketcand daemon's text protocol in raw
 //     mode (socketcand_transport.hpp), which the simulated board also serves on loopback.
 // Host side only (heap, exceptions and virtual calls are fine here; never on the board).
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -39,6 +40,10 @@ class CanTransport {
   virtual const std::string& last_error() const = 0;
   // "socketcan can0", "socketcand 127.0.0.1:29536 bus vcan0": for messages.
   virtual std::string describe() const = 0;
+  // Frames from the bus that receive() skipped because the comanip protocol has none like them
+  // (extended ids, remote, error or CAN FD frames, malformed input). Non-zero means another kind
+  // of node or a misconfigured bridge on the bus. Not pure: a backend that cannot tell says 0.
+  virtual std::uint64_t skipped_frames() const { return 0; }
 };
 
 // Why a transport could not be opened: each has its own message and exit code in comanip-can.

@@ -1,1 +1,4 @@
-# Transport tests.
+# The host's CAN transports and the simulated bus's socketcand server (label unit):
+# docs/can-transports.md says what each test covers.
+comanip_test(socketcand_protocol_test unit socketcand_protocol_test.cpp)
+target_link_libraries(socketcand_protocol_test PRIVATE comanip_can_transport)
