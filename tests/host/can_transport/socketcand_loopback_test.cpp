@@ -378,6 +378,37 @@ TEST(SocketcandLoopback, StuckClientLosesFramesNotTheServer) {
   EXPECT_EQ(stuck.parser().oversized(), 0u);
 }
 
+TEST(SocketcandLoopback, HandshakeRepliesComeAloneWhileTheBusIsBusy) {
+  // python-can 4.1 compares one recv() with "< hi >", then "< ok >", then "< ok >": each must come
+  // alone even while the board floods the bus. The hold after rawmode is made long here so that a
+  // descheduled test thread cannot see the frames early.
+  ServerThread server(SocketcandServerOptions{.rawmode_hold_ms = 1000});
+  std::atomic<bool> stop{false};
+  std::thread board([&] {
+    for (std::uint8_t i = 0; !stop; ++i) {
+      server.with([&](SocketcandServer& s) {
+        s.broadcast(frame(0x060, {i}), 1.0);
+        return 0;
+      });
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  });
+  RawClient c(server.with([](SocketcandServer& s) { return s.port(); }));
+  const auto one_read = [&] {
+    char buf[256];
+    const ssize_t n = ::recv(c.fd(), buf, sizeof buf, 0);
+    return std::string(buf, n > 0 ? static_cast<std::size_t>(n) : 0);
+  };
+  EXPECT_EQ(one_read(), "< hi >");
+  c.say("< open can0 >");
+  EXPECT_EQ(one_read(), "< ok >");
+  c.say("< rawmode >");
+  EXPECT_EQ(one_read(), "< ok >");
+  EXPECT_EQ(c.next().kind, sc::Kind::kFrame);  // after the hold, the flood
+  stop = true;
+  board.join();
+}
+
 TEST(SocketcandLoopback, ServerGoingAwayIsClosed) {
   auto server = std::make_unique<ServerThread>();
   auto t = open_ok(server->address());
