@@ -24,6 +24,10 @@ using host_can::UniqueFd;
 
 constexpr std::size_t kReadPerPoll = 64 * 1024;  // per client per poll(): one client cannot starve the rest
 constexpr int kLingerMs = 1000;                  // a refused client has this long to read why
+// Replies to a client's own commands (`< ok >`, `< error … >`, `< echo >`) may go this far past the
+// frame bound: a client that is merely slow keeps its connection; one that sends and never reads
+// is dropped once they do not fit either.
+constexpr std::size_t kReplySlack = 4096;
 
 std::string peer_name(const sockaddr* addr, socklen_t len) {
   char host[NI_MAXHOST];
@@ -269,13 +273,13 @@ void SocketcandServer::broadcast(const can::CanFrame& frame, double time_s) {
 
 bool SocketcandServer::queue(Client& c, const std::string& message, bool droppable) {
   if (c.dead) return false;
-  if (c.queued() + message.size() > options_.max_output_bytes) {
+  const std::size_t bound = options_.max_output_bytes + (droppable ? 0 : kReplySlack);
+  if (c.queued() + message.size() > bound) {
     if (droppable) {
       ++c.stats.dropped;
-      return false;
+    } else {
+      c.dead = true;  // its replies do not fit either: it sends and never reads
     }
-    // Replies to its own commands do not fit either: it sends and never reads. Let it go.
-    c.dead = true;
     return false;
   }
   if (c.sent > 0 && c.sent == c.out.size()) {

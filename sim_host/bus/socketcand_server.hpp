@@ -46,7 +46,8 @@ struct SocketcandClientStats {
   std::uint64_t frames_out = 0;  // `< frame … >` queued for it
   std::uint64_t dropped = 0;     // frames it missed: its output buffer was full
   std::uint64_t refused = 0;     // its messages refused with `< error … >` (malformed, extended id, unsupported)
-  std::size_t queued_bytes = 0;  // written to its buffer, not yet taken by its socket
+  std::size_t queued_bytes = 0;  // written to its buffer, not yet taken by its socket (≤ max_output_bytes
+                                 // for frames; replies to its commands may add up to 4 KiB more)
 };
 
 class SocketcandServer {

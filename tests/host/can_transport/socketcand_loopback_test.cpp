@@ -427,6 +427,24 @@ TEST(SocketcandOpen, ConnectRefused) {
   EXPECT_NE(r.message.find("ECONNREFUSED"), std::string::npos) << r.message;
 }
 
+TEST(SocketcandOpen, ConnectTimesOut) {
+  // A listener whose backlog is full: the kernel drops further SYNs, so connect() never completes.
+  UniqueFd listener(::socket(AF_INET, SOCK_STREAM, 0));
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(listener.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::listen(listener.get(), 0), 0);
+  socklen_t len = sizeof a;
+  ::getsockname(listener.get(), reinterpret_cast<sockaddr*>(&a), &len);
+  RawClient filler(ntohs(a.sin_port));
+  const std::string address = "127.0.0.1:" + std::to_string(ntohs(a.sin_port));
+  const auto r = open_socketcand(address, "can0", 200);
+  EXPECT_EQ(r.error, OpenError::kConnectFailed) << r.message;
+  EXPECT_NE(r.message.find("no answer within 200 ms"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find(address), std::string::npos) << r.message;
+}
+
 TEST(SocketcandOpen, WrongGreeting) {
   FakeServer fake({"HTTP/1.0 400 Bad Request\r\n\r\n< hello >"});
   const auto r = open_socketcand(fake.address(), "can0", kGenerousMs);
