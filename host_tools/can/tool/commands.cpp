@@ -1,0 +1,355 @@
+#include "host_tools/can/tool/commands.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <optional>
+
+#include "firmware/can/can_params.hpp"
+#include "host_tools/can/tool/candump_log.hpp"
+#include "host_tools/can/tool/config_transfer.hpp"
+#include "host_tools/can/tool/duration.hpp"
+#include "host_tools/can/tool/frame_text.hpp"
+#include "host_tools/can/tool/monitor_view.hpp"
+#include "host_tools/can/tool/plot.hpp"
+#include "host_tools/can/tool/telemetry_csv.hpp"
+
+namespace comanip::can_tool {
+
+namespace {
+
+int report(const Status& s, CommandIo io) {
+  if (!s.ok()) io.err << "comanip-can: " << s.message << "\n";
+  return to_int(s.code);
+}
+int usage(const std::string& message, CommandIo io) { return report(Status::fail(ExitCode::kUsage, message), io); }
+
+const char* state_name(can::BoardState s) { return can::kBoardStateNames[static_cast<std::size_t>(s)]; }
+
+// Sets telemetry_rate for a monitor or record run and puts the old value back afterwards (a
+// forgotten 400 Hz stream would keep half the bus busy).
+class RateScope {
+ public:
+  RateScope(BoardClient& c, float rate) : client_(c), rate_(rate) {}
+  Status begin(float& in_force) {
+    const ParamEntry& p = *find_param("telemetry_rate");
+    if (Status s = client_.read_param(p, previous_); !s.ok()) return s;
+    in_force = previous_;
+    if (rate_ <= 0.0f || rate_ == previous_) return Status::success();
+    if (Status s = client_.write_param(p, rate_, in_force); !s.ok()) return s;
+    changed_ = true;
+    return Status::success();
+  }
+  // Returns a message if the old rate could not be put back.
+  std::string end() {
+    if (!changed_) return {};
+    float in_force = 0.0f;
+    const Status s = client_.write_param(*find_param("telemetry_rate"), previous_, in_force);
+    changed_ = false;
+    return s.ok() ? std::string() : "could not put telemetry_rate back: " + s.message;
+  }
+
+ private:
+  BoardClient& client_;
+  float rate_;
+  float previous_ = 0.0f;
+  bool changed_ = false;
+};
+
+std::optional<double> duration_arg(const std::string& text, const char* option, CommandIo io, int& rc) {
+  const DurationParse d = parse_duration(text);
+  if (!d.seconds) {
+    rc = usage(fmt::format("{}: {}", option, d.error), io);
+    return std::nullopt;
+  }
+  return d.seconds;
+}
+
+}  // namespace
+
+int run_status(const Connect& connect, CommandIo io) {
+  BoardClient* c = nullptr;
+  if (Status s = connect(c); !s.ok()) return report(s, io);
+  // A heartbeat every 100 ms: the 350 ms of the presence rule is enough for a fresh one.
+  if (Status s = c->wait_heartbeat(kLostAfter_s); !s.ok()) return report(s, io);
+  const can::Heartbeat& hb = *c->presence().last();
+  const BoardIdentity& id = *c->identity();
+  io.out << fmt::format("{}\n", c->where());
+  io.out << fmt::format("  state     {}\n", state_name(hb.state));
+  io.out << fmt::format("  faults    {}\n", fault_names(hb.faults));
+  io.out << fmt::format("  flags     {}\n", flag_names(hb.flags));
+  io.out << fmt::format("  uptime    {:.3f} s\n", hb.uptime_ms / 1000.0);
+  io.out << fmt::format("  firmware  {}.{}.{}, build {:08x}, protocol {}\n", id.version.major, id.version.minor,
+                        id.version.patch, id.version.build_id, id.version.protocol);
+  io.out << fmt::format("  board     {} joints, {} parameters (table CRC-32 {:08x}, as this tool's), configuration "
+                        "blob {} bytes\n",
+                        id.info.joints, id.info.param_count, id.info.param_table_crc, id.info.config_length);
+  return 0;
+}
+
+int run_get(const Connect& connect, const std::vector<std::string>& names, CommandIo io) {
+  std::vector<const ParamEntry*> params;
+  const bool all = names.size() == 1 && names[0] == "all";
+  if (names.empty()) return usage("get: name the parameters (e.g. `get beta kp[0]`) or `get all`", io);
+  if (all) {
+    for (const ParamEntry& p : param_table()) params.push_back(&p);
+  } else {
+    for (const std::string& n : names) {
+      const ParamEntry* p = find_param(n);
+      if (p == nullptr) return usage(unknown_param_message(n), io);
+      params.push_back(p);
+    }
+  }
+  BoardClient* c = nullptr;
+  if (Status s = connect(c); !s.ok()) return report(s, io);
+  for (const ParamEntry* p : params) {
+    float v = 0.0f;
+    if (Status s = c->read_param(*p, v); !s.ok()) return report(s, io);
+    if (all) {
+      io.out << fmt::format("{:>3}  {:<20} {:>12} {:<10} [{} .. {}]\n", p->index, p->name, format_number(v),
+                            p->unit == "1" ? "" : p->unit, format_number(p->min), format_number(p->max));
+    } else {
+      io.out << fmt::format("{} = {}\n", p->name, format_value(*p, v));
+    }
+  }
+  return 0;
+}
+
+int run_set(const Connect& connect, const std::vector<std::string>& assignments, CommandIo io) {
+  if (assignments.empty()) return usage("set: give NAME=VALUE pairs (e.g. `set kp[0]=2.5 ki[0]=100`)", io);
+  std::vector<Assignment> gains, link;
+  for (const std::string& a : assignments) {
+    const AssignmentParse p = parse_assignment(a);
+    if (!p.assignment) return usage(p.error, io);
+    for (const auto* list : {&gains, &link}) {
+      for (const Assignment& o : *list) {
+        if (o.param == p.assignment->param) return usage(fmt::format("set: {} given twice", o.param->name), io);
+      }
+    }
+    (p.assignment->param->law_gain ? gains : link).push_back(*p.assignment);
+  }
+  BoardClient* c = nullptr;
+  if (Status s = connect(c); !s.ok()) return report(s, io);
+  // Law gains: one alone is an immediate write (the board validates it with the whole set it
+  // would make); several go through the staged set, applied whole or not at all.
+  if (gains.size() == 1) {
+    float in_force = 0.0f;
+    if (Status s = c->write_param(*gains[0].param, gains[0].value, in_force); !s.ok()) return report(s, io);
+    io.out << fmt::format("{} = {}\n", gains[0].param->name, format_value(*gains[0].param, in_force));
+  } else if (gains.size() > 1) {
+    if (Status s = c->staged_set(gains); !s.ok()) return report(s, io);
+    for (const Assignment& a : gains) io.out << fmt::format("{} = {}\n", a.param->name, format_value(*a.param, a.value));
+    io.out << fmt::format("({} gains applied together: staged set committed)\n", gains.size());
+  }
+  // Link parameters cannot be staged (the protocol refuses it): written one by one, after the gains.
+  for (const Assignment& a : link) {
+    float in_force = 0.0f;
+    if (Status s = c->write_param(*a.param, a.value, in_force); !s.ok()) {
+      if (!gains.empty()) s.message += " (the gains above were applied)";
+      return report(s, io);
+    }
+    io.out << fmt::format("{} = {}\n", a.param->name, format_value(*a.param, in_force));
+  }
+  return 0;
+}
+
+int run_command(const Connect& connect, can::CommandCode code, CommandIo io) {
+  BoardClient* c = nullptr;
+  if (Status s = connect(c); !s.ok()) return report(s, io);
+  can::BoardState after = can::BoardState::kBoot;
+  if (Status s = c->command(code, &after); !s.ok()) return report(s, io);
+  io.out << fmt::format("{}: {} done, state {}\n", c->where(), can::kCommandNames[static_cast<std::size_t>(code)],
+                        state_name(after));
+  return 0;
+}
+
+int run_ramp(const Connect& connect, const std::string& what, const std::string& value, const std::string& over,
+             CommandIo io) {
+  if (what != "beta") return usage(fmt::format("ramp: only beta can be ramped (`ramp beta 0.5 --over 2s`), not '{}'", what), io);
+  const AssignmentParse a = parse_assignment("beta=" + value);
+  if (!a.assignment) return usage("ramp: " + a.error, io);
+  int rc = 0;
+  const auto seconds = duration_arg(over, "--over", io, rc);
+  if (!seconds) return rc;
+  const double ms = std::round(*seconds * 1000.0);
+  if (ms > 65535.0) return usage(fmt::format("--over {}: a ramp lasts at most 65.535 s (a u16 of ms)", over), io);
+  BoardClient* c = nullptr;
+  if (Status s = connect(c); !s.ok()) return report(s, io);
+  const auto duration_ms = static_cast<std::uint16_t>(ms);
+  if (Status s = c->ramp_beta(a.assignment->value, duration_ms); !s.ok()) return report(s, io);
+  if (duration_ms == 0) {
+    io.out << fmt::format("{}: beta stepped to {}\n", c->where(), format_number(a.assignment->value));
+  } else {
+    io.out << fmt::format("{}: beta ramping to {} over {} ms\n", c->where(), format_number(a.assignment->value),
+                          duration_ms);
+  }
+  return 0;
+}
+
+int run_monitor(const Connect& connect, const TelemetryOptions& o, CommandIo io) {
+  int rc = 0;
+  std::optional<double> duration;
+  if (!o.duration.empty() && !(duration = duration_arg(o.duration, "--duration", io, rc))) return rc;
+  BoardClient* c = nullptr;
+  if (Status s = connect(c); !s.ok()) return report(s, io);
+  c->set_stop(o.stop);
+  RateScope scope(*c, o.rate_Hz);
+  float rate = 0.0f;
+  if (Status s = scope.begin(rate); !s.ok()) return report(s, io);
+  if (rate <= 0.0f) {
+    return usage("telemetry is off on the board (telemetry_rate = 0): give --rate HZ (e.g. --rate 50) or "
+                 "`comanip-can set telemetry_rate=50`",
+                 io);
+  }
+  MonitorState m;
+  m.where = c->where();
+  m.rate_Hz = rate;
+  TelemetryAssembler assembler(rate, [&m](const TelemetrySample& s) {
+    m.latest = s;
+    m.overruns += s.status.overruns;
+    m.step_max_us = std::max(m.step_max_us, s.status.step_time_us);
+  });
+  c->set_telemetry_sink([&assembler](const BoardClient::Frame& f) { assembler.on_frame(f.frame, f.time_s); });
+  const double t0 = c->clock().now_s();
+  constexpr double kRefresh_s = 0.2;
+  Status run;
+  for (;;) {
+    const double now = c->clock().now_s();
+    if ((o.stop && o.stop()) || (duration && now - t0 >= *duration)) break;
+    const double slice = duration ? std::min(kRefresh_s, *duration - (now - t0)) : kRefresh_s;
+    run = c->pump(std::max(0.0, slice));
+    if (!run.ok()) break;
+    m.elapsed_s = c->clock().now_s() - t0;
+    m.heartbeat = c->presence().last();
+    m.board_present = c->presence().present(c->clock().now_s());
+    m.complete = assembler.complete();
+    m.lost = assembler.lost();
+    io.out << render_monitor(m, true) << std::flush;
+  }
+  c->set_telemetry_sink(nullptr);
+  c->set_stop(nullptr);
+  const std::string restore = scope.end();
+  io.out << fmt::format("\n{} samples, {} lost\n", assembler.complete(), assembler.lost());
+  if (!restore.empty()) io.err << "comanip-can: " << restore << "\n";
+  return report(run, io);
+}
+
+int run_record(const Connect& connect, const TelemetryOptions& o, CommandIo io) {
+  int rc = 0;
+  if (o.duration.empty()) return usage("record: give --duration (e.g. --duration 10s)", io);
+  const auto duration = duration_arg(o.duration, "--duration", io, rc);
+  if (!duration) return rc;
+  // The file first: a run that cannot be saved should not start.
+  std::ofstream csv(o.file);
+  if (!csv) return report(Status::fail(ExitCode::kIoError, fmt::format("cannot write {}", o.file)), io);
+  BoardClient* c = nullptr;
+  if (Status s = connect(c); !s.ok()) return report(s, io);
+  c->set_stop(o.stop);
+  RateScope scope(*c, o.rate_Hz);
+  float rate = 0.0f;
+  if (Status s = scope.begin(rate); !s.ok()) return report(s, io);
+  if (rate <= 0.0f) {
+    return usage("telemetry is off on the board (telemetry_rate = 0): give --rate HZ (e.g. --rate 200)", io);
+  }
+  csv << telemetry_csv_header();
+  std::optional<double> t0;
+  TelemetryAssembler assembler(rate, [&csv, &t0](const TelemetrySample& s) {
+    if (!t0) t0 = s.time_s;
+    csv << telemetry_csv_row(s, *t0);
+  });
+  c->set_telemetry_sink([&assembler](const BoardClient::Frame& f) { assembler.on_frame(f.frame, f.time_s); });
+  const unsigned reboots = c->presence().reboots();
+  const double start = c->clock().now_s();
+  Status run = c->pump(*duration);
+  // The burst in progress at the end may complete (a cut burst is not a loss): 2 periods at most.
+  assembler.stop_new_samples();
+  const double grace_end = c->clock().now_s() + 2.0 / static_cast<double>(rate) + 0.01;
+  while (run.ok() && assembler.pending() && c->clock().now_s() < grace_end) run = c->pump(0.005);
+  assembler.finish();
+  const double elapsed = c->clock().now_s() - start;
+  c->set_telemetry_sink(nullptr);
+  c->set_stop(nullptr);
+  const std::string restore = scope.end();
+  csv.close();
+  io.out << fmt::format("{}: {} samples in {:.3f} s at {} Hz to {}; lost {} ({} never received, {} incomplete)\n",
+                        c->where(), assembler.complete(), elapsed, rate, o.file, assembler.lost(),
+                        assembler.gap_lost(), assembler.incomplete());
+  if (!restore.empty()) io.err << "comanip-can: " << restore << "\n";
+  if (!run.ok()) return report(run, io);
+  if (!csv) return report(Status::fail(ExitCode::kIoError, fmt::format("writing {} failed (disk full?)", o.file)), io);
+  if (c->presence().reboots() != reboots) {
+    return report(Status::fail(ExitCode::kBoardLost, fmt::format("{} rebooted during the recording: the sequence "
+                                                                 "restarted, the counts above may be wrong",
+                                                                 c->where())),
+                  io);
+  }
+  if (assembler.lost() > 0) {
+    return report(Status::fail(ExitCode::kDataLoss,
+                               fmt::format("{} telemetry samples lost (the `lost_before` column shows where); a lower "
+                                           "--rate or a less loaded bus helps",
+                                           assembler.lost())),
+                  io);
+  }
+  return 0;
+}
+
+int run_load_config(const Connect& connect, const std::string& file, CommandIo io) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return report(Status::fail(ExitCode::kIoError, fmt::format("cannot read {}", file)), io);
+  const std::vector<std::uint8_t> blob((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return report(Status::fail(ExitCode::kIoError, fmt::format("reading {} failed", file)), io);
+  if (blob.empty() || blob.size() > 0xFFFFu) {
+    return usage(fmt::format("{} is {} bytes: a configuration blob is 1 to 65535 bytes", file, blob.size()), io);
+  }
+  BoardClient* c = nullptr;
+  if (Status s = connect(c); !s.ok()) return report(s, io);
+  const std::size_t expected = c->identity()->info.config_length;
+  if (blob.size() != expected) {
+    return usage(fmt::format("{} is {} bytes, {} expects a {}-byte configuration blob (its BoardInfo): not a "
+                             "configuration for this board",
+                             file, blob.size(), c->where(), expected),
+                 io);
+  }
+  TransferReport rep;
+  if (Status s = load_config(*c, blob, &rep); !s.ok()) return report(s, io);
+  io.out << fmt::format("{}: configuration of {} bytes loaded ({} chunks, {} sent, {} resends); save it with "
+                        "`comanip-can save`\n",
+                        c->where(), blob.size(), rep.chunks, rep.sent, rep.rewinds);
+  return 0;
+}
+
+int run_decode(const std::string& file, CommandIo io) {
+  std::ifstream f;
+  std::istream* in = &std::cin;
+  if (file != "-") {
+    f.open(file);
+    if (!f) return report(Status::fail(ExitCode::kIoError, fmt::format("cannot read {}", file)), io);
+    in = &f;
+  }
+  const DecodeCounts c = decode_candump(*in, file == "-" ? "stdin" : file, io.out, io.err);
+  if (c.malformed_lines > 0) {
+    return usage(fmt::format("{}: {} line{} not in candump's format (shown above with their numbers)", file,
+                             c.malformed_lines, c.malformed_lines > 1 ? "s" : ""),
+                 io);
+  }
+  return 0;
+}
+
+int run_plot(const std::string& file, const std::string& prefix, int joint, CommandIo io) {
+  std::string p = prefix;
+  if (p.empty()) {
+    p = file;
+    if (p.size() > 4 && p.substr(p.size() - 4) == ".csv") p.resize(p.size() - 4);
+  }
+  PlotFiles files;
+  if (Status s = plot_record(file, p, joint, &files); !s.ok()) return report(s, io);
+  io.out << fmt::format("{}\n{}\n", files.torques, files.error);
+  return 0;
+}
+
+}  // namespace comanip::can_tool

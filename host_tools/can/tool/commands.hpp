@@ -1,0 +1,44 @@
+#pragma once
+// comanip-can's commands, each a function from its parsed arguments to an exit code, with its
+// output on `out` and its diagnostics on `err`. Arguments are checked before the bus is touched
+// (a typo in a parameter name is exit 2 with or without a board): `connect` is called only once
+// the input is known good, and opens the transport and runs BoardClient::connect().
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "firmware/can/can_messages.hpp"
+#include "host_tools/can/tool/board_client.hpp"
+#include "host_tools/can/tool/exit_codes.hpp"
+
+namespace comanip::can_tool {
+
+struct CommandIo {
+  std::ostream& out;
+  std::ostream& err;
+};
+// Opens the bus and connects to the node; on failure returns the status (the client is unset).
+using Connect = std::function<Status(BoardClient*& client)>;
+
+int run_status(const Connect& connect, CommandIo io);
+int run_get(const Connect& connect, const std::vector<std::string>& names, CommandIo io);
+int run_set(const Connect& connect, const std::vector<std::string>& assignments, CommandIo io);
+int run_command(const Connect& connect, can::CommandCode code, CommandIo io);
+int run_ramp(const Connect& connect, const std::string& what, const std::string& value, const std::string& over,
+             CommandIo io);
+
+struct TelemetryOptions {
+  std::string duration;  // "" : until Ctrl-C (monitor only)
+  float rate_Hz = 0.0f;  // > 0: set telemetry_rate for the run, then put the old rate back
+  std::string file;      // record
+  std::function<bool()> stop;  // Ctrl-C
+};
+int run_monitor(const Connect& connect, const TelemetryOptions& options, CommandIo io);
+int run_record(const Connect& connect, const TelemetryOptions& options, CommandIo io);
+
+int run_load_config(const Connect& connect, const std::string& file, CommandIo io);
+int run_decode(const std::string& file, CommandIo io);
+int run_plot(const std::string& file, const std::string& prefix, int joint, CommandIo io);
+
+}  // namespace comanip::can_tool

@@ -1,0 +1,28 @@
+#pragma once
+// One screen of `comanip-can monitor`: the board's heartbeat (state, faults), the latest
+// telemetry sample per joint (τ_s, τ_e, τ_d, ε_τ, q, q̇), β, loop timing and the lost-sample
+// count, as plain text with ANSI clear-screen in front. A pure function, so it is testable.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "firmware/can/can_messages.hpp"
+#include "host_tools/can/tool/telemetry_assembler.hpp"
+
+namespace comanip::can_tool {
+
+struct MonitorState {
+  std::string where;  // "node 1 on socketcan can0"
+  std::optional<can::Heartbeat> heartbeat;
+  bool board_present = false;
+  float rate_Hz = 0.0f;
+  double elapsed_s = 0.0;
+  std::optional<TelemetrySample> latest;
+  std::uint64_t complete = 0, lost = 0;
+  std::uint32_t overruns = 0;   // summed over the samples shown so far
+  float step_max_us = 0.0f;     // longest over the samples so far
+};
+
+std::string render_monitor(const MonitorState& m, bool ansi);
+
+}  // namespace comanip::can_tool

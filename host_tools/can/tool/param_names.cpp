@@ -1,0 +1,107 @@
+#include "host_tools/can/tool/param_names.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "firmware/can/can_params.hpp"
+#include "firmware/law/rcm_law.hpp"
+
+namespace comanip::can_tool {
+
+static_assert(kJoints == law::RcmLaw::n, "the tool speaks for the board's arm");
+
+std::string unit_for_joint(std::string_view table_unit, int joint) {
+  const auto bar = table_unit.find(" | ");
+  if (bar == std::string_view::npos) return std::string(table_unit);
+  return std::string(joint == kJoints - 1 ? table_unit.substr(bar + 3) : table_unit.substr(0, bar));
+}
+
+const std::vector<ParamEntry>& param_table() {
+  static const std::vector<ParamEntry> table = [] {
+    std::vector<ParamEntry> t;
+    const int count = can::param_count<kJoints>();
+    for (int i = 0; i < count; ++i) {
+      const can::ParamInfo info = can::param_info<kJoints>(i);
+      char name[48];
+      can::param_display_name(info, name, sizeof name);
+      t.push_back({info.index, name, unit_for_joint(info.spec->unit, info.joint), info.spec->min, info.spec->max,
+                   info.joint, info.law_gain});
+    }
+    return t;
+  }();
+  return table;
+}
+
+const ParamEntry* find_param(std::string_view name) {
+  for (const ParamEntry& p : param_table()) {
+    if (p.name == name) return &p;
+  }
+  return nullptr;
+}
+
+const ParamEntry* find_param(std::uint8_t index) {
+  for (const ParamEntry& p : param_table()) {
+    if (p.index == index) return &p;
+  }
+  return nullptr;
+}
+
+std::string unknown_param_message(std::string_view name) {
+  const std::string n(name);
+  // "kp" or "kp0" for "kp[0]": the name of a per-joint gain without (or with a bad) joint.
+  for (const ParamEntry& p : param_table()) {
+    if (p.joint < 0) continue;
+    const std::string base = p.name.substr(0, p.name.find('['));
+    if (n.rfind(base, 0) == 0 && n.size() <= base.size() + 3) {
+      return fmt::format("unknown parameter '{}': {} is per joint, write {}[0] .. {}[{}]", n, base, base, base,
+                         kJoints - 1);
+    }
+  }
+  return fmt::format("unknown parameter '{}' (run `comanip-can get all` for the names)", n);
+}
+
+std::string format_number(float value) { return fmt::format("{}", value); }
+
+std::string format_value(const ParamEntry& p, float value) {
+  if (p.unit == "1" || p.unit.empty()) return format_number(value);
+  return fmt::format("{} {}", format_number(value), p.unit);
+}
+
+AssignmentParse parse_assignment(std::string_view text) {
+  AssignmentParse r;
+  const auto eq = text.find('=');
+  if (eq == std::string_view::npos) {
+    r.error = fmt::format("'{}' is not NAME=VALUE (e.g. kp[0]=2.5)", text);
+    return r;
+  }
+  const std::string_view name = text.substr(0, eq);
+  const std::string value(text.substr(eq + 1));
+  const ParamEntry* p = find_param(name);
+  if (p == nullptr) {
+    r.error = unknown_param_message(name);
+    return r;
+  }
+  const char* begin = value.c_str();
+  char* end = nullptr;
+  const double v = std::strtod(begin, &end);
+  // strtod takes "nan" and "inf": this tool never sends them (the board would refuse them, and a
+  // typo should not reach the board).
+  if (end == begin || !std::isfinite(v) || std::fabs(v) > 3.4e38) {
+    r.error = fmt::format("{}: '{}' is not a finite number", p->name, value);
+    return r;
+  }
+  std::string_view rest(end);
+  while (!rest.empty() && rest.front() == ' ') rest.remove_prefix(1);
+  if (!rest.empty() && !(rest == p->unit && p->unit != "1")) {
+    r.error = fmt::format("{}: '{}' is not a number in {} (this tool takes SI values in the table's unit and "
+                          "converts nothing: write {}=NUMBER)",
+                          p->name, value, p->unit == "1" ? "no unit" : p->unit, p->name);
+    return r;
+  }
+  r.assignment = Assignment{p, static_cast<float>(v)};
+  return r;
+}
+
+}  // namespace comanip::can_tool

@@ -1,0 +1,247 @@
+// comanip-can's commands end to end on the fake board: output text, exit codes, what reaches the
+// board (get/set by name, the staged set applied whole, refusals with their reason, record with
+// its loss count and CSV).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "fake_board.hpp"
+#include "host_tools/can/tool/commands.hpp"
+
+namespace comanip::can_tool {
+namespace {
+
+using test::FakeBoard;
+using test::FakeClock;
+
+struct Rig {
+  FakeClock clock;
+  FakeBoard board{clock};
+  BoardClient client{board, clock, ClientOptions{1, 0.1, 2, std::uint8_t{40}}};
+  std::ostringstream out, err;
+  CommandIo io{out, err};
+  bool connected = false;
+  Connect connect = [this](BoardClient*& c) -> Status {
+    connected = true;
+    if (Status s = client.connect(); !s.ok()) return s;
+    c = &client;
+    return Status::success();
+  };
+};
+
+TEST(CanToolCommands, GetByNameWithUnits) {
+  Rig r;
+  r.board.params[1] = 2.5f;    // kp[0]
+  r.board.params[18] = 0.2f;   // damping[3]
+  r.board.params[22] = 100.0f; // telemetry_rate
+  EXPECT_EQ(run_get(r.connect, {"kp[0]", "damping[3]", "telemetry_rate"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.out.str(), "kp[0] = 2.5\ndamping[3] = 0.2 N.s/m\ntelemetry_rate = 100 Hz\n");
+}
+
+TEST(CanToolCommands, GetAllListsEveryParameter) {
+  Rig r;
+  EXPECT_EQ(run_get(r.connect, {"all"}, r.io), 0) << r.err.str();
+  std::istringstream lines(r.out.str());
+  int n = 0;
+  for (std::string l; std::getline(lines, l);) ++n;
+  EXPECT_EQ(n, static_cast<int>(param_table().size()));
+  EXPECT_NE(r.out.str().find("host_timeout"), std::string::npos);
+}
+
+TEST(CanToolCommands, AnUnknownNameIsUsageAndTouchesNoBus) {
+  Rig r;
+  EXPECT_EQ(run_get(r.connect, {"kp[9]"}, r.io), 2);
+  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "ki[0]=fast"}, r.io), 2);
+  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "beta=0.6"}, r.io), 2);
+  EXPECT_FALSE(r.connected);
+  EXPECT_TRUE(r.board.from_host.empty());
+}
+
+TEST(CanToolCommands, SetOneGainIsAnImmediateWrite) {
+  Rig r;
+  EXPECT_EQ(run_set(r.connect, {"beta=0.5"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.board.params[0], 0.5f);
+  EXPECT_EQ(r.board.count_from_host(can::MsgType::kStage), 0u);
+  // ParamWrite id 0x047: index 0, mode 0, 0.5f = 00 00 00 3F.
+  bool seen = false;
+  for (const auto& f : r.board.from_host) {
+    if (f.id != 0x047) continue;
+    seen = true;
+    const std::array<std::uint8_t, 6> expected{0x00, 0x00, 0x00, 0x00, 0x00, 0x3F};
+    for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(f.data[i], expected[i]);
+  }
+  EXPECT_TRUE(seen);
+  EXPECT_EQ(r.out.str(), "beta = 0.5\n");
+}
+
+TEST(CanToolCommands, SetSeveralGainsGoesThroughTheStagedSet) {
+  Rig r;
+  EXPECT_EQ(run_set(r.connect, {"kp[0]=2", "ki[0]=100", "telemetry_rate=50"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.board.params[1], 2.0f);
+  EXPECT_EQ(r.board.params[2], 100.0f);
+  EXPECT_EQ(r.board.params[22], 50.0f);
+  EXPECT_FALSE(r.board.session);
+  // Stage frames (id 0x049): begin [01 00], then commit [02 02]: two staged writes.
+  std::vector<can::CanFrame> stage;
+  for (const auto& f : r.board.from_host) {
+    if (f.id == 0x049) stage.push_back(f);
+  }
+  ASSERT_EQ(stage.size(), 2u);
+  EXPECT_EQ(stage[0].data[0], 1);
+  EXPECT_EQ(stage[1].data[0], 2);
+  EXPECT_EQ(stage[1].data[1], 2);
+}
+
+TEST(CanToolCommands, AStagedSetIsAppliedWholeOrNotAtAll) {
+  Rig r;
+  const float kp0 = r.board.params[1], beta = r.board.params[0];
+  // kp[0] = 60 is beyond its range (0..50): the board nacks that staged write.
+  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "kp[0]=60"}, r.io), 6);
+  EXPECT_EQ(r.board.params[0], beta);  // beta, acked first, not applied either
+  EXPECT_EQ(r.board.params[1], kp0);
+  EXPECT_FALSE(r.board.session);       // aborted
+  EXPECT_NE(r.err.str().find("kp[0] = 60 refused"), std::string::npos) << r.err.str();
+  EXPECT_NE(r.err.str().find("out of range (out_of_range)"), std::string::npos) << r.err.str();
+  EXPECT_NE(r.err.str().find("range 0 .. 50"), std::string::npos) << r.err.str();
+}
+
+TEST(CanToolCommands, ARefusedCommitNamesTheParameterAndAppliesNothing) {
+  Rig r;
+  r.board.refuse_commit = can::Reason::kNotPassive;
+  r.board.refuse_commit_index = 1;
+  const float kp0 = r.board.params[1];
+  EXPECT_EQ(run_set(r.connect, {"kp[0]=40", "ki[0]=10"}, r.io), 6);
+  EXPECT_EQ(r.board.params[1], kp0);
+  EXPECT_FALSE(r.board.session);
+  EXPECT_NE(r.err.str().find("the passivity gate refuses the gain set (not_passive)"), std::string::npos)
+      << r.err.str();
+  EXPECT_NE(r.err.str().find("kp[0]"), std::string::npos);
+}
+
+TEST(CanToolCommands, ALostStagedReplyRestartsTheSetAndCountsRight) {
+  Rig r;
+  ASSERT_TRUE(r.client.connect().ok());
+  BoardClient* c = &r.client;
+  const Connect connected = [c](BoardClient*& out) {
+    out = c;
+    return Status::success();
+  };
+  // The reply to Stage begin and the reply to the first staged write are lost.
+  r.board.drop_replies_to[can::MsgType::kStage] = 1;
+  r.board.drop_replies_to[can::MsgType::kParamWrite] = 1;
+  EXPECT_EQ(run_set(connected, {"kp[1]=3", "ki[1]=30"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.board.params[6], 3.0f);
+  EXPECT_EQ(r.board.params[7], 30.0f);
+  // The commit that went through said 2 writes: no write was counted twice.
+  can::CanFrame last_commit{};
+  for (const auto& f : r.board.from_host) {
+    if (f.id == 0x049 && f.data[0] == 2) last_commit = f;
+  }
+  EXPECT_EQ(last_commit.data[1], 2);
+  // Begin sent three times: once lost, once again (its retry), once more after the lost write.
+  std::size_t begins = 0;
+  for (const auto& f : r.board.from_host) begins += f.id == 0x049 && f.data[0] == 1 ? 1u : 0u;
+  EXPECT_EQ(begins, 3u);
+}
+
+TEST(CanToolCommands, ARefusedImmediateWriteSaysWhyAndWhat) {
+  Rig r;
+  EXPECT_EQ(run_set(r.connect, {"telemetry_rate=500"}, r.io), 0) << r.err.str();  // the fake checks ranges only
+  Rig r2;
+  r2.board.refuse_write[22] = can::Reason::kBusLoad;
+  EXPECT_EQ(run_set(r2.connect, {"telemetry_rate=500"}, r2.io), 6);
+  EXPECT_NE(r2.err.str().find("telemetry_rate = 500 Hz refused: the bus cannot carry this telemetry rate (bus_load)"),
+            std::string::npos)
+      << r2.err.str();
+  EXPECT_NE(r2.err.str().find("still in force: 0 Hz"), std::string::npos) << r2.err.str();
+}
+
+TEST(CanToolCommands, ExitCodesOfAnAbsentOrSilentBoard) {
+  Rig r;
+  r.board.silent = true;
+  EXPECT_EQ(run_command(r.connect, can::CommandCode::kArm, r.io), 4);
+  Rig r2;
+  r2.board.answers = false;
+  EXPECT_EQ(run_status(r2.connect, r2.io), 5);
+  Rig r3;
+  r3.board.version.protocol = 9;
+  EXPECT_EQ(run_get(r3.connect, {"beta"}, r3.io), 7);
+}
+
+TEST(CanToolCommands, StatusNamesStateFaultsAndVersion) {
+  Rig r;
+  r.board.state = can::BoardState::kFault;
+  r.board.faults = (1u << 0) | (1u << 13);  // estop, host_silent
+  EXPECT_EQ(run_status(r.connect, r.io), 0) << r.err.str();
+  const std::string o = r.out.str();
+  EXPECT_NE(o.find("state     fault"), std::string::npos) << o;
+  EXPECT_NE(o.find("faults    estop, host_silent"), std::string::npos) << o;
+  EXPECT_NE(o.find("firmware  1.2.3, build 6f91f1b0, protocol 1"), std::string::npos) << o;
+}
+
+TEST(CanToolCommands, RampArgumentsAreCheckedFirst) {
+  Rig r;
+  EXPECT_EQ(run_ramp(r.connect, "kp", "0.5", "2s", r.io), 2);
+  EXPECT_EQ(run_ramp(r.connect, "beta", "half", "2s", r.io), 2);
+  EXPECT_EQ(run_ramp(r.connect, "beta", "0.5", "2", r.io), 2);
+  EXPECT_EQ(run_ramp(r.connect, "beta", "0.5", "66s", r.io), 2);  // beyond a u16 of ms
+  EXPECT_FALSE(r.connected);
+  EXPECT_EQ(run_ramp(r.connect, "beta", "0.5", "500ms", r.io), 0) << r.err.str();
+  EXPECT_EQ(r.out.str(), "node 1 on fake bus: beta ramping to 0.5 over 500 ms\n");
+  EXPECT_EQ(run_ramp(r.connect, "beta", "2", "0s", r.io), 6);  // the board: out of range
+}
+
+std::string temp_path(const char* name) { return ::testing::TempDir() + name; }
+
+TEST(CanToolCommands, RecordWritesEverySampleAndCountsTheLostOne) {
+  Rig r;
+  // At 100 Hz for 1 s; sample 30 loses its frame 4 (TelemetryTorques of joint 1).
+  r.board.lose_telemetry = {{30, 4}};
+  TelemetryOptions o;
+  o.duration = "1s";
+  o.rate_Hz = 100.0f;
+  o.file = temp_path("record.csv");
+  EXPECT_EQ(run_record(r.connect, o, r.io), 8) << r.err.str();
+  EXPECT_EQ(r.board.params[22], 0.0f);  // the rate put back
+  std::ifstream in(o.file);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("t_s,seq,lost_before,law_status,beta,step_time_max_us,overruns,tau_s0_Nm,", 0), 0u);
+  int rows = 0, lost = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    std::istringstream cells(line);
+    std::string t, seq, lb;
+    std::getline(cells, t, ',');
+    std::getline(cells, seq, ',');
+    std::getline(cells, lb, ',');
+    lost += std::stoi(lb);
+    if (std::stoi(lb) != 0) {
+      EXPECT_EQ(seq, "31");  // the row after the incomplete sample 30
+    }
+  }
+  // 100 samples generated in 1 s (the first 10 ms after the rate was set): 99 or 100 on file.
+  EXPECT_GE(rows + lost, 99);
+  EXPECT_LE(rows + lost, 101);
+  EXPECT_EQ(lost, 1);
+  EXPECT_NE(r.out.str().find("lost 1 (0 never received, 1 incomplete)"), std::string::npos) << r.out.str();
+  std::remove(o.file.c_str());
+}
+
+TEST(CanToolCommands, RecordWithoutLossExitsZeroAndNeedsARate) {
+  Rig r;
+  TelemetryOptions o;
+  o.duration = "500ms";
+  o.file = temp_path("record0.csv");
+  EXPECT_EQ(run_record(r.connect, o, r.io), 2);  // telemetry off and no --rate
+  o.rate_Hz = 200.0f;
+  EXPECT_EQ(run_record(r.connect, o, r.io), 0) << r.err.str();
+  o.file = "/nonexistent-dir/x.csv";
+  EXPECT_EQ(run_record(r.connect, o, r.io), 9);
+  std::remove(temp_path("record0.csv").c_str());
+}
+
+}  // namespace
+}  // namespace comanip::can_tool

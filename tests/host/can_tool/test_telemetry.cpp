@@ -1,0 +1,142 @@
+// Lost telemetry samples (docs/can-protocol.md, "Telemetry"): (seq − previous − 1) mod 256,
+// round(Δt · rate) − 1 when Δt > 128/rate, a sample with a frame missing counted lost. Frames
+// are built by hand: id 0x060 + slot (slot 0 status, 1 + 2j torques j, 2 + 2j motion j), 8
+// bytes, the sequence number in byte 0.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "host_tools/can/tool/monitor_view.hpp"
+#include "host_tools/can/tool/telemetry_assembler.hpp"
+#include "host_tools/can/tool/telemetry_csv.hpp"
+
+namespace comanip::can_tool {
+namespace {
+
+struct Feed {
+  explicit Feed(float rate) : a(rate, [this](const TelemetrySample& s) { samples.push_back(s); }) {}
+  // One burst of node 1 at time t, without the frame `skip` (−1: all 9).
+  void burst(int seq, double t, int skip = -1) {
+    for (int slot = 0; slot < 9; ++slot) {
+      if (slot == skip) continue;
+      can::CanFrame f{};
+      f.id = static_cast<std::uint16_t>(0x060 + slot);
+      f.len = 8;
+      f.data[0] = static_cast<std::uint8_t>(seq);
+      a.on_frame(f, t + 1e-5 * slot);
+    }
+  }
+  std::vector<TelemetrySample> samples;
+  TelemetryAssembler a;
+};
+
+TEST(CanToolTelemetry, TheSequenceWrapsAt255WithoutLoss) {
+  Feed f(100.0f);
+  f.burst(254, 0.00);
+  f.burst(255, 0.01);
+  f.burst(0, 0.02);
+  f.burst(1, 0.03);
+  EXPECT_EQ(f.a.complete(), 4u);
+  EXPECT_EQ(f.a.lost(), 0u);
+  ASSERT_EQ(f.samples.size(), 4u);
+  EXPECT_EQ(f.samples[2].seq, 0);
+}
+
+TEST(CanToolTelemetry, GapsInTheCounter) {
+  Feed f(100.0f);
+  f.burst(10, 0.00);
+  f.burst(13, 0.03);  // 11, 12 lost: 13 − 10 − 1 = 2
+  EXPECT_EQ(f.a.lost(), 2u);
+  EXPECT_EQ(f.samples.back().lost_before, 2u);
+  // Across the wrap: 250 → 3 is (3 − 250 − 1) mod 256 = −248 + 256 = 8 lost.
+  f.burst(250, 2.40);  // 13 → 250 is 236 lost, Δt = 2.37 s > 1.28 s: by time, round(237) − 1 = 236
+  EXPECT_EQ(f.a.lost(), 2u + 236u);
+  f.burst(3, 2.49);
+  EXPECT_EQ(f.a.lost(), 2u + 236u + 8u);
+  EXPECT_EQ(f.a.gap_lost(), f.a.lost());
+  EXPECT_EQ(f.a.incomplete(), 0u);
+}
+
+TEST(CanToolTelemetry, ASampleWithAFrameMissingIsLost) {
+  Feed f(400.0f);
+  f.burst(0, 0.0000);
+  f.burst(1, 0.0025, 4);  // TelemetryTorques of joint 1 missing
+  f.burst(2, 0.0050);
+  EXPECT_EQ(f.a.complete(), 2u);
+  EXPECT_EQ(f.a.lost(), 1u);
+  EXPECT_EQ(f.a.incomplete(), 1u);
+  EXPECT_EQ(f.a.gap_lost(), 0u);
+  ASSERT_EQ(f.samples.size(), 2u);
+  EXPECT_EQ(f.samples[1].seq, 2);
+  EXPECT_EQ(f.samples[1].lost_before, 1u);
+  // The status frame missing: the same.
+  f.burst(3, 0.0075, 0);
+  f.burst(4, 0.0100);
+  EXPECT_EQ(f.a.lost(), 2u);
+  // The last sample incomplete at the end of the recording: lost too.
+  f.burst(5, 0.0125, 8);
+  f.a.finish();
+  EXPECT_EQ(f.a.lost(), 3u);
+  EXPECT_EQ(f.a.complete(), 3u);
+}
+
+TEST(CanToolTelemetry, LongGapsAreCountedByTime) {
+  // At 400 Hz, 128/rate = 0.32 s. 300 samples lost: the next sample comes 301 periods later,
+  // Δt = 301 / 400 = 0.7525 s, with seq (0 + 301) mod 256 = 45 (the counter alone says 44).
+  Feed f(400.0f);
+  f.burst(0, 0.0);
+  f.burst(45, 0.7525);
+  EXPECT_EQ(f.a.lost(), 300u);
+  // Just at 128/rate the counter still decides: 100 lost over Δt = 0.32 s is counted 100, not by
+  // time (Δt is not more than 128/rate).
+  Feed g(400.0f);
+  g.burst(0, 0.0);
+  g.burst(101, 0.32 - 1e-5);
+  EXPECT_EQ(g.a.lost(), 100u);
+  // Rate unknown: the counter only.
+  Feed h(0.0f);
+  h.burst(0, 0.0);
+  h.burst(45, 0.7525);
+  EXPECT_EQ(h.a.lost(), 44u);
+}
+
+TEST(CanToolTelemetry, TheBurstInProgressAtTheEndMayComplete) {
+  Feed f(100.0f);
+  f.burst(0, 0.0);
+  f.a.stop_new_samples();
+  f.burst(1, 0.01);  // started after the end: not a sample, not a loss
+  f.a.finish();
+  EXPECT_EQ(f.a.complete(), 1u);
+  EXPECT_EQ(f.a.lost(), 0u);
+}
+
+TEST(CanToolTelemetry, CsvColumnsCarryUnits) {
+  const auto c = telemetry_csv_columns();
+  ASSERT_EQ(c.size(), 7u + 7u * 4u);
+  EXPECT_EQ(c[7], "tau_s0_Nm");
+  EXPECT_EQ(c[10], "eps0_Nm");
+  EXPECT_EQ(c[11], "duty0");
+  EXPECT_EQ(c[12], "q0_rad");
+  EXPECT_EQ(c[13], "qd0_rad_s");
+  EXPECT_EQ(c[7 + 21], "tau_s3_N");
+  EXPECT_EQ(c[7 + 21 + 5], "q3_m");
+  EXPECT_EQ(c[7 + 21 + 6], "qd3_m_s");
+}
+
+TEST(CanToolTelemetry, MonitorScreenShowsLossesAndJoints) {
+  MonitorState m;
+  m.where = "node 1 on fake bus";
+  m.rate_Hz = 100.0f;
+  m.complete = 10;
+  m.lost = 2;
+  TelemetrySample s{};
+  s.torques[3].tau_s = 1.5f;
+  m.latest = s;
+  const std::string screen = render_monitor(m, false);
+  EXPECT_NE(screen.find("lost 2"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("1.500"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("N, m, m/s"), std::string::npos) << screen;
+}
+
+}  // namespace
+}  // namespace comanip::can_tool
