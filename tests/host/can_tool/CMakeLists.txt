@@ -13,3 +13,21 @@ comanip_test(can_tool_tests unit
 )
 target_link_libraries(can_tool_tests PRIVATE comanip_can_client)
 target_compile_definitions(can_tool_tests PRIVATE CAN_TOOL_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
+
+# The executable's exit codes for what needs no board (usage, files) and for a bus that cannot be
+# opened (no AF_CAN here; nothing listens on port 1).
+function(can_tool_cli name expect regex)
+  add_test(NAME can_tool_cli_${name}
+           COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:comanip-can> "-DARGS=${ARGN}" -DEXPECT=${expect}
+                   "-DREGEX=${regex}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
+  set_tests_properties(can_tool_cli_${name} PROPERTIES LABELS unit)
+endfunction()
+can_tool_cli(help 0 "Exit codes:.*2  usage.*10  the board went silent" --help)
+can_tool_cli(unknown_param 2 "kp is per joint, write kp\\[0\\]" get kp)
+can_tool_cli(not_a_number 2 "'abc' is not a finite number" set beta=abc)
+can_tool_cli(bad_duration 2 "no unit" ramp beta 0.5 --over 2)
+can_tool_cli(bad_node 2 "" --node 40 status)
+can_tool_cli(no_subcommand 2 "")
+can_tool_cli(decode_malformed 2 "bench.log:23:" decode ${CMAKE_CURRENT_SOURCE_DIR}/testdata/bench.log)
+can_tool_cli(decode_missing 9 "cannot read" decode ${CMAKE_CURRENT_BINARY_DIR}/no-such.log)
+can_tool_cli(no_bus 3 "" --socketcand 127.0.0.1:1 status)

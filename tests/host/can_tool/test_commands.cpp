@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "fake_board.hpp"
 #include "host_tools/can/tool/commands.hpp"
+#include "host_tools/can/tool/telemetry_csv.hpp"
 
 namespace comanip::can_tool {
 namespace {
@@ -241,6 +243,45 @@ TEST(CanToolCommands, RecordWithoutLossExitsZeroAndNeedsARate) {
   o.file = "/nonexistent-dir/x.csv";
   EXPECT_EQ(run_record(r.connect, o, r.io), 9);
   std::remove(temp_path("record0.csv").c_str());
+}
+
+}  // namespace
+}  // namespace comanip::can_tool
+
+namespace comanip::can_tool {
+namespace {
+
+TEST(CanToolPlot, FiguresFromARecord) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot (Debian gnuplot-nox)";
+  const std::string csv = ::testing::TempDir() + "plot_me.csv";
+  {
+    std::ofstream f(csv);
+    f << telemetry_csv_header();
+    for (int i = 0; i < 50; ++i) {
+      TelemetrySample s{};
+      s.time_s = i * 0.01;
+      s.seq = static_cast<std::uint8_t>(i);
+      s.torques[0].tau_s = 0.01f * static_cast<float>(i);
+      f << telemetry_csv_row(s, 0.0);
+    }
+  }
+  std::ostringstream out, err;
+  EXPECT_EQ(run_plot(csv, "", 0, CommandIo{out, err}), 0) << err.str();
+  const std::string prefix = ::testing::TempDir() + "plot_me";
+  for (const char* suffix : {"_torques.png", "_error.png"}) {
+    std::ifstream png(prefix + suffix, std::ios::binary);
+    char magic[4] = {};
+    png.read(magic, 4);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG") << suffix;
+    std::remove((prefix + suffix).c_str());
+  }
+  std::remove((prefix + "_plots.gp").c_str());
+  // A CSV that is not a record: usage, naming the missing column.
+  { std::ofstream(csv) << "a,b\n1,2\n"; }
+  EXPECT_EQ(run_plot(csv, "", 0, CommandIo{out, err}), 2);
+  EXPECT_NE(err.str().find("has no column t_s"), std::string::npos) << err.str();
+  EXPECT_EQ(run_plot(csv, "", 4, CommandIo{out, err}), 2);
+  std::remove(csv.c_str());
 }
 
 }  // namespace
