@@ -309,6 +309,14 @@ int run_load_config(const Connect& connect, const std::string& file, CommandIo i
   BoardClient* c = nullptr;
   if (Status s = connect(c); !s.ok()) return report(s, io);
   const std::size_t expected = c->identity()->info.config_length;
+  if (expected == 0) {
+    // BoardInfo announces no blob: a firmware from before the blob's layout was defined.
+    return report(Status::fail(ExitCode::kRefused,
+                               fmt::format("{} takes no configuration blob (its BoardInfo announces length 0: the "
+                                           "blob's layout is not defined in its firmware yet); nothing sent",
+                                           c->where())),
+                  io);
+  }
   if (blob.size() != expected) {
     return usage(fmt::format("{} is {} bytes, {} expects a {}-byte configuration blob (its BoardInfo): not a "
                              "configuration for this board",

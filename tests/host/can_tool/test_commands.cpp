@@ -262,6 +262,7 @@ TEST(CanToolPlot, FiguresFromARecord) {
       s.time_s = i * 0.01;
       s.seq = static_cast<std::uint8_t>(i);
       s.torques[0].tau_s = 0.01f * static_cast<float>(i);
+      for (auto& m : s.motion) m.eps = 0.001f * static_cast<float>(i % 7);
       f << telemetry_csv_row(s, 0.0);
     }
   }

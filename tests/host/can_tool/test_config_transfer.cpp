@@ -100,6 +100,11 @@ TEST(CanToolConfig, RefusalsAndLengthCheck) {
     EXPECT_NE(err.str().find("is 5 bytes"), std::string::npos) << err.str();
     EXPECT_EQ(r.board.count_from_host(can::MsgType::kConfigControl), 0u);
     EXPECT_EQ(run_load_config(connect, "/nonexistent/blob.bin", CommandIo{out, err}), 9);
+    // A board whose BoardInfo announces no blob (length 0) takes none: refused, nothing sent.
+    r.board.info.config_length = 0;
+    EXPECT_EQ(run_load_config(connect, path, CommandIo{out, err}), 6);
+    EXPECT_NE(err.str().find("takes no configuration blob"), std::string::npos) << err.str();
+    EXPECT_EQ(r.board.count_from_host(can::MsgType::kConfigControl), 0u);
     std::remove(path.c_str());
   }
 }
