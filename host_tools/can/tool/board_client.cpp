@@ -398,6 +398,7 @@ Status BoardClient::staged_set(const std::vector<Assignment>& set) {
     if (const std::string h = refusal_hint(r.result); !h.empty()) m += "; " + h;
     return {ExitCode::kRefused, m, r.result, r.bad_index};
   }
+  abort_set();
   return Status::fail(ExitCode::kTimeout,
                       fmt::format("{}: the staged set lost a write's reply on each of {} attempts; nothing applied",
                                   where(), options_.retries + 1));

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -229,7 +230,7 @@ int run_monitor(const Connect& connect, const TelemetryOptions& o, CommandIo io)
     m.board_present = c->presence().present(c->clock().now_s());
     m.complete = assembler.complete();
     m.lost = assembler.lost();
-    io.out << render_monitor(m, true) << std::flush;
+    io.out << render_monitor(m, o.ansi) << std::flush;
   }
   c->set_telemetry_sink(nullptr);
   c->set_stop(nullptr);
@@ -247,14 +248,21 @@ int run_record(const Connect& connect, const TelemetryOptions& o, CommandIo io) 
   // The file first: a run that cannot be saved should not start.
   std::ofstream csv(o.file);
   if (!csv) return report(Status::fail(ExitCode::kIoError, fmt::format("cannot write {}", o.file)), io);
+  // Before the first sample, a failure leaves no empty file behind to be taken for a recording.
+  const auto fail_early = [&](int code) {
+    csv.close();
+    std::remove(o.file.c_str());
+    return code;
+  };
   BoardClient* c = nullptr;
-  if (Status s = connect(c); !s.ok()) return report(s, io);
+  if (Status s = connect(c); !s.ok()) return fail_early(report(s, io));
   c->set_stop(o.stop);
   RateScope scope(*c, o.rate_Hz);
   float rate = 0.0f;
-  if (Status s = scope.begin(rate); !s.ok()) return report(s, io);
+  if (Status s = scope.begin(rate); !s.ok()) return fail_early(report(s, io));
   if (rate <= 0.0f) {
-    return usage("telemetry is off on the board (telemetry_rate = 0): give --rate HZ (e.g. --rate 200)", io);
+    return fail_early(
+        usage("telemetry is off on the board (telemetry_rate = 0): give --rate HZ (e.g. --rate 200)", io));
   }
   csv << telemetry_csv_header();
   std::optional<double> t0;

@@ -33,6 +33,7 @@ struct TelemetryOptions {
   float rate_Hz = 0.0f;  // > 0: set telemetry_rate for the run, then put the old rate back
   std::string file;      // record
   std::function<bool()> stop;  // Ctrl-C
+  bool ansi = true;            // monitor: clear the screen between views (off when not a terminal)
 };
 int run_monitor(const Connect& connect, const TelemetryOptions& options, CommandIo io);
 int run_record(const Connect& connect, const TelemetryOptions& options, CommandIo io);

@@ -9,6 +9,8 @@
 #include <iostream>
 #include <memory>
 
+#include <unistd.h>
+
 #include "host_tools/can/tool/board_client.hpp"
 #include "host_tools/can/tool/commands.hpp"
 #include "host_tools/can/tool/duration.hpp"
@@ -137,6 +139,7 @@ int main(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   tm.stop = tr.stop = [] { return g_stop.load(); };
+  tm.ansi = isatty(STDOUT_FILENO) != 0;
 
   can_tool::SteadyClock clock;
   std::unique_ptr<host_can::CanTransport> transport;

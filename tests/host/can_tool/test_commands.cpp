@@ -238,6 +238,7 @@ TEST(CanToolCommands, RecordWithoutLossExitsZeroAndNeedsARate) {
   o.duration = "500ms";
   o.file = temp_path("record0.csv");
   EXPECT_EQ(run_record(r.connect, o, r.io), 2);  // telemetry off and no --rate
+  EXPECT_FALSE(std::ifstream(o.file).good());     // and no empty file left behind
   o.rate_Hz = 200.0f;
   EXPECT_EQ(run_record(r.connect, o, r.io), 0) << r.err.str();
   o.file = "/nonexistent-dir/x.csv";
