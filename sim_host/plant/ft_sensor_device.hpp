@@ -4,11 +4,9 @@
 // gauge offsets and noise, quantises to 12 bits and clips at the rails. The firmware holds its own
 // copy of the calibration and the offsets (from its tare), which may differ from these.
 #include <Eigen/LU>
-#include <algorithm>
-#include <cmath>
-#include <random>
 
 #include "firmware/sensing/ft_sensor.hpp"
+#include "sim_host/plant/adc.hpp"
 #include "sim_host/plant/gaussian_noise.hpp"
 
 namespace comanip::sim {
@@ -38,9 +36,7 @@ class FtSensorDevice {
     sensing::GaugeCounts out{};
     for (int k = 0; k < 6; ++k) {
       const double v = volts(k) + (p_.noise_V_rms > 0.0 ? noise(p_.noise_V_rms) : 0.0);
-      const double c = std::round(v / p_.volts_per_count);
-      out[static_cast<std::size_t>(k)] =
-          static_cast<std::uint16_t>(std::clamp(c, 0.0, static_cast<double>(p_.full_scale_counts)));
+      out[static_cast<std::size_t>(k)] = adc_counts(v / p_.volts_per_count, p_.full_scale_counts);
     }
     return out;
   }

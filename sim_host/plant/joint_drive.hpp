@@ -32,13 +32,23 @@ struct JointDriveState {
   double current_A = 0.0;
 };
 
+// e^{−R dt/L}: how much of the current's distance to its steady value is left after dt (0 without
+// inductance). Depends on dt only, so the plant computes it once per substep length.
+inline double current_decay(const JointDriveParams& p, double dt) {
+  return p.inductance_H <= 0.0 ? 0.0 : std::exp(-p.resistance_ohm * dt / p.inductance_H);
+}
+
 // The winding current after dt under voltage V at joint speed qd: the exact solution of the first
-// order electrical equation with ω constant over dt (the mechanical time constants are far longer).
-inline double advance_current(const JointDriveParams& p, double current_A, double V, double qd, double dt) {
+// order electrical equation with ω constant over dt (the mechanical time constants are far longer),
+// i(dt) = i_ss + (i0 − i_ss) e^{−R dt/L}, i_ss = (V − k_e N q̇)/R; `decay` = current_decay(p, dt).
+inline double advance_current_with_decay(const JointDriveParams& p, double current_A, double V, double qd, double decay) {
   const double back_emf = p.torque_constant_NmA * p.gear_ratio * qd;
   const double i_ss = (V - back_emf) / p.resistance_ohm;
-  if (p.inductance_H <= 0.0) return i_ss;
-  return i_ss + (current_A - i_ss) * std::exp(-p.resistance_ohm * dt / p.inductance_H);
+  if (decay == 0.0) return i_ss;
+  return i_ss + (current_A - i_ss) * decay;
+}
+inline double advance_current(const JointDriveParams& p, double current_A, double V, double qd, double dt) {
+  return advance_current_with_decay(p, current_A, V, qd, current_decay(p, dt));
 }
 
 // The torque the drive puts on the joint (N·m or N): through the gear, less friction.

@@ -1,6 +1,7 @@
 #include "sim_host/plant/rcm_plant.hpp"
 
-#include <Eigen/Cholesky>
+#include "sim_host/plant/adc.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -34,32 +35,39 @@ void RcmPlant::set_brake(bool engaged) {
 }
 
 void RcmPlant::update_kinematics() {
-  kin_.frames = chain_.frames(q_);
+  chain_.frames(q_, kin_.frames);
   kin_.tip = kin_.frames.origin[3];
   kin_.handle = kin_.tip - p_.arm.handle_to_tip_m * kin_.frames.axis[3];
-  kin_.J1 = chain_.point_jacobian(kin_.frames, 3, kin_.tip);
-  kin_.J2 = chain_.point_jacobian(kin_.frames, 3, kin_.handle);
+  kin_.Jv1 = chain_.point_velocity_jacobian(kin_.frames, 3, kin_.tip);
+  kin_.Jv2 = chain_.point_velocity_jacobian(kin_.frames, 3, kin_.handle);
+  forces_valid_ = false;
 }
 
-RcmPlant::Forces RcmPlant::forces() const {
-  Forces F;
-  const Eigen::Vector3d v1 = kin_.J1.topRows<3>() * qd_, v2 = kin_.J2.topRows<3>() * qd_;
-  F.organ = organ_.contact(kin_.tip, v1);
-  F.hand_N = hand_on() ? hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), kin_.handle, v2)
-                       : Eigen::Vector3d::Zero();
-  return F;
+const RcmPlant::Forces& RcmPlant::forces() const {
+  if (forces_valid_) return forces_;
+  const Eigen::Vector3d v1 = kin_.Jv1 * qd_, v2 = kin_.Jv2 * qd_;
+  forces_.organ = organ_.contact(kin_.tip, v1);
+  forces_.hand_N = hand_on() ? hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), kin_.handle, v2)
+                             : Eigen::Vector3d::Zero();
+  forces_valid_ = true;
+  return forces_;
 }
 
 void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
-  const Forces F = forces();
+  const Forces F = forces();  // a copy: update_kinematics below drops the cache
   const Kinematics& K = kin_;
+  if (dt != decay_dt_s_) {
+    for (std::size_t j = 0; j < 4; ++j) current_decay_[j] = current_decay(p_.drives[j], dt);
+    decay_dt_s_ = dt;
+  }
   Eigen::Vector4d tau_drive, V;
   for (int j = 0; j < 4; ++j) {
-    const auto& d = p_.drives[static_cast<std::size_t>(j)];
-    V(j) = std::clamp(static_cast<double>(duty[static_cast<std::size_t>(j)]), -1.0, 1.0) * p_.bus_V;
+    const auto u = static_cast<std::size_t>(j);
+    const auto& d = p_.drives[u];
+    V(j) = std::clamp(static_cast<double>(duty[u]), -1.0, 1.0) * p_.bus_V;
     // Open bridges: the winding is disconnected, its current decays through the freewheel diodes
     // into the bus within microseconds; modelled as gone at once.
-    current_A_(j) = bridges_open_ ? 0.0 : advance_current(d, current_A_(j), V(j), qd_(j), dt);
+    current_A_(j) = bridges_open_ ? 0.0 : advance_current_with_decay(d, current_A_(j), V(j), qd_(j), current_decay_[u]);
     if (bridges_open_) V(j) = 0.0;
     tau_drive(j) = joint_drive_torque(d, current_A_(j), qd_(j));
   }
@@ -82,18 +90,18 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
   }
   Eigen::Matrix4d M = chain_.inertia(K.frames);
   for (int j = 0; j < 4; ++j) M(j, j) += reflected_inertia(p_.drives[static_cast<std::size_t>(j)]);
-  const Eigen::Matrix<double, 3, 4> J2v = K.J2.topRows<3>();
-  M += hand_mass_kg() * J2v.transpose() * J2v;
+  const Eigen::Matrix<double, 3, 4>& J2v = K.Jv2;
+  M.noalias() += hand_mass_kg() * (J2v.transpose() * J2v);
   const Eigen::Vector4d h = chain_.inverse_dynamics(K.frames, qd_, Eigen::Vector4d::Zero(), true);
-  const Eigen::Vector4d tau_ext =
-      K.J1.transpose() * pure_force(F.organ.force_on_instrument_N) + K.J2.transpose() * pure_force(F.hand_N);
-  // M is symmetric positive definite (a physical inertia plus the rotors' and the hand's): Cholesky.
-  const Eigen::Vector4d qdd = M.llt().solve(tau_drive + tau_stop + tau_ext - h);
+  // Forces at O1 and O2 (no moments): τ = J_vᵀ f.
+  const Eigen::Vector4d tau_ext = K.Jv1.transpose() * F.organ.force_on_instrument_N + J2v.transpose() * F.hand_N;
+  // M is symmetric positive definite (a physical inertia plus the rotors' and the hand's).
+  const Eigen::Vector4d qdd = RcmChain::solve_spd(M, tau_drive + tau_stop + tau_ext - h);
   handle_accel_ = J2v * qdd;
 
   energy_.electrical_in += V.dot(current_A_) * dt;
   energy_.drive_work += tau_drive.dot(qd_) * dt;
-  energy_.organ_work += F.organ.force_on_instrument_N.dot(K.J1.topRows<3>() * qd_) * dt;
+  energy_.organ_work += F.organ.force_on_instrument_N.dot(K.Jv1 * qd_) * dt;
   energy_.surgeon_work += F.hand_N.dot(J2v * qd_) * dt;
 
   // Semi-implicit (symplectic) Euler: velocity first, then position with the new velocity.
@@ -110,13 +118,13 @@ void RcmPlant::step(const std::array<float, 4>& duty, double dt_s) {
 }
 
 PlantTruth RcmPlant::truth() const {
-  const Forces F = forces();
+  const Forces& F = forces();
   PlantTruth t;
   t.organ_force_N = F.organ.force_on_instrument_N;
   // What sensor 2 feels: the hand's force less what accelerates the hand's own mass.
   t.surgeon_force_N = F.hand_N - hand_mass_kg() * handle_accel_;
-  t.tau_s = kin_.J2.transpose() * pure_force(t.surgeon_force_N);
-  t.tau_e = -(kin_.J1.transpose() * pure_force(t.organ_force_N));
+  t.tau_s = kin_.Jv2.transpose() * t.surgeon_force_N;
+  t.tau_e = -(kin_.Jv1.transpose() * t.organ_force_N);
   t.indentation_m = F.organ.indentation_m;
   t.in_contact = F.organ.in_contact;
   return t;
@@ -127,7 +135,7 @@ PlantEnergy RcmPlant::energy() const {
   const auto& f = kin_.frames;
   double T = chain_.kinetic_energy(f, qd_);
   for (int j = 0; j < 4; ++j) T += 0.5 * reflected_inertia(p_.drives[static_cast<std::size_t>(j)]) * qd_(j) * qd_(j);
-  const Eigen::Vector3d v2 = kin_.J2.topRows<3>() * qd_;
+  const Eigen::Vector3d v2 = kin_.Jv2 * qd_;
   T += 0.5 * hand_mass_kg() * v2.squaredNorm();
   e.stored = T + chain_.potential_energy(f);
   return e;
@@ -147,10 +155,9 @@ law::RawSample<4> RcmPlant::sample(std::uint32_t tick) {
     s.encoder_counts[j] = encoder_counter(d, q_(i), encoder_origin_[j]);
     double amps = current_A_(i);
     if (d.current_noise_A_rms > 0.0) amps += rng_(d.current_noise_A_rms);
-    const double c = std::round(amps / d.amps_per_count + d.current_zero_counts);
-    s.motor_current_counts[j] = static_cast<std::uint16_t>(std::clamp(c, 0.0, 4095.0));
+    s.motor_current_counts[j] = adc_counts(amps / d.amps_per_count + d.current_zero_counts, 4095);
   }
-  s.bus_voltage_counts = static_cast<std::uint16_t>(std::clamp(std::round(p_.bus_V / p_.bus_volts_per_count), 0.0, 4095.0));
+  s.bus_voltage_counts = adc_counts(p_.bus_V / p_.bus_volts_per_count, 4095);
   return s;
 }
 

@@ -84,15 +84,21 @@ class RcmPlant {
   const Eigen::Vector3d& handle_start_m() const { return handle_start_; }
   Eigen::Vector3d tip_m() const;
   const RcmPlantParams& params() const { return p_; }
-  RcmPlantParams& params() { return p_; }
-  Organ& organ() { return organ_; }
+  RcmPlantParams& params() {
+    forces_valid_ = false;
+    return p_;
+  }
+  Organ& organ() {
+    forces_valid_ = false;
+    return organ_;
+  }
 
  private:
   // What depends on q only, computed once per pose (after each integration step) and shared by
   // the dynamics, the sensors, the truth and the energy.
   struct Kinematics {
     RcmChain::Frames frames;
-    Eigen::Matrix<double, 6, 4> J1, J2;  // at O1 and O2
+    Eigen::Matrix<double, 3, 4> Jv1, Jv2;  // linear-velocity Jacobians at O1 and O2 (forces act there)
     Eigen::Vector3d tip, handle;
   };
   struct Forces {
@@ -102,8 +108,13 @@ class RcmPlant {
   void update_kinematics();
   bool hand_on() const { return t_ >= p_.surgeon.grasp_time_s; }
   double hand_mass_kg() const { return hand_on() ? p_.surgeon.mass_kg : 0.0; }
-  // The organ's and the hand's forces now (the organ and the surgeon may be changed between steps).
-  Forces forces() const;
+  // The organ's and the hand's forces at the present state. Evaluated once per state and kept:
+  // the sample (through truth()) and the integration step that follows both need them, and the
+  // state does not change in between. The cache is dropped when the state moves
+  // (update_kinematics) and whenever organ() or params() hands out a mutable reference (the
+  // runner moves the organ between steps), so a caller must not keep such a reference across
+  // a step.
+  const Forces& forces() const;
   void substep(const std::array<float, 4>& duty, double dt);
 
   RcmPlantParams p_;
@@ -122,6 +133,12 @@ class RcmPlant {
   bool bridges_open_ = false;
   bool brake_engaged_ = false;
   Eigen::Vector4d brake_anchor_ = Eigen::Vector4d::Zero();
+  mutable Forces forces_{};
+  mutable bool forces_valid_ = false;
+  // exp(−R dt / L) per drive for the last substep length (constant in a run: one exp per drive
+  // per run instead of per step).
+  std::array<double, 4> current_decay_{};
+  double decay_dt_s_ = -1.0;
 };
 
 }  // namespace comanip::sim

@@ -1,13 +1,14 @@
 #pragma once
 // Rigid-body dynamics of a serial chain of revolute and prismatic joints, for the simulator's
 // plant: M(q)q̈ + h(q, q̇) = τ_joint + Σ J_kᵀ w_k, with h the Coriolis, centrifugal and gravity
-// torques. Written generically (a recursive Newton–Euler pass in world coordinates for h, body
-// Jacobians for M) and independently of the controller's closed-form RCM model in firmware/arm/,
-// so that the loop tests check the controller against physics it did not write.
-#include <Eigen/Cholesky>
+// torques. Written generically (a recursive Newton–Euler pass in world coordinates for h, the
+// composite-rigid-body algorithm for M, cross-checked in the tests against M from the bodies'
+// Jacobians) and independently of the controller's closed-form RCM model in firmware/arm/, so that
+// the loop tests check the controller against physics it did not write.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
 
 namespace comanip::sim {
 
@@ -50,31 +51,56 @@ class SerialChain {
 
   SerialChain(const std::array<ChainJoint, kN>& joints, const std::array<ChainBody, kN>& bodies, const Vec3& gravity)
       : joints_(joints), bodies_(bodies), gravity_(gravity) {
-    for (std::size_t i = 0; i < kN; ++i) fixed_identity_[i] = joints_[i].fixed_rotation.isIdentity(0.0);
+    for (std::size_t i = 0; i < kN; ++i) {
+      fixed_identity_[i] = joints_[i].fixed_rotation.isIdentity(0.0);
+      coordinate_axis_[i] = -1;
+      for (int c = 0; c < 3; ++c)
+        if (joints_[i].axis == Vec3::Unit(c)) coordinate_axis_[i] = c;
+      const Mat3& I = bodies_[i].inertia_kgm2;
+      diagonal_inertia_[i] = I(0, 1) == 0.0 && I(0, 2) == 0.0 && I(1, 2) == 0.0 && I(1, 0) == 0.0 && I(2, 0) == 0.0 &&
+                             I(2, 1) == 0.0;
+    }
   }
 
   Frames frames(const Vector& q) const {
     Frames f;
+    frames(q, f);
+    return f;
+  }
+  // The same, into `f` (the plant keeps its frames: no copy per step).
+  void frames(const Vector& q, Frames& f) const {
     Mat3 R = Mat3::Identity();
     Vec3 o = Vec3::Zero();
     for (int i = 0; i < n; ++i) {
-      const ChainJoint& j = joints_[idx(i)];
+      const auto u = idx(i);
+      const ChainJoint& j = joints_[u];
       o = o + R * j.fixed_offset;
-      if (!fixed_identity_[idx(i)]) R = R * j.fixed_rotation;  // most joints have none: skip the product
+      if (!fixed_identity_[u]) R = R * j.fixed_rotation;  // most joints have none: skip the product
       const Vec3 z = R * j.axis;
       if (j.type == JointType::kRevolute) {
-        R = R * Eigen::AngleAxisd(q(i), j.axis).toRotationMatrix();
+        rotate_about_joint_axis(R, u, q(i));
       } else {
         o = o + z * q(i);
       }
-      f.R[idx(i)] = R;
-      f.origin[idx(i)] = o;
-      f.axis[idx(i)] = z;
-      const ChainBody& b = bodies_[idx(i)];
-      f.com_offset[idx(i)] = R * b.com_m;
-      f.inertia_world[idx(i)] = R * b.inertia_kgm2 * R.transpose();
+      f.R[u] = R;
+      f.origin[u] = o;
+      f.axis[u] = z;
+      const ChainBody& b = bodies_[u];
+      f.com_offset[u] = R * b.com_m;
+      if (diagonal_inertia_[u]) {
+        // R diag(d) Rᵀ = Σ_c d_c r_c r_cᵀ (r_c the columns of R): 18 products instead of 54.
+        const Vec3& d = b.inertia_kgm2.diagonal();
+        Mat3& I = f.inertia_world[u];
+        for (int r = 0; r < 3; ++r) {
+          for (int c = r; c < 3; ++c) {
+            I(r, c) = d(0) * R(r, 0) * R(c, 0) + d(1) * R(r, 1) * R(c, 1) + d(2) * R(r, 2) * R(c, 2);
+            I(c, r) = I(r, c);
+          }
+        }
+      } else {
+        f.inertia_world[u] = R * b.inertia_kgm2 * R.transpose();
+      }
     }
-    return f;
   }
 
   // [v; ω] Jacobian of a point fixed on body k (point given in the world). Columns past k are zero.
@@ -99,9 +125,71 @@ class SerialChain {
     return J;
   }
 
-  // M = Σ_k m_k J_v,kᵀ J_v,k + J_ω,kᵀ I_k J_ω,k over the bodies, J at each body's COM; body k
-  // moves with joints 0..k only, so its term fills the leading (k+1)×(k+1) block.
+  // The linear-velocity rows only, J_v of a point on body k: what a force applied there needs.
+  Eigen::Matrix<double, 3, n> point_velocity_jacobian(const Frames& f, int k, const Vec3& point) const {
+    Eigen::Matrix<double, 3, n> J = Eigen::Matrix<double, 3, n>::Zero();
+    for (int i = 0; i <= k; ++i) {
+      const Vec3& z = f.axis[idx(i)];
+      if (joints_[idx(i)].type == JointType::kRevolute) {
+        const Vec3 r = point - f.origin[idx(i)];
+        J(0, i) = z.y() * r.z() - z.z() * r.y();
+        J(1, i) = z.z() * r.x() - z.x() * r.z();
+        J(2, i) = z.x() * r.y() - z.y() * r.x();
+      } else {
+        J.col(i) = z;
+      }
+    }
+    return J;
+  }
+
+  // M(q) by the composite-rigid-body algorithm (Walker & Orin 1982; Featherstone, "Rigid Body
+  // Dynamics Algorithms", 2008, §6.2), in world coordinates. For i ≤ j, M_ij is the generalised
+  // force at joint i of the momentum of the composite body C_j = bodies j..n−1 when joint j alone
+  // moves at unit speed (C_j then moves rigidly): M_ij = s_iᵀ I^c_j s_j. With the composite's mass m,
+  // first moment h = Σ m_k p_k and rotational inertia I_O = Σ I_k + m_k(|p_k|² 1 − p_k p_kᵀ), all
+  // about the world origin O (p_k the bodies' COMs), a motion (ω, v_O) has linear momentum
+  // P = m v_O + ω × h and angular momentum about O L = I_O ω + h × v_O; joint j gives
+  // (ω, v_O) = (z_j, o_j × z_j) if revolute, (0, z_j) if prismatic; and joint i takes
+  // z_i · (L − o_i × P) (revolute) or z_i · P (prismatic). O(n²), against the Jacobian sum's O(n³).
   Matrix inertia(const Frames& f) const {
+    Matrix M;
+    double m = 0.0;
+    Vec3 h = Vec3::Zero();
+    Mat3 I_O = Mat3::Zero();
+    for (int j = n - 1; j >= 0; --j) {
+      const auto u = idx(j);
+      const ChainBody& b = bodies_[u];
+      const Vec3 p = f.origin[u] + f.com_offset[u];
+      m += b.mass_kg;
+      h += b.mass_kg * p;
+      // Parallel axis (Steiner) to O: m (|p|² 1 − p pᵀ).
+      I_O += f.inertia_world[u] - b.mass_kg * p * p.transpose();
+      I_O.diagonal().array() += b.mass_kg * p.squaredNorm();
+      const Vec3& z = f.axis[u];
+      Vec3 P, L;
+      if (joints_[u].type == JointType::kRevolute) {
+        const Vec3 v_O = f.origin[u].cross(z);
+        P = m * v_O + z.cross(h);
+        L = I_O * z + h.cross(v_O);
+      } else {
+        P = m * z;
+        L = h.cross(z);
+      }
+      for (int i = 0; i <= j; ++i) {
+        const auto w = idx(i);
+        const double v = joints_[w].type == JointType::kRevolute ? f.axis[w].dot(L - f.origin[w].cross(P))
+                                                                  : f.axis[w].dot(P);
+        M(i, j) = v;
+        M(j, i) = v;
+      }
+    }
+    return M;
+  }
+
+  // M = Σ_k m_k J_v,kᵀ J_v,k + J_ω,kᵀ I_k J_ω,k over the bodies, J at each body's COM; body k
+  // moves with joints 0..k only, so its term fills the leading (k+1)×(k+1) block. The definition,
+  // kept as the independent check of inertia() (tests/sim/serial_chain_test.cpp).
+  Matrix inertia_from_jacobians(const Frames& f) const {
     Matrix M = Matrix::Zero();
     for (int k = 0; k < n; ++k) {
       const ChainBody& b = bodies_[idx(k)];
@@ -173,7 +261,33 @@ class SerialChain {
   // q̈ from M q̈ = τ − h(q, q̇).
   Vector forward_dynamics(const Frames& f, const Vector& qd, const Vector& tau) const {
     const Vector h = inverse_dynamics(f, qd, Vector::Zero(), true);
-    return inertia(f).llt().solve(tau - h);
+    return solve_spd(inertia(f), tau - h);
+  }
+
+  // x from A x = b, A symmetric positive definite (an inertia matrix), by the square-root-free
+  // Cholesky factorisation A = L D Lᵀ (Golub & Van Loan, "Matrix Computations", 4th ed., §4.1.2),
+  // written out for the fixed size: no pivoting (A is SPD), n divisions and no square root, inlined
+  // (Eigen's LLT for 4×4 was an out-of-line call costing a tenth of the plant).
+  static Vector solve_spd(const Matrix& A, const Vector& b) {
+    Matrix L = Matrix::Zero();  // unit lower triangular below the diagonal
+    Vector d, x = b;
+    for (int j = 0; j < n; ++j) {
+      double dj = A(j, j);
+      for (int k = 0; k < j; ++k) dj -= L(j, k) * L(j, k) * d(k);
+      d(j) = dj;
+      const double inv = 1.0 / dj;
+      for (int i = j + 1; i < n; ++i) {
+        double v = A(i, j);
+        for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k) * d(k);
+        L(i, j) = v * inv;
+      }
+    }
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < i; ++k) x(i) -= L(i, k) * x(k);  // L y = b
+    for (int i = 0; i < n; ++i) x(i) /= d(i);              // D z = y
+    for (int i = n - 1; i >= 0; --i)
+      for (int k = i + 1; k < n; ++k) x(i) -= L(k, i) * x(k);  // Lᵀ x = z
+    return x;
   }
 
   double kinetic_energy(const Frames& f, const Vector& qd) const { return 0.5 * qd.dot(inertia(f) * qd); }
@@ -190,10 +304,27 @@ class SerialChain {
 
  private:
   static constexpr std::size_t idx(int i) { return static_cast<std::size_t>(i); }
+  // R ← R Rot(axis_u, θ). About a coordinate axis (every joint of the RCM arm) that is two columns
+  // mixed by (cos θ, sin θ): 12 products instead of building the matrix and a 3×3 product.
+  void rotate_about_joint_axis(Mat3& R, std::size_t u, double theta) const {
+    const int a = coordinate_axis_[u];
+    if (a < 0) {
+      R = R * Eigen::AngleAxisd(theta, joints_[u].axis).toRotationMatrix();
+      return;
+    }
+    const double c = std::cos(theta), s = std::sin(theta);
+    // Rot about e_a maps e_b → c e_b + s e_c and e_c → −s e_b + c e_c, (a, b, c) cyclic.
+    const int bi = (a + 1) % 3, ci = (a + 2) % 3;
+    const Vec3 rb = R.col(bi), rc = R.col(ci);
+    R.col(bi) = c * rb + s * rc;
+    R.col(ci) = c * rc - s * rb;
+  }
   std::array<ChainJoint, kN> joints_;
   std::array<ChainBody, kN> bodies_;
   Vec3 gravity_;
   std::array<bool, kN> fixed_identity_{};
+  std::array<int, kN> coordinate_axis_{};    // 0, 1, 2 for x, y, z; −1 for any other axis
+  std::array<bool, kN> diagonal_inertia_{};  // the body's inertia is diagonal in its frame
 };
 
 }  // namespace comanip::sim

@@ -6,6 +6,7 @@ comanip_test(test_scenario_file unit scenario_file_test.cpp)
 target_link_libraries(test_scenario_file PRIVATE comanip_runner)
 target_compile_definitions(test_scenario_file PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 comanip_test(test_signal_analysis unit signal_analysis_test.cpp)
+comanip_test(test_gaussian_noise unit gaussian_noise_test.cpp)
 
 # comanip-sim's command line: exit codes (sim_host/app/exit_codes.hpp) and what it says.
 set(sim_check ${PROJECT_SOURCE_DIR}/host_tools/passivity/check_exit.cmake)

@@ -2,9 +2,11 @@
 // against energy balance and determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "firmware/sensing/ft_sensor.hpp"
+#include "sim_host/plant/adc.hpp"
 #include "sim_host/plant/rcm_plant.hpp"
 
 using namespace comanip::sim;
@@ -109,6 +111,24 @@ TEST(SurgeonHand, WaypointsAndTremor) {
     sq += d * d;
   }
   EXPECT_NEAR(std::sqrt(sq / 1000.0), 100e-6, 1e-7);
+}
+
+// The ADC's rounding (written out to avoid a libm call) is std::round clipped to the range:
+// halves away from zero, on exact halves, around them, below zero and at the top.
+TEST(Adc, CountsAreRoundedAndClipped) {
+  const auto reference = [](double x, int top) {
+    return static_cast<std::uint16_t>(std::clamp(std::round(x), 0.0, static_cast<double>(top)));
+  };
+  const double cases[] = {-3.0, -0.5, -0.49999999999999994, -0.0, 0.0, 0.25, 0.49999999999999994, 0.5, 1.5, 2.5,
+                          2047.4999999999998, 2047.5, 4094.5, 4094.9, 4095.0, 4095.5, 1e9};
+  for (const double x : cases) EXPECT_EQ(adc_counts(x, 4095), reference(x, 4095)) << x;
+  for (int i = -20000; i <= 4200000; ++i) {
+    const double x = i * 1e-3;
+    ASSERT_EQ(adc_counts(x, 4095), reference(x, 4095)) << x;
+    ASSERT_EQ(adc_counts(std::nextafter(x, 1e300), 4095), reference(std::nextafter(x, 1e300), 4095)) << x;
+    ASSERT_EQ(adc_counts(std::nextafter(x, -1e300), 4095), reference(std::nextafter(x, -1e300), 4095)) << x;
+  }
+  EXPECT_EQ(adc_counts(std::nan(""), 4095), 0);
 }
 
 // The sensor device inverts what the firmware's pipeline computes: its counts, read back with the
