@@ -62,6 +62,7 @@ const char* config_error(const AppConfig& c) {
 
 JointController::JointController(const AppConfig& config, volatile PersistentFaults* record) noexcept
     : config_(config), config_error_(config_error(config)), record_(record) {
+  host_timeout_pub_.store(config_error_ == nullptr ? config_.host_timeout_s : 0.0f, std::memory_order_relaxed);
   if (record_ != nullptr && load_faults(*record_, latched_)) {
     state_ = State::kFault;
     // The thermal state of a tripped motor was lost with the reset: it restarts at its limit
@@ -223,7 +224,8 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
     }
 
     // Host silence (the CAN protocol calls host_alive()).
-    if (config_.host_timeout_s > 0.0f) {
+    const std::uint32_t host_timeout_steps = host_timeout_steps_.load(std::memory_order_relaxed);
+    if (host_timeout_steps > 0u) {
       const std::uint32_t seen = host_alive_.load(std::memory_order_acquire);
       if (seen != host_seen_) {
         host_seen_ = seen;
@@ -231,7 +233,7 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
       } else if (host_silent_steps_ < 0xFFFFFFFFu) {
         ++host_silent_steps_;
       }
-      if (host_silent_steps_ >= steps_for(config_.host_timeout_s)) {
+      if (host_silent_steps_ >= host_timeout_steps) {
         c.blocking |= kFaultHostSilent;
         if (state_ == State::kArmed) c.now |= kFaultHostSilent;
       }
@@ -390,7 +392,7 @@ void JointController::publish() noexcept {
 
 // ---- main loop ---------------------------------------------------------------------------------
 
-law::ParamError JointController::configure(const Params& p) noexcept {
+law::ParamError JointController::configure(const Params& p, float beta_ramp_s) noexcept {
   if (tare_ready_.load(std::memory_order_acquire) || state() == State::kTare) {
     return {law::ParamErrorCode::kBusy, "tare", -1};
   }
@@ -399,10 +401,11 @@ law::ParamError JointController::configure(const Params& p) noexcept {
     next_.config.sensor1.bias_V = params_.config.sensor1.bias_V;
     next_.config.sensor2.bias_V = params_.config.sensor2.bias_V;
   }
-  if (const law::ParamError e = law_.stage(next_)) return e;
+  if (const law::ParamError e = law_.stage(next_, beta_ramp_s)) return e;
   if (!law_.commit()) return {law::ParamErrorCode::kBusy, "commit", -1};
   params_ = next_;
   have_params_ = true;
+  update_host_timeout_steps();
   return {};
 }
 
@@ -456,6 +459,23 @@ void JointController::service() noexcept {
 
 void JointController::host_alive() noexcept {
   host_alive_.store(host_alive_.load(std::memory_order_relaxed) + 1u, std::memory_order_release);
+}
+
+void JointController::set_host_timeout(float seconds) noexcept {
+  host_timeout_pub_.store(seconds > 0.0f && seconds < 3600.0f ? seconds : 0.0f, std::memory_order_relaxed);
+  update_host_timeout_steps();
+}
+
+// In steps of the rate of the set last configured (nothing can be armed before one is: until
+// then the timeout waits for it).
+void JointController::update_host_timeout_steps() noexcept {
+  const float s = host_timeout_pub_.load(std::memory_order_relaxed);
+  std::uint32_t steps = 0u;
+  if (s > 0.0f && have_params_) {
+    const float n = s * params_.config.control_rate_Hz + 0.5f;
+    steps = n >= 4.0e9f ? 4'000'000'000u : (n < 1.0f ? 1u : static_cast<std::uint32_t>(n));
+  }
+  host_timeout_steps_.store(steps, std::memory_order_relaxed);
 }
 
 void JointController::report_board_fault(std::uint32_t code) noexcept {

@@ -129,8 +129,14 @@ class JointController {
 
   // ---- main loop -----------------------------------------------------------------------------
   // Validates and stages `p`, to be swapped in at the next step. The sensors' biases of the set
-  // in force (the last tare's) are kept. Refused (kBusy) while a tare is being taken.
-  law::ParamError configure(const Params& p) noexcept;
+  // in force (the last tare's) are kept. Refused (kBusy) while a tare is being taken, or while
+  // the previous set still waits for its step. A β that differs from the one in force is ramped
+  // to over beta_ramp_s (0: a step; law::ComanipLaw has the rule).
+  law::ParamError configure(const Params& p, float beta_ramp_s = 0.0f) noexcept;
+  // The set last accepted by configure() (the tare's biases included): what is in force once
+  // the next step has run. Main loop only.
+  const Params& params() const noexcept { return params_; }
+  bool configured() const noexcept { return have_params_; }
   // Queues a command for the next step: its sequence number (≥ 1), or 0 if one is still queued.
   std::uint32_t post(Command c) noexcept;
   CommandReply reply() const noexcept;
@@ -138,6 +144,10 @@ class JointController {
   void service() noexcept;
   // The host (CAN) is alive; see AppConfig::host_timeout_s.
   void host_alive() noexcept;
+  // Changes the host-silence timeout (the CAN link's parameter); 0 turns it off. The silence
+  // counted so far is kept: a shorter timeout may trip at the next step.
+  void set_host_timeout(float seconds) noexcept;
+  float host_timeout() const noexcept { return host_timeout_pub_.load(std::memory_order_relaxed); }
   // The board latched `code` (a CPU fault or a bring-up failure) before or during this boot:
   // latched as kFaultBoard at the next step.
   void report_board_fault(std::uint32_t code) noexcept;
@@ -173,6 +183,7 @@ class JointController {
   State resume_state() const noexcept;
   void publish() noexcept;
   std::uint32_t steps_for(float seconds) const noexcept;
+  void update_host_timeout_steps() noexcept;
 
   // The law and the application's configuration.
   law::RcmLaw law_{};
@@ -219,6 +230,8 @@ class JointController {
   std::atomic<std::uint32_t> command_{0};   // (sequence << 8) | Command; 0: empty
   std::atomic<std::uint32_t> reply_{0};     // (sequence << 16) | (Command << 8) | CommandResult
   std::atomic<std::uint32_t> host_alive_{0};
+  std::atomic<std::uint32_t> host_timeout_steps_{0};  // 0: off
+  std::atomic<float> host_timeout_pub_{0.0f};
   std::atomic<std::uint32_t> board_fault_{0};
   std::atomic<std::uint32_t> steps_{0};
   std::atomic<bool> healthy_{false};

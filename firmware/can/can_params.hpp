@@ -1,7 +1,7 @@
 #pragma once
 // The protocol's parameter table: index → name, unit, range, joint. It is not written down here:
 // indices 0.. follow law::for_each_gain (the law's GainSpec table, in its walk order), then the
-// link's own parameters (telemetry rate, host timeout) from for_each_link_param below. Adding a
+// link's own parameters (telemetry rate, host timeout, β ramp time) from for_each_link_param below. Adding a
 // gain to the law adds it to the protocol, the DBC's value tables and the docs' table; the
 // table's CRC-32 (BoardInfo::param_table_crc) lets the tool see that a board's table differs from
 // its own.
@@ -22,18 +22,24 @@ namespace comanip::can {
 // Defined once here; the handler applies them (telemetry decimation, host-silence timeout).
 inline constexpr law::GainSpec kTelemetryRateSpec{"telemetry_rate", "Hz", 0.0f, 1000.0f, false};  // 0: off
 inline constexpr law::GainSpec kHostTimeoutSpec{"host_timeout", "s", 0.0f, 10.0f, false};  // 0: off
+// The ramp a β written over CAN (ParamWrite, a committed set) is moved along; RampBeta gives its
+// own. 0: a step, as in the paper. docs/can-protocol.md has what the default buys.
+inline constexpr law::GainSpec kBetaRampTimeSpec{"beta_ramp_time", "s", 0.0f, 60.0f, false};
+inline constexpr float kDefaultBetaRampTime_s = 2.0f;
 // A host heartbeat every 100 ms: a timeout shorter than 2.5 periods would trip on two lost frames.
 inline constexpr float kMinHostTimeout_s = 0.25f;
 
 struct LinkParams {
   float telemetry_rate_Hz = 0.0f;
   float host_timeout_s = 0.5f;
+  float beta_ramp_time_s = kDefaultBetaRampTime_s;
 };
 
 template <class L, class F>
 void for_each_link_param(L& p, F&& f) {
   f(kTelemetryRateSpec, p.telemetry_rate_Hz, -1);
   f(kHostTimeoutSpec, p.host_timeout_s, -1);
+  f(kBetaRampTimeSpec, p.beta_ramp_time_s, -1);
 }
 
 // Everything the protocol's parameter indices address.
@@ -151,6 +157,8 @@ Reason link_error(const LinkParams& p, float control_rate_Hz, std::uint8_t* bad 
       r = value_error(s, p.host_timeout_s);
       if (r == Reason::kOk && p.host_timeout_s > 0.0f && p.host_timeout_s < kMinHostTimeout_s)
         r = Reason::kInconsistent;
+    } else if (&s == &kBetaRampTimeSpec) {
+      r = value_error(s, p.beta_ramp_time_s);
     }
     if (r != Reason::kOk) at = i;
   });

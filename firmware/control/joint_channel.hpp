@@ -36,7 +36,9 @@ class JointChannel {
   }
 
   // Step 4: τ_d = β G(s) τ_s. (The filter state is the surgeon's filtered torque, independent of β.)
-  S desired(S tau_s, const JointCoefficients<S>& c) { return c.beta * filter_.step(tau_s, c.alpha_G); }
+  S desired(S tau_s, const JointCoefficients<S>& c) { return desired(tau_s, c.beta, c.alpha_G); }
+  // The same with β given apart: while β is ramped (ComanipLaw) it is not the set's.
+  S desired(S tau_s, S beta, S alpha_G) { return beta * filter_.step(tau_s, alpha_G); }
 
   // Steps 5–7: ε = τ_d − τ_e; τ_c = τ_d + K_p ε + K_i ∫ε; τ = −B q̇ + feedforward + τ_c, limited to
   // [lo, hi]. `feedforward` is Ĝ_g(q) + Ĉ(q, q̇)q̇ of eq. 2.

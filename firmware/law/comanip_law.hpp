@@ -15,6 +15,12 @@
 // inactive half of a double buffer (outside the interrupt); commit() asks the next step() to swap
 // it in. The step allocates nothing, calls nothing virtual and runs in constant time.
 //
+// β may be ramped: a set staged with beta_ramp_s > 0 does not step β at the swap but moves it
+// linearly from the β in force to the set's over that time, one increment per step (the paper's
+// experiment is a step, ramp 0; the CAN handler ramps by default, docs/can-protocol.md). Only β
+// is ramped: the passivity gate's binding condition on β, B ≥ β(1 + K_p)ω_c M, is monotone in β,
+// so a ramp between two accepted sets passes only through accepted values.
+//
 // The step evaluates these in forms prepared at stage() (docs/control-law.md "How the step
 // evaluates it", docs/target-benchmarks.md): each sensor chain folded into one 6×9 map of the
 // centred counts and R_insᵀg (sensing::fold_sensor), the arm's closed forms of Jᵀ, the tip force
@@ -55,7 +61,7 @@ class ComanipLaw {
 
   // Validates `p` as a whole and prepares it; the active set is untouched whatever the outcome.
   // Not for the interrupt (it computes exponentials and a determinant).
-  ParamError stage(const Params& p) {
+  ParamError stage(const Params& p, float beta_ramp_s = 0.0f) {
     if (pending_.load(std::memory_order_acquire)) return {ParamErrorCode::kBusy, "", -1};
     if (const ParamError e = validate(p)) return e;
     Compiled& c = sets_[1u - active_.load(std::memory_order_relaxed)];
@@ -64,6 +70,9 @@ class ComanipLaw {
     c.period_s = 1.0f / p.config.control_rate_Hz;
     c.tick_period_s = 1.0f / p.config.tick_rate_Hz;
     c.ticks_per_step = static_cast<std::uint32_t>(p.config.tick_rate_Hz / p.config.control_rate_Hz + 0.5f);
+    // A non-finite or negative ramp time is a step; the count is bounded (a ramp of at most a day).
+    const float ramp_steps = beta_ramp_s > 0.0f ? beta_ramp_s * p.config.control_rate_Hz + 0.5f : 0.0f;
+    c.beta_ramp_steps = ramp_steps < 8.64e8f ? static_cast<std::uint32_t>(ramp_steps) : 864000000u;
     c.velocity_alpha = control::low_pass_alpha(p.config.velocity_cutoff_Hz, c.period_s);
     c.inv_period_s = 1.0f / c.period_s;
     c.inv_step_s = 1.0f / (static_cast<float>(c.ticks_per_step) * c.tick_period_s);
@@ -107,12 +116,18 @@ class ComanipLaw {
     referenced_ = true;
   }
 
+  // β as the step uses it (the ramped value while a ramp runs), and whether a ramp runs.
+  float beta_now() const { return beta_now_.load(std::memory_order_relaxed); }
+  bool beta_ramping() const { return beta_ramp_left_.load(std::memory_order_relaxed) != 0u; }
+
   Out step(const Sample& s) {
     if (pending_.load(std::memory_order_acquire)) {
       active_.store(1u - active_.load(std::memory_order_relaxed), std::memory_order_relaxed);
+      start_beta(sets_[active_.load(std::memory_order_relaxed)]);
       configured_ = true;
       pending_.store(false, std::memory_order_release);
     }
+    if (beta_ramp_left_.load(std::memory_order_relaxed) != 0u) advance_beta();
     if (!configured_ || !referenced_) {
       Out out{};
       out.telemetry.tick = s.tick;
@@ -166,7 +181,7 @@ class ComanipLaw {
     JointVector tau_d;
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
-      tau_d(i) = math::to_float(channels_[j].desired(math::from_float<S>(tau_s(i)), c.joint[j]));
+      tau_d(i) = math::to_float(channels_[j].desired(math::from_float<S>(tau_s(i)), beta_S_, c.joint[j].alpha_G));
     }
     const auto tip = c.arm.commanded_tip_force(pose, tau_d);
     const float force_limit = c.params.gains.organ_force_limit_N;
@@ -226,7 +241,7 @@ class ComanipLaw {
       return std::array<float, 6>{head(0), head(1), head(2), tail(0), tail(1), tail(2)};
     };
     return Out{duty,
-               Telemetry<n>{s.tick, status, c.params.gains.beta, bus_V, ceiling.tip_force_N, joint(q),
+               Telemetry<n>{s.tick, status, beta_now_.load(std::memory_order_relaxed), bus_V, ceiling.tip_force_N, joint(q),
                             joint(qd), joint(tau_s), joint(tau_e), joint(tau_d), eps, tau_cmd, current,
                             duty, six(organ.wrench_r.template head<3>(), organ.wrench_r.template tail<3>()),
                             six(f_u, m_u)}};
@@ -248,7 +263,43 @@ class ComanipLaw {
     float tick_period_s = 0.0f;
     float velocity_alpha = 0.0f;
     std::uint32_t ticks_per_step = 1;
+    std::uint32_t beta_ramp_steps = 0;  // 0: β steps to the set's at the swap
   };
+
+  // At a swap: β steps to the new set's, or starts a ramp to it from the β in force (the first
+  // set in force always steps: there is nothing to ramp from). A new ramp starts from the β the
+  // step is using, mid-ramp included.
+  void start_beta(const Compiled& c) {
+    const float target = c.params.gains.beta;
+    const float from = beta_now_.load(std::memory_order_relaxed);
+    // A set that changes other gains during a ramp to its own β lets the ramp run on.
+    if (configured_ && beta_ramp_left_.load(std::memory_order_relaxed) != 0u && target == beta_target_) return;
+    if (!configured_ || c.beta_ramp_steps == 0u || from == target) {
+      set_beta(target);
+      beta_ramp_left_.store(0u, std::memory_order_relaxed);
+      return;
+    }
+    beta_from_ = from;
+    beta_target_ = target;
+    beta_ramp_steps_ = c.beta_ramp_steps;
+    beta_ramp_left_.store(c.beta_ramp_steps, std::memory_order_relaxed);
+  }
+  // One step of the ramp: β = from + (target − from)·k/N, computed from k (no accumulated
+  // rounding), exactly the target at the last step.
+  void advance_beta() {
+    const std::uint32_t left = beta_ramp_left_.load(std::memory_order_relaxed) - 1u;
+    beta_ramp_left_.store(left, std::memory_order_relaxed);
+    if (left == 0u) {
+      set_beta(beta_target_);
+      return;
+    }
+    const float done = static_cast<float>(beta_ramp_steps_ - left) / static_cast<float>(beta_ramp_steps_);
+    set_beta(beta_from_ + (beta_target_ - beta_from_) * done);
+  }
+  void set_beta(float b) {
+    beta_now_.store(b, std::memory_order_relaxed);
+    beta_S_ = math::from_float<S>(b);
+  }
 
   std::array<Compiled, 2> sets_{};
   std::atomic<std::uint32_t> active_{0};
@@ -257,6 +308,13 @@ class ComanipLaw {
   bool configured_ = false;
   bool referenced_ = false;
   std::uint32_t last_tick_ = 0;
+  // β ramp (interrupt-owned; beta_now_ and beta_ramp_left_ are read by the main loop for reports).
+  std::atomic<float> beta_now_{1.0f};
+  std::atomic<std::uint32_t> beta_ramp_left_{0};
+  S beta_S_ = math::from_float<S>(1.0f);
+  float beta_from_ = 1.0f;
+  float beta_target_ = 1.0f;
+  std::uint32_t beta_ramp_steps_ = 0;
   std::array<encoders::JointEncoder, static_cast<std::size_t>(n)> encoders_{};
   std::array<control::JointChannel<S>, static_cast<std::size_t>(n)> channels_{};
 };

@@ -37,15 +37,16 @@ std::vector<Expected> expected_table() {
   t.push_back({"organ_force_limit", "N", 0.1f, 40.0f, -1});
   t.push_back({"telemetry_rate", "Hz", 0.0f, 1000.0f, -1});
   t.push_back({"host_timeout", "s", 0.0f, 10.0f, -1});
+  t.push_back({"beta_ramp_time", "s", 0.0f, 60.0f, -1});
   return t;
 }
 }  // namespace
 
 TEST(CanParams, IndicesFollowTheLawsWalk) {
   const auto want = expected_table();
-  // 1 + 5·4 + 1 = 22 gains, + 2 link parameters.
-  ASSERT_EQ(want.size(), 24u);
-  EXPECT_EQ(param_count<4>(), 24);
+  // 1 + 5·4 + 1 = 22 gains, + 3 link parameters.
+  ASSERT_EQ(want.size(), 25u);
+  EXPECT_EQ(param_count<4>(), 25);
   for (std::size_t i = 0; i < want.size(); ++i) {
     const ParamInfo p = param_info<4>(static_cast<int>(i));
     ASSERT_TRUE(p.valid) << i;
@@ -57,10 +58,10 @@ TEST(CanParams, IndicesFollowTheLawsWalk) {
     EXPECT_EQ(p.joint, want[i].joint) << i;
     EXPECT_EQ(p.law_gain, i < 22) << i;
   }
-  EXPECT_FALSE(param_info<4>(24).valid);
+  EXPECT_FALSE(param_info<4>(25).valid);
   EXPECT_FALSE(param_info<4>(-1).valid);
-  // The same walk for another arm: 2 joints give 1 + 10 + 1 + 2 = 14.
-  EXPECT_EQ(param_count<2>(), 14);
+  // The same walk for another arm: 2 joints give 1 + 10 + 1 + 3 = 15.
+  EXPECT_EQ(param_count<2>(), 15);
 }
 
 TEST(CanParams, AnIndexAddressesTheLawsField) {
@@ -74,7 +75,9 @@ TEST(CanParams, AnIndexAddressesTheLawsField) {
   EXPECT_EQ(set.gains.damping[2], 4.5f);
   EXPECT_EQ(set.gains.organ_force_limit_N, 12.0f);
   EXPECT_EQ(set.link.telemetry_rate_Hz, 200.0f);
-  EXPECT_EQ(param_value<4>(set, 24), nullptr);
+  *param_value<4>(set, 24) = 3.0f;
+  EXPECT_EQ(set.link.beta_ramp_time_s, 3.0f);
+  EXPECT_EQ(param_value<4>(set, 25), nullptr);
   const ParamSet<4>& cset = set;
   EXPECT_EQ(*param_value<4>(cset, 0), 1.0f);  // β's default
   // From what the law's validation names back to the index.
@@ -178,4 +181,10 @@ TEST(CanParams, LinkParametersAsAWhole) {
   EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.0f}, 10000.0f), Reason::kOk);    // off
   EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.25f}, 10000.0f), Reason::kOk);
   EXPECT_EQ(link_error<4>(LinkParams{200.0f, 11.0f}, 10000.0f), Reason::kOutOfRange);
+  // The β ramp time: 0 (a step) to 60 s.
+  EXPECT_EQ(LinkParams{}.beta_ramp_time_s, 2.0f);  // the documented default
+  EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.5f, 0.0f}, 10000.0f), Reason::kOk);
+  EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.5f, -1.0f}, 10000.0f, &bad), Reason::kOutOfRange);
+  EXPECT_EQ(bad, 24);
+  EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.5f, 61.0f}, 10000.0f), Reason::kOutOfRange);
 }

@@ -2,6 +2,7 @@
 // from raw samples, its status reports and safe outputs, and the fixed-point build against float.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -175,6 +176,53 @@ TEST(ComanipLaw, BetaSwapKeepsFilterState) {
                           alpha * (static_cast<double>(after.tau_s[j]) - static_cast<double>(before.tau_d[j]));
     EXPECT_NEAR(static_cast<double>(after.tau_d[j]), 0.5 * f_next, 1e-6) << j;
   }
+}
+
+// A set staged with a β ramp moves β linearly over the ramp's steps, from the β in force to the
+// set's: β_k = β_0 + (β_1 − β_0)·k/N, exactly β_1 at step N; τ_d = β_k·(the filtered surgeon
+// torque) at every step; a gain change during the ramp to the same β lets the ramp run on.
+TEST(ComanipLaw, BetaRampIsLinearOverItsSteps) {
+  auto p = massless_params();
+  const auto w_s = wrench(0.0, 0.0, -4.0, 0.0, 0.0, 0.0);
+  RcmLaw law;
+  configure(law, p, sample_with(p, wrench(0, 0, 0, 0, 0, 0), wrench(0, 0, 0, 0, 0, 0), 0));
+  std::uint32_t tick = 0;
+  const auto sample = [&] { return sample_with(p, wrench(0, 0, 0, 0, 0, 0), w_s, ++tick); };
+  law::Telemetry<4> prev{};
+  for (int k = 0; k < 300; ++k) prev = law.step(sample()).telemetry;
+  EXPECT_FLOAT_EQ(law.beta_now(), 1.0f);
+
+  const int N = 100;  // 10 ms at 10 kHz
+  p.gains.beta = 0.25f;
+  ASSERT_FALSE(static_cast<bool>(law.stage(p, 0.01f)));
+  ASSERT_TRUE(law.commit());
+  const double alpha = 1.0 - std::exp(-2.0 * 3.14159265358979 * static_cast<double>(p.gains.filter_cutoff_Hz[0]) * 1e-4);
+  // The filtered surgeon torque, from the first step's τ_d at β = 1 (τ_d = filtered).
+  std::array<double, 4> filtered{};
+  for (std::size_t j = 0; j < 4; ++j) filtered[j] = static_cast<double>(prev.tau_d[j]);
+  for (int k = 1; k <= N + 5; ++k) {
+    if (k == N / 2) {  // K_p changes half-way; β's ramp must not restart or jump
+      p.gains.kp[0] = 0.6f;
+      ASSERT_FALSE(static_cast<bool>(law.stage(p)));
+      ASSERT_TRUE(law.commit());
+    }
+    const auto t = law.step(sample()).telemetry;
+    const double beta = k >= N ? 0.25 : 1.0 + (0.25 - 1.0) * k / static_cast<double>(N);
+    ASSERT_NEAR(static_cast<double>(t.beta), beta, 1e-6) << k;
+    EXPECT_EQ(law.beta_ramping(), k < N) << k;
+    for (std::size_t j = 0; j < 4; ++j) {
+      filtered[j] += alpha * (static_cast<double>(t.tau_s[j]) - filtered[j]);
+      EXPECT_NEAR(static_cast<double>(t.tau_d[j]), beta * filtered[j], 1e-5 + 1e-5 * std::fabs(filtered[j])) << k << " " << j;
+    }
+  }
+  EXPECT_EQ(law.beta_now(), 0.25f);
+
+  // A ramp of zero steps is the paper's step.
+  p.gains.beta = 0.5f;
+  ASSERT_FALSE(static_cast<bool>(law.stage(p, 0.0f)));
+  ASSERT_TRUE(law.commit());
+  EXPECT_FLOAT_EQ(law.step(sample()).telemetry.beta, 0.5f);
+  EXPECT_FALSE(law.beta_ramping());
 }
 
 TEST(ComanipLaw, ReportsSaturatedSensors) {
