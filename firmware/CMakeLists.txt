@@ -4,6 +4,7 @@ add_library(comanip_firmware STATIC
   law/rcm_law.cpp
   app/joint_controller.cpp
   app/persistent_faults.cpp
+  app/can_node.cpp
 )
 target_include_directories(comanip_firmware PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(comanip_firmware PUBLIC Eigen3::Eigen)

@@ -1,0 +1,571 @@
+#include "firmware/app/can_node.hpp"
+
+#include <cmath>
+
+#include "firmware/can/can_telemetry.hpp"
+#include "firmware/can/can_transfer.hpp"
+
+namespace comanip::app {
+
+static_assert(static_cast<int>(can::BoardState::kFault) == static_cast<int>(State::kFault) &&
+                  static_cast<int>(can::BoardState::kArmed) == static_cast<int>(State::kArmed) &&
+                  static_cast<int>(can::BoardState::kIdle) == static_cast<int>(State::kIdle) &&
+                  static_cast<int>(can::BoardState::kTare) == static_cast<int>(State::kTare) &&
+                  static_cast<int>(can::BoardState::kHoming) == static_cast<int>(State::kHoming) &&
+                  static_cast<int>(can::BoardState::kBoot) == static_cast<int>(State::kBoot),
+              "the wire's BoardState is app::State");
+static_assert(kFaultCount <= 16, "Heartbeat carries the fault word in 16 bits");
+
+namespace {
+
+constexpr std::uint32_t kHeartbeatPeriod_ms = 100;
+// Frames kept free for replies: telemetry bursts never fill the queue to the brim.
+constexpr std::size_t kReplyReserve = 8;
+
+can::BoardState wire_state(State s) { return static_cast<can::BoardState>(static_cast<std::uint8_t>(s)); }
+
+// "0.1.0" → 0, 1, 0 (missing parts 0; each part saturates at 255).
+void parse_version(const char* text, std::uint8_t out[3]) {
+  out[0] = out[1] = out[2] = 0;
+  int part = 0;
+  unsigned value = 0;
+  for (const char* p = text; part < 3; ++p) {
+    if (*p >= '0' && *p <= '9') {
+      value = value * 10u + static_cast<unsigned>(*p - '0');
+      if (value > 255u) value = 255u;
+      continue;
+    }
+    out[part++] = static_cast<std::uint8_t>(value);
+    value = 0;
+    if (*p != '.') break;
+  }
+}
+
+bool same_gains(const law::Gains<kJoints>& a, const law::Gains<kJoints>& b) {
+  bool same = true;
+  // Walk both in step: for_each_gain visits in a fixed order.
+  std::array<float, 64> va{};
+  std::size_t n = 0;
+  law::for_each_gain<kJoints>(a, [&](const law::GainSpec&, const float& v, int) {
+    if (n < va.size()) va[n++] = v;
+  });
+  std::size_t k = 0;
+  law::for_each_gain<kJoints>(b, [&](const law::GainSpec&, const float& v, int) {
+    if (k < n && !(va[k] == v)) same = false;
+    ++k;
+  });
+  return same;
+}
+
+}  // namespace
+
+can::Reason reason_of(CommandResult r) noexcept {
+  switch (r) {
+    case CommandResult::kAccepted: return can::Reason::kOk;
+    case CommandResult::kRefusedState: return can::Reason::kWrongState;
+    case CommandResult::kRefusedFaultLatched: return can::Reason::kFaultLatched;
+    case CommandResult::kRefusedCauseActive: return can::Reason::kCauseActive;
+    case CommandResult::kRefusedBusUndervoltage: return can::Reason::kBusUndervoltage;
+    case CommandResult::kNone: break;
+  }
+  return can::Reason::kBusy;
+}
+
+CanNode::CanNode(JointController& app, const CanNodeConfig& config) noexcept
+    : app_(app), config_(config), link_(config.link) {
+  // A link set that is not valid as a whole at boot falls back to the protocol's defaults.
+  if (can::link_error<kJoints>(link_, app_.configured() ? app_.params().config.control_rate_Hz : 10000.0f) !=
+      can::Reason::kOk) {
+    link_ = can::LinkParams{};
+  }
+  apply_link();
+}
+
+// ---- main loop ---------------------------------------------------------------------------------
+
+void CanNode::queue(const can::CanFrame& f) noexcept {
+  if (!tx_.push(f)) ++counters_.tx_dropped;
+}
+
+void CanNode::receive(const can::CanFrame& f, std::uint32_t now_ms) noexcept {
+  now_ms_ = now_ms;
+  const std::uint8_t node = can::node_of(f.id);
+  if (f.id > can::kMaxStandardId || (node != config_.node && node != can::kBroadcastNode)) return;
+  const auto type = static_cast<can::MsgType>(can::type_of(f.id));
+  const bool broadcast = node == can::kBroadcastNode;
+  // Only these come from the host; the others (a board's own types) are not requests.
+  switch (type) {
+    case can::MsgType::kCommand:
+    case can::MsgType::kHostHeartbeat:
+    case can::MsgType::kVersionRequest:
+      break;
+    case can::MsgType::kRampBeta:
+    case can::MsgType::kParamRead:
+    case can::MsgType::kParamWrite:
+    case can::MsgType::kStage:
+    case can::MsgType::kConfigControl:
+    case can::MsgType::kConfigData:
+      if (broadcast) return;  // only Command, HostHeartbeat and VersionRequest are broadcast
+      break;
+    default:
+      return;
+  }
+  ++counters_.received;
+  // Every host frame to this node or to all refreshes "host last heard" (a malformed one too: it
+  // shows a host is there) and feeds the supervisor's host-silence timer.
+  host_heard_ = true;
+  host_last_ms_ = now_ms;
+  app_.host_alive();
+
+  switch (type) {
+    case can::MsgType::kCommand: on_command(f); break;
+    case can::MsgType::kRampBeta: on_ramp(f); break;
+    case can::MsgType::kHostHeartbeat: {
+      can::HostHeartbeat m;
+      if (can::decode(f, m) != can::DecodeStatus::kOk) ++counters_.malformed;
+      break;
+    }
+    case can::MsgType::kParamRead: on_param_read(f); break;
+    case can::MsgType::kParamWrite: on_param_write(f); break;
+    case can::MsgType::kStage: on_stage(f); break;
+    case can::MsgType::kConfigControl:
+    case can::MsgType::kConfigData: on_config(f); break;
+    case can::MsgType::kVersionRequest:
+      if (f.len != can::VersionRequest::kLen) {
+        ++counters_.malformed;
+        break;
+      }
+      send_version();
+      break;
+    default: break;
+  }
+}
+
+void CanNode::service(std::uint32_t now_ms) noexcept {
+  now_ms_ = now_ms;
+  if (!started_) {
+    started_ = true;
+    send_version();  // once at boot
+    next_heartbeat_ms_ = now_ms;
+  }
+  finish_command();
+  if (static_cast<std::int32_t>(now_ms - next_heartbeat_ms_) >= 0) {
+    send_heartbeat(now_ms);
+    next_heartbeat_ms_ += kHeartbeatPeriod_ms;
+    // After a long stall (a flash write), resume the period from now rather than bursting.
+    if (static_cast<std::int32_t>(now_ms - next_heartbeat_ms_) >= 0) next_heartbeat_ms_ = now_ms + kHeartbeatPeriod_ms;
+  }
+  if (session_.open && now_ms - session_.last_ms >= config_.staged_session_timeout_ms) session_.open = false;
+  send_telemetry();
+}
+
+void CanNode::reply_command(std::uint8_t code, std::uint8_t token, can::Reason result) noexcept {
+  can::CommandReply r;
+  r.code = static_cast<can::CommandCode>(code);
+  r.token = token;
+  r.result = result;
+  r.state = wire_state(app_.state());
+  TokenMemory& mem = code == static_cast<std::uint8_t>(can::CommandCode::kRampBeta) ? ramp_memory_ : command_memory_;
+  mem = {true, code, token, true, r};
+  queue(can::encode(config_.node, r));
+}
+
+void CanNode::on_command(const can::CanFrame& f) noexcept {
+  can::Command m;
+  if (can::decode(f, m) != can::DecodeStatus::kOk) {
+    ++counters_.malformed;
+    can::CommandReply r;
+    r.code = static_cast<can::CommandCode>(f.len > 0 ? f.data[0] : 0);
+    r.token = f.len > 1 ? f.data[1] : 0;
+    r.result = can::Reason::kMalformed;
+    r.state = wire_state(app_.state());
+    queue(can::encode(config_.node, r));
+    return;
+  }
+  const auto code = static_cast<std::uint8_t>(m.code);
+  // A retry of the last command: the same reply, not a second action.
+  if (command_memory_.valid && command_memory_.code == code && command_memory_.token == m.token) {
+    if (command_memory_.replied) queue(can::encode(config_.node, command_memory_.reply));
+    return;
+  }
+  if (m.code == can::CommandCode::kSave) {
+    can::Reason r = can::Reason::kOk;
+    if (app_.state() == State::kArmed) {
+      r = can::Reason::kArmed;
+    } else if (config_.store.save == nullptr) {
+      r = can::Reason::kFlash;  // this board has no parameter store yet
+    } else {
+      CanParamSet set{};
+      set.gains = app_.params().gains;
+      set.link = link_;
+      r = config_.store.save(config_.store.context, set);
+      if (r == can::Reason::kOk) unsaved_ = false;
+    }
+    reply_command(code, m.token, r);
+    return;
+  }
+  Command c = Command::kNone;
+  switch (m.code) {
+    case can::CommandCode::kArm: c = Command::kArm; break;
+    case can::CommandCode::kDisarm: c = Command::kDisarm; break;
+    case can::CommandCode::kTare: c = Command::kTare; break;
+    case can::CommandCode::kClearFault: c = Command::kClearFault; break;
+    default: break;
+  }
+  if (in_flight_.active) {
+    // One command at a time; a disarm is never refused: it goes as soon as the slot is free.
+    if (c == Command::kDisarm) {
+      disarm_waiting_ = true;
+      disarm_token_ = m.token;
+      command_memory_ = {true, code, m.token, false, {}};
+    } else {
+      reply_command(code, m.token, can::Reason::kBusy);
+    }
+    return;
+  }
+  const std::uint32_t seq = app_.post(c);
+  if (seq == 0u) {
+    if (c == Command::kDisarm) {
+      disarm_waiting_ = true;
+      disarm_token_ = m.token;
+      command_memory_ = {true, code, m.token, false, {}};
+    } else {
+      reply_command(code, m.token, can::Reason::kBusy);
+    }
+    return;
+  }
+  in_flight_ = {true, seq, code, m.token};
+  command_memory_ = {true, code, m.token, false, {}};
+}
+
+void CanNode::finish_command() noexcept {
+  if (in_flight_.active) {
+    const CommandReply r = app_.reply();
+    if (r.sequence != in_flight_.sequence) return;  // the step has not taken it yet
+    in_flight_.active = false;
+    reply_command(in_flight_.code, in_flight_.token, reason_of(r.result));
+  }
+  if (disarm_waiting_) {
+    const std::uint32_t seq = app_.post(Command::kDisarm);
+    if (seq == 0u) return;
+    disarm_waiting_ = false;
+    in_flight_ = {true, seq, static_cast<std::uint8_t>(can::CommandCode::kDisarm), disarm_token_};
+  }
+}
+
+can::Reason CanNode::apply_gains(const law::Gains<kJoints>& gains, float beta_ramp_s, std::uint8_t* bad_index) noexcept {
+  if (bad_index != nullptr) *bad_index = can::kNoIndex;
+  if (!app_.configured()) return can::Reason::kWrongState;
+  if (app_.law().commit_pending()) return can::Reason::kBusy;
+  candidate_ = app_.params();
+  const bool beta_changes = !(candidate_.gains.beta == gains.beta);
+  candidate_.gains = gains;
+  if (const law::ParamError e = law::validate(candidate_)) {
+    if (bad_index != nullptr) *bad_index = can::param_index<kJoints>(e.name, e.joint);
+    return can::reason_of(e.code);
+  }
+  if (config_.gate.passive == nullptr || !config_.gate.passive(config_.gate.context, candidate_)) {
+    return can::Reason::kNotPassive;
+  }
+  if (const law::ParamError e = app_.configure(candidate_, beta_changes ? beta_ramp_s : 0.0f)) {
+    if (bad_index != nullptr) *bad_index = can::param_index<kJoints>(e.name, e.joint);
+    return can::reason_of(e.code);
+  }
+  unsaved_ = true;
+  return can::Reason::kOk;
+}
+
+void CanNode::on_ramp(const can::CanFrame& f) noexcept {
+  constexpr auto kCode = static_cast<std::uint8_t>(can::CommandCode::kRampBeta);
+  can::RampBeta m;
+  if (can::decode(f, m) != can::DecodeStatus::kOk) {
+    ++counters_.malformed;
+    reply_command(kCode, f.len == can::RampBeta::kLen ? f.data[6] : 0, can::Reason::kMalformed);
+    ramp_memory_.valid = false;
+    return;
+  }
+  if (ramp_memory_.valid && ramp_memory_.token == m.token) {
+    if (ramp_memory_.replied) queue(can::encode(config_.node, ramp_memory_.reply));
+    return;
+  }
+  can::Reason r = can::value_error(law::kBetaSpec, m.target);
+  if (r == can::Reason::kOk && session_.open) r = can::Reason::kBusy;
+  if (r == can::Reason::kOk) {
+    law::Gains<kJoints> g = app_.params().gains;
+    g.beta = m.target;
+    r = apply_gains(g, static_cast<float>(m.duration_ms) * 1e-3f, nullptr);
+  }
+  reply_command(kCode, m.token, r);
+}
+
+void CanNode::on_param_read(const can::CanFrame& f) noexcept {
+  can::ParamRead m;
+  can::ParamReply r;
+  if (can::decode(f, m) != can::DecodeStatus::kOk) {
+    ++counters_.malformed;
+    r.index = f.len > 0 ? f.data[0] : 0;
+    r.op = can::ParamOp::kReadInForce;
+    r.result = can::Reason::kMalformed;
+    r.value = std::nanf("");
+    queue(can::encode(config_.node, r));
+    return;
+  }
+  r.index = m.index;
+  r.op = m.source == can::ParamSource::kStaged ? can::ParamOp::kReadStaged : can::ParamOp::kReadInForce;
+  r.value = std::nanf("");
+  const can::ParamInfo info = can::param_info<kJoints>(m.index);
+  if (!info.valid) {
+    r.result = can::Reason::kUnknownIndex;
+  } else if (m.source == can::ParamSource::kStaged && !session_.open) {
+    r.result = can::Reason::kNoSession;
+  } else {
+    CanParamSet set{};
+    set.gains = m.source == can::ParamSource::kStaged ? session_.gains : app_.params().gains;
+    set.link = link_;
+    r.value = *can::param_value<kJoints>(set, m.index);
+    r.result = can::Reason::kOk;
+  }
+  if (m.source == can::ParamSource::kStaged && session_.open) session_.last_ms = now_ms_;
+  queue(can::encode(config_.node, r));
+}
+
+void CanNode::on_param_write(const can::CanFrame& f) noexcept {
+  can::ParamWrite m;
+  can::ParamReply r;
+  if (can::decode(f, m) != can::DecodeStatus::kOk) {
+    ++counters_.malformed;
+    r.index = f.len > 0 ? f.data[0] : 0;
+    r.op = f.len > 1 && f.data[1] == 1 ? can::ParamOp::kWriteStaged : can::ParamOp::kWriteImmediate;
+    r.result = can::Reason::kMalformed;
+    r.value = std::nanf("");
+    queue(can::encode(config_.node, r));
+    return;
+  }
+  r.index = m.index;
+  const bool staged = m.mode == can::WriteMode::kStaged;
+  r.op = staged ? can::ParamOp::kWriteStaged : can::ParamOp::kWriteImmediate;
+  r.value = std::nanf("");
+  const can::ParamInfo info = can::param_info<kJoints>(m.index);
+  CanParamSet set{};
+  set.gains = staged && session_.open ? session_.gains : app_.params().gains;
+  set.link = link_;
+  if (!info.valid) {
+    r.result = can::Reason::kUnknownIndex;
+  } else if (staged) {
+    if (!info.law_gain) {
+      r.result = can::Reason::kMalformed;  // link parameters are not staged
+    } else if (!session_.open) {
+      r.result = can::Reason::kNoSession;
+    } else {
+      session_.last_ms = now_ms_;
+      r.result = can::value_error(*info.spec, m.value);
+      if (r.result == can::Reason::kOk) {
+        *can::param_value<kJoints>(set, m.index) = m.value;
+        session_.gains = set.gains;
+        if (session_.writes < 255u) ++session_.writes;
+      }
+    }
+    r.value = *can::param_value<kJoints>(set, m.index);
+    queue(can::encode(config_.node, r));
+    return;
+  } else if (info.law_gain) {
+    r.result = can::value_error(*info.spec, m.value);
+    if (r.result == can::Reason::kOk && session_.open) r.result = can::Reason::kBusy;
+    if (r.result == can::Reason::kOk) {
+      CanParamSet trial = set;
+      *can::param_value<kJoints>(trial, m.index) = m.value;
+      r.result = apply_gains(trial.gains, link_.beta_ramp_time_s, nullptr);
+    }
+    set.gains = app_.params().gains;
+  } else {
+    CanParamSet trial = set;
+    *can::param_value<kJoints>(trial, m.index) = m.value;
+    r.result = can::value_error(*info.spec, m.value);
+    if (r.result == can::Reason::kOk) {
+      const float rate_Hz = app_.configured() ? app_.params().config.control_rate_Hz : 10000.0f;
+      r.result = can::link_error<kJoints>(trial.link, rate_Hz);
+    }
+    if (r.result == can::Reason::kOk) {
+      link_ = trial.link;
+      apply_link();
+      unsaved_ = true;
+    }
+    set.link = link_;
+  }
+  r.value = *can::param_value<kJoints>(set, m.index);
+  queue(can::encode(config_.node, r));
+}
+
+void CanNode::on_stage(const can::CanFrame& f) noexcept {
+  can::Stage m;
+  can::StageReply r;
+  r.bad_index = can::kNoIndex;
+  if (can::decode(f, m) != can::DecodeStatus::kOk) {
+    ++counters_.malformed;
+    r.op = static_cast<can::StageOp>(f.len > 0 ? f.data[0] : 0);
+    r.result = can::Reason::kMalformed;
+    r.writes = session_.writes;
+    queue(can::encode(config_.node, r));
+    return;
+  }
+  r.op = m.op;
+  switch (m.op) {
+    case can::StageOp::kBegin:
+      if (!app_.configured()) {
+        r.result = can::Reason::kWrongState;
+      } else if (app_.law().commit_pending()) {
+        r.result = can::Reason::kBusy;
+      } else {
+        session_ = {true, app_.params().gains, 0, now_ms_};
+        r.result = can::Reason::kOk;
+      }
+      break;
+    case can::StageOp::kCommit:
+      if (!session_.open) {
+        r.result = can::Reason::kNoSession;
+      } else if (m.writes != session_.writes) {
+        r.result = can::Reason::kSequence;  // a staged write was lost on the way
+        session_.last_ms = now_ms_;
+      } else {
+        const bool beta_changes = !(session_.gains.beta == app_.params().gains.beta);
+        if (same_gains(session_.gains, app_.params().gains)) {
+          r.result = can::Reason::kOk;  // nothing to change: nothing to gate
+        } else {
+          r.result = apply_gains(session_.gains, beta_changes ? link_.beta_ramp_time_s : 0.0f, &r.bad_index);
+        }
+        if (r.result == can::Reason::kOk) {
+          session_.open = false;
+        } else {
+          session_.last_ms = now_ms_;  // stays open, to be corrected or aborted
+        }
+      }
+      break;
+    case can::StageOp::kAbort:
+      r.result = session_.open ? can::Reason::kOk : can::Reason::kNoSession;
+      session_.open = false;
+      break;
+  }
+  r.writes = session_.writes;
+  queue(can::encode(config_.node, r));
+}
+
+void CanNode::on_config(const can::CanFrame& f) noexcept {
+  // The configuration blob's layout is not defined yet (docs/can-protocol.md): BoardInfo announces
+  // length 0, so every begin is out of range (armed first: that refusal holds whatever the blob),
+  // and chunks or a commit without a transfer have no session.
+  can::ConfigReply r;
+  r.next_chunk = 0;
+  r.crc = 0;
+  if (can::type_of(f.id) == static_cast<std::uint8_t>(can::MsgType::kConfigData)) {
+    can::ConfigData d;
+    r.op = can::ConfigOp::kData;
+    r.result = can::decode(f, d) == can::DecodeStatus::kOk ? can::Reason::kNoSession : can::Reason::kMalformed;
+  } else {
+    can::ConfigControl c;
+    if (can::decode(f, c) != can::DecodeStatus::kOk) {
+      r.op = static_cast<can::ConfigOp>(f.len > 0 ? f.data[0] : 0);
+      r.result = can::Reason::kMalformed;
+    } else {
+      r.op = c.op;
+      if (c.op == can::ConfigOp::kBegin) {
+        r.result = app_.state() == State::kArmed ? can::Reason::kArmed : can::Reason::kOutOfRange;
+      } else {
+        r.result = can::Reason::kNoSession;
+      }
+    }
+  }
+  if (r.result == can::Reason::kMalformed) ++counters_.malformed;
+  queue(can::encode(config_.node, r));
+}
+
+void CanNode::send_version() noexcept {
+  can::Version v;
+  if (config_.firmware != nullptr) {
+    std::uint8_t parts[3];
+    parse_version(config_.firmware->version, parts);
+    v.major = parts[0];
+    v.minor = parts[1];
+    v.patch = parts[2];
+    v.build_id = can::build_id_from_hex(config_.firmware->git);
+  }
+  queue(can::encode(config_.node, v));
+  can::BoardInfo b;
+  b.joints = static_cast<std::uint8_t>(kJoints);
+  b.param_count = static_cast<std::uint8_t>(can::param_count<kJoints>());
+  b.config_length = 0;  // no configuration blob layout yet
+  b.param_table_crc = can::param_table_crc<kJoints>();
+  queue(can::encode(config_.node, b));
+}
+
+void CanNode::send_heartbeat(std::uint32_t now_ms) noexcept {
+  can::Heartbeat h;
+  h.state = wire_state(app_.state());
+  const float timeout_s = link_.host_timeout_s;
+  const std::uint32_t present_ms =
+      timeout_s > 0.0f ? static_cast<std::uint32_t>(timeout_s * 1000.0f + 0.5f) : config_.host_present_ms;
+  std::uint8_t flags = 0;
+  if (host_heard_ && now_ms - host_last_ms_ < present_ms) flags |= can::kFlagHostPresent;
+  if (session_.open) flags |= can::kFlagStagingOpen;
+  if (unsaved_) flags |= can::kFlagUnsaved;
+  if (link_.telemetry_rate_Hz > 0.0f) flags |= can::kFlagTelemetryOn;
+  if (app_.law().beta_ramping()) flags |= can::kFlagBetaRamping;
+  h.flags = flags;
+  h.faults = static_cast<std::uint16_t>(app_.faults() & 0xFFFFu);
+  h.uptime_ms = now_ms;
+  queue(can::encode(config_.node, h));
+}
+
+void CanNode::apply_link() noexcept {
+  app_.set_host_timeout(link_.host_timeout_s);
+  const float rate_Hz = app_.configured() ? app_.params().config.control_rate_Hz : 10000.0f;
+  std::uint32_t steps = 0;
+  if (link_.telemetry_rate_Hz > 0.0f) {
+    const float n = rate_Hz / link_.telemetry_rate_Hz + 0.5f;
+    steps = n < 1.0f ? 1u : static_cast<std::uint32_t>(n);
+  }
+  steps_per_sample_.store(steps, std::memory_order_relaxed);
+}
+
+void CanNode::send_telemetry() noexcept {
+  if (!tap_full_.load(std::memory_order_acquire)) return;
+  const std::uint32_t frames = can::telemetry_frames_per_sample(kJoints);
+  if (tx_.free_slots() >= frames + kReplyReserve) {
+    const auto burst = can::telemetry_burst<kJoints>(tap_record_, tap_record_seq_, tap_record_step_time_us_,
+                                                      tap_record_overruns_);
+    for (const can::CanFrame& f : can::encode(config_.node, burst)) queue(f);
+  } else {
+    ++counters_.telemetry_dropped;  // the sequence counter shows the gap to the receiver
+  }
+  tap_full_.store(false, std::memory_order_release);
+  counters_.telemetry_samples = tap_samples_.load(std::memory_order_relaxed);
+  counters_.telemetry_dropped += tap_busy_.exchange(0u, std::memory_order_relaxed);
+}
+
+// ---- interrupt ---------------------------------------------------------------------------------
+
+void CanNode::on_step(const BoardOutputs& out, float step_time_us, bool overrun) noexcept {
+  const std::uint32_t every = steps_per_sample_.load(std::memory_order_relaxed);
+  if (every == 0u) {
+    tap_count_ = 0;
+    return;
+  }
+  if (step_time_us > tap_step_time_us_) tap_step_time_us_ = step_time_us;
+  if (overrun) ++tap_overruns_;
+  if (++tap_count_ < every) return;
+  tap_count_ = 0;
+  const std::uint8_t seq = tap_seq_++;  // every sample taken has its number, sent or not
+  tap_samples_.store(tap_samples_.load(std::memory_order_relaxed) + 1u, std::memory_order_relaxed);
+  if (tap_full_.load(std::memory_order_acquire)) {
+    tap_busy_.store(tap_busy_.load(std::memory_order_relaxed) + 1u, std::memory_order_relaxed);
+  } else {
+    tap_record_ = out.telemetry;
+    tap_record_seq_ = seq;
+    tap_record_step_time_us_ = tap_step_time_us_;
+    tap_record_overruns_ = static_cast<std::uint8_t>(tap_overruns_ > 255u ? 255u : tap_overruns_);
+    tap_full_.store(true, std::memory_order_release);
+  }
+  tap_step_time_us_ = 0.0f;
+  tap_overruns_ = 0;
+}
+
+}  // namespace comanip::app

@@ -1,0 +1,170 @@
+#pragma once
+// The board's end of the CAN protocol (docs/can-protocol.md): requests from the host in, replies,
+// heartbeats and telemetry out, acting on the application (JointController). The same code runs
+// on the board (bxCAN glue in board/) and in the simulator (sim_host/bus/).
+//
+//   main loop:  receive(frame, now_ms) for every frame the filters let through,
+//               service(now_ms) every pass (heartbeat, command replies, telemetry, timeouts),
+//               pop_tx(frame) until false, handing the frames to the transmit mailboxes;
+//   interrupt:  on_step(outputs, step_time_us, overrun) after each control step (telemetry
+//               decimation: one copy every N steps into a one-slot handoff; constant time).
+//
+// What it guarantees (the protocol's safety rules):
+//   - every parameter write is validated before anything changes: the value alone (finite, in
+//     range), then the whole set it would make (law::validate), then the passivity gate on that
+//     whole set; a refusal leaves the set in force as it was and says why (Reason);
+//   - a staged gain set is applied whole at commit, or not at all;
+//   - β written over CAN is ramped over the link's beta_ramp_time (default 2 s; RampBeta gives
+//     its own, 0 a step), inside the law's step (law::ComanipLaw), never stepped by surprise;
+//   - host silence while armed → the supervisor's host_silent fault and the safe state
+//     (JointController; the node calls host_alive() for every well-formed host frame and keeps the
+//     timeout the link's host_timeout parameter says);
+//   - a repeated Command or RampBeta with the token of the last one gets the same reply and is
+//     not acted on twice (a host may retry after a lost reply).
+// Not yet: the configuration blob (its layout is not defined; BoardInfo announces length 0 and
+// every ConfigControl begin is refused with out_of_range), flash storage on the real board
+// (save goes to the ParamStore the board or simulator gives; none → refused with `flash`).
+#include <cstdint>
+
+#include "firmware/app/firmware_info.hpp"
+#include "firmware/app/frame_queue.hpp"
+#include "firmware/app/joint_controller.hpp"
+#include "firmware/can/can_messages.hpp"
+#include "firmware/can/can_params.hpp"
+
+namespace comanip::app {
+
+using CanParamSet = can::ParamSet<kJoints>;
+
+// The passivity gate as the node asks it: true if the whole set is passive. On the host it is
+// firmware/passivity's check over the workspace; a board without it passes nullptr, and then
+// every change of the law's gains is refused with not_passive (never applied unchecked).
+struct PassivityGate {
+  bool (*passive)(void* context, const law::RcmParams& set) = nullptr;
+  void* context = nullptr;
+};
+
+// Where `save` puts the parameters in force (the board: two flash sectors A/B with a CRC; the
+// simulator: memory). kOk, or kFlash with nothing half-written in force.
+struct ParamStore {
+  can::Reason (*save)(void* context, const CanParamSet& set) = nullptr;
+  void* context = nullptr;
+};
+
+struct CanNodeConfig {
+  std::uint8_t node = 1;                           // 1..31
+  const FirmwareInfo* firmware = nullptr;          // version and build id for `Version`
+  PassivityGate gate{};
+  ParamStore store{};
+  can::LinkParams link{};                          // the link's parameters at boot
+  std::uint32_t staged_session_timeout_ms = 10000; // a staged set left open this long is aborted
+  std::uint32_t host_present_ms = 1000;            // `host present` flag without a host timeout
+};
+
+// Counters for diagnostics (the board prints them; tests read them).
+struct CanNodeCounters {
+  std::uint32_t received = 0;          // frames for this node or broadcast
+  std::uint32_t malformed = 0;         // wrong length or field
+  std::uint32_t tx_dropped = 0;        // frames the transmit queue had no room for
+  std::uint32_t telemetry_samples = 0; // samples taken by the interrupt
+  std::uint32_t telemetry_dropped = 0; // samples not sent (handoff busy or queue full)
+};
+
+class CanNode {
+ public:
+  CanNode(JointController& app, const CanNodeConfig& config) noexcept;
+  CanNode(const CanNode&) = delete;
+  CanNode& operator=(const CanNode&) = delete;
+
+  // ---- main loop -----------------------------------------------------------------------------
+  void receive(const can::CanFrame& frame, std::uint32_t now_ms) noexcept;
+  void service(std::uint32_t now_ms) noexcept;
+  bool pop_tx(can::CanFrame& out) noexcept { return tx_.pop(out); }
+
+  // ---- interrupt -------------------------------------------------------------------------------
+  void on_step(const BoardOutputs& out, float step_time_us, bool overrun) noexcept;
+
+  std::uint8_t node() const noexcept { return config_.node; }
+  const can::LinkParams& link() const noexcept { return link_; }
+  const CanNodeCounters& counters() const noexcept { return counters_; }
+  bool staged_open() const noexcept { return session_.open; }
+
+ private:
+  struct Session {
+    bool open = false;
+    law::Gains<kJoints> gains{};
+    std::uint8_t writes = 0;
+    std::uint32_t last_ms = 0;
+  };
+  // The last token-carrying request and its reply, for retries.
+  struct TokenMemory {
+    bool valid = false;
+    std::uint8_t code = 0;
+    std::uint8_t token = 0;
+    bool replied = false;
+    can::CommandReply reply{};
+  };
+  // A command handed to the application, waiting for its step's outcome.
+  struct InFlight {
+    bool active = false;
+    std::uint32_t sequence = 0;
+    std::uint8_t code = 0;
+    std::uint8_t token = 0;
+  };
+
+  void on_command(const can::CanFrame& f) noexcept;
+  void on_ramp(const can::CanFrame& f) noexcept;
+  void on_param_read(const can::CanFrame& f) noexcept;
+  void on_param_write(const can::CanFrame& f) noexcept;
+  void on_stage(const can::CanFrame& f) noexcept;
+  void on_config(const can::CanFrame& f) noexcept;
+  void send_version() noexcept;
+  void send_heartbeat(std::uint32_t now_ms) noexcept;
+  void send_telemetry() noexcept;
+  void finish_command() noexcept;
+  void reply_command(std::uint8_t code, std::uint8_t token, can::Reason result) noexcept;
+
+  // The law's gains → a full set in force, validated and gated; kOk once handed to the application.
+  can::Reason apply_gains(const law::Gains<kJoints>& gains, float beta_ramp_s, std::uint8_t* bad_index) noexcept;
+  void apply_link() noexcept;
+  void queue(const can::CanFrame& f) noexcept;
+
+  JointController& app_;
+  CanNodeConfig config_;
+  can::LinkParams link_;
+  Session session_{};
+  TokenMemory command_memory_{};
+  TokenMemory ramp_memory_{};
+  InFlight in_flight_{};
+  bool disarm_waiting_ = false;  // a disarm that arrived while another command was in flight
+  std::uint8_t disarm_token_ = 0;
+  bool host_heard_ = false;
+  std::uint32_t host_last_ms_ = 0;
+  std::uint32_t now_ms_ = 0;
+  bool started_ = false;
+  std::uint32_t next_heartbeat_ms_ = 0;
+  bool unsaved_ = false;
+  law::RcmParams candidate_{};  // a member: a parameter set is about 1 KB (the main stack's budget)
+  CanNodeCounters counters_{};
+  FrameQueue<64> tx_{};
+
+  // Interrupt → main loop: the telemetry handoff (one slot; the interrupt writes it while
+  // `tap_full_` is false, the main loop reads it while true).
+  std::atomic<std::uint32_t> steps_per_sample_{0};  // 0: telemetry off
+  std::uint32_t tap_count_ = 0;
+  std::uint8_t tap_seq_ = 0;
+  float tap_step_time_us_ = 0.0f;
+  std::uint32_t tap_overruns_ = 0;
+  law::Telemetry<kJoints> tap_record_{};
+  std::uint8_t tap_record_seq_ = 0;
+  float tap_record_step_time_us_ = 0.0f;
+  std::uint8_t tap_record_overruns_ = 0;
+  std::atomic<bool> tap_full_{false};
+  std::atomic<std::uint32_t> tap_samples_{0};
+  std::atomic<std::uint32_t> tap_busy_{0};
+};
+
+// CommandResult (the application's) → Reason (the wire's).
+can::Reason reason_of(CommandResult r) noexcept;
+
+}  // namespace comanip::app
