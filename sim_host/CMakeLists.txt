@@ -33,7 +33,7 @@ comanip_warnings(comanip_runner)
 comanip_sim_fast(comanip_runner)
 
 add_executable(comanip-sim app/comanip_sim.cpp)
-target_link_libraries(comanip-sim PRIVATE comanip_runner CLI11::CLI11)
+target_link_libraries(comanip-sim PRIVATE comanip_runner comanip_sim_bus CLI11::CLI11)
 comanip_warnings(comanip-sim)
 
 # The real-time factor benchmark (docs/simulation.md). Not a test: run it by hand.

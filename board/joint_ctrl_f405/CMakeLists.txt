@@ -17,7 +17,7 @@ set(COMANIP_F405_STACK_BUDGET 4096 CACHE STRING "Worst-case stack budget of the 
 set(build_id_header ${CMAKE_CURRENT_BINARY_DIR}/generated/comanip_build_id.h)
 add_custom_target(${image}_build_id
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${build_id_header}
-          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/build_id.cmake
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake
   BYPRODUCTS ${build_id_header}
   COMMENT "${image}: build id"
   VERBATIM)

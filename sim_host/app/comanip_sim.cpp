@@ -2,10 +2,14 @@
 //   comanip-sim run SCENARIO.toml [--out DIR]       one experiment: CSV, summary (JSON + table), plots
 //   comanip-sim sweep SCENARIO.toml --stiffness … --beta … --kp …   a grid on all cores, one table
 //   comanip-sim check SCENARIO.toml                 load and gate only: what is wrong, or the verdict
+//   comanip-sim serve SCENARIO.toml [--boards N] [--port P] [--realtime]   boards on a CAN bus, for
+//                                                   comanip-can (socketcand on TCP loopback)
 // Exit codes: sim_host/app/exit_codes.hpp.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +18,7 @@
 #include "sim_host/app/exit_codes.hpp"
 #include "sim_host/app/progress_bar.hpp"
 #include "sim_host/app/sweep.hpp"
+#include "sim_host/bus/bus_simulation.hpp"
 #include "sim_host/runner/passivity_gate.hpp"
 #include "sim_host/runner/plots.hpp"
 #include "sim_host/runner/scenario_run.hpp"
@@ -182,6 +187,49 @@ int sweep_command(const Common& c, const SweepGrid& grid, int threads) {
   return unstable ? exit_code::kUnstable : exit_code::kOk;
 }
 
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+
+int serve_command(const Common& c, const BusOptions& options, const std::string& port_file) {
+  Scenario s;
+  if (!load(c, s)) return exit_code::kBadInput;
+  const PassivityVerdict verdict = passivity_verdict(s);
+  if (!verdict.passive && !c.allow_non_passive) {
+    print_gate_refusal(verdict);
+    return exit_code::kNotPassive;
+  }
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGPIPE, SIG_IGN);  // a client gone mid-write is the server's to handle, not fatal
+  bool port_file_failed = false;
+  const BusReport r = run_bus(s, options, g_stop, [&](const std::string& address) {
+    std::printf("comanip-sim serve: %d board(s), nodes 1..%d, scenario %s; socketcand on %s, bus %s%s\n",
+                options.boards, options.boards, s.name.c_str(), address.c_str(), options.bus.c_str(),
+                options.realtime ? ", paced to the wall clock" : ", as fast as the host runs");
+    std::printf("  try: comanip-can --socketcand %s --bus %s --node 1 status\n", address.c_str(), options.bus.c_str());
+    std::fflush(stdout);
+    if (!port_file.empty()) {
+      std::ofstream f(port_file);
+      f << address.substr(address.rfind(':') + 1) << "\n";
+      port_file_failed = !f;
+    }
+  });
+  if (!r.error.empty()) {
+    std::fprintf(stderr, "comanip-sim serve: %s\n", r.error.c_str());
+    return r.exit_code;
+  }
+  std::printf("comanip-sim serve: stopped at t = %.3f s; frames from the host %llu, to the host %llu, dropped %llu",
+              r.simulated_s, static_cast<unsigned long long>(r.frames_from_host),
+              static_cast<unsigned long long>(r.frames_to_host), static_cast<unsigned long long>(r.frames_dropped));
+  if (options.realtime) std::printf(", worst lag behind the wall clock %.3f s", r.worst_lag_s);
+  std::printf("\n");
+  if (port_file_failed) {
+    std::fprintf(stderr, "comanip-sim serve: cannot write %s\n", port_file.c_str());
+    return exit_code::kOutputError;
+  }
+  return r.exit_code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -222,6 +270,22 @@ int main(int argc, char** argv) {
   sweep->add_option("-j,--jobs", threads, "threads (default: all cores)")->check(CLI::Range(1, 1024));
   CLI::App* check = app.add_subcommand("check", "load a scenario and ask the passivity gate, without running it");
   add_common(check);
+  BusOptions bus;
+  std::string port_file;
+  CLI::App* serve = app.add_subcommand(
+      "serve", "simulated boards on a CAN bus, served over socketcand (TCP) for comanip-can; the boards come up to "
+               "idle and wait for the host (the scenario's beta schedule is not applied)");
+  add_common(serve);
+  serve->add_option("--boards", bus.boards, "boards on the bus, nodes 1..N")->check(CLI::Range(1, 31))->capture_default_str();
+  serve->add_option("--host", bus.host, "address to listen on")->capture_default_str();
+  serve->add_option("--port", bus.port, "TCP port (0: any free port, printed)")->capture_default_str();
+  serve->add_option("--port-file", port_file, "write the chosen port to this file once listening");
+  serve->add_option("--bus", bus.bus, "the bus name clients open")->capture_default_str();
+  serve->add_option("--iface", bus.iface, "also attach to this SocketCAN interface (e.g. vcan0), where the kernel has AF_CAN");
+  serve->add_flag("--realtime", bus.realtime, "pace simulated time to the wall clock (interactive use)");
+  serve->add_option("--duration", bus.duration_s, "simulated seconds to run (0: until Ctrl-C)")
+      ->check(CLI::Range(0.0, 1e7))
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -231,5 +295,6 @@ int main(int argc, char** argv) {
   }
   if (*run) return run_command(c, plots, plot_joint);
   if (*sweep) return sweep_command(c, grid, threads);
+  if (*serve) return serve_command(c, bus, port_file);
   return check_command(c);
 }

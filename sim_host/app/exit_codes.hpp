@@ -7,4 +7,5 @@ inline constexpr int kBadInput = 2;     // the scenario file or the command line
 inline constexpr int kNotPassive = 3;   // the passivity gate refused the gains (see --allow-non-passive)
 inline constexpr int kOutputError = 4;  // an output could not be written, or gnuplot failed
 inline constexpr int kBoardFault = 5;   // ran, but the board's supervisor latched a fault (safe state)
+inline constexpr int kBusUnavailable = 6;  // serve: cannot listen on the address, or no such CAN interface
 }  // namespace comanip::sim::exit_code

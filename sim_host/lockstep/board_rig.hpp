@@ -33,6 +33,7 @@ class BoardRig {
 
   app::JointController& app() { return app_; }
   RcmPlant& plant() { return plant_; }
+  const RcmPlant& plant() const { return plant_; }
   const app::BoardOutputs& last() const { return last_; }
   const std::array<float, 4>& applied_duty() const { return applied_duty_; }
   double period_s() const { return period_s_; }

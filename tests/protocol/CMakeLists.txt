@@ -1,1 +1,20 @@
-# Protocol tests: comanip-can and independent clients against the simulated board (label protocol).
+# Protocol tests (label protocol): comanip-can and an independent client against simulated boards
+# on a bus (comanip-sim serve: socketcand on TCP loopback, paced to the wall clock). The loop's
+# behaviour is still checked in simulated time; the timeouts are generous for a loaded machine.
+set(serve_scenario ${PROJECT_SOURCE_DIR}/scenarios/bench_serve.toml)
+
+# comanip-can end to end: two boards, status, arm, a refused gain set, a staged set, a beta ramp and
+# the telemetry settling at the new scaling, host silence into the safe state.
+add_test(NAME protocol_comanip_can_end_to_end
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_board_e2e.sh $<TARGET_FILE:comanip-sim>
+                 $<TARGET_FILE:comanip-can> ${serve_scenario} ${CMAKE_CURRENT_BINARY_DIR}/e2e)
+
+# python-can (socketcand) + canmatrix with the committed DBC only: Version, a read, a ramp, the
+# telemetry's beta. Skipped (77) without Debian's python3-can / python3-canmatrix.
+add_test(NAME protocol_python_can_dbc_client
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/with_sim_board.sh $<TARGET_FILE:comanip-sim> ${serve_scenario}
+                 ${CMAKE_CURRENT_BINARY_DIR}/python ${COMANIP_DEBIAN_PYTHON}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/python_dbc_client.py ${PROJECT_SOURCE_DIR}/host_tools/can/comanip.dbc)
+set_tests_properties(protocol_comanip_can_end_to_end protocol_python_can_dbc_client PROPERTIES
+                     LABELS protocol TIMEOUT 300 SKIP_RETURN_CODE 77)
+# Each starts its own simulated board on its own port: they may run in parallel.

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# End to end: comanip-can against simulated boards on a bus (comanip-sim serve, socketcand on TCP
+# loopback, paced to the wall clock), through the tool's commands and exit codes as a user runs
+# them. What is checked, with the number it is checked against:
+#   - two boards on one bus answer as nodes 1 and 2; node 3 is absent (exit 4);
+#   - arm; a gain set the passivity gate refuses is refused with its reason (exit 6) and the old
+#     value is still in force; a set of two gains together is applied whole;
+#   - beta ramped to 0.5 over 1 s; a recorded second of telemetry later shows tau_e = beta tau_s on
+#     the insertion within 5 % (eq. 7 in steady state: tau_e = beta G tau_s, G(0) = 1), beta = 0.5,
+#     and no sample lost;
+#   - the host goes silent (no tool running) longer than host_timeout (0.5 s): the armed board is
+#     in the safe state with host_silent latched; node 2, never armed, is not.
+# Timeouts are generous (a loaded CI machine); the loop itself runs in simulated time.
+#   usage: sim_board_e2e.sh COMANIP_SIM COMANIP_CAN SCENARIO WORKDIR
+set -euo pipefail
+sim=$1 tool=$2 scenario=$3 work=$4
+mkdir -p "$work"
+port_file=$work/port
+rm -f "$port_file"
+
+"$sim" serve "$scenario" --boards 2 --port 0 --port-file "$port_file" --realtime --duration 120 \
+  >"$work/serve.log" 2>&1 &
+sim_pid=$!
+trap 'kill $sim_pid 2>/dev/null || true; wait $sim_pid 2>/dev/null || true' EXIT
+for _ in $(seq 100); do [[ -s $port_file ]] && break; sleep 0.1; done
+[[ -s $port_file ]] || { echo "FAIL: comanip-sim serve did not start"; cat "$work/serve.log"; exit 1; }
+address=127.0.0.1:$(cat "$port_file")
+can() { "$tool" --socketcand "$address" --bus can0 --timeout 300ms "$@"; }
+fail() { echo "FAIL: $*"; exit 1; }
+expect_rc() {  # expect_rc CODE command...
+  local want=$1; shift
+  set +e; out=$("$@" 2>&1); rc=$?; set -e
+  echo "\$ comanip-can ${*:2}  -> exit $rc"; echo "$out" | sed 's/^/    /'
+  [[ $rc == "$want" ]] || fail "expected exit $want, got $rc"
+}
+
+# Both boards come up to idle by themselves; a third node is absent.
+sleep 1
+expect_rc 0 can --node 1 status
+grep -q "state     idle" <<<"$out" || fail "node 1 not idle"
+expect_rc 0 can --node 2 status
+expect_rc 4 can --node 3 status
+
+# Arm node 1; from here on each command follows the previous one within the host timeout.
+expect_rc 0 can --node 1 arm
+expect_rc 6 can --node 1 set kp[0]=0.9
+grep -q "not_passive" <<<"$out" || fail "the refusal does not say not_passive"
+expect_rc 0 can --node 1 get kp[0]
+grep -q "kp\[0\] = 0.5$" <<<"$out" || fail "the refused write changed kp[0]"
+expect_rc 0 can --node 1 set kp[0]=0.6 kp[2]=0.6
+expect_rc 0 can --node 1 ramp beta 0.5 --over 1s
+# The ramp (1 s) and the loop's settling (about 1.5 s, docs/simulation.md); the recording itself
+# keeps the host heartbeat going.
+expect_rc 0 can --node 1 record "$work/settle.csv" --duration 2500ms --rate 50
+expect_rc 0 can --node 1 record "$work/telemetry.csv" --duration 1s --rate 100
+/usr/bin/env awk -F, '
+  NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+  { n++; b += $col["beta"]; s += $col["tau_s3_N"]; e += $col["tau_e3_N"] }
+  END {
+    if (n < 90) { print "FAIL: only " n " samples"; exit 1 }
+    ratio = e / s
+    printf "recorded %d samples: mean beta %.4f, insertion tau_e/tau_s = %.4f / %.4f = %.4f\n", n, b / n, e / n, s / n, ratio
+    if (b / n < 0.4999 || b / n > 0.5001) { print "FAIL: beta is not 0.5"; exit 1 }
+    if (ratio < 0.475 || ratio > 0.525) { print "FAIL: tau_e/tau_s is not beta = 0.5 within 5 %"; exit 1 }
+  }' "$work/telemetry.csv"
+
+# Host silence: nothing sends for 1.5 s (host_timeout 0.5 s).
+sleep 1.5
+expect_rc 0 can --node 1 status
+grep -q "state     fault" <<<"$out" || fail "node 1 is not in the safe state after host silence"
+grep -q "host_silent" <<<"$out" || fail "host_silent is not latched"
+expect_rc 0 can --node 2 status
+grep -q "state     idle" <<<"$out" || fail "node 2 (never armed) should still be idle"
+echo "PASS"
