@@ -166,7 +166,7 @@ void CanNode::reply_command(std::uint8_t code, std::uint8_t token, can::Reason r
   r.result = result;
   r.state = wire_state(app_.state());
   TokenMemory& mem = code == static_cast<std::uint8_t>(can::CommandCode::kRampBeta) ? ramp_memory_ : command_memory_;
-  mem = {true, code, token, true, r};
+  mem = {true, code, token, true, r, now_ms_};
   queue(can::encode(config_.node, r));
 }
 
@@ -184,7 +184,7 @@ void CanNode::on_command(const can::CanFrame& f) noexcept {
   }
   const auto code = static_cast<std::uint8_t>(m.code);
   // A retry of the last command: the same reply, not a second action.
-  if (command_memory_.valid && command_memory_.code == code && command_memory_.token == m.token) {
+  if (is_retry(command_memory_, code, m.token)) {
     if (command_memory_.replied) queue(can::encode(config_.node, command_memory_.reply));
     return;
   }
@@ -217,7 +217,7 @@ void CanNode::on_command(const can::CanFrame& f) noexcept {
     if (c == Command::kDisarm) {
       disarm_waiting_ = true;
       disarm_token_ = m.token;
-      command_memory_ = {true, code, m.token, false, {}};
+      command_memory_ = {true, code, m.token, false, {}, now_ms_};
     } else {
       reply_command(code, m.token, can::Reason::kBusy);
     }
@@ -228,14 +228,14 @@ void CanNode::on_command(const can::CanFrame& f) noexcept {
     if (c == Command::kDisarm) {
       disarm_waiting_ = true;
       disarm_token_ = m.token;
-      command_memory_ = {true, code, m.token, false, {}};
+      command_memory_ = {true, code, m.token, false, {}, now_ms_};
     } else {
       reply_command(code, m.token, can::Reason::kBusy);
     }
     return;
   }
   in_flight_ = {true, seq, code, m.token};
-  command_memory_ = {true, code, m.token, false, {}};
+  command_memory_ = {true, code, m.token, false, {}, now_ms_};
 }
 
 void CanNode::finish_command() noexcept {
@@ -284,7 +284,7 @@ void CanNode::on_ramp(const can::CanFrame& f) noexcept {
     ramp_memory_.valid = false;
     return;
   }
-  if (ramp_memory_.valid && ramp_memory_.token == m.token) {
+  if (is_retry(ramp_memory_, kCode, m.token)) {
     if (ramp_memory_.replied) queue(can::encode(config_.node, ramp_memory_.reply));
     return;
   }

@@ -96,14 +96,21 @@ class CanNode {
     std::uint8_t writes = 0;
     std::uint32_t last_ms = 0;
   };
-  // The last token-carrying request and its reply, for retries.
+  // The last token-carrying request and its reply, for retries. It is forgotten after
+  // kTokenMemory_ms: a host retries within its reply timeout (100 ms × a few), and a new session
+  // whose first token happens to equal an old one must not be taken for a retry.
   struct TokenMemory {
     bool valid = false;
     std::uint8_t code = 0;
     std::uint8_t token = 0;
     bool replied = false;
     can::CommandReply reply{};
+    std::uint32_t at_ms = 0;
   };
+  static constexpr std::uint32_t kTokenMemory_ms = 1000;
+  bool is_retry(const TokenMemory& m, std::uint8_t code, std::uint8_t token) const noexcept {
+    return m.valid && m.code == code && m.token == token && now_ms_ - m.at_ms < kTokenMemory_ms;
+  }
   // A command handed to the application, waiting for its step's outcome.
   struct InFlight {
     bool active = false;

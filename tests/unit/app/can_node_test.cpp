@@ -301,6 +301,29 @@ TEST(CanNode, CommandsAreAnsweredAfterTheStepAndARetriedTokenIsNotActedTwice) {
   EXPECT_EQ(b.command(can::CommandCode::kSave, 8).result, Reason::kFlash);
 }
 
+// The token memory lasts 1 s (docs/can-protocol.md "Replies"): a repeat within it is a retry, the
+// same token later is a new command.
+TEST(CanNode, ATokenIsARetryForOneSecondOnly) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  ASSERT_EQ(b.command(can::CommandCode::kTare, 9).result, Reason::kOk);
+  const std::uint32_t seq = b.rig.app->reply().sequence;
+  for (int i = 0; i < 9000 && b.rig.last.state != State::kIdle; ++i) {  // the tare's 0.2 s
+    b.rig.app->service();
+    b.host(can::encode(kNode, can::HostHeartbeat{0}));
+    b.step();
+  }
+  ASSERT_EQ(b.rig.last.state, State::kIdle);
+  b.host(can::encode(kNode, can::Command{can::CommandCode::kTare, 9}));  // 0.2 s later: a retry
+  b.steps(3);
+  EXPECT_EQ(b.rig.app->reply().sequence, seq);
+  b.steps(10000);                                                       // 1 s later: a new tare
+  b.host(can::encode(kNode, can::Command{can::CommandCode::kTare, 9}));
+  b.steps(3);
+  EXPECT_NE(b.rig.app->reply().sequence, seq);
+  EXPECT_EQ(b.rig.last.state, State::kTare);
+}
+
 TEST(CanNode, SaveHandsTheSetInForceToTheStore) {
   Bench b;
   static std::vector<CanParamSet>* saved = nullptr;
