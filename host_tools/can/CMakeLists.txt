@@ -1,6 +1,6 @@
-# The CAN protocol's host side. So far: comanip-can-dbc, which generates the DBC and the docs'
-# parameter table from the codec (firmware/can/), and the tests that keep the committed copies in
-# sync with it. The comanip-can tool itself is still to come (issue 6 item 3).
+# The CAN protocol's host side: comanip-can-dbc, which generates the DBC and the docs' parameter
+# table from the codec (firmware/can/), and the tests that keep the committed copies in sync with
+# it; the transports (transport/) and the comanip-can tool (tool/).
 add_library(comanip_can_dbc_spec STATIC dbc_spec.cpp)
 target_link_libraries(comanip_can_dbc_spec PUBLIC comanip_firmware)
 comanip_warnings(comanip_can_dbc_spec)
