@@ -19,6 +19,18 @@
 
 namespace comanip::drivers::stm32f4 {
 
+namespace can {
+// CAN_ESR (RM0090 §32.9.2 "CAN error status register"; positions checked against ST's CMSIS
+// stm32f4xx device headers: EWGF 0, EPVF 1, BOFF 2, LEC 6:4, TEC 23:16, REC 31:24). Here rather
+// than in registers/can.hpp (another owner's file at the time); to move there.
+inline constexpr std::uint32_t kEsrEwgf = bit(0);
+inline constexpr std::uint32_t kEsrEpvf = bit(1);
+inline constexpr std::uint32_t kEsrBoff = bit(2);
+inline constexpr unsigned kEsrLecPos = 4, kEsrLecWidth = 3;
+inline constexpr unsigned kEsrTecPos = 16, kEsrTecWidth = 8;
+inline constexpr unsigned kEsrRecPos = 24, kEsrRecWidth = 8;
+}  // namespace can
+
 struct CanBitTiming {
   bool ok = false;
   std::uint32_t prescaler = 0;      // BRP + 1
@@ -124,5 +136,45 @@ CanTxResult can_transmit(CanRegs& can, const CanFrame& f);
 // Reads and releases the oldest frame of FIFO 0; never waits.
 DriverError can_receive_fifo0(CanRegs& can, CanFrame& out);
 inline void can_enable_rx_interrupt(CanRegs& can) { set_bits(can.IER, can::kIerFmpie0); }
+// Frames waiting in FIFO 0 (FMP0: 0..3).
+inline std::uint32_t can_fifo0_pending(const CanRegs& can) { return (can.RF0R >> can::kFmpPos) & 3u; }
+// Empty transmit mailboxes (TME0..2): how many frames can_transmit takes now without refusing.
+inline std::uint32_t can_free_tx_mailboxes(const CanRegs& can) {
+  const std::uint32_t tsr = can.TSR;
+  return ((tsr & can::tme(0)) != 0u ? 1u : 0u) + ((tsr & can::tme(1)) != 0u ? 1u : 0u) +
+         ((tsr & can::tme(2)) != 0u ? 1u : 0u);
+}
+
+// The error state of the node (CAN_ESR): error counters and the ISO 11898-1 states. With ABOM
+// (can_init sets it) the controller leaves bus-off by itself after 128 × 11 recessive bits; while
+// error passive it keeps retransmitting (NART = 0), so the mailboxes stay occupied.
+enum class CanBusState : std::uint8_t { kActive = 0, kWarning = 1, kPassive = 2, kBusOff = 3 };
+struct CanErrorStatus {
+  CanBusState state = CanBusState::kActive;
+  std::uint8_t tec = 0;  // transmit error counter
+  std::uint8_t rec = 0;  // receive error counter
+  std::uint8_t lec = 0;  // last error code (0 none, 1 stuff, 2 form, 3 ack, 4 bit recessive, 5 bit dominant, 6 CRC, 7 set by software)
+};
+constexpr CanErrorStatus can_error_status_from(std::uint32_t esr) {
+  CanErrorStatus s{};
+  s.state = (esr & can::kEsrBoff) != 0u   ? CanBusState::kBusOff
+            : (esr & can::kEsrEpvf) != 0u ? CanBusState::kPassive
+            : (esr & can::kEsrEwgf) != 0u ? CanBusState::kWarning
+                                          : CanBusState::kActive;
+  s.tec = static_cast<std::uint8_t>((esr >> can::kEsrTecPos) & 0xFFu);
+  s.rec = static_cast<std::uint8_t>((esr >> can::kEsrRecPos) & 0xFFu);
+  s.lec = static_cast<std::uint8_t>((esr >> can::kEsrLecPos) & 7u);
+  return s;
+}
+inline CanErrorStatus can_error_status(const CanRegs& can) { return can_error_status_from(can.ESR); }
+constexpr const char* to_string(CanBusState s) {
+  switch (s) {
+    case CanBusState::kActive: return "error active";
+    case CanBusState::kWarning: return "error warning";
+    case CanBusState::kPassive: return "error passive";
+    case CanBusState::kBusOff: return "bus-off";
+  }
+  return "unknown";
+}
 
 }  // namespace comanip::drivers::stm32f4

@@ -16,6 +16,14 @@ void clear_stale_flags(FlashRegs& f) {
 
 }  // namespace
 
+void flash_reset_caches(FlashRegs& f) {
+  const std::uint32_t enabled = f.ACR & (flash::kAcrIcEn | flash::kAcrDcEn);
+  clear_bits(f.ACR, flash::kAcrIcEn | flash::kAcrDcEn);
+  set_bits(f.ACR, flash::kAcrIcRst | flash::kAcrDcRst);
+  clear_bits(f.ACR, flash::kAcrIcRst | flash::kAcrDcRst);
+  set_bits(f.ACR, enabled);
+}
+
 DriverError flash_unlock(FlashRegs& f) {
   if ((f.CR & flash::kCrLock) == 0u) return DriverError::kOk;
   f.KEYR = flash::kKey1;

@@ -38,6 +38,20 @@ DriverError flash_erase_parameter_sector(FlashRegs& f, std::uint32_t sector, std
 DriverError flash_program_words(FlashRegs& f, const FlashWindow& w, std::uint32_t address, const std::uint32_t* words,
                                 std::size_t count, std::uint32_t polls = kFlashProgramPolls);
 
+namespace flash {
+// FLASH_ACR cache resets (RM0090 §3.9.1; ICRST 11, DCRST 12, checked against ST's CMSIS headers):
+// writable only while the cache is disabled. Here rather than in registers/flash.hpp (another
+// owner's file at the time); to move there.
+inline constexpr std::uint32_t kAcrIcRst = bit(11);
+inline constexpr std::uint32_t kAcrDcRst = bit(12);
+}  // namespace flash
+
+// Invalidates the ART accelerator's instruction and data caches after an erase or a program
+// (RM0090 §3.5.2: the caches may hold lines of the old contents): each enabled cache is disabled,
+// reset (xCRST set, then cleared) and enabled again; a disabled one is reset and left disabled.
+// No wait. Call it before reading back what was written.
+void flash_reset_caches(FlashRegs& f);
+
 // The FLASH_SR error flags as one error code (the first in RM0090 §3.9.4 order that is set).
 constexpr DriverError flash_error_from_status(std::uint32_t sr) {
   if ((sr & flash::kSrWrperr) != 0u) return DriverError::kFlashWriteProtected;

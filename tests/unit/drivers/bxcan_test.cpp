@@ -195,3 +195,36 @@ TEST(BxCanRx, OverrunAndExtendedFrames) {
   EXPECT_EQ(can_receive_fifo0(c, f), DriverError::kCanBadFrame);
   EXPECT_EQ(c.RF0R, 0x20u);  // released all the same
 }
+
+TEST(BxCanStatus, ErrorStateFromEsr) {
+  // ESR (RM0090 §32.9.2): EWGF 0, EPVF 1, BOFF 2, LEC 6:4, TEC 23:16, REC 31:24.
+  // REC 133 (0x85), TEC 128 (0x80), LEC 3 (acknowledgment error), EWGF | EPVF: error passive.
+  CanErrorStatus s = can_error_status_from(0x85800033u);
+  EXPECT_EQ(s.state, CanBusState::kPassive);
+  EXPECT_EQ(s.tec, 128u);
+  EXPECT_EQ(s.rec, 133u);
+  EXPECT_EQ(s.lec, 3u);
+  // TEC 248 with BOFF (and the two lower flags, which stay set in bus-off): bus-off wins.
+  s = can_error_status_from(0x00F80007u);
+  EXPECT_EQ(s.state, CanBusState::kBusOff);
+  EXPECT_EQ(s.tec, 248u);
+  // TEC 96 reaches the warning limit only: EWGF.
+  EXPECT_EQ(can_error_status_from(0x00600001u).state, CanBusState::kWarning);
+  EXPECT_EQ(can_error_status_from(0u).state, CanBusState::kActive);
+  CanRegs can{};
+  can.ESR = 0x00F80007u;
+  EXPECT_EQ(can_error_status(can).state, CanBusState::kBusOff);
+}
+
+TEST(BxCanStatus, FreeMailboxesAndPendingFrames) {
+  CanRegs can{};
+  EXPECT_EQ(can_free_tx_mailboxes(can), 0u);
+  can.TSR = (1u << 26) | (1u << 28);  // TME0, TME2
+  EXPECT_EQ(can_free_tx_mailboxes(can), 2u);
+  can.TSR = 7u << 26;
+  EXPECT_EQ(can_free_tx_mailboxes(can), 3u);
+  can.RF0R = 0x13u;  // FMP0 = 3, FOVR0 (bit 4)
+  EXPECT_EQ(can_fifo0_pending(can), 3u);
+  can.RF0R = 0x08u;  // FULL0 only (bit 3): FMP0 = 0
+  EXPECT_EQ(can_fifo0_pending(can), 0u);
+}

@@ -94,3 +94,15 @@ TEST(FlashStorage, ProgramStopsAtTheFirstError) {
   EXPECT_EQ(g_sectors[0], 0x11u);
   EXPECT_EQ(g_sectors[1], 0xFFFFFFFFu);  // the second word not attempted
 }
+
+TEST(FlashStorage, CacheResetKeepsWhatWasEnabled) {
+  // ACR (RM0090 §3.9.1): LATENCY 2:0, PRFTEN 8, ICEN 9, DCEN 10, ICRST 11, DCRST 12. The fake keeps
+  // the last value only: the resets must be cleared again and the enables restored as they were.
+  FlashRegs f{};
+  f.ACR = 0x705u;  // 5 wait states, prefetch, I and D caches on
+  flash_reset_caches(f);
+  EXPECT_EQ(f.ACR, 0x705u);
+  f.ACR = 0x305u;  // D cache off: stays off
+  flash_reset_caches(f);
+  EXPECT_EQ(f.ACR, 0x305u);
+}
