@@ -22,19 +22,42 @@ add_custom_target(${image}_build_id
   COMMENT "${image}: build id"
   VERBATIM)
 
+# The CAN node id of this board (docs/can-protocol.md: 1..31; several arms on one bus).
+set(COMANIP_F405_CAN_NODE 1 CACHE STRING "CAN node id of the F405 image (1..31)")
+if(NOT COMANIP_F405_CAN_NODE MATCHES "^[0-9]+$" OR COMANIP_F405_CAN_NODE LESS 1 OR COMANIP_F405_CAN_NODE GREATER 31)
+  message(FATAL_ERROR "COMANIP_F405_CAN_NODE=${COMANIP_F405_CAN_NODE}: a node id 1..31")
+endif()
+# The passivity gate on the board (README.md, "Budgets"): without it every gain change is refused.
+option(COMANIP_F405_PASSIVITY_GATE "Link the passivity gate into the F405 image" OFF)
+
 add_executable(${image}
   startup.cpp
   fault_latch.cpp
   board_io.cpp
+  can_link.cpp
+  param_flash_f405.cpp
   firmware_info.cpp
   main.cpp
 )
+target_compile_definitions(${image} PRIVATE
+  COMANIP_F405_CAN_NODE=${COMANIP_F405_CAN_NODE}
+  COMANIP_F405_PASSIVITY_GATE=$<BOOL:${COMANIP_F405_PASSIVITY_GATE}>)
 add_dependencies(${image} ${image}_build_id)
 set_target_properties(${image} PROPERTIES SUFFIX ".elf")
 target_include_directories(${image} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(${image} PRIVATE comanip_firmware comanip_drivers_stm32f4)
-# The board's own code at -O2 like the control code (the interrupt path runs here too).
+# The board's own code at -O2 like the control code (the interrupt path runs here too) ...
 target_compile_options(${image} PRIVATE -O2)
+# ... except what runs only in the main loop (boot, the CAN pump, the parameter store), at -Os,
+# and so the CAN node (firmware/app/can_node.cpp: requests, replies, parameter writes; its on_step
+# in the control interrupt is a few dozen instructions): 64 KB of flash do not hold the image with
+# the node at -O2 (README.md, "Budgets"). A source property of comanip_firmware's directory, set
+# here because it is this image's budget; it applies to the cross build only (the host build has
+# no board/ folder). Later options win over the target's -O2.
+set_source_files_properties(main.cpp can_link.cpp param_flash_f405.cpp PROPERTIES COMPILE_OPTIONS -Os)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/firmware/app/can_node.cpp
+  DIRECTORY ${PROJECT_SOURCE_DIR}/firmware
+  PROPERTIES COMPILE_OPTIONS -Os)
 # Per-function stack frames and call graphs (.su, .ci next to each object) of everything the
 # image's own code comes from, for the worst-case stack report below. No effect on the code.
 foreach(t ${image} comanip_firmware comanip_drivers_stm32f4)

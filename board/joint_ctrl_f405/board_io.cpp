@@ -4,6 +4,7 @@
 #include <atomic>
 
 #include "board/joint_ctrl_f405/cortex_m4.hpp"
+#include "board/joint_ctrl_f405/fault_latch.hpp"
 #include "board/joint_ctrl_f405/pin_map.hpp"
 #include "drivers/stm32f4/adc_sampling.hpp"
 #include "drivers/stm32f4/clock_tree.hpp"
@@ -96,6 +97,12 @@ std::uint32_t g_sum = 0;  // ≤ 10,000 steps of ≤ 2^18 cycles each (capped): 
 volatile std::uint32_t g_stats_seq = 0;
 volatile CycleStats g_stats{};
 
+// The CAN node (telemetry from the interrupt), once attached.
+std::atomic<app::CanNode*> g_node{nullptr};
+// A flash erase is running or just ran (main loop → interrupt): the tick advances by one a step.
+std::atomic<bool> g_flash_stall{false};
+std::uint32_t g_watchdog_ms = 0;  // the timeout start_watchdog() was given (0: not started)
+
 std::uint32_t g_pclk2 = 16'000'000;  // the debug USART's clock: HSI until the PLL runs
 
 BringUpResult fail(BringUpStep s, DriverError e) { return {s, e}; }
@@ -168,6 +175,7 @@ const char* bring_up_step_name(BringUpStep s) {
     case BringUpStep::kEncoders: return "encoders";
     case BringUpStep::kSampling: return "ADC/DMA sampling";
     case BringUpStep::kWatchdog: return "IWDG";
+    case BringUpStep::kCan: return "CAN1";
   }
   return "unknown";
 }
@@ -249,7 +257,32 @@ void start_control_loop() noexcept {
 
 BringUpResult start_watchdog(std::uint32_t timeout_ms) noexcept {
   const DriverError e = d::iwdg_start(iwdg(), timeout_ms);
+  if (e == DriverError::kOk) g_watchdog_ms = timeout_ms;
   return e == DriverError::kOk ? BringUpResult{} : fail(BringUpStep::kWatchdog, e);
+}
+
+void attach_can_node(app::CanNode* node) noexcept { g_node.store(node, std::memory_order_release); }
+
+bool flash_stall_begin() noexcept {
+  g_flash_stall.store(true, std::memory_order_release);
+  if (g_watchdog_ms == 0u) return true;  // not running yet: nothing to lengthen
+  return d::iwdg_start(iwdg(), kFlashStallWatchdogMs) == DriverError::kOk;
+}
+
+void flash_stall_end() noexcept {
+  // The interrupt's first step after the stall has run by the time the erase call returned?
+  // Not necessarily: it may be pending behind this code. The flag stays up one period longer.
+  const std::uint32_t start = m4::cycle_count();
+  while (m4::cycle_count() - start < 2u * kCyclesPerPeriod) {
+  }
+  g_flash_stall.store(false, std::memory_order_release);
+  if (g_watchdog_ms == 0u) return;
+  const DriverError e = d::iwdg_start(iwdg(), g_watchdog_ms);
+  if (e != DriverError::kOk) {
+    debug_write("IWDG: timeout not restored after a flash erase (fault latched, safe state)\r\n");
+    latch_fault(FaultCode::kWatchdog, 0, static_cast<std::uint32_t>(e) | (static_cast<std::uint32_t>(BringUpStep::kWatchdog) << 8));
+    safe_stop();
+  }
 }
 
 void feed_watchdog() noexcept { d::iwdg_feed(iwdg()); }
@@ -328,7 +361,7 @@ extern "C" void DMA2_Stream0_IRQHandler() noexcept {
   for (std::size_t j = 0; j < comanip::app::kJointCount; ++j) s.encoder_counts[j] = d::encoder_count(encoder_timer(j));
   // The tick counts control periods of the core clock between interrupt entries, so a missed
   // interrupt shows as a jump of two (the application's tick check) however late it comes.
-  if (g_first_step) {
+  if (g_first_step || g_flash_stall.load(std::memory_order_acquire)) {
     g_first_step = false;
     g_tick += 1u;
   } else {
@@ -366,4 +399,8 @@ extern "C" void DMA2_Stream0_IRQHandler() noexcept {
                       (d::dma_flags(dma2(), d::kDualDmaStream) & comanip::drivers::stm32f4::dma::kTcif) != 0u;
   if (g_overrun_pending) ++g_overruns;
   record_timing(cycles);
+  // Telemetry: the step just run, its DWT time (entry to the PWM write) and whether it overran.
+  if (comanip::app::CanNode* node = g_node.load(std::memory_order_acquire); node != nullptr) {
+    node->on_step(out, static_cast<float>(cycles) * (1e6f / static_cast<float>(kCoreHz)), g_overrun_pending);
+  }
 }

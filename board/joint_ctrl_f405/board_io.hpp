@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "drivers/stm32f4/status.hpp"
+#include "firmware/app/can_node.hpp"
 #include "firmware/app/joint_controller.hpp"
 
 namespace comanip::board {
@@ -23,6 +24,7 @@ enum class BringUpStep : std::uint8_t {
   kEncoders = 6,
   kSampling = 7,
   kWatchdog = 8,
+  kCan = 9,
 };
 const char* bring_up_step_name(BringUpStep s);
 
@@ -50,6 +52,19 @@ BringUpResult bring_up_peripherals() noexcept;
 void start_control_loop() noexcept;
 BringUpResult start_watchdog(std::uint32_t timeout_ms) noexcept;
 void feed_watchdog() noexcept;
+
+// The CAN node the control interrupt reports each step to (CanNode::on_step: telemetry), or none.
+// Set once, before or after the loop starts.
+void attach_can_node(app::CanNode* node) noexcept;
+
+// Around a flash sector erase (param_flash_f405.hpp), which stalls every fetch from flash for up
+// to 4 s: begin lengthens the IWDG to kFlashStallWatchdogMs and lets the control interrupt count
+// its next steps as regular (the tick gap is the stall, the outputs held safe meanwhile); false if
+// the IWDG did not take the new timeout. end restores the timeout start_watchdog() was given; if
+// that fails, the fault is latched (kWatchdog) and the board stops in the safe state.
+inline constexpr std::uint32_t kFlashStallWatchdogMs = 8000;
+bool flash_stall_begin() noexcept;
+void flash_stall_end() noexcept;
 void set_led(bool on) noexcept;
 
 // The application the control interrupt steps (static storage; its latched faults persist in a

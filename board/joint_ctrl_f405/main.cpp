@@ -4,19 +4,35 @@
 //   2. early_init: clock gates, every pin at its safe level, debug USART at HSI, banner
 //   3. clock tree (HSE 8 MHz -> 168 MHz); a failure is latched and ends in safe_stop()
 //   4. peripherals: PWM timers (outputs off), encoders, ADC/DMA sampling, control interrupt
-//   5. the law's parameter set (reference_rcm_params() until the parameter store lands)
-//   6. the control loop starts (TIM1 -> TIM8 -> ADCs -> DMA2 stream 0 interrupt at 10 kHz)
-//   7. IWDG (100 ms nominal), then the main loop: tare service, watchdog, status on USART1
+//   5. CAN1 at 1 Mbit/s (filters for this node and broadcast, RX interrupt)
+//   6. the parameter store (sectors 10/11): the newest valid copy, else the reference set;
+//      the law's gains through JointController::configure, the link's parameters to the CAN node
+//   7. the CAN node (static storage), attached to the control interrupt for telemetry
+//   8. the control loop starts (TIM1 -> TIM8 -> ADCs -> DMA2 stream 0 interrupt at 10 kHz)
+//   9. IWDG (100 ms nominal), then the main loop: CAN (frames in, service, frames out), tare
+//      service, watchdog, status on USART1
 //
 // Under QEMU's netduinoplus2 (no RCC, GPIO, timers, DMA, IWDG) the image prints its banner, then
 // the clock tree's HSE wait times out: "bring-up failed: clock tree: HSE ready timeout", the fault
 // is latched (kClockTree) and safe_stop() waits (README.md, "Under QEMU").
 #include <cstdint>
+#include <new>
 
 #include "board/joint_ctrl_f405/board_io.hpp"
+#include "board/joint_ctrl_f405/can_link.hpp"
 #include "board/joint_ctrl_f405/fault_latch.hpp"
+#include "board/joint_ctrl_f405/param_flash_f405.hpp"
+#include "firmware/app/can_node.hpp"
 #include "firmware/app/firmware_info.hpp"
+#include "firmware/app/param_store_format.hpp"
 #include "firmware/law/rcm_law.hpp"
+#if COMANIP_F405_PASSIVITY_GATE
+#include "firmware/app/passivity_gate.hpp"
+#endif
+
+#ifndef COMANIP_F405_CAN_NODE
+#define COMANIP_F405_CAN_NODE 1
+#endif
 
 namespace {
 
@@ -28,13 +44,26 @@ using comanip::board::FaultCode;
 
 constexpr std::uint32_t kWatchdogTimeoutMs = 100;
 constexpr std::uint32_t kStatusEverySteps = 50'000;  // 5 s
+// The CAN node id (docs/can-protocol.md: 1..31): the CMake cache variable COMANIP_F405_CAN_NODE.
+constexpr std::uint8_t kCanNode = COMANIP_F405_CAN_NODE;
+static_assert(kCanNode >= 1 && kCanNode <= 31, "COMANIP_F405_CAN_NODE: a node id 1..31");
+// The passivity gate is linked (COMANIP_F405_PASSIVITY_GATE, board/joint_ctrl_f405/README.md).
+constexpr bool kHaveGate = COMANIP_F405_PASSIVITY_GATE != 0;
 
 // The fault latched before this boot (0: none), until the application reports it.
 volatile std::uint32_t g_boot_fault_code;
 
 // The law's parameter set at boot, in static storage (a set is about 1 KB: not for the stack),
-// built in place by the static constructors.
-const comanip::law::RcmParams g_boot_params = comanip::law::reference_rcm_params();
+// built in place by the static constructors: the reference set, its gains replaced by the stored
+// ones if the store holds a valid copy.
+comanip::law::RcmParams g_boot_params = comanip::law::reference_rcm_params();
+
+// The parameter store and the CAN node, in static storage. The node is built once the parameters
+// are known (its link parameters come from the store), in place.
+comanip::board::F405ParamFlash g_param_flash;
+comanip::app::ParamStoreAB g_param_store{g_param_flash};
+comanip::app::CanParamSet g_stored{};
+alignas(comanip::app::CanNode) unsigned char g_node_storage[sizeof(comanip::app::CanNode)];
 
 void write_faults(std::uint32_t word) {
   debug_write_hex(word);
@@ -72,7 +101,40 @@ void write_status(const comanip::app::JointController& app) {
   debug_write_u32(c.max_cycles);
   debug_write(" overruns ");
   debug_write_u32(c.overruns);
+  const comanip::board::CanLinkStats k = comanip::board::can_link_stats();
+  debug_write(" | can rx ");
+  debug_write_u32(k.rx_frames);
+  debug_write(" tx ");
+  debug_write_u32(k.tx_frames);
+  debug_write(" lost ");
+  debug_write_u32(k.rx_ring_dropped + k.rx_fifo_overruns);
   debug_write("\r\n");
+}
+
+void write_can_state(const comanip::board::CanLinkStats& k) {
+  debug_write("can: ");
+  debug_write(comanip::drivers::stm32f4::to_string(k.status.state));
+  debug_write(" tec ");
+  debug_write_u32(k.status.tec);
+  debug_write(" rec ");
+  debug_write_u32(k.status.rec);
+  debug_write(" bus-off ");
+  debug_write_u32(k.bus_off_events);
+  debug_write(" passive ");
+  debug_write_u32(k.passive_events);
+  debug_write("\r\n");
+}
+
+void write_store_scan(const comanip::app::ParamStoreScan& s) {
+  for (int k = 0; k < 2; ++k) {
+    debug_write(k == 0 ? "parameters: A " : ", B ");
+    debug_write(comanip::app::param_store::to_string(s.status[static_cast<std::size_t>(k)]));
+    if (s.status[static_cast<std::size_t>(k)] == comanip::app::param_store::RecordStatus::kValid) {
+      debug_write(" #");
+      debug_write_u32(s.sequence[static_cast<std::size_t>(k)]);
+    }
+  }
+  debug_write(s.newest < 0 ? ": reference set\r\n" : (s.newest == 0 ? ": loading A\r\n" : ": loading B\r\n"));
 }
 
 }  // namespace
@@ -117,10 +179,49 @@ int main() {
   debug_write("clock tree: 168 MHz from HSE\r\n");
   const BringUpResult peripherals = comanip::board::bring_up_peripherals();
   if (!peripherals.ok()) bring_up_failed(peripherals, FaultCode::kPeripheral);
+  const BringUpResult can = comanip::board::bring_up_can(kCanNode);
+  if (!can.ok()) bring_up_failed(can, FaultCode::kPeripheral);
+  debug_write("can: 1 Mbit/s, node ");
+  debug_write_u32(kCanNode);
+  debug_write(kHaveGate ? ", passivity gate linked\r\n" : ", no passivity gate: gain changes refused (not_passive)\r\n");
 
-  if (app.configure(g_boot_params)) comanip::board::halt(FaultCode::kStartup);
+  // The parameters: the store's newest valid copy, else the reference set. The stored gains are
+  // used only if the law accepts the whole set (law::validate, through configure) and, with a gate
+  // linked, the gate passes it (the configuration may differ from the one they were saved with);
+  // without a gate only the reference gains are ever configured, so a stored gain set is not loaded
+  // (it could not have been set on this image either) and the link parameters alone are.
+  const comanip::law::Gains<comanip::app::kJoints> reference_gains = g_boot_params.gains;
+  const comanip::app::ParamStoreScan scan = g_param_store.load(g_stored);
+  write_store_scan(scan);
+  comanip::app::CanNodeConfig node_config{};
+  node_config.node = kCanNode;
+  node_config.firmware = &info;
+  node_config.store = g_param_store.as_param_store();
+#if COMANIP_F405_PASSIVITY_GATE
+  node_config.gate = comanip::app::rcm_passivity_gate<float>();
+#endif
+  if (scan.newest >= 0) {
+    node_config.link = g_stored.link;
+    if (kHaveGate) g_boot_params.gains = g_stored.gains;
+  }
+  bool gains_refused = false;
+  if (scan.newest >= 0 && kHaveGate && node_config.gate.passive != nullptr &&
+      !node_config.gate.passive(node_config.gate.context, g_boot_params)) {
+    gains_refused = true;
+  } else if (app.configure(g_boot_params)) {
+    gains_refused = scan.newest >= 0 && kHaveGate;
+    if (!gains_refused) comanip::board::halt(FaultCode::kStartup);
+  }
+  if (gains_refused) {
+    debug_write("parameters: stored gains refused (validation or gate): reference gains\r\n");
+    g_boot_params.gains = reference_gains;
+    if (app.configure(g_boot_params)) comanip::board::halt(FaultCode::kStartup);
+  }
   if (app.config_problem() != nullptr) comanip::board::halt(FaultCode::kStartup);
   if (had_fault) app.report_board_fault(boot_fault.code);
+
+  comanip::app::CanNode& node = *new (g_node_storage) comanip::app::CanNode(app, node_config);
+  comanip::board::attach_can_node(&node);
 
   comanip::board::start_control_loop();
   const BringUpResult wd = comanip::board::start_watchdog(kWatchdogTimeoutMs);
@@ -133,7 +234,9 @@ int main() {
   comanip::app::State last_state = app.state();
   std::uint32_t last_faults = app.faults();
   std::uint32_t next_status = kStatusEverySteps;
+  auto can_state = comanip::board::can_link_stats().status.state;
   for (;;) {
+    comanip::board::can_pump(node, comanip::board::millis());
     app.service();
     if (app.watchdog_may_feed()) comanip::board::feed_watchdog();
 
@@ -152,6 +255,11 @@ int main() {
       last_faults = faults;
       next_status = steps + kStatusEverySteps;
       write_status(app);
+    }
+    const comanip::board::CanLinkStats k = comanip::board::can_link_stats();
+    if (k.status.state != can_state) {
+      can_state = k.status.state;
+      write_can_state(k);
     }
   }
 }
