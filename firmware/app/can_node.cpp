@@ -128,8 +128,8 @@ void CanNode::receive(const can::CanFrame& f, std::uint32_t now_ms) noexcept {
     case can::MsgType::kParamRead: on_param_read(f); break;
     case can::MsgType::kParamWrite: on_param_write(f); break;
     case can::MsgType::kStage: on_stage(f); break;
-    case can::MsgType::kConfigControl:
-    case can::MsgType::kConfigData: on_config(f); break;
+    case can::MsgType::kConfigControl: on_config_control(f); break;
+    case can::MsgType::kConfigData: on_config_data(f); break;
     case can::MsgType::kVersionRequest:
       if (f.len != can::VersionRequest::kLen) {
         ++counters_.malformed;
@@ -156,6 +156,7 @@ void CanNode::service(std::uint32_t now_ms) noexcept {
     if (static_cast<std::int32_t>(now_ms - next_heartbeat_ms_) >= 0) next_heartbeat_ms_ = now_ms + kHeartbeatPeriod_ms;
   }
   if (session_.open && now_ms - session_.last_ms >= config_.staged_session_timeout_ms) session_.open = false;
+  if (transfer_.open && now_ms - transfer_.last_ms >= config_.config_transfer_timeout_ms) transfer_.open = false;
   send_telemetry();
 }
 
@@ -449,33 +450,109 @@ void CanNode::on_stage(const can::CanFrame& f) noexcept {
   queue(can::encode(config_.node, r));
 }
 
-void CanNode::on_config(const can::CanFrame& f) noexcept {
-  // The configuration blob's layout is not defined yet (docs/can-protocol.md): BoardInfo announces
-  // length 0, so every begin is out of range (armed first: that refusal holds whatever the blob),
-  // and chunks or a commit without a transfer have no session.
+void CanNode::on_config_control(const can::CanFrame& f) noexcept {
   can::ConfigReply r;
-  r.next_chunk = 0;
-  r.crc = 0;
-  if (can::type_of(f.id) == static_cast<std::uint8_t>(can::MsgType::kConfigData)) {
-    can::ConfigData d;
-    r.op = can::ConfigOp::kData;
-    r.result = can::decode(f, d) == can::DecodeStatus::kOk ? can::Reason::kNoSession : can::Reason::kMalformed;
-  } else {
-    can::ConfigControl c;
-    if (can::decode(f, c) != can::DecodeStatus::kOk) {
-      r.op = static_cast<can::ConfigOp>(f.len > 0 ? f.data[0] : 0);
-      r.result = can::Reason::kMalformed;
-    } else {
-      r.op = c.op;
-      if (c.op == can::ConfigOp::kBegin) {
-        r.result = app_.state() == State::kArmed ? can::Reason::kArmed : can::Reason::kOutOfRange;
-      } else {
-        r.result = can::Reason::kNoSession;
-      }
-    }
+  can::ConfigControl c;
+  if (can::decode(f, c) != can::DecodeStatus::kOk) {
+    ++counters_.malformed;
+    r.op = static_cast<can::ConfigOp>(f.len > 0 ? f.data[0] : 0);
+    r.result = can::Reason::kMalformed;
+    r.next_chunk = transfer_.open ? transfer_.next : 0;
+    queue(can::encode(config_.node, r));
+    return;
   }
-  if (r.result == can::Reason::kMalformed) ++counters_.malformed;
+  r.op = c.op;
+  switch (c.op) {
+    case can::ConfigOp::kBegin:
+      if (app_.state() == State::kArmed) {
+        r.result = can::Reason::kArmed;
+      } else if (c.section != 0 || c.length != can::kConfigBlobLength) {
+        r.result = can::Reason::kOutOfRange;  // only the law's configuration, of the length BoardInfo announces
+      } else {
+        // A begin while a transfer is open restarts it.
+        transfer_ = {true, c.crc, 0, now_ms_};
+        blob_.fill(0);
+        r.result = can::Reason::kOk;
+      }
+      r.next_chunk = 0;
+      break;
+    case can::ConfigOp::kCommit:
+      if (!transfer_.open) {
+        r.result = can::Reason::kNoSession;
+      } else {
+        transfer_.last_ms = now_ms_;
+        r.result = commit_config(c, r.crc);
+        r.next_chunk = transfer_.next;
+        // Accepted or refused, the transfer ends, but for what the host can still complete: the
+        // chunks missing (sequence) and a commit the application cannot take yet (busy).
+        if (r.result != can::Reason::kSequence && r.result != can::Reason::kBusy) transfer_.open = false;
+      }
+      break;
+    case can::ConfigOp::kAbort:
+      r.result = transfer_.open ? can::Reason::kOk : can::Reason::kNoSession;
+      transfer_.open = false;
+      break;
+    case can::ConfigOp::kData: break;  // not a ConfigControl op: decode refuses it
+  }
   queue(can::encode(config_.node, r));
+}
+
+void CanNode::on_config_data(const can::CanFrame& f) noexcept {
+  can::ConfigReply r;
+  r.op = can::ConfigOp::kData;
+  can::ConfigData d;
+  if (can::decode(f, d) != can::DecodeStatus::kOk) {
+    ++counters_.malformed;
+    r.result = can::Reason::kMalformed;
+    r.next_chunk = transfer_.open ? transfer_.next : 0;
+  } else if (!transfer_.open) {
+    r.result = can::Reason::kNoSession;
+  } else {
+    transfer_.last_ms = now_ms_;
+    if (d.chunk >= kConfigChunks) {
+      r.result = can::Reason::kMalformed;  // past the end
+      ++counters_.malformed;
+    } else if (d.chunk != transfer_.next) {
+      r.result = can::Reason::kSequence;  // the host resends from the chunk expected
+    } else if (!can::store_config_chunk(d, blob_.data(), blob_.size())) {
+      r.result = can::Reason::kMalformed;  // non-zero padding in the last chunk
+      ++counters_.malformed;
+    } else {
+      ++transfer_.next;
+      r.result = can::Reason::kOk;
+    }
+    r.next_chunk = transfer_.next;
+  }
+  queue(can::encode(config_.node, r));
+}
+
+can::Reason CanNode::commit_config(const can::ConfigControl& c, std::uint32_t& crc_computed) noexcept {
+  crc_computed = 0;
+  if (transfer_.next < kConfigChunks) return can::Reason::kSequence;  // chunks missing: next_chunk says which
+  crc_computed = can::crc32(blob_.data(), blob_.size());
+  if (crc_computed != transfer_.crc || c.crc != transfer_.crc || c.length != can::kConfigBlobLength) {
+    return can::Reason::kCrc;
+  }
+  if (app_.state() == State::kArmed) return can::Reason::kArmed;
+  if (app_.law().commit_pending()) return can::Reason::kBusy;
+  // The whole resulting set: the gains (and the tare's biases) in force, the blob's configuration.
+  candidate_ = app_.params();
+  if (const can::BlobDecode d = can::decode_config_blob(blob_.data(), blob_.size(), candidate_.config)) {
+    return can::reason_of(d.error);
+  }
+  if (const law::ParamError e = law::validate(candidate_)) return can::reason_of(e.code);
+  // The link's rates must still fit the new control rate (telemetry in whole steps).
+  if (const can::Reason r = can::link_error<kJoints>(link_, candidate_.config.control_rate_Hz); r != can::Reason::kOk) {
+    return r;
+  }
+  // The inertias and the geometry change M(q) and the workspace the gate sweeps.
+  if (config_.gate.passive == nullptr || !config_.gate.passive(config_.gate.context, candidate_)) {
+    return can::Reason::kNotPassive;
+  }
+  if (const law::ParamError e = app_.configure(candidate_, 0.0f)) return can::reason_of(e.code);
+  config_loaded_ = true;
+  apply_link();  // the telemetry decimation follows the control rate
+  return can::Reason::kOk;
 }
 
 void CanNode::send_version() noexcept {
@@ -492,7 +569,7 @@ void CanNode::send_version() noexcept {
   can::BoardInfo b;
   b.joints = static_cast<std::uint8_t>(kJoints);
   b.param_count = static_cast<std::uint8_t>(can::param_count<kJoints>());
-  b.config_length = 0;  // no configuration blob layout yet
+  b.config_length = static_cast<std::uint16_t>(can::kConfigBlobLength);
   b.param_table_crc = can::param_table_crc<kJoints>();
   queue(can::encode(config_.node, b));
 }
@@ -506,6 +583,8 @@ void CanNode::send_heartbeat(std::uint32_t now_ms) noexcept {
   std::uint8_t flags = 0;
   if (host_heard_ && now_ms - host_last_ms_ < present_ms) flags |= can::kFlagHostPresent;
   if (session_.open) flags |= can::kFlagStagingOpen;
+  if (transfer_.open) flags |= can::kFlagTransferOpen;
+  if (config_loaded_ && !app_.law().commit_pending()) flags |= can::kFlagConfigured;
   if (unsaved_) flags |= can::kFlagUnsaved;
   if (link_.telemetry_rate_Hz > 0.0f) flags |= can::kFlagTelemetryOn;
   if (app_.law().beta_ramping()) flags |= can::kFlagBetaRamping;

@@ -21,9 +21,11 @@
 //     timeout the link's host_timeout parameter says);
 //   - a repeated Command or RampBeta with the token of the last one gets the same reply and is
 //     not acted on twice (a host may retry after a lost reply).
-// Not yet: the configuration blob (its layout is not defined; BoardInfo announces length 0 and
-// every ConfigControl begin is refused with out_of_range), flash storage on the real board
-// (save goes to the ParamStore the board or simulator gives; none → refused with `flash`).
+//   - a configuration blob (firmware/can/config_blob.hpp) is taken whole at commit (length, CRC,
+//     decode, law::validate and the passivity gate on the whole resulting set, then
+//     JointController::configure) or not at all; the tare's biases are kept.
+// Not yet: flash storage on the real board (save goes to the ParamStore the board or simulator
+// gives; none → refused with `flash`), and a saved configuration (save stores gains and link).
 #include <cstdint>
 
 #include "firmware/app/firmware_info.hpp"
@@ -31,6 +33,7 @@
 #include "firmware/app/joint_controller.hpp"
 #include "firmware/can/can_messages.hpp"
 #include "firmware/can/can_params.hpp"
+#include "firmware/can/config_blob.hpp"
 
 namespace comanip::app {
 
@@ -58,6 +61,7 @@ struct CanNodeConfig {
   ParamStore store{};
   can::LinkParams link{};                          // the link's parameters at boot
   std::uint32_t staged_session_timeout_ms = 10000; // a staged set left open this long is aborted
+  std::uint32_t config_transfer_timeout_ms = 10000;  // a configuration transfer idle this long is aborted
   std::uint32_t host_present_ms = 1000;            // `host present` flag without a host timeout
 };
 
@@ -88,6 +92,9 @@ class CanNode {
   const can::LinkParams& link() const noexcept { return link_; }
   const CanNodeCounters& counters() const noexcept { return counters_; }
   bool staged_open() const noexcept { return session_.open; }
+  bool transfer_open() const noexcept { return transfer_.open; }
+  // A configuration loaded over CAN has been accepted (in force once the law's next step ran).
+  bool config_loaded() const noexcept { return config_loaded_; }
 
  private:
   struct Session {
@@ -111,6 +118,15 @@ class CanNode {
   bool is_retry(const TokenMemory& m, std::uint8_t code, std::uint8_t token) const noexcept {
     return m.valid && m.code == code && m.token == token && now_ms_ - m.at_ms < kTokenMemory_ms;
   }
+  // A configuration transfer (docs/can-protocol.md, "Configuration load").
+  struct Transfer {
+    bool open = false;
+    std::uint32_t crc = 0;        // begin's CRC-32 of the whole blob
+    std::uint16_t next = 0;       // the chunk expected next
+    std::uint32_t last_ms = 0;    // the last frame of the transfer
+  };
+  static constexpr std::uint16_t kConfigChunks =
+      static_cast<std::uint16_t>((can::kConfigBlobLength + can::kConfigChunkBytes - 1) / can::kConfigChunkBytes);
   // A command handed to the application, waiting for its step's outcome.
   struct InFlight {
     bool active = false;
@@ -124,7 +140,9 @@ class CanNode {
   void on_param_read(const can::CanFrame& f) noexcept;
   void on_param_write(const can::CanFrame& f) noexcept;
   void on_stage(const can::CanFrame& f) noexcept;
-  void on_config(const can::CanFrame& f) noexcept;
+  void on_config_control(const can::CanFrame& f) noexcept;
+  void on_config_data(const can::CanFrame& f) noexcept;
+  can::Reason commit_config(const can::ConfigControl& c, std::uint32_t& crc_computed) noexcept;
   void send_version() noexcept;
   void send_heartbeat(std::uint32_t now_ms) noexcept;
   void send_telemetry() noexcept;
@@ -152,6 +170,9 @@ class CanNode {
   std::uint32_t next_heartbeat_ms_ = 0;
   bool unsaved_ = false;
   law::RcmParams candidate_{};  // a member: a parameter set is about 1 KB (the main stack's budget)
+  Transfer transfer_{};
+  bool config_loaded_ = false;
+  std::array<std::uint8_t, can::kConfigBlobLength> blob_{};  // the transfer's bytes (692: no heap)
   CanNodeCounters counters_{};
   FrameQueue<64> tx_{};
 

@@ -147,8 +147,9 @@ inline std::size_t encode_config_blob(const law::RcmConfig& c, std::uint8_t* out
   return at;
 }
 
-// Checks the header and every float of `bytes`, then writes the fields into `out` (its tare
-// biases untouched). On an error `out` is unchanged.
+// Checks the header, then writes the fields into `out` (its tare biases untouched), refusing the
+// first float that is not finite. On an error `out` may be partly written: decode into a scratch
+// copy (one pass: the board's flash is tight, docs/can-protocol.md).
 inline BlobDecode decode_config_blob(const std::uint8_t* bytes, std::size_t length, law::RcmConfig& out) {
   if (length != kConfigBlobLength) return {BlobError::kWrongLength, kNoField};
   for (std::size_t i = 0; i < 4; ++i)
@@ -156,29 +157,21 @@ inline BlobDecode decode_config_blob(const std::uint8_t* bytes, std::size_t leng
   if (blob_detail::get_le(bytes + 4, 2) != kConfigLayoutVersion) return {BlobError::kWrongLayoutVersion, kNoField};
   if (blob_detail::get_le(bytes + 6, 2) != config_field_count()) return {BlobError::kWrongFieldCount, kNoField};
   if (blob_detail::get_le(bytes + 8, 4) != kConfigLayoutCrc) return {BlobError::kWrongLayoutCrc, kNoField};
-  // First pass: every float finite, before anything is written.
   BlobDecode result{};
   std::size_t at = kConfigBlobHeaderBytes;
   std::uint16_t index = 0;
-  law::walk_config_fields([&](const law::ConfigField& f, auto access) {
-    using T = law::config_field_t<decltype(access)>;
-    if (f.role != law::FieldRole::kLoaded) return;
+  law::for_each_config_field(out, [&](const law::ConfigField& f, auto& v) {
+    using T = std::remove_cvref_t<decltype(v)>;
+    if (f.role != law::FieldRole::kLoaded || result) return;
+    const T x = blob_detail::value_of<T>(blob_detail::get_le(bytes + at, sizeof(T)));
     if constexpr (std::is_same_v<T, float>) {
-      if (!result && !std::isfinite(blob_detail::value_of<float>(blob_detail::get_le(bytes + at, 4))))
-        result = {BlobError::kNotFinite, index};
+      if (!std::isfinite(x)) result = {BlobError::kNotFinite, index};
     }
+    v = x;
     at += sizeof(T);
     ++index;
   });
-  if (result) return result;
-  at = kConfigBlobHeaderBytes;
-  law::for_each_config_field(out, [&](const law::ConfigField& f, auto& v) {
-    using T = std::remove_cvref_t<decltype(v)>;
-    if (f.role != law::FieldRole::kLoaded) return;
-    v = blob_detail::value_of<T>(blob_detail::get_le(bytes + at, sizeof(T)));
-    at += sizeof(T);
-  });
-  return {};
+  return result;
 }
 
 }  // namespace comanip::can

@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "firmware/app/can_node.hpp"
 #include "firmware/app/passivity_gate.hpp"
+#include "firmware/can/can_transfer.hpp"
 #include "tests/unit/app/app_rig.hpp"
 
 namespace comanip::app {
@@ -121,7 +123,55 @@ struct Bench {
     return rig.last.state == State::kIdle;
   }
   const law::Gains<4>& in_force() const { return rig.app->law().active_params().gains; }
+  const law::RcmConfig& config_in_force() const { return rig.app->law().active_params().config; }
+
+  // ---- the configuration transfer ----
+  can::ConfigReply last_config_reply() const {
+    const auto r = of_type(can::MsgType::kConfigReply);
+    EXPECT_FALSE(r.empty());
+    can::ConfigReply m;
+    if (!r.empty()) {
+      EXPECT_EQ(can::decode(r.back(), m), can::DecodeStatus::kOk);
+    }
+    return m;
+  }
+  can::ConfigReply config(can::ConfigOp op, std::uint32_t crc, std::uint16_t length = 692) {
+    host(can::encode(kNode, can::ConfigControl{op, 0, length, crc}));
+    return last_config_reply();
+  }
+  can::ConfigReply chunk(const std::vector<std::uint8_t>& blob, std::uint16_t k) {
+    host(can::encode(kNode, can::config_chunk(blob.data(), blob.size(), k)));
+    return last_config_reply();
+  }
+  std::uint8_t heartbeat_flags() {
+    const std::size_t from = sent.size();
+    steps(1000);  // 100 ms: one heartbeat
+    const auto hb = of_type(can::MsgType::kHeartbeat, from);
+    EXPECT_FALSE(hb.empty());
+    can::Heartbeat h;
+    if (!hb.empty()) {
+      EXPECT_EQ(can::decode(hb.back(), h), can::DecodeStatus::kOk);
+    }
+    return h.flags;
+  }
+  // begin, every chunk (each acked with the next), commit: the commit's reply.
+  can::ConfigReply load(const std::vector<std::uint8_t>& blob) {
+    const std::uint32_t crc = can::crc32(blob.data(), blob.size());
+    EXPECT_EQ(config(can::ConfigOp::kBegin, crc).result, Reason::kOk);
+    for (std::uint16_t k = 0; k < 116; ++k) {
+      const can::ConfigReply r = chunk(blob, k);
+      EXPECT_EQ(r.result, Reason::kOk) << k;
+      EXPECT_EQ(r.next_chunk, k + 1) << k;
+    }
+    return config(can::ConfigOp::kCommit, crc);
+  }
 };
+
+std::vector<std::uint8_t> blob_of(const law::RcmConfig& c) {
+  std::vector<std::uint8_t> b(692);
+  EXPECT_EQ(can::encode_config_blob(c, b.data(), b.size()), 692u);
+  return b;
+}
 
 TEST(CanNode, AnnouncesItselfAtBootAndSendsAHeartbeatEvery100ms) {
   Bench b;
@@ -136,7 +186,7 @@ TEST(CanNode, AnnouncesItselfAtBootAndSendsAHeartbeatEvery100ms) {
   ASSERT_EQ(can::decode(info[0], bi), can::DecodeStatus::kOk);
   EXPECT_EQ(bi.joints, 4u);
   EXPECT_EQ(bi.param_count, 25u);  // indices 0..24 of the table
-  EXPECT_EQ(bi.config_length, 0u);
+  EXPECT_EQ(bi.config_length, 692u);  // the configuration blob (docs/can-protocol.md's layout)
   // Heartbeats at t = 0, 100, …, 900 ms (the step at t = 1000 ms is the 10 000th: its service is
   // at now = 1000 ms): 11.
   const auto hb = b.of_type(can::MsgType::kHeartbeat);
@@ -428,11 +478,212 @@ TEST(CanNode, MalformedRequestsAreRefusedAndOtherNodesIgnored) {
   EXPECT_EQ(b.sent.size(), n);
   b.step();
   EXPECT_NE(b.in_force().kp[3], 0.7f);
-  // The configuration blob is not defined yet: begin is out of range (length 0 announced).
+  // A configuration begin with a length other than BoardInfo's (692) is out of range.
   b.host(can::encode(kNode, can::ConfigControl{can::ConfigOp::kBegin, 0, 120, 0}));
   const auto cr = b.of_type(can::MsgType::kConfigReply);
   ASSERT_EQ(cr.size(), 1u);
   EXPECT_EQ(cr[0].data[1], static_cast<std::uint8_t>(Reason::kOutOfRange));
+}
+
+// ---- configuration load (docs/can-protocol.md, "Configuration load") ---------------------------
+
+TEST(CanNode, AConfigurationLoadedInChunksIsInForceAfterTheNextStep) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  const sensing::Vec6f tared1 = b.config_in_force().sensor1.bias_V;
+  EXPECT_EQ(b.heartbeat_flags() & (can::kFlagTransferOpen | can::kFlagConfigured), 0u);
+  law::RcmConfig c = law::reference_rcm_params().config;
+  c.arm.handle_to_tip_m = 0.26f;          // |O2O1|
+  c.motors[1].torque_constant_NmA = 0.021f;
+  c.sensor2.calibration(0, 1) *= 1.01f;
+  c.sensor1.bias_V = sensing::Vec6f::Constant(0.5f);  // not carried: the tare's stay
+  const std::vector<std::uint8_t> blob = blob_of(c);
+  const std::uint32_t crc = can::crc32(blob.data(), blob.size());
+  // 692 bytes: 115 chunks of 6 and a 116th of 2 bytes and 4 of padding.
+  ASSERT_EQ(b.config(can::ConfigOp::kBegin, crc).result, Reason::kOk);
+  EXPECT_TRUE(b.node->transfer_open());
+  EXPECT_NE(b.heartbeat_flags() & can::kFlagTransferOpen, 0u);
+  for (std::uint16_t k = 0; k < 116; ++k) {
+    const can::ConfigReply r = b.chunk(blob, k);
+    ASSERT_EQ(r.result, Reason::kOk) << k;
+    EXPECT_EQ(r.op, can::ConfigOp::kData);
+    EXPECT_EQ(r.next_chunk, k + 1);
+  }
+  const can::ConfigReply r = b.config(can::ConfigOp::kCommit, crc);
+  EXPECT_EQ(r.op, can::ConfigOp::kCommit);
+  ASSERT_EQ(r.result, Reason::kOk);
+  EXPECT_EQ(r.crc, crc);
+  EXPECT_EQ(r.next_chunk, 116u);
+  EXPECT_FALSE(b.node->transfer_open());
+  EXPECT_NE(b.config_in_force().arm.handle_to_tip_m, 0.26f);  // not before the step
+  b.step();
+  EXPECT_EQ(b.config_in_force().arm.handle_to_tip_m, 0.26f);
+  EXPECT_EQ(b.config_in_force().motors[1].torque_constant_NmA, 0.021f);
+  EXPECT_EQ(b.config_in_force().sensor2.calibration(0, 1), c.sensor2.calibration(0, 1));
+  EXPECT_EQ(b.config_in_force().sensor1.bias_V, tared1);
+  EXPECT_EQ(b.rig.last.state, State::kIdle);
+  const std::uint8_t flags = b.heartbeat_flags();
+  EXPECT_EQ(flags & can::kFlagTransferOpen, 0u);
+  EXPECT_NE(flags & can::kFlagConfigured, 0u);
+  // The transfer is over: a chunk or a commit now has no session.
+  EXPECT_EQ(b.chunk(blob, 0).result, Reason::kNoSession);
+  EXPECT_EQ(b.config(can::ConfigOp::kCommit, crc).result, Reason::kNoSession);
+  EXPECT_EQ(b.config(can::ConfigOp::kAbort, 0).result, Reason::kNoSession);
+}
+
+TEST(CanNode, ACorruptedByteIsACrcRefusalAndTheOldConfigurationStays) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  law::RcmConfig c = law::reference_rcm_params().config;
+  c.arm.handle_to_tip_m = 0.26f;
+  const std::vector<std::uint8_t> blob = blob_of(c);
+  const std::uint32_t crc = can::crc32(blob.data(), blob.size());
+  std::vector<std::uint8_t> corrupted = blob;
+  corrupted[300] ^= 0x10;  // chunk 50, its first byte
+  ASSERT_EQ(b.config(can::ConfigOp::kBegin, crc).result, Reason::kOk);
+  for (std::uint16_t k = 0; k < 116; ++k) ASSERT_EQ(b.chunk(corrupted, k).result, Reason::kOk) << k;
+  const can::ConfigReply r = b.config(can::ConfigOp::kCommit, crc);
+  EXPECT_EQ(r.result, Reason::kCrc);
+  EXPECT_EQ(r.crc, can::crc32(corrupted.data(), corrupted.size()));
+  EXPECT_NE(r.crc, crc);
+  EXPECT_FALSE(b.node->transfer_open());
+  b.step();
+  EXPECT_EQ(b.config_in_force().arm.handle_to_tip_m, 0.25f);
+  EXPECT_FALSE(b.node->config_loaded());
+  EXPECT_EQ(b.heartbeat_flags() & can::kFlagConfigured, 0u);
+  // A commit whose CRC differs from the begin's is refused the same way.
+  ASSERT_EQ(b.config(can::ConfigOp::kBegin, crc).result, Reason::kOk);
+  for (std::uint16_t k = 0; k < 116; ++k) ASSERT_EQ(b.chunk(blob, k).result, Reason::kOk);
+  EXPECT_EQ(b.config(can::ConfigOp::kCommit, crc ^ 1u).result, Reason::kCrc);
+}
+
+TEST(CanNode, ChunksOutOfOrderAreRefusedWithTheChunkExpected) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  law::RcmConfig c = law::reference_rcm_params().config;
+  c.duty_limit = 0.9f;
+  const std::vector<std::uint8_t> blob = blob_of(c);
+  const std::uint32_t crc = can::crc32(blob.data(), blob.size());
+  ASSERT_EQ(b.config(can::ConfigOp::kBegin, crc).result, Reason::kOk);
+  EXPECT_EQ(b.chunk(blob, 0).next_chunk, 1u);
+  EXPECT_EQ(b.chunk(blob, 1).next_chunk, 2u);
+  // Chunk 2 lost: 3, 4 and 5 (sent in the window of 4) are each refused with 2 expected.
+  for (std::uint16_t k = 3; k < 6; ++k) {
+    const can::ConfigReply r = b.chunk(blob, k);
+    EXPECT_EQ(r.result, Reason::kSequence);
+    EXPECT_EQ(r.next_chunk, 2u);
+  }
+  // A repeat of an acked chunk is out of order too.
+  EXPECT_EQ(b.chunk(blob, 1).result, Reason::kSequence);
+  // A commit before the last chunk: sequence with the chunk expected; the transfer stays open.
+  can::ConfigReply r = b.config(can::ConfigOp::kCommit, crc);
+  EXPECT_EQ(r.result, Reason::kSequence);
+  EXPECT_EQ(r.next_chunk, 2u);
+  EXPECT_TRUE(b.node->transfer_open());
+  // A chunk past the end (116 and up) is malformed.
+  can::ConfigData past{};
+  past.chunk = 116;
+  b.host(can::encode(kNode, past));
+  EXPECT_EQ(b.last_config_reply().result, Reason::kMalformed);
+  EXPECT_EQ(b.last_config_reply().next_chunk, 2u);
+  // The host resends from 2.
+  for (std::uint16_t k = 2; k < 115; ++k) ASSERT_EQ(b.chunk(blob, k).result, Reason::kOk) << k;
+  // The last chunk with non-zero padding (bytes 2..5 of the data are past byte 691) is malformed.
+  can::ConfigData last = can::config_chunk(blob.data(), blob.size(), 115);
+  last.bytes[3] = 0x55;
+  b.host(can::encode(kNode, last));
+  EXPECT_EQ(b.last_config_reply().result, Reason::kMalformed);
+  EXPECT_EQ(b.last_config_reply().next_chunk, 115u);
+  EXPECT_EQ(b.chunk(blob, 115).next_chunk, 116u);
+  r = b.config(can::ConfigOp::kCommit, crc);
+  EXPECT_EQ(r.result, Reason::kOk);
+  b.step();
+  EXPECT_EQ(b.config_in_force().duty_limit, 0.9f);
+}
+
+TEST(CanNode, AConfigurationTheLawRefusesLeavesTheOldOneInForce) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  // A motor constant that is no motor: k_t = −0.02 N·m/A (law::validate: out of range).
+  law::RcmConfig c = law::reference_rcm_params().config;
+  c.motors[2].torque_constant_NmA = -0.02f;
+  EXPECT_EQ(b.load(blob_of(c)).result, Reason::kOutOfRange);
+  // A control rate of 9 kHz is in range, but the 10 kHz ticks are not a whole multiple of it:
+  // inconsistent.
+  c = law::reference_rcm_params().config;
+  c.control_rate_Hz = 9000.0f;
+  EXPECT_EQ(b.load(blob_of(c)).result, Reason::kInconsistent);
+  // A NaN is refused before the law sees it.
+  c = law::reference_rcm_params().config;
+  c.arm.roll_mass_kg = std::nanf("");
+  EXPECT_EQ(b.load(blob_of(c)).result, Reason::kNotFinite);
+  // Inertias forty times the reference arm's: valid figures, but M(q) grows past what the gains'
+  // damping keeps passive (B ≥ β(1 + K_p) ω_c M): the gate refuses.
+  c = law::reference_rcm_params().config;
+  c.arm.insertion_mass_kg *= 40.0f;
+  c.arm.pitch_mass_kg *= 40.0f;
+  c.arm.yaw_inertia_kgm2 *= 40.0f;
+  c.arm.roll_inertia_perp_kgm2 *= 40.0f;
+  EXPECT_EQ(b.load(blob_of(c)).result, Reason::kNotPassive);
+  // A blob from another layout (its field-list CRC differs) is inconsistent.
+  std::vector<std::uint8_t> other = blob_of(law::reference_rcm_params().config);
+  other[8] ^= 0xFF;
+  EXPECT_EQ(b.load(other).result, Reason::kInconsistent);
+  b.step();
+  const law::RcmConfig ref = law::reference_rcm_params().config;
+  EXPECT_EQ(b.config_in_force().motors[2].torque_constant_NmA, ref.motors[2].torque_constant_NmA);
+  EXPECT_EQ(b.config_in_force().control_rate_Hz, ref.control_rate_Hz);
+  EXPECT_EQ(b.config_in_force().arm.insertion_mass_kg, ref.arm.insertion_mass_kg);
+  EXPECT_FALSE(b.node->config_loaded());
+  EXPECT_EQ(b.rig.last.state, State::kIdle);
+}
+
+TEST(CanNode, ConfigurationBeginIsRefusedArmedOrOfAnotherLengthAndAnIdleTransferIsAborted) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  const std::vector<std::uint8_t> blob = blob_of(law::reference_rcm_params().config);
+  const std::uint32_t crc = can::crc32(blob.data(), blob.size());
+  EXPECT_EQ(b.chunk(blob, 0).result, Reason::kNoSession);
+  EXPECT_EQ(b.config(can::ConfigOp::kBegin, crc, 691).result, Reason::kOutOfRange);
+  EXPECT_EQ(b.config(can::ConfigOp::kBegin, crc, 693).result, Reason::kOutOfRange);
+  b.host(can::encode(kNode, can::ConfigControl{can::ConfigOp::kBegin, 1, 692, crc}));  // section 1: none
+  EXPECT_EQ(b.last_config_reply().result, Reason::kOutOfRange);
+  EXPECT_FALSE(b.node->transfer_open());
+  // Abort drops an open transfer.
+  ASSERT_EQ(b.config(can::ConfigOp::kBegin, crc).result, Reason::kOk);
+  EXPECT_EQ(b.chunk(blob, 0).result, Reason::kOk);
+  EXPECT_EQ(b.config(can::ConfigOp::kAbort, 0).result, Reason::kOk);
+  EXPECT_EQ(b.chunk(blob, 1).result, Reason::kNoSession);
+  // A begin restarts: chunk 0 again after two chunks.
+  ASSERT_EQ(b.config(can::ConfigOp::kBegin, crc).result, Reason::kOk);
+  EXPECT_EQ(b.chunk(blob, 0).result, Reason::kOk);
+  ASSERT_EQ(b.config(can::ConfigOp::kBegin, crc).result, Reason::kOk);
+  EXPECT_EQ(b.chunk(blob, 1).next_chunk, 0u);
+  // Idle 10 s (every transfer frame restarts the count): aborted.
+  EXPECT_EQ(b.chunk(blob, 0).result, Reason::kOk);
+  for (int i = 0; i < 99; ++i) {
+    b.host(can::encode(kNode, can::HostHeartbeat{0}));  // host frames, but not the transfer's
+    b.steps(1000);
+  }
+  EXPECT_TRUE(b.node->transfer_open());  // 9.9 s after chunk 0
+  b.steps(1010);
+  EXPECT_FALSE(b.node->transfer_open());
+  EXPECT_EQ(b.chunk(blob, 1).result, Reason::kNoSession);
+  // Armed: begin refused; a transfer opened before arming cannot commit while armed.
+  ASSERT_EQ(b.config(can::ConfigOp::kBegin, crc).result, Reason::kOk);
+  for (std::uint16_t k = 0; k < 116; ++k) ASSERT_EQ(b.chunk(blob, k).result, Reason::kOk);
+  ASSERT_EQ(b.command(can::CommandCode::kArm, 7).result, Reason::kOk);
+  EXPECT_EQ(b.config(can::ConfigOp::kCommit, crc).result, Reason::kArmed);
+  EXPECT_EQ(b.config(can::ConfigOp::kBegin, crc).result, Reason::kArmed);
+  EXPECT_EQ(b.rig.last.state, State::kArmed);
+  EXPECT_FALSE(b.node->config_loaded());
+}
+
+TEST(CanNode, TheNodeFitsTheBoardsRam) {
+  // The node lives in static storage on the board (32 KB of RAM for everything): the blob buffer
+  // (692 bytes) and a candidate parameter set (about 1 KB) are its largest members.
+  std::printf("sizeof(CanNode) = %zu bytes (blob buffer %zu)\n", sizeof(CanNode), can::kConfigBlobLength);
+  EXPECT_LT(sizeof(CanNode), 4096u);
 }
 
 }  // namespace
