@@ -6,11 +6,16 @@ set(linker_script ${linker_dir}/stm32f405xg.ld)
 set(out_dir ${CMAKE_CURRENT_BINARY_DIR})
 
 # Memory budget of the image (flash: text + data; RAM: data + bss without the stack reservation).
-set(COMANIP_F405_FLASH_BUDGET 65536 CACHE STRING "Flash budget of the F405 image, bytes")
+# 128 KB, not the board issue's 64 KB: the passivity gate must be on the board (every gain write
+# over CAN is gated, docs/can-protocol.md) and costs 32 KB at -Os; the part has 768 KB for code.
+# README.md "Budgets" has the figures and the decision.
+set(COMANIP_F405_FLASH_BUDGET 131072 CACHE STRING "Flash budget of the F405 image, bytes")
 set(COMANIP_F405_RAM_BUDGET 32768 CACHE STRING "RAM budget of the F405 image, bytes")
-# Worst-case stack (the main loop's deepest chain + an exception frame + the control interrupt's,
-# from -fcallgraph-info): half the 8 KB reservation, the rest a margin for what has no figure.
-set(COMANIP_F405_STACK_BUDGET 4096 CACHE STRING "Worst-case stack budget of the F405 image, bytes")
+# The main stack reservation is 16 KB (the gate's check nests 5.7 KB deep in the main loop) and the
+# budget stays half of it: the other half is the margin for what the report cannot see (indirect
+# calls, the interrupt nesting of a fault).
+set(COMANIP_F405_STACK_RESERVATION 16384 CACHE STRING "Main stack reservation of the F405 image, bytes")
+set(COMANIP_F405_STACK_BUDGET 8192 CACHE STRING "Worst-case stack budget of the F405 image, bytes")
 
 # Build id: git state and first build time, regenerated at every build (only rewritten when the
 # git state changes, so an unchanged tree relinks nothing).
@@ -28,7 +33,7 @@ if(NOT COMANIP_F405_CAN_NODE MATCHES "^[0-9]+$" OR COMANIP_F405_CAN_NODE LESS 1 
   message(FATAL_ERROR "COMANIP_F405_CAN_NODE=${COMANIP_F405_CAN_NODE}: a node id 1..31")
 endif()
 # The passivity gate on the board (README.md, "Budgets"): without it every gain change is refused.
-option(COMANIP_F405_PASSIVITY_GATE "Link the passivity gate into the F405 image" OFF)
+option(COMANIP_F405_PASSIVITY_GATE "Link the passivity gate into the F405 image" ON)
 
 add_executable(${image}
   startup.cpp
@@ -76,6 +81,8 @@ comanip_warnings(${image})
 # No system-call layer (neither nosys nor rdimon): the image needs none, and whatever would
 # (malloc, printf, exit) then fails to link instead of shipping a silent one.
 target_link_options(${image} PRIVATE
+  # Before the script: stm32f405xg_memory.ld takes it if DEFINED (16 KB, see the budget above).
+  -Wl,--defsym=_stack_size=${COMANIP_F405_STACK_RESERVATION}
   -nostartfiles
   -T${linker_script}
   -L${linker_dir}
