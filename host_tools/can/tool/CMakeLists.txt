@@ -1,13 +1,15 @@
 # comanip-can, the host tuning tool (docs/can-tool.md): the library comanip_can_client (board
-# client, parameters by name, telemetry assembly, candump decoding, configuration transfer, the
-# commands) and the executable. Tests: tests/host/can_tool.
+# client, parameters by name, telemetry assembly, candump decoding, the configuration file and its
+# transfer, the commands) and the executable. Tests: tests/host/can_tool.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
 
 add_library(comanip_can_client STATIC
   board_client.cpp
   candump_log.cpp
   commands.cpp
+  config_file.cpp
   config_transfer.cpp
   duration.cpp
   frame_text.cpp
@@ -17,7 +19,7 @@ add_library(comanip_can_client STATIC
   telemetry_assembler.cpp
   telemetry_csv.cpp
 )
-target_link_libraries(comanip_can_client PUBLIC comanip_firmware fmt::fmt)
+target_link_libraries(comanip_can_client PUBLIC comanip_firmware fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 comanip_warnings(comanip_can_client)
 
 add_executable(comanip-can main.cpp)

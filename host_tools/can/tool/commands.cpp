@@ -12,7 +12,10 @@
 #include <optional>
 
 #include "firmware/can/can_params.hpp"
+#include "firmware/can/config_blob.hpp"
+#include "firmware/law/rcm_law.hpp"
 #include "host_tools/can/tool/candump_log.hpp"
+#include "host_tools/can/tool/config_file.hpp"
 #include "host_tools/can/tool/config_transfer.hpp"
 #include "host_tools/can/tool/duration.hpp"
 #include "host_tools/can/tool/frame_text.hpp"
@@ -306,13 +309,57 @@ int run_record(const Connect& connect, const TelemetryOptions& o, CommandIo io) 
   return 0;
 }
 
-int run_load_config(const Connect& connect, const std::string& file, CommandIo io) {
+namespace {
+// A loaded-field index of the blob → its dotted name.
+std::string loaded_field_name(std::uint16_t index) {
+  std::string name = "?";
+  std::uint16_t k = 0;
+  law::RcmConfig c{};
+  law::for_each_config_field(c, [&](const law::ConfigField& f, const auto&) {
+    if (f.role != law::FieldRole::kLoaded) return;
+    if (k++ == index) {
+      char text[96];
+      law::format_field_name(f, text);
+      name = text;
+    }
+  });
+  return name;
+}
+}  // namespace
+
+int run_load_config(const Connect& connect, const std::string& file, const LoadConfigOptions& options, CommandIo io) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return report(Status::fail(ExitCode::kIoError, fmt::format("cannot read {}", file)), io);
-  const std::vector<std::uint8_t> blob((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) return report(Status::fail(ExitCode::kIoError, fmt::format("reading {} failed", file)), io);
-  if (blob.empty() || blob.size() > 0xFFFFu) {
-    return usage(fmt::format("{} is {} bytes: a configuration blob is 1 to 65535 bytes", file, blob.size()), io);
+  // A binary blob (it starts with the magic) is checked by decoding it; anything else is TOML.
+  std::vector<std::uint8_t> blob(can::kConfigBlobLength);
+  const bool binary = bytes.size() >= 4 && std::equal(bytes.begin(), bytes.begin() + 4, can::kConfigBlobMagic);
+  if (binary) {
+    law::RcmConfig c{};
+    if (const can::BlobDecode d = can::decode_config_blob(bytes.data(), bytes.size(), c)) {
+      std::string what = can::describe(d.error);
+      if (d.error == can::BlobError::kWrongLength)
+        what += fmt::format(": {} bytes, this tool's blob is {}", bytes.size(), can::kConfigBlobLength);
+      if (d.error == can::BlobError::kNotFinite) what += fmt::format(": {}", loaded_field_name(d.field));
+      return usage(fmt::format("{}: not a configuration blob for this tool: {}", file, what), io);
+    }
+    blob = bytes;
+  } else {
+    const ConfigFileResult r = parse_config_toml(std::string(bytes.begin(), bytes.end()), file);
+    if (!r.config) return report(Status::fail(r.io_error ? ExitCode::kIoError : ExitCode::kUsage, r.error), io);
+    (void)can::encode_config_blob(*r.config, blob.data(), blob.size());
+  }
+  if (!options.blob_out.empty()) {
+    std::ofstream out(options.blob_out, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(blob.data()), static_cast<std::streamsize>(blob.size()));
+    if (!out) return report(Status::fail(ExitCode::kIoError, fmt::format("writing {} failed", options.blob_out)), io);
+  }
+  if (options.check_only) {
+    io.out << fmt::format("{}: {} fields, valid alone (law::validate with the reference gains); blob {} bytes, "
+                          "CRC-32 {:08x}. The board validates it again with its gains and the passivity gate.\n",
+                          file, can::config_field_count(), blob.size(), can::crc32(blob.data(), blob.size()));
+    return 0;
   }
   BoardClient* c = nullptr;
   if (Status s = connect(c); !s.ok()) return report(s, io);
@@ -326,16 +373,36 @@ int run_load_config(const Connect& connect, const std::string& file, CommandIo i
                   io);
   }
   if (blob.size() != expected) {
-    return usage(fmt::format("{} is {} bytes, {} expects a {}-byte configuration blob (its BoardInfo): not a "
-                             "configuration for this board",
-                             file, blob.size(), c->where(), expected),
-                 io);
+    return report(Status::fail(ExitCode::kMismatch,
+                               fmt::format("{} expects a {}-byte configuration blob (its BoardInfo), this tool's is "
+                                           "{}: another configuration layout (firmware and tool from different "
+                                           "versions); nothing sent",
+                                           c->where(), expected, blob.size())),
+                  io);
   }
   TransferReport rep;
-  if (Status s = load_config(*c, blob, &rep); !s.ok()) return report(s, io);
-  io.out << fmt::format("{}: configuration of {} bytes loaded ({} chunks, {} sent, {} resends); save it with "
-                        "`comanip-can save`\n",
+  if (Status s = load_config(*c, blob, &rep); !s.ok()) {
+    if (s.reason != can::Reason::kOk && !binary) {
+      s.message += "; `comanip-can load-config --check FILE` checks a file without a board";
+    }
+    return report(s, io);
+  }
+  io.out << fmt::format("{}: configuration of {} bytes loaded ({} chunks, {} sent, {} resends) and in force; the "
+                        "tare's biases were kept: tare again (`comanip-can tare`) after a new calibration or "
+                        "carried weight. It is not saved to flash (`save` stores gains and link only)\n",
                         c->where(), blob.size(), rep.chunks, rep.sent, rep.rewinds);
+  return 0;
+}
+
+int run_config_template(const std::string& file, CommandIo io) {
+  const std::string text = config_template(law::reference_rcm_params().config);
+  if (file.empty() || file == "-") {
+    io.out << text;
+    return 0;
+  }
+  std::ofstream out(file);
+  out << text;
+  if (!out) return report(Status::fail(ExitCode::kIoError, fmt::format("writing {} failed", file)), io);
   return 0;
 }
 

@@ -38,7 +38,14 @@ struct TelemetryOptions {
 int run_monitor(const Connect& connect, const TelemetryOptions& options, CommandIo io);
 int run_record(const Connect& connect, const TelemetryOptions& options, CommandIo io);
 
-int run_load_config(const Connect& connect, const std::string& file, CommandIo io);
+struct LoadConfigOptions {
+  bool check_only = false;  // --check: read and validate the file, no bus
+  std::string blob_out;     // --blob OUT: also write the binary blob there
+};
+// FILE.toml (the visitor's dotted names, every field) or a binary blob (starts with "CCFG").
+int run_load_config(const Connect& connect, const std::string& file, const LoadConfigOptions& options, CommandIo io);
+// The reference configuration as a commented TOML file, to `file` or stdout ("" or "-").
+int run_config_template(const std::string& file, CommandIo io);
 int run_decode(const std::string& file, CommandIo io);
 int run_plot(const std::string& file, const std::string& prefix, int joint, CommandIo io);
 

@@ -110,11 +110,18 @@ int main(int argc, char** argv) {
   plot->add_option("file", plot_file, "FILE.csv from record")->required();
   plot->add_option("-o,--output", plot_prefix, "output prefix (default: FILE without .csv)");
   plot->add_option("--joint", plot_joint, "the joint of the torques figure (0..3)")->capture_default_str();
-  std::string config_file;
-  auto* load = app.add_subcommand("load-config", "send a configuration blob (transfer of docs/can-protocol.md). The "
-                                                 "blob's layout is not defined yet: the file is sent as opaque bytes "
-                                                 "and must have the length the board announces");
-  load->add_option("file", config_file, "the blob")->required();
+  std::string config_file, template_file;
+  can_tool::LoadConfigOptions load_options;
+  auto* load = app.add_subcommand("load-config", "load the board's configuration (calibrations, carried weights, "
+                                                 "geometry, motors, encoders, rates) from FILE.toml, every field "
+                                                 "required (start from `config-template`), or a binary blob; "
+                                                 "validated, gated and applied whole by the board, or refused");
+  load->add_option("file", config_file, "FILE.toml, or a binary blob (CCFG)")->required();
+  load->add_flag("--check", load_options.check_only, "check the file only (law::validate), no bus");
+  load->add_option("--blob", load_options.blob_out, "also write the binary blob to this file");
+  auto* tmpl = app.add_subcommand("config-template", "write the reference configuration as a commented TOML file "
+                                                     "(every field, units in comments) to start from");
+  tmpl->add_option("-o,--output", template_file, "the file (default: stdout)");
   std::string log_file;
   auto* decode = app.add_subcommand("decode", "decode a candump log (`candump -l` or candump's screen format) "
                                               "line by line; no board needed");
@@ -168,7 +175,8 @@ int main(int argc, char** argv) {
   if (*monitor) return can_tool::run_monitor(connect, tm, io);
   if (*record) return can_tool::run_record(connect, tr, io);
   if (*plot) return can_tool::run_plot(plot_file, plot_prefix, plot_joint, io);
-  if (*load) return can_tool::run_load_config(connect, config_file, io);
+  if (*load) return can_tool::run_load_config(connect, config_file, load_options, io);
+  if (*tmpl) return can_tool::run_config_template(template_file, io);
   if (*decode) return can_tool::run_decode(log_file, io);
   return can_tool::to_int(ExitCode::kUsage);
 }

@@ -6,6 +6,7 @@ comanip_test(can_tool_tests unit
   fake_board.cpp
   test_board_client.cpp
   test_commands.cpp
+  test_config_file.cpp
   test_config_transfer.cpp
   test_decode.cpp
   test_names_and_durations.cpp
@@ -31,3 +32,5 @@ can_tool_cli(no_subcommand 2 "")
 can_tool_cli(decode_malformed 2 "bench.log:23:" decode ${CMAKE_CURRENT_SOURCE_DIR}/testdata/bench.log)
 can_tool_cli(decode_missing 9 "cannot read" decode ${CMAKE_CURRENT_BINARY_DIR}/no-such.log)
 can_tool_cli(no_bus 3 "" --socketcand 127.0.0.1:1 status)
+can_tool_cli(config_template 0 "\\[\\[motors\\]\\]  # motors\\[3\\]" config-template)
+can_tool_cli(load_config_check_missing 9 "cannot read" load-config --check ${CMAKE_CURRENT_BINARY_DIR}/no-such.toml)

@@ -85,7 +85,7 @@ TEST(CanToolConfig, RefusalsAndLengthCheck) {
     EXPECT_NE(s.message.find("disarm first"), std::string::npos) << s.message;
   }
   {
-    // load-config checks the file's length against BoardInfo before sending anything.
+    // load-config reads and checks the file before touching the bus, then the board's length.
     Rig r;
     r.board.info.config_length = 240;
     const std::string path = ::testing::TempDir() + "blob.bin";
@@ -96,16 +96,24 @@ TEST(CanToolConfig, RefusalsAndLengthCheck) {
       c = &r.client;
       return s;
     };
-    EXPECT_EQ(run_load_config(connect, path, CommandIo{out, err}), 2);
-    EXPECT_NE(err.str().find("is 5 bytes"), std::string::npos) << err.str();
+    // Not a blob (no CCFG magic), so TOML, and not valid TOML: exit 2 with the file and line.
+    EXPECT_EQ(run_load_config(connect, path, {}, CommandIo{out, err}), 2);
+    EXPECT_NE(err.str().find("blob.bin:1: not valid TOML"), std::string::npos) << err.str();
     EXPECT_EQ(r.board.count_from_host(can::MsgType::kConfigControl), 0u);
-    EXPECT_EQ(run_load_config(connect, "/nonexistent/blob.bin", CommandIo{out, err}), 9);
+    EXPECT_EQ(run_load_config(connect, "/nonexistent/blob.bin", {}, CommandIo{out, err}), 9);
+    // A good file, a board announcing another length: another layout, exit 7, nothing sent.
+    const std::string toml = ::testing::TempDir() + "board.toml";
+    ASSERT_EQ(run_config_template(toml, CommandIo{out, err}), 0);
+    EXPECT_EQ(run_load_config(connect, toml, {}, CommandIo{out, err}), 7);
+    EXPECT_NE(err.str().find("expects a 240-byte configuration blob"), std::string::npos) << err.str();
+    EXPECT_EQ(r.board.count_from_host(can::MsgType::kConfigControl), 0u);
     // A board whose BoardInfo announces no blob (length 0) takes none: refused, nothing sent.
     r.board.info.config_length = 0;
-    EXPECT_EQ(run_load_config(connect, path, CommandIo{out, err}), 6);
+    EXPECT_EQ(run_load_config(connect, toml, {}, CommandIo{out, err}), 6);
     EXPECT_NE(err.str().find("takes no configuration blob"), std::string::npos) << err.str();
     EXPECT_EQ(r.board.count_from_host(can::MsgType::kConfigControl), 0u);
     std::remove(path.c_str());
+    std::remove(toml.c_str());
   }
 }
 
