@@ -134,3 +134,24 @@ if(COMANIP_QEMU_SYSTEM_ARM)
     COMMENT "${image}: boot under QEMU netduinoplus2"
     VERBATIM)
 endif()
+
+# Flashing with an ST-Link (README.md, "Flashing"): not part of ALL, run with
+#   cmake --build <dir> --target comanip_joint_ctrl_f405_flash
+# OpenOCD (Debian's openocd) programs the ELF's sections, verifies them and resets the board. Only
+# the sectors the image occupies are erased: the parameter sectors A/B (10, 11) keep the saved set.
+find_program(COMANIP_OPENOCD openocd)
+set(COMANIP_OPENOCD_INTERFACE interface/stlink.cfg CACHE STRING "OpenOCD interface script of the debug probe")
+if(COMANIP_OPENOCD)
+  add_custom_target(${image}_flash
+    COMMAND ${COMANIP_OPENOCD} -f ${COMANIP_OPENOCD_INTERFACE} -f target/stm32f4x.cfg
+            -c "program $<TARGET_FILE:${image}> verify reset exit"
+    DEPENDS ${image}
+    COMMENT "${image}: flashing through OpenOCD (${COMANIP_OPENOCD_INTERFACE})"
+    USES_TERMINAL
+    VERBATIM)
+else()
+  add_custom_target(${image}_flash
+    COMMAND ${CMAKE_COMMAND} -E echo "openocd not found: apt-get install openocd, then configure again"
+    COMMAND ${CMAKE_COMMAND} -E false
+    VERBATIM)
+endif()

@@ -6,6 +6,7 @@
 #include "board/joint_ctrl_f405/cortex_m4.hpp"
 #include "board/joint_ctrl_f405/fault_latch.hpp"
 #include "board/joint_ctrl_f405/pin_map.hpp"
+#include "drivers/stm32f4/reset_cause.hpp"
 #include "drivers/stm32f4/adc_sampling.hpp"
 #include "drivers/stm32f4/clock_tree.hpp"
 #include "drivers/stm32f4/debug_usart.hpp"
@@ -26,6 +27,8 @@ namespace m4 = comanip::board::cortex_m4;
 // ---- peripherals --------------------------------------------------------------------------------
 
 d::RccRegs& rcc() { return mm::at<d::RccRegs>(mm::kRcc); }
+d::DbgmcuRegs& dbgmcu() { return mm::at<d::DbgmcuRegs>(d::kDbgmcuBase); }
+std::uint32_t g_reset_flags = 0;  // RCC_CSR's reset flags at this boot (cleared in the register)
 d::FlashRegs& flash() { return mm::at<d::FlashRegs>(mm::kFlashInterface); }
 d::PwrRegs& pwr() { return mm::at<d::PwrRegs>(mm::kPwr); }
 d::TimRegs& tim1() { return mm::at<d::TimRegs>(mm::kTim1); }
@@ -183,6 +186,9 @@ const char* bring_up_step_name(BringUpStep s) {
 app::JointController& controller() noexcept { return g_app; }
 
 BringUpResult early_init() noexcept {
+  // First: why this boot (the flags are cleared for the next one), and what a debugger halt does.
+  g_reset_flags = d::take_reset_flags(rcc());
+  d::freeze_in_debug(dbgmcu());
   d::enable_joint_controller_clocks(rcc());
   for (const d::PinSpec& p : pins::kPinMap) {
     if (const DriverError e = d::configure_pin(gpio(p.port), p.pin, p.config); e != DriverError::kOk) {
@@ -196,6 +202,8 @@ BringUpResult early_init() noexcept {
   }
   return {};
 }
+
+std::uint32_t reset_flags() noexcept { return g_reset_flags; }
 
 BringUpResult bring_up_clocks() noexcept {
   const DriverError e = d::configure_clock_tree(rcc(), flash(), pwr(), kClocks);

@@ -41,6 +41,8 @@ struct BringUpResult {
 // Peripheral clock gates, every pin at its safe level, the debug USART at the reset clock
 // (HSI 16 MHz), the cycle counter. No wait in here.
 BringUpResult early_init() noexcept;
+// RCC_CSR's reset flags as early_init() found them (drivers/stm32f4/reset_cause.hpp decodes them).
+std::uint32_t reset_flags() noexcept;
 // HSE 8 MHz -> PLL -> 168 MHz (drivers/stm32f4/clock_tree.hpp), then the debug USART again at the
 // new APB2 clock. On an error the core stays on HSI.
 BringUpResult bring_up_clocks() noexcept;

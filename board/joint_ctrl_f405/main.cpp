@@ -22,6 +22,7 @@
 #include "board/joint_ctrl_f405/can_link.hpp"
 #include "board/joint_ctrl_f405/fault_latch.hpp"
 #include "board/joint_ctrl_f405/param_flash_f405.hpp"
+#include "drivers/stm32f4/reset_cause.hpp"
 #include "firmware/app/can_node.hpp"
 #include "firmware/app/firmware_info.hpp"
 #include "firmware/app/param_store_format.hpp"
@@ -155,6 +156,12 @@ int main() {
   debug_write(" built ");
   debug_write(info.build_time);
   debug_write("\r\n");
+  debug_write("reset: ");
+  debug_write(comanip::drivers::stm32f4::reset_cause_name(
+      comanip::drivers::stm32f4::reset_cause_of(comanip::board::reset_flags())));
+  debug_write(" (RCC_CSR flags ");
+  debug_write_hex(comanip::board::reset_flags());
+  debug_write(")\r\n");
   if (!early.ok()) bring_up_failed(early, FaultCode::kPeripheral);
   if (had_fault) {
     debug_write("fault latched before this reset: code ");

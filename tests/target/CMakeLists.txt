@@ -107,4 +107,14 @@ add_test(NAME target_step_instructions
          COMMAND sh ${qemu_run} ${board_images}/comanip_qemu_bench.elf)
 list(APPEND target_tests target_step_instructions)
 
+# The real board's image under QEMU (board/joint_ctrl_f405/README.md): its banner with version and
+# build id on USART1, then the clock tree's bounded HSE wait times out (QEMU has no RCC), the fault
+# is latched and reported, and the board waits in the safe state.
+find_program(COMANIP_QEMU_SYSTEM_ARM qemu-system-arm)
+add_test(NAME target_board_image_boots_to_the_hse_timeout
+         COMMAND ${CMAKE_COMMAND} -DQEMU=${COMANIP_QEMU_SYSTEM_ARM}
+                 -DELF=${COMANIP_TARGET_BUILD_DIR}/board/joint_ctrl_f405/comanip_joint_ctrl_f405.elf
+                 -P ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/qemu_boot_check.cmake)
+list(APPEND target_tests target_board_image_boots_to_the_hse_timeout)
+
 set_tests_properties(${target_tests} PROPERTIES LABELS target TIMEOUT 120)
