@@ -15,9 +15,10 @@ inline std::uint16_t adc_counts(double x, int full_scale) {
   const auto top = static_cast<double>(full_scale);
   if (!(x > 0.0)) return 0;
   if (x >= top) return static_cast<std::uint16_t>(full_scale);
-  auto i = static_cast<std::int32_t>(x);
-  if (x - static_cast<double>(i) >= 0.5) ++i;
-  return static_cast<std::uint16_t>(i);
+  const auto i = static_cast<std::int32_t>(x);
+  // Added as 0 or 1, not branched on: with sensor noise the fraction is a coin toss, and a
+  // mispredicted branch per conversion cost more than the rest of it.
+  return static_cast<std::uint16_t>(i + static_cast<std::int32_t>(x - static_cast<double>(i) >= 0.5));
 }
 
 }  // namespace comanip::sim

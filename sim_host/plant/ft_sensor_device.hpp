@@ -23,7 +23,8 @@ struct FtSensorDeviceParams {
 
 class FtSensorDevice {
  public:
-  explicit FtSensorDevice(const FtSensorDeviceParams& p) : p_(p), volts_of_wrench_(p.calibration.inverse()) {}
+  explicit FtSensorDevice(const FtSensorDeviceParams& p)
+      : p_(p), volts_of_wrench_(p.calibration.inverse()), counts_per_volt_(1.0 / p.volts_per_count) {}
 
   // external_r: the world's wrench on the carried body at O_i, F_r. R: the sensor frame in F_r.
   sensing::GaugeCounts counts(const Eigen::Matrix<double, 6, 1>& external_r, const Eigen::Matrix3d& R,
@@ -32,12 +33,15 @@ class FtSensorDevice {
     Eigen::Matrix<double, 6, 1> w;
     w << R.transpose() * external_r.head<3>() + weight,
         R.transpose() * external_r.tail<3>() + p_.carried_com_m.cross(weight);
-    const Eigen::Matrix<double, 6, 1> volts = volts_of_wrench_ * w + p_.offset_V;
-    sensing::GaugeCounts out{};
-    for (int k = 0; k < 6; ++k) {
-      const double v = volts(k) + (p_.noise_V_rms > 0.0 ? noise(p_.noise_V_rms) : 0.0);
-      out[static_cast<std::size_t>(k)] = adc_counts(v / p_.volts_per_count, p_.full_scale_counts);
+    Eigen::Matrix<double, 6, 1> volts = volts_of_wrench_ * w + p_.offset_V;
+    if (p_.noise_V_rms > 0.0) {
+      double n[6];
+      noise.fill(n, 6, p_.noise_V_rms);
+      for (int k = 0; k < 6; ++k) volts(k) += n[k];
     }
+    sensing::GaugeCounts out{};
+    // Times the reciprocal: a division per gauge was a tenth of the sensor's cost (its latency).
+    for (int k = 0; k < 6; ++k) out[static_cast<std::size_t>(k)] = adc_counts(volts(k) * counts_per_volt_, p_.full_scale_counts);
     return out;
   }
   const FtSensorDeviceParams& params() const { return p_; }
@@ -45,6 +49,7 @@ class FtSensorDevice {
  private:
   FtSensorDeviceParams p_;
   Eigen::Matrix<double, 6, 6> volts_of_wrench_;
+  double counts_per_volt_;
 };
 
 }  // namespace comanip::sim

@@ -16,6 +16,7 @@
 // 32-bit RNOR, which reused the same bits for both; Leong, Zhang et al., J. Stat. Softw. 12(7),
 // 2005).
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -30,30 +31,19 @@ class GaussianNoise {
 
   // A standard normal draw.
   double standard() {
+    State st = s_;
+    const double x = draw(st, tables());
+    s_ = st;
+    return x;
+  }
+  // `count` draws times sigma into `out`: the same values, in the same order, as that many calls
+  // of operator()(sigma), with the generator's state kept in registers across them (one draw at
+  // a time it goes through memory, a store-to-load chain per draw).
+  void fill(double* out, int count, double sigma) {
+    State st = s_;
     const Tables& t = tables();
-    for (;;) {
-      const std::uint64_t r = next();
-      const auto i = static_cast<std::size_t>(r & 0xFFu);
-      const bool negative = (r & 0x100u) != 0u;
-      const std::uint64_t u53 = r >> 11;
-      // Through int64 (exact: u53 < 2⁵³): the unsigned conversion costs a branch on x86-64.
-      const double x = static_cast<double>(static_cast<std::int64_t>(u53)) * t.w[i];  // uniform on [0, x_i)
-      // Inside the rectangle that lies wholly under the curve: accept (the common case).
-      if (u53 < t.k[i]) return negative ? -x : x;
-      if (i == 0) {
-        // The base layer beyond r: the tail, by Marsaglia's method (1964): x = r + e1/r with
-        // e1, e2 exponential, accepted when 2 e2 > (e1/r)².
-        double e1, e2;
-        do {
-          e1 = -std::log(uniform_open()) / kR;
-          e2 = -std::log(uniform_open());
-        } while (2.0 * e2 <= e1 * e1);
-        return negative ? -(kR + e1) : kR + e1;
-      }
-      // The wedge between the rectangle and the curve: y uniform in [f(x_i), f(x_{i+1})).
-      const double y = t.f[i] + uniform() * (t.f[i + 1] - t.f[i]);
-      if (y < std::exp(-0.5 * x * x)) return negative ? -x : x;
-    }
+    for (int k = 0; k < count; ++k) out[k] = sigma * draw(st, t);
+    s_ = st;
   }
   double operator()(double sigma) { return sigma * standard(); }
 
@@ -94,6 +84,37 @@ class GaussianNoise {
     return t;
   }
 
+  using State = std::array<std::uint64_t, 4>;
+
+  static double draw(State& st, const Tables& t) {
+    for (;;) {
+      const std::uint64_t r = next(st);
+      const auto i = static_cast<std::size_t>(r & 0xFFu);
+      // The sign: bit 8 moved to the double's sign bit, branch-free (a branch on a fair coin is
+      // mispredicted half the time, which had doubled the cost of a draw).
+      const std::uint64_t sign = (r & 0x100u) << 55;
+      const bool negative = sign != 0u;
+      const std::uint64_t u53 = r >> 11;
+      // Through int64 (exact: u53 < 2⁵³): the unsigned conversion costs a branch on x86-64.
+      const double x = static_cast<double>(static_cast<std::int64_t>(u53)) * t.w[i];  // uniform on [0, x_i)
+      // Inside the rectangle that lies wholly under the curve: accept (the common case).
+      if (u53 < t.k[i]) return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) | sign);
+      if (i == 0) {
+        // The base layer beyond r: the tail, by Marsaglia's method (1964): x = r + e1/r with
+        // e1, e2 exponential, accepted when 2 e2 > (e1/r)².
+        double e1, e2;
+        do {
+          e1 = -std::log(uniform_open(st)) / kR;
+          e2 = -std::log(uniform_open(st));
+        } while (2.0 * e2 <= e1 * e1);
+        return negative ? -(kR + e1) : kR + e1;
+      }
+      // The wedge between the rectangle and the curve: y uniform in [f(x_i), f(x_{i+1})).
+      const double y = t.f[i] + uniform(st) * (t.f[i + 1] - t.f[i]);
+      if (y < std::exp(-0.5 * x * x)) return negative ? -x : x;
+    }
+  }
+
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   static std::uint64_t splitmix64(std::uint64_t& x) {
     std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
@@ -102,22 +123,24 @@ class GaussianNoise {
     return z ^ (z >> 31);
   }
   // xoshiro256++ 1.0.
-  std::uint64_t next() {
-    const std::uint64_t result = rotl(s_[0] + s_[3], 23) + s_[0];
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
+  static std::uint64_t next(State& s) {
+    const std::uint64_t result = rotl(s[0] + s[3], 23) + s[0];
+    const std::uint64_t t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl(s[3], 45);
     return result;
   }
   // Uniform on [0, 1) and on (0, 1) (for a logarithm), from the top 53 bits.
-  double uniform() { return static_cast<double>(static_cast<std::int64_t>(next() >> 11)) * 0x1.0p-53; }
-  double uniform_open() { return (static_cast<double>(static_cast<std::int64_t>(next() >> 11)) + 0.5) * 0x1.0p-53; }
+  static double uniform(State& s) { return static_cast<double>(static_cast<std::int64_t>(next(s) >> 11)) * 0x1.0p-53; }
+  static double uniform_open(State& s) {
+    return (static_cast<double>(static_cast<std::int64_t>(next(s) >> 11)) + 0.5) * 0x1.0p-53;
+  }
 
-  std::array<std::uint64_t, 4> s_{};
+  State s_{};
 };
 
 }  // namespace comanip::sim

@@ -117,12 +117,16 @@ void RcmPlant::step(const std::array<float, 4>& duty, double dt_s) {
   for (int k = 0; k < n; ++k) substep(duty, dt_s / n);
 }
 
+Eigen::Vector3d RcmPlant::surgeon_force_N(const Forces& F) const {
+  // What sensor 2 feels: the hand's force less what accelerates the hand's own mass.
+  return F.hand_N - hand_mass_kg() * handle_accel_;
+}
+
 PlantTruth RcmPlant::truth() const {
   const Forces& F = forces();
   PlantTruth t;
   t.organ_force_N = F.organ.force_on_instrument_N;
-  // What sensor 2 feels: the hand's force less what accelerates the hand's own mass.
-  t.surgeon_force_N = F.hand_N - hand_mass_kg() * handle_accel_;
+  t.surgeon_force_N = surgeon_force_N(F);
   t.tau_s = kin_.Jv2.transpose() * t.surgeon_force_N;
   t.tau_e = -(kin_.Jv1.transpose() * t.organ_force_N);
   t.indentation_m = F.organ.indentation_m;
@@ -144,11 +148,12 @@ PlantEnergy RcmPlant::energy() const {
 law::RawSample<4> RcmPlant::sample(std::uint32_t tick) {
   law::RawSample<4> s;
   s.tick = tick;
-  const PlantTruth t = truth();
+  // The forces truth() reports, without its joint torques (not needed here).
+  const Forces& F = forces();
   const Eigen::Matrix3d& R_ins = kin_.frames.R[3];
   const Eigen::Matrix3d R1 = R_ins * p_.arm.sensor1_in_instrument, R2 = R_ins * p_.arm.sensor2_in_instrument;
-  s.sensor1_counts = sensor1_.counts(pure_force(t.organ_force_N), R1, p_.arm.gravity_mps2, rng_);
-  s.sensor2_counts = sensor2_.counts(pure_force(t.surgeon_force_N), R2, p_.arm.gravity_mps2, rng_);
+  s.sensor1_counts = sensor1_.counts(pure_force(F.organ.force_on_instrument_N), R1, p_.arm.gravity_mps2, rng_);
+  s.sensor2_counts = sensor2_.counts(pure_force(surgeon_force_N(F)), R2, p_.arm.gravity_mps2, rng_);
   for (std::size_t j = 0; j < 4; ++j) {
     const auto& d = p_.drives[j];
     const auto i = static_cast<Eigen::Index>(j);

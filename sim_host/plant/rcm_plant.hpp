@@ -115,6 +115,7 @@ class RcmPlant {
   // runner moves the organ between steps), so a caller must not keep such a reference across
   // a step.
   const Forces& forces() const;
+  Eigen::Vector3d surgeon_force_N(const Forces& F) const;
   void substep(const std::array<float, 4>& duty, double dt);
 
   RcmPlantParams p_;

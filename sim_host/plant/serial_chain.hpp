@@ -51,14 +51,27 @@ class SerialChain {
 
   SerialChain(const std::array<ChainJoint, kN>& joints, const std::array<ChainBody, kN>& bodies, const Vec3& gravity)
       : joints_(joints), bodies_(bodies), gravity_(gravity) {
+    // What is structurally zero or simple, found once: the per-step code skips those terms (the
+    // RCM arm: three revolute joints through the fulcrum about coordinate axes, no offsets,
+    // diagonal inertias, a massless first body). Exact tests: a skipped term is exactly zero.
+    bool at_base = true;
     for (std::size_t i = 0; i < kN; ++i) {
-      fixed_identity_[i] = joints_[i].fixed_rotation.isIdentity(0.0);
+      const ChainJoint& j = joints_[i];
+      const ChainBody& b = bodies_[i];
+      fixed_identity_[i] = j.fixed_rotation.isIdentity(0.0);
+      has_offset_[i] = !j.fixed_offset.isZero(0.0);
       coordinate_axis_[i] = -1;
       for (int c = 0; c < 3; ++c)
-        if (joints_[i].axis == Vec3::Unit(c)) coordinate_axis_[i] = c;
-      const Mat3& I = bodies_[i].inertia_kgm2;
+        if (j.axis == Vec3::Unit(c)) coordinate_axis_[i] = c;
+      const Mat3& I = b.inertia_kgm2;
       diagonal_inertia_[i] = I(0, 1) == 0.0 && I(0, 2) == 0.0 && I(1, 2) == 0.0 && I(1, 0) == 0.0 && I(2, 0) == 0.0 &&
                              I(2, 1) == 0.0;
+      has_com_[i] = !b.com_m.isZero(0.0);
+      // Body i's origin is body i−1's (the world origin for i = 0) when the joint is revolute
+      // without an offset; a prismatic joint moves it.
+      same_origin_[i] = j.type == JointType::kRevolute && !has_offset_[i];
+      at_base = at_base && same_origin_[i];
+      origin_at_base_[i] = at_base;
     }
   }
 
@@ -74,9 +87,10 @@ class SerialChain {
     for (int i = 0; i < n; ++i) {
       const auto u = idx(i);
       const ChainJoint& j = joints_[u];
-      o = o + R * j.fixed_offset;
+      if (has_offset_[u]) o = o + R * j.fixed_offset;
       if (!fixed_identity_[u]) R = R * j.fixed_rotation;  // most joints have none: skip the product
-      const Vec3 z = R * j.axis;
+      // The axis in the world, before the joint's own motion (a rotation about it leaves it).
+      const Vec3 z = coordinate_axis_[u] >= 0 ? Vec3(R.col(coordinate_axis_[u])) : Vec3(R * j.axis);
       if (j.type == JointType::kRevolute) {
         rotate_about_joint_axis(R, u, q(i));
       } else {
@@ -86,14 +100,16 @@ class SerialChain {
       f.origin[u] = o;
       f.axis[u] = z;
       const ChainBody& b = bodies_[u];
-      f.com_offset[u] = R * b.com_m;
+      f.com_offset[u] = has_com_[u] ? Vec3(R * b.com_m) : Vec3::Zero();
       if (diagonal_inertia_[u]) {
-        // R diag(d) Rᵀ = Σ_c d_c r_c r_cᵀ (r_c the columns of R): 18 products instead of 54.
+        // R diag(d) Rᵀ = (R diag(d)) Rᵀ: the columns of R scaled, then the upper triangle of the
+        // product, mirrored (27 products instead of 54).
         const Vec3& d = b.inertia_kgm2.diagonal();
+        const Mat3 RD = R * d.asDiagonal();
         Mat3& I = f.inertia_world[u];
         for (int r = 0; r < 3; ++r) {
           for (int c = r; c < 3; ++c) {
-            I(r, c) = d(0) * R(r, 0) * R(c, 0) + d(1) * R(r, 1) * R(c, 1) + d(2) * R(r, 2) * R(c, 2);
+            I(r, c) = RD(r, 0) * R(c, 0) + RD(r, 1) * R(c, 1) + RD(r, 2) * R(c, 2);
             I(c, r) = I(r, c);
           }
         }
@@ -162,23 +178,40 @@ class SerialChain {
       const Vec3 p = f.origin[u] + f.com_offset[u];
       m += b.mass_kg;
       h += b.mass_kg * p;
-      // Parallel axis (Steiner) to O: m (|p|² 1 − p pᵀ).
-      I_O += f.inertia_world[u] - b.mass_kg * p * p.transpose();
-      I_O.diagonal().array() += b.mass_kg * p.squaredNorm();
+      // Parallel axis (Steiner) to O: m (|p|² 1 − p pᵀ), symmetric: the upper triangle, mirrored.
+      const Mat3& Ik = f.inertia_world[u];
+      const double mp2 = b.mass_kg * p.squaredNorm();
+      for (int r = 0; r < 3; ++r) {
+        for (int c = r; c < 3; ++c) {
+          I_O(r, c) += Ik(r, c) - b.mass_kg * p(r) * p(c) + (r == c ? mp2 : 0.0);
+          I_O(c, r) = I_O(r, c);
+        }
+      }
       const Vec3& z = f.axis[u];
       Vec3 P, L;
       if (joints_[u].type == JointType::kRevolute) {
-        const Vec3 v_O = f.origin[u].cross(z);
-        P = m * v_O + z.cross(h);
-        L = I_O * z + h.cross(v_O);
+        if (origin_at_base_[u]) {  // an axis through O: v_O = 0
+          P = z.cross(h);
+          L = I_O * z;
+        } else {
+          const Vec3 v_O = f.origin[u].cross(z);
+          P = m * v_O + z.cross(h);
+          L = I_O * z + h.cross(v_O);
+        }
       } else {
         P = m * z;
         L = h.cross(z);
       }
       for (int i = 0; i <= j; ++i) {
         const auto w = idx(i);
-        const double v = joints_[w].type == JointType::kRevolute ? f.axis[w].dot(L - f.origin[w].cross(P))
-                                                                  : f.axis[w].dot(P);
+        double v;
+        if (joints_[w].type == JointType::kPrismatic) {
+          v = f.axis[w].dot(P);
+        } else if (origin_at_base_[w]) {
+          v = f.axis[w].dot(L);
+        } else {
+          v = f.axis[w].dot(L - f.origin[w].cross(P));
+        }
         M(i, j) = v;
         M(j, i) = v;
       }
@@ -213,15 +246,19 @@ class SerialChain {
   // Inverse dynamics by recursive Newton–Euler: the joint torques for (q, q̇, q̈), gravity included
   // (as an upward acceleration of the base) when with_gravity.
   Vector inverse_dynamics(const Frames& f, const Vector& qd, const Vector& qdd, bool with_gravity) const {
-    std::array<Vec3, kN> w, alpha, a_origin, force, moment;
+    std::array<Vec3, kN> w, alpha, a_origin;
     Vec3 w_prev = Vec3::Zero(), alpha_prev = Vec3::Zero();
     Vec3 a_prev = with_gravity ? Vec3(-gravity_) : Vec3::Zero();
     Vec3 o_prev = Vec3::Zero();
     for (int i = 0; i < n; ++i) {
       const auto u = idx(i);
       const Vec3& z = f.axis[u];
-      const Vec3 d = f.origin[u] - o_prev;
-      Vec3 a = a_prev + alpha_prev.cross(d) + w_prev.cross(w_prev.cross(d));
+      // The origin's acceleration carried from the previous one (none if they coincide).
+      Vec3 a = a_prev;
+      if (!same_origin_[u]) {
+        const Vec3 d = f.origin[u] - o_prev;
+        a += alpha_prev.cross(d) + w_prev.cross(w_prev.cross(d));
+      }
       if (joints_[u].type == JointType::kRevolute) {
         w[u] = w_prev + z * qd(i);
         alpha[u] = alpha_prev + w_prev.cross(z * qd(i)) + z * qdd(i);
@@ -237,23 +274,24 @@ class SerialChain {
       o_prev = f.origin[u];
     }
     Vector tau;
-    Vec3 f_next = Vec3::Zero(), n_next = Vec3::Zero(), o_next = Vec3::Zero();
+    Vec3 f_next = Vec3::Zero(), n_next = Vec3::Zero();
     for (int i = n - 1; i >= 0; --i) {
       const auto u = idx(i);
       const ChainBody& b = bodies_[u];
       const Vec3& r = f.com_offset[u];
       const Mat3& I = f.inertia_world[u];
-      const Vec3 a_com = a_origin[u] + alpha[u].cross(r) + w[u].cross(w[u].cross(r));
+      Vec3 a_com = a_origin[u];
+      if (has_com_[u]) a_com += alpha[u].cross(r) + w[u].cross(w[u].cross(r));
       const Vec3 f_body = b.mass_kg * a_com;
-      force[u] = f_body + f_next;
-      // Moment about this body's origin of everything this joint carries (f_next is zero past the
-      // last body, so o_next's start value does not matter).
-      moment[u] = I * alpha[u] + w[u].cross(I * w[u]) + r.cross(f_body) + n_next +
-                  (o_next - f.origin[u]).cross(f_next);
-      tau(i) = joints_[u].type == JointType::kRevolute ? f.axis[u].dot(moment[u]) : f.axis[u].dot(force[u]);
-      f_next = force[u];
-      n_next = moment[u];
-      o_next = f.origin[u];
+      const Vec3 force = f_body + f_next;
+      // Moment about this body's origin of everything this joint carries; the next body's force
+      // acts at the next origin (no lever when it is this one, or past the last body).
+      Vec3 moment = I * alpha[u] + w[u].cross(I * w[u]) + n_next;
+      if (has_com_[u]) moment += r.cross(f_body);
+      if (i + 1 < n && !same_origin_[u + 1]) moment += (f.origin[u + 1] - f.origin[u]).cross(f_next);
+      tau(i) = joints_[u].type == JointType::kRevolute ? f.axis[u].dot(moment) : f.axis[u].dot(force);
+      f_next = force;
+      n_next = moment;
     }
     return tau;
   }
@@ -266,25 +304,26 @@ class SerialChain {
 
   // x from A x = b, A symmetric positive definite (an inertia matrix), by the square-root-free
   // Cholesky factorisation A = L D Lᵀ (Golub & Van Loan, "Matrix Computations", 4th ed., §4.1.2),
-  // written out for the fixed size: no pivoting (A is SPD), n divisions and no square root, inlined
-  // (Eigen's LLT for 4×4 was an out-of-line call costing a tenth of the plant).
+  // written out for the fixed size: no pivoting (A is SPD), no square root, n divisions (D's
+  // reciprocals, reused by the D solve), inlined (Eigen's LLT for 4×4 was an out-of-line call
+  // costing a tenth of the plant).
   static Vector solve_spd(const Matrix& A, const Vector& b) {
     Matrix L = Matrix::Zero();  // unit lower triangular below the diagonal
-    Vector d, x = b;
+    Vector d, inv_d, x = b;
     for (int j = 0; j < n; ++j) {
       double dj = A(j, j);
       for (int k = 0; k < j; ++k) dj -= L(j, k) * L(j, k) * d(k);
       d(j) = dj;
-      const double inv = 1.0 / dj;
+      inv_d(j) = 1.0 / dj;
       for (int i = j + 1; i < n; ++i) {
         double v = A(i, j);
         for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k) * d(k);
-        L(i, j) = v * inv;
+        L(i, j) = v * inv_d(j);
       }
     }
     for (int i = 0; i < n; ++i)
       for (int k = 0; k < i; ++k) x(i) -= L(i, k) * x(k);  // L y = b
-    for (int i = 0; i < n; ++i) x(i) /= d(i);              // D z = y
+    for (int i = 0; i < n; ++i) x(i) *= inv_d(i);          // D z = y
     for (int i = n - 1; i >= 0; --i)
       for (int k = i + 1; k < n; ++k) x(i) -= L(k, i) * x(k);  // Lᵀ x = z
     return x;
@@ -323,8 +362,12 @@ class SerialChain {
   std::array<ChainBody, kN> bodies_;
   Vec3 gravity_;
   std::array<bool, kN> fixed_identity_{};
+  std::array<bool, kN> has_offset_{};
   std::array<int, kN> coordinate_axis_{};    // 0, 1, 2 for x, y, z; −1 for any other axis
   std::array<bool, kN> diagonal_inertia_{};  // the body's inertia is diagonal in its frame
+  std::array<bool, kN> has_com_{};           // the body's COM is off its origin
+  std::array<bool, kN> same_origin_{};       // body i's origin is always body i−1's (world's for 0)
+  std::array<bool, kN> origin_at_base_{};    // body i's origin is always the world origin
 };
 
 }  // namespace comanip::sim

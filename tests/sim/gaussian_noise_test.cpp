@@ -131,7 +131,7 @@ TEST(GaussianNoiseDistribution, ConsecutiveDrawsUncorrelated) {
 }
 
 // Same seed, same sequence bit for bit (the simulator's promise); neighbouring seeds, and seed 0,
-// give different ones; σ scales.
+// give different ones; σ scales; a batch is the same draws.
 TEST(GaussianNoiseDistribution, SeededAndDeterministic) {
   GaussianNoise a(123), b(123), c(124), z(0);
   bool differs = false, zero_differs = false;
@@ -147,6 +147,11 @@ TEST(GaussianNoiseDistribution, SeededAndDeterministic) {
   EXPECT_TRUE(zero_differs);
   GaussianNoise s1(9), s2(9);
   EXPECT_EQ(s1(0.25), 0.25 * s2.standard());
+  // fill() is that many calls, in order, and leaves the generator where they would.
+  double batch[7];
+  s1.fill(batch, 7, 0.5);
+  for (const double v : batch) EXPECT_EQ(v, s2(0.5));
+  EXPECT_EQ(s1.standard(), s2.standard());
 }
 
 }  // namespace

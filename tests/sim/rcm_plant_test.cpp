@@ -188,6 +188,26 @@ TEST(RcmPlant, EnergyBalance) {
   EXPECT_GE(e.electrical_in, e.drive_work - 1e-9);
 }
 
+// The organ's and hand's forces are evaluated once per state and kept; moving the organ between
+// steps (as the runner does) must still be seen at once, and an integration step moves them on.
+TEST(RcmPlant, ForcesFollowTheOrganAndTheState) {
+  RcmPlantParams p;
+  p.organ.stiffness = 600.0;
+  p.surgeon.stiffness_N_per_m = 0.0;
+  p.surgeon.damping_Ns_per_m = 0.0;
+  RcmPlant plant(p, Eigen::Vector4d(0.1, 0.2, 0.0, 0.08));
+  plant.organ().params().outward_normal = Eigen::Vector3d::UnitZ();
+  plant.organ().params().surface_point_m = plant.tip_m() + Eigen::Vector3d(0, 0, 0.001);
+  const double f1 = plant.truth().organ_force_N.z();
+  EXPECT_NEAR(f1, 0.6, 1e-9);  // k δ at rest: 600 N/m × 1 mm
+  plant.organ().params().surface_point_m = plant.tip_m() + Eigen::Vector3d(0, 0, 0.002);
+  EXPECT_NEAR(plant.truth().organ_force_N.z(), 1.2, 1e-9);
+  plant.step({0.0f, 0.0f, 0.0f, 0.0f}, 1e-4);
+  const PlantTruth after = plant.truth();
+  EXPECT_NE(after.organ_force_N.z(), 1.2);  // the tip has moved (gravity and the push)
+  EXPECT_NEAR(after.organ_force_N.z(), 1.2, 0.1);
+}
+
 TEST(RcmPlant, SameSeedSameSamples) {
   RcmPlantParams p = quiet_params();
   p.sensor1.noise_V_rms = p.sensor2.noise_V_rms = 2e-3;
