@@ -6,6 +6,7 @@
 #include "board/joint_ctrl_f405/cortex_m4.hpp"
 #include "board/joint_ctrl_f405/fault_latch.hpp"
 #include "board/joint_ctrl_f405/pin_map.hpp"
+#include "drivers/stm32f4/exti.hpp"
 #include "drivers/stm32f4/reset_cause.hpp"
 #include "drivers/stm32f4/adc_sampling.hpp"
 #include "drivers/stm32f4/clock_tree.hpp"
@@ -61,6 +62,8 @@ constexpr std::uint32_t kPwmDeadlineCycles = kCyclesPerPeriod - kSequenceCycles 
 static_assert(kPwmDeadlineCycles > 15'000u && kPwmDeadlineCycles < 15'400u);
 constexpr std::uint32_t kBaud = 115'200;
 constexpr unsigned kControlIrq = 56;  // DMA2 stream 0 (RM0090 Table 61)
+constexpr unsigned kEstopIrq = 8;     // EXTI line 2 (RM0090 Table 61; CMSIS EXTI2_IRQn = 8)
+volatile std::uint32_t g_estop_interrupts = 0;  // e-stop edges taken by EXTI2_IRQHandler
 constexpr d::PwmConfig kPwmBase{d::apb2_timer_Hz(kClocks), 20'000, kControlHz, 500, 0xF, 0x0,
                                 d::TriggerOutput::kEnable, false, true, false};
 static_assert(kCyclesPerPeriod == 16'800);
@@ -255,6 +258,13 @@ BringUpResult bring_up_peripherals() noexcept {
     return fail(BringUpStep::kSampling, e);
   }
   m4::nvic_enable(kControlIrq, 0);  // the most urgent interrupt of the board
+  // The e-stop loop opening (PG2 rising: high = open) also interrupts at once, so that the bridges
+  // stop within microseconds even if the control interrupt has stopped (a DMA that no longer
+  // completes): README.md "The e-stop path". Same priority as the control interrupt: neither
+  // preempts the other, and the control interrupt polls the loop itself first thing anyway.
+  (void)d::exti_route_pin(mm::at<d::SyscfgRegs>(d::kSyscfgBase), mm::at<d::ExtiRegs>(d::kExtiBase), pins::kEstop.port,
+                          pins::kEstop.pin, {true, false});
+  m4::nvic_enable(kEstopIrq, 0);
   return {};
 }
 
@@ -352,6 +362,18 @@ extern "C" void comanip_board_safe_outputs() noexcept {
 
 // The control interrupt: ADC1/ADC2's sequence is complete (DMA2 stream 0 TC), ADC3's too (its
 // sequence is shorter, adc_sampling.hpp). Timeline in README.md.
+// The e-stop loop opened: both timers' outputs off (every low side on: dynamic braking) before
+// anything else. The brake is cut by the e-stop contacts themselves; the application latches
+// kFaultEstop at its next step from the polled input, which also keeps the outputs off.
+extern "C" void EXTI2_IRQHandler() noexcept {
+  using namespace comanip::board;
+  namespace d = comanip::drivers::stm32f4;
+  d::pwm_safe_state(tim1());
+  d::pwm_safe_state(tim8());
+  (void)d::exti_take_pending(mm::at<d::ExtiRegs>(d::kExtiBase), pins::kEstop.pin);
+  g_estop_interrupts = g_estop_interrupts + 1u;
+}
+
 extern "C" void DMA2_Stream0_IRQHandler() noexcept {
   using namespace comanip::board;
   namespace d = comanip::drivers::stm32f4;

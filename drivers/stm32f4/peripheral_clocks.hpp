@@ -12,7 +12,8 @@ inline constexpr std::uint32_t kJointControllerApb1 = rcc::kApb1Tim2En | rcc::kA
                                                       rcc::kApb1Tim5En | rcc::kApb1Usart3En | rcc::kApb1Can1En |
                                                       rcc::kApb1PwrEn;
 inline constexpr std::uint32_t kJointControllerApb2 = rcc::kApb2Tim1En | rcc::kApb2Tim8En | rcc::kApb2Usart1En |
-                                                      rcc::kApb2Adc1En | rcc::kApb2Adc2En | rcc::kApb2Adc3En;
+                                                      rcc::kApb2Adc1En | rcc::kApb2Adc2En | rcc::kApb2Adc3En |
+                                                      rcc::kApb2SyscfgEn;
 
 inline void enable_joint_controller_clocks(RccRegs& rcc) {
   set_bits(rcc.AHB1ENR, kJointControllerAhb1);

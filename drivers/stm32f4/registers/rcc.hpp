@@ -95,6 +95,7 @@ inline constexpr std::uint32_t kApb2Usart6En = bit(5);
 inline constexpr std::uint32_t kApb2Adc1En = bit(8);
 inline constexpr std::uint32_t kApb2Adc2En = bit(9);
 inline constexpr std::uint32_t kApb2Adc3En = bit(10);
+inline constexpr std::uint32_t kApb2SyscfgEn = bit(14);  // SYSCFG: the EXTI routing (CMSIS RCC_APB2ENR_SYSCFGEN_Pos = 14)
 }  // namespace rcc
 
 }  // namespace comanip::drivers::stm32f4
