@@ -105,11 +105,20 @@ Status load_config(BoardClient& client, const std::vector<std::uint8_t>& blob, T
       continue;
     }
     if (r.result == can::Reason::kSequence) {
-      if (rewinding) continue;  // a chunk sent before the rewind, refused as expected
-      if (r.next_chunk >= count) {
+      if (r.next_chunk > count) {
         abort_transfer();
         return refused("data", r.result, fmt::format(" (the board expects chunk {} of {})", r.next_chunk, count));
       }
+      // The board's next chunk only moves forward: ahead of `acked`, its acks were lost (after a
+      // timeout the resent chunks are refused as already received); go on from there.
+      if (r.next_chunk > acked) {
+        timeouts = 0;
+        rewinding = false;
+        acked = r.next_chunk;
+        if (acked > next) next = acked;
+        continue;
+      }
+      if (rewinding) continue;  // a chunk sent before the rewind, refused as expected
       acked = r.next_chunk;
       next = acked;  // resend from the chunk the board expects
       rewinding = true;

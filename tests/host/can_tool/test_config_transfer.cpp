@@ -73,6 +73,23 @@ TEST(CanToolConfig, ResendsFromTheChunkTheBoardExpects) {
   EXPECT_EQ(chunks.back(), 9);
 }
 
+TEST(CanToolConfig, LostAcknowledgementsAreRecoveredFromTheBoardsNextChunk) {
+  Rig r;
+  r.board.info.config_length = 24;  // 4 chunks, all in one window
+  r.board.drop_replies_to[can::MsgType::kConfigData] = 4;  // the 4 chunks arrive, their acks do not
+  ASSERT_TRUE(r.client.connect().ok());
+  std::vector<std::uint8_t> blob(24);
+  for (std::size_t i = 0; i < blob.size(); ++i) blob[i] = static_cast<std::uint8_t>(0xA0 + i);
+  TransferReport rep;
+  const Status s = load_config(r.client, blob, &rep);
+  ASSERT_TRUE(s.ok()) << s.message;
+  EXPECT_EQ(r.board.loaded, blob);
+  // After the timeout the tool resends from chunk 0; the board answers `sequence`, next 4: the
+  // tool takes the board's word and commits (no second timeout).
+  EXPECT_EQ(rep.rewinds, 1u);
+  EXPECT_EQ(rep.sent, 8u);
+}
+
 TEST(CanToolConfig, RefusalsAndLengthCheck) {
   {
     Rig r;
