@@ -45,12 +45,12 @@ constexpr std::uint32_t kMeasured = 100;
 constexpr std::uint32_t kSequence = 1000;
 
 RcmLaw g_law;
-RcmLaw::Out g_out;  // trivially destructible: each step's outputs are constructed over it
+RcmLaw::Out g_out;  // the caller's record, which each step writes whole (as the interrupt's)
 // step() through a pointer the compiler cannot see through: the call reaches the out-of-line
 // RcmLaw::step of libcomanip_firmware (rcm_law.cpp's explicit instantiation), as the control
 // interrupt's does, instead of a copy inlined here (the step is small enough to be inlined now).
 // The pointer's load and the indirect call add 3 instructions to the count.
-RcmLaw::Out (RcmLaw::*volatile g_step)(const RcmLaw::Sample&) = &RcmLaw::step;
+void (RcmLaw::*volatile g_step)(const RcmLaw::Sample&, RcmLaw::Out&) = &RcmLaw::step;
 
 // Keeps a value alive and its computation before the next timer read.
 template <class T>
@@ -234,8 +234,8 @@ int main() {
   RcmLaw::Out last{};
   for (std::uint32_t k = 1; k <= kSequence; ++k) {
     const em::Sample s = em::synthetic_sample(k);
-    // The outputs are constructed in place (no copy counted), as in the control interrupt.
-    const std::uint32_t n = count([&] { ::new (static_cast<void*>(&g_out)) RcmLaw::Out((g_law.*g_step)(s)); });
+    // The step writes the caller's record (no copy counted), as in the control interrupt.
+    const std::uint32_t n = count([&] { (g_law.*g_step)(s, g_out); });
     const RcmLaw::Out& out = g_out;
     keep(out);
     all.add(n, k);

@@ -57,6 +57,11 @@ def main():
     ap.add_argument("--nm", default="arm-none-eabi-nm")
     ap.add_argument("--qemu", default="qemu-system-arm")
     ap.add_argument("--trace", help="use this trace file instead of running QEMU")
+    ap.add_argument("--keep-trace", help="keep the trace in this file (for --trace later)")
+    ap.add_argument("--annotate", metavar="NAME",
+                    help="also print the disassembly of the functions whose name contains NAME, each "
+                         "instruction with its mean executions per step (where the self count goes)")
+    ap.add_argument("--objdump", default="arm-none-eabi-objdump")
     args = ap.parse_args()
 
     syms = symbols(args.elf, args.nm)
@@ -68,7 +73,8 @@ def main():
             return syms[i][2]
         return "?"
 
-    step_syms = [s for s in syms if s[2].startswith(STEP + "(")]
+    # The record-writing step(sample, out), which the interrupt calls (step(sample) wraps it).
+    step_syms = [s for s in syms if s[2].startswith(STEP + "(") and "Outputs" in s[2]]
     if not step_syms:
         sys.exit(f"{args.elf}: no {STEP}")
     step_lo, step_size, step_name = step_syms[0]
@@ -76,9 +82,12 @@ def main():
     trace = args.trace
     tmp = None
     if trace is None:
-        tmp = tempfile.NamedTemporaryFile(suffix=".log", delete=False)
-        tmp.close()
-        trace = tmp.name
+        if args.keep_trace:
+            trace = args.keep_trace
+        else:
+            tmp = tempfile.NamedTemporaryFile(suffix=".log", delete=False)
+            tmp.close()
+            trace = tmp.name
         subprocess.run(["timeout", "300", args.qemu, "-M", "netduinoplus2", "-nographic", "-monitor", "none",
                         "-semihosting-config", "enable=on,target=native", "-icount", "shift=0,sleep=off",
                         "-d", "exec,nochain,in_asm", "-D", trace, "-kernel", args.elf],
@@ -87,8 +96,11 @@ def main():
     # Parse: "IN:" blocks give each translation's instruction count; the next "Trace" of that pc
     # names its host address, by which later executions are known.
     size_by_host = {}
-    pending = {}  # pc -> instruction count of the latest translation not yet executed
+    pcs_by_host = {}  # host address -> the block's instruction addresses
+    pending = {}  # pc -> instruction addresses of the latest translation not yet executed
     calls = []  # per call of step: Counter(function -> instructions)
+    pc_calls = []  # per call of step: Counter(instruction address -> executions)
+    current_pcs = None
     current = None
     caller_pc = None
     in_block = None
@@ -105,15 +117,17 @@ def main():
                     in_block.append(int(m.group(1), 16))
                     continue
                 if in_block:
-                    pending[in_block[0]] = len(in_block)
+                    pending[in_block[0]] = in_block
                 in_block = None
             if line.startswith("Stopped execution of TB chain before"):
                 # The block logged last did not run (QEMU left the chain before it, e.g. at the
                 # end of an icount budget); it is logged again when it does.
                 m = re.match(r"^Stopped execution of TB chain before (0x[0-9a-f]+)", line)
                 if m and last_counted is not None and last_counted[0] == m.group(1):
-                    _, counter, fn_undo, n_undo = last_counted
+                    _, counter, fn_undo, n_undo, pcs_undo = last_counted
                     counter[fn_undo] -= n_undo
+                    if current_pcs is not None:
+                        current_pcs.subtract(pcs_undo)
                 last_counted = None
                 continue
             if line.startswith("Trace"):
@@ -122,13 +136,15 @@ def main():
                     continue
                 host, pc = m.group(1), int(m.group(2), 16)
                 if pc in pending:
-                    size_by_host[host] = pending.pop(pc)
+                    pcs_by_host[host] = pending.pop(pc)
+                    size_by_host[host] = len(pcs_by_host[host])
                 n = size_by_host.get(host)
                 if n is None:
                     continue
                 if current is None:
                     if pc == step_lo:
                         current = collections.Counter()
+                        current_pcs = collections.Counter()
                         caller_pc = None
                     else:
                         last_outside = pc
@@ -139,11 +155,14 @@ def main():
                     caller_pc = function_of(last_outside)
                 if fn == caller_pc and not (step_lo <= pc < step_lo + step_size):
                     calls.append(current)
+                    pc_calls.append(current_pcs)
                     current = None
+                    current_pcs = None
                     last_outside = pc
                     continue
                 current[fn] += n
-                last_counted = (host, current, fn, n)
+                current_pcs.update(pcs_by_host[host])
+                last_counted = (host, current, fn, n, pcs_by_host[host])
     if tmp is not None:
         os.unlink(tmp.name)
 
@@ -171,6 +190,27 @@ def main():
     if rest:
         print(f"  {rest / k:8.1f}  other: {', '.join(sorted(re.sub(r'[(].*', '', f) for f in mean if f not in assigned))[:300]}")
     print(f"  {sum(mean.values()) / k:8.1f}  total")
+
+    if args.annotate:
+        pc_mean = collections.Counter()
+        for c in pc_calls[args.first - 1:args.last]:
+            pc_mean.update(c)
+        dis = subprocess.run([args.objdump, "-d", "-C", "--no-show-raw-insn", args.elf], check=True,
+                             capture_output=True, text=True).stdout
+        inside = False
+        for line in dis.splitlines():
+            m = re.match(r"^[0-9a-f]+ <(.*)>:$", line)
+            if m:
+                inside = args.annotate in m.group(1)
+                if inside:
+                    print(f"\n{line}")
+                continue
+            if not inside:
+                continue
+            m = re.match(r"^ *([0-9a-f]+):", line)
+            if m:
+                n = pc_mean.get(int(m.group(1), 16), 0) / k
+                print(f"{n:6.2f} {line}" if n else f"       {line}")
 
 
 if __name__ == "__main__":

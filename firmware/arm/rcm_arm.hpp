@@ -165,11 +165,21 @@ class RcmArm4 {
   // coriolis_torque(), up to float rounding (tests/unit/arm/step_forms_test.cpp), written with the
   // structure's zeros: one shared reduction per sin/cos pair, no J.
   using Pose = RcmPose<S>;
-  Pose pose(const JointVector& q) const {
+  [[gnu::always_inline]] Pose pose(const JointVector& q) const {
     Pose k;
-    const TrigPair t1 = trig(q(0));
-    const TrigPair tp = trig(q(1) + p_.pitch_tilt_rad);
-    const TrigPair t3 = trig(q(2));
+    TrigPair t1, tp, t3;
+    if constexpr (std::is_same_v<S, float>) {
+      const float angles[3] = {q(0), q(1) + p_.pitch_tilt_rad, q(2)};
+      math::SinCos sc[3];
+      math::sincos_n(angles, sc);
+      t1 = {sc[0].s, sc[0].c};
+      tp = {sc[1].s, sc[1].c};
+      t3 = {sc[2].s, sc[2].c};
+    } else {
+      t1 = trig(q(0));
+      tp = trig(q(1) + p_.pitch_tilt_rad);
+      t3 = trig(q(2));
+    }
     k.c1 = t1.c;
     k.s1 = t1.s;
     k.cp = tp.c;
@@ -187,7 +197,7 @@ class RcmArm4 {
   // Jᵀ w for a wrench w = [f; m] at O1 in F_r. With O1 = q4 a, u × O1 = q4 u × a, so
   // (u × O1)·f + u·m = u·m_F with m_F = m + q4 (a × f), the moment about the fulcrum:
   // τ = (m_F,z, c1 m_F,x + s1 m_F,y, a·m, a·f).
-  JointVector joint_torques(const Pose& k, const Vec3& f, const Vec3& m) const {
+  [[gnu::always_inline]] JointVector joint_torques(const Pose& k, const Vec3& f, const Vec3& m) const {
     const Vec3 a = k.R_instrument.col(2);
     const Vec3 mf = m + k.q4 * a.cross(f);
     JointVector t;
@@ -223,7 +233,7 @@ class RcmArm4 {
   //   c2 = 2 m4 ρ q̇2 q̇4 − ½ D q̇1² − I∥ s q̇1 q̇3
   //   c3 = I∥ s q̇1 q̇2,   c4 = −m4 ρ (s² q̇1² + q̇2²)
   // and Ĝ_g as gravity_torque() with body 2's COM R2 p2 = p_x u2 + p_y r2_col1 + p_z a.
-  JointVector feedforward_torque(const Pose& k, const JointVector& qd) const {
+  [[gnu::always_inline]] JointVector feedforward_torque(const Pose& k, const JointVector& qd) const {
     const Vec3& g = p_.gravity_mps2;
     const Vec3 u2(k.c1, k.s1, S(0));
     const Vec3 a = k.R_instrument.col(2);

@@ -41,23 +41,42 @@ class JointChannel {
   S desired(S tau_s, S beta, S alpha_G) { return beta * filter_.step(tau_s, alpha_G); }
 
   // Steps 5–7: ε = τ_d − τ_e; τ_c = τ_d + K_p ε + K_i ∫ε; τ = −B q̇ + feedforward + τ_c, limited to
-  // [lo, hi]. `feedforward` is Ĝ_g(q) + Ĉ(q, q̇)q̇ of eq. 2.
+  // [lo, hi]. `feedforward` is Ĝ_g(q) + Ĉ(q, q̇)q̇ of eq. 2. The same as tentative() then limit().
   JointCommand<S> command(S tau_d, S tau_e, S qd, S feedforward, S lo, S hi,
                           const JointCoefficients<S>& c) {
-    const S zero{};
+    return limit(tentative(tau_d, tau_e, qd, feedforward, c), lo, hi, c);
+  }
+
+  // command() in two halves, so that the control step can test the unlimited command against the
+  // joint's limits before it computes them exactly (ComanipLaw::step): tentative() is the PI with
+  // this sample's error integrated (the integral bounded on its own), nothing stored yet.
+  struct Tentative {
+    S tau_d, eps, without_integral, integral, tau;
+  };
+  Tentative tentative(S tau_d, S tau_e, S qd, S feedforward, const JointCoefficients<S>& c) const {
     const S eps = tau_d - tau_e;
     const S without_integral = feedforward - c.damping * qd + tau_d + c.kp * eps;
-    S integral = pi_.tentative(eps, c.ki_T, c.integral_bound);
-    S tau = without_integral + integral;
-    bool limited = false;
-    if ((hi < tau && zero < eps) || (tau < lo && eps < zero)) {
-      integral = pi_.integral();  // anti-windup: do not integrate further into the limit
-      tau = without_integral + integral;
-      limited = true;
+    const S integral = pi_.tentative(eps, c.ki_T, c.integral_bound);
+    return {tau_d, eps, without_integral, integral, without_integral + integral};
+  }
+  // The tentative command inside [lo, hi]: accepted as it is (what limit() does then).
+  JointCommand<S> accept(const Tentative& t, const JointCoefficients<S>& c) {
+    pi_.accept(t.integral);
+    return {t.tau, t.eps, t.tau_d + c.kp * t.eps + t.integral, false};
+  }
+  // Anti-windup: when the command would pass a limit and ε pushes further into it, the integral
+  // keeps its value; the command is then clamped to [lo, hi].
+  JointCommand<S> limit(const Tentative& t, S lo, S hi, const JointCoefficients<S>& c) {
+    if (!(hi < t.tau || t.tau < lo)) return accept(t, c);  // inside (or NaN: passed on as it is)
+    const S zero{};
+    S integral = t.integral;
+    S tau = t.tau;
+    if ((hi < tau && zero < t.eps) || (tau < lo && t.eps < zero)) {
+      integral = pi_.integral();  // do not integrate further into the limit
+      tau = t.without_integral + integral;
     }
     pi_.accept(integral);
-    limited = limited || hi < tau || tau < lo;
-    return {math::clamp(tau, lo, hi), eps, tau_d + c.kp * eps + integral, limited};
+    return {math::clamp(tau, lo, hi), t.eps, t.tau_d + c.kp * t.eps + integral, true};
   }
 
   S filtered_tau_s() const { return filter_.value(); }

@@ -5,6 +5,7 @@
 // Inductance is neglected: its time constant (tens of µs) is below the control period. The
 // reachable joint torque at speed q̇ is bounded by the duty limit; the law limits the command there
 // so the PI's anti-windup sees the real limit rather than a clipped duty it does not know of.
+#include <cmath>
 #include <cstdint>
 
 namespace comanip::control {
@@ -87,6 +88,19 @@ inline TorqueRange reachable_torque(const MotorCoefficients& k, float qd, float 
   hi = hi < torque_limit ? hi : torque_limit;
   if (hi < lo) lo = hi = (lo > 0.0f) ? lo : hi;
   return {lo, hi};
+}
+
+// Whether τ lies inside reachable_torque(k, qd, bus_V, duty_limit, torque_limit), without forming
+// the range: inside both [lo_r, hi_r] (the same expressions, so the same bits) and [−L, L] means
+// inside their intersection. An empty intersection (driven faster than the bus can hold) answers
+// false; so may the single τ reachable_torque() then returns: the caller takes the exact path.
+// NaN answers true (inside, as limit() treats it: passed on, and caught by the step's probe).
+inline bool within_reachable_torque(const MotorCoefficients& k, float tau, float qd, float v_d,
+                                    float torque_limit) {
+  const float emf = k.signed_back_emf * qd;
+  const float lo = (-v_d - emf) * k.abs_per_volt;
+  const float hi = (v_d - emf) * k.abs_per_volt;
+  return !(tau < lo || hi < tau || torque_limit < std::fabs(tau));
 }
 
 inline float motor_current_A(const MotorConfig& m, std::uint16_t counts) {

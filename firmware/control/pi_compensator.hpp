@@ -19,7 +19,7 @@ class PiCompensator {
 
   // The integral if this sample's error is accepted (bounded).
   S tentative(S eps, S ki_T, S bound) const {
-    return math::clamp<S>(integral_ + ki_T * eps, -bound, bound);
+    return math::clamp_abs(integral_ + ki_T * eps, bound);
   }
   void accept(S integral) { integral_ = integral; }
 

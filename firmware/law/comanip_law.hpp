@@ -35,6 +35,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "firmware/control/joint_channel.hpp"
 #include "firmware/control/motor_model.hpp"
@@ -78,16 +79,20 @@ class ComanipLaw {
     c.inv_step_s = 1.0f / (static_cast<float>(c.ticks_per_step) * c.tick_period_s);
     c.sensor1 = sensing::fold_sensor(p.config.sensor1, p.config.arm.sensor1_in_instrument);
     c.sensor2 = sensing::fold_sensor(p.config.sensor2, p.config.arm.sensor2_in_instrument);
-    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j)
-      c.motor[j] = control::motor_coefficients(p.config.motors[j]);
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto& g = p.gains;
-      c.joint[j] = {math::from_float<S>(g.beta),
-                    math::from_float<S>(control::low_pass_alpha(g.filter_cutoff_Hz[j], c.period_s)),
-                    math::from_float<S>(g.kp[j]),
-                    math::from_float<S>(g.ki_per_s[j] * c.period_s),
-                    math::from_float<S>(g.damping[j]),
-                    math::from_float<S>(g.torque_limit[j])};
+      const control::MotorConfig& m = p.config.motors[j];
+      c.joint[j] = {{math::from_float<S>(g.beta),
+                     math::from_float<S>(control::low_pass_alpha(g.filter_cutoff_Hz[j], c.period_s)),
+                     math::from_float<S>(g.kp[j]),
+                     math::from_float<S>(g.ki_per_s[j] * c.period_s),
+                     math::from_float<S>(g.damping[j]),
+                     math::from_float<S>(g.torque_limit[j])},
+                    control::motor_coefficients(m),
+                    g.torque_limit[j],
+                    m.current_zero_counts,
+                    m.amps_per_count,
+                    m.current_limit_A};
     }
     staged_ = true;
     return {};
@@ -120,7 +125,10 @@ class ComanipLaw {
   float beta_now() const { return beta_now_.load(std::memory_order_relaxed); }
   bool beta_ramping() const { return beta_ramp_left_.load(std::memory_order_relaxed) != 0u; }
 
-  Out step(const Sample& s) {
+  // One control period: writes every field of `out` (the caller's record: nothing is zeroed first
+  // or copied after; the control interrupt passes its own). `out` must not alias the law.
+  void step(const Sample& s, Out& __restrict out) {
+    Telemetry<n>& t = out.telemetry;
     if (pending_.load(std::memory_order_acquire)) {
       active_.store(1u - active_.load(std::memory_order_relaxed), std::memory_order_relaxed);
       start_beta(sets_[active_.load(std::memory_order_relaxed)]);
@@ -129,10 +137,10 @@ class ComanipLaw {
     }
     if (beta_ramp_left_.load(std::memory_order_relaxed) != 0u) advance_beta();
     if (!configured_ || !referenced_) {
-      Out out{};
-      out.telemetry.tick = s.tick;
-      out.telemetry.status = configured_ ? kNotReset : kNotConfigured;
-      return out;
+      out = Out{};
+      t.tick = s.tick;
+      t.status = configured_ ? kNotReset : kNotConfigured;
+      return;
     }
     const Compiled& c = sets_[active_.load(std::memory_order_relaxed)];
     const auto& cfg = c.params.config;
@@ -150,11 +158,14 @@ class ComanipLaw {
 
     // Joint positions and velocities.
     JointVector q, qd;
+#pragma GCC unroll 6
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
       encoders_[j].update_with_rate(s.encoder_counts[j], cfg.encoders[j], inv_dt_s, c.velocity_alpha);
       q(i) = encoders_[j].position(cfg.encoders[j]);
       qd(i) = encoders_[j].velocity();
+      t.q[j] = q(i);
+      t.qd[j] = qd(i);
     }
     const auto pose = c.arm.pose(q);
     const sensing::Mat3f& R = pose.R_instrument;
@@ -176,12 +187,21 @@ class ComanipLaw {
     const JointVector tau_s = c.arm.joint_torques(pose, f_u, m_u);
     const JointVector tau_e =
         -c.arm.joint_torques(pose, organ.wrench_r.template head<3>(), organ.wrench_r.template tail<3>());
+    for (std::size_t r = 0; r < 6; ++r) t.organ_on_instrument[r] = organ.wrench_r(static_cast<Eigen::Index>(r));
+    for (std::size_t r = 0; r < 3; ++r) {
+      t.surgeon_on_instrument[r] = f_u(static_cast<Eigen::Index>(r));
+      t.surgeon_on_instrument[3 + r] = m_u(static_cast<Eigen::Index>(r));
+    }
 
     // Step 4: τ_d = β G τ_s per joint, then the organ-force ceiling on the vector.
     JointVector tau_d;
+#pragma GCC unroll 6
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
-      tau_d(i) = math::to_float(channels_[j].desired(math::from_float<S>(tau_s(i)), beta_S_, c.joint[j].alpha_G));
+      tau_d(i) = math::to_float(
+          channels_[j].desired(math::from_float<S>(tau_s(i)), beta_S_, c.joint[j].gains.alpha_G));
+      t.tau_s[j] = tau_s(i);
+      t.tau_e[j] = tau_e(i);
     }
     const auto tip = c.arm.commanded_tip_force(pose, tau_d);
     const float force_limit = c.params.gains.organ_force_limit_N;
@@ -200,62 +220,80 @@ class ComanipLaw {
     if (undervoltage) status |= kBusUndervoltage;
     const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
     const float bus_for_range = undervoltage ? 0.0f : bus_V;
-    using Joint = typename Telemetry<n>::Joint;
-    Joint duty, eps, tau_cmd, current;
+    const float duty_limit = cfg.duty_limit;
+    const float range_V = duty_limit * bus_for_range;  // the winding voltage |duty| ≤ duty_limit allows
     // x − x is +0 for every finite x and NaN for ±Inf and NaN: one comparison for all joints.
     float nonfinite_probe = 0.0f;
+    bool limited = false, over_current = false;
+#pragma GCC unroll 6
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
-      const control::MotorCoefficients& motor = c.motor[j];
-      const control::TorqueRange range = control::reachable_torque(
-          motor, qd(i), bus_for_range, cfg.duty_limit, c.params.gains.torque_limit[j]);
-      const control::JointCommand<S> cmd = channels_[j].command(
+      const JointPath& jp = c.joint[j];
+      const typename control::JointChannel<S>::Tentative tent = channels_[j].tentative(
           math::from_float<S>(tau_d(i)), math::from_float<S>(tau_e(i)), math::from_float<S>(qd(i)),
-          math::from_float<S>(feedforward(i)), math::from_float<S>(range.lo),
-          math::from_float<S>(range.hi), c.joint[j]);
+          math::from_float<S>(feedforward(i)), jp.gains);
+      // The command inside the joint's reachable torque (its limit, and what the bus gives at this
+      // speed) is accepted as it is; otherwise the range is formed and the anti-windup decides.
+      control::JointCommand<S> cmd;
+      if (std::is_same_v<S, float> &&
+          control::within_reachable_torque(jp.motor, math::to_float(tent.tau), qd(i), range_V, jp.torque_limit)) {
+        cmd = channels_[j].accept(tent, jp.gains);
+      } else {
+        const control::TorqueRange range =
+            control::reachable_torque(jp.motor, qd(i), bus_for_range, duty_limit, jp.torque_limit);
+        cmd = channels_[j].limit(tent, math::from_float<S>(range.lo), math::from_float<S>(range.hi), jp.gains);
+      }
       const float tau = math::to_float(cmd.tau);
-      if (cmd.limited) status |= kTorqueLimited;
-      float d = undervoltage ? 0.0f : control::duty_for_torque(motor, tau, qd(i), inv_bus_V);
-      d = math::clamp(d, -cfg.duty_limit, cfg.duty_limit);
+      limited = limited || cmd.limited;
+      float d = undervoltage ? 0.0f : control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V);
+      d = math::clamp_abs(d, duty_limit);  // NaN passes, caught below
       nonfinite_probe += (d - d) + (tau - tau);
-      duty[j] = d;
-      tau_cmd[j] = tau;
-      eps[j] = math::to_float(cmd.eps);
+      out.duty[j] = d;
+      t.duty[j] = d;
+      t.tau[j] = tau;
+      t.eps[j] = math::to_float(cmd.eps);
+      t.tau_d[j] = tau_d(i);
 
-      const control::MotorConfig& m = cfg.motors[j];
-      const float amps = control::motor_current_A(m, s.motor_current_counts[j]);
-      if (!(std::fabs(amps) <= m.current_limit_A)) status |= kOverCurrent;
-      current[j] = amps;
+      const float amps = (static_cast<float>(s.motor_current_counts[j]) - jp.current_zero_counts) * jp.amps_per_count;
+      over_current = over_current || !(std::fabs(amps) <= jp.current_limit_A);
+      t.current_A[j] = amps;
     }
+    if (limited) status |= kTorqueLimited;
+    if (over_current) status |= kOverCurrent;
     if (!(nonfinite_probe == 0.0f)) {
       status |= kNonFinite;
-      duty.fill(0.0f);
+      out.duty.fill(0.0f);
+      t.duty.fill(0.0f);
     }
-    // Every field named: the record is built once, not zeroed first and overwritten.
-    const auto joint = [](const JointVector& v) {
-      Joint out;
-      for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) out[j] = v(static_cast<Eigen::Index>(j));
-      return out;
-    };
-    const auto six = [](const sensing::Vec3f& head, const sensing::Vec3f& tail) {
-      return std::array<float, 6>{head(0), head(1), head(2), tail(0), tail(1), tail(2)};
-    };
-    return Out{duty,
-               Telemetry<n>{s.tick, status, beta_now_.load(std::memory_order_relaxed), bus_V, ceiling.tip_force_N, joint(q),
-                            joint(qd), joint(tau_s), joint(tau_e), joint(tau_d), eps, tau_cmd, current,
-                            duty, six(organ.wrench_r.template head<3>(), organ.wrench_r.template tail<3>()),
-                            six(f_u, m_u)}};
+    t.tick = s.tick;
+    t.status = status;
+    t.beta = beta_now_.load(std::memory_order_relaxed);
+    t.bus_V = bus_V;
+    t.tip_force_command_N = ceiling.tip_force_N;
+  }
+
+  // step(s, out) into a new record (the simulator, the tests; the interrupt uses the form above).
+  Out step(const Sample& s) {
+    Out out;
+    step(s, out);
+    return out;
   }
 
   // The arm model in force (for tare and homing, outside the interrupt).
   const Arm& arm() const { return sets_[active_.load(std::memory_order_relaxed)].arm; }
 
  private:
+  // Everything the per-joint path of a step reads, in one record a joint.
+  struct JointPath {
+    control::JointCoefficients<S> gains;
+    control::MotorCoefficients motor;
+    float torque_limit;
+    float current_zero_counts, amps_per_count, current_limit_A;  // control::motor_current_A
+  };
   struct Compiled {
     Params params{};
     Arm arm{};
-    std::array<control::JointCoefficients<S>, static_cast<std::size_t>(n)> joint{};
-    std::array<control::MotorCoefficients, static_cast<std::size_t>(n)> motor{};
+    std::array<JointPath, static_cast<std::size_t>(n)> joint{};
     sensing::FoldedSensor sensor1{}, sensor2{};
     float inv_period_s = 0.0f;  // 1/period_s
     float inv_step_s = 0.0f;    // 1/(ticks_per_step · tick_period_s): the regular interval's

@@ -2,6 +2,8 @@
 // What the per-joint control path needs of its scalar type, so the same source serves float (the
 // Cortex-M4F, the host) and fixed point (the FPU-less Cortex-M3). The conversions happen at the
 // boundary of the per-joint path only; the arm model and the sensor pipelines stay in float.
+#include <cmath>
+
 #include "firmware/math/fixed_point.hpp"
 
 namespace comanip::math {
@@ -35,6 +37,17 @@ constexpr float to_float(S x) {
 template <class S>
 constexpr S clamp(S x, S lo, S hi) {
   return x < lo ? lo : (hi < x ? hi : x);
+}
+
+// clamp(x, −bound, bound) for bound ≥ 0, the same result (NaN passes) with one comparison in
+// float (|x| > bound is the rare case).
+template <class S>
+constexpr S clamp_abs(S x, S bound) {
+  return clamp(x, -bound, bound);
+}
+inline float clamp_abs(float x, float bound) {
+  if (bound < std::fabs(x)) return x < 0.0f ? -bound : bound;
+  return x;
 }
 
 }  // namespace comanip::math

@@ -14,6 +14,7 @@
 // |x| ≤ 100 (≈ 2 ulp of 1; newlib's sinf is within 1 ulp). Beyond |x| ≈ 5·10^4 the reduction loses
 // accuracy, beyond 2^22 it is meaningless; the step's angles are joint positions (|q| ≤ π in every
 // range the parameters allow, plus the pitch tilt). NaN or ±Inf give NaN (as sinf/cosf do).
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -48,6 +49,42 @@ struct SinCos {
   const float s = (quadrant & 1u) ? cos_r : sin_r;
   const float c = (quadrant & 1u) ? sin_r : cos_r;
   return {(quadrant & 2u) ? -s : s, ((quadrant + 1u) & 2u) ? -c : c};
+}
+
+// sincos() of N angles at once, the same bits: the N evaluations interleaved so that the
+// reduction and polynomial constants are loaded once for all (the control step's pose takes 3).
+template <std::size_t N>
+[[gnu::always_inline]] inline void sincos_n(const float (&x)[N], SinCos (&out)[N]) {
+  constexpr float kTwoOverPi = 0.636619772367581343076f;
+  constexpr float kP1 = 1.5703125f;
+  constexpr float kP2 = 4.837512969970703125e-4f;
+  constexpr float kP3 = 7.54978995489188216e-8f;
+  constexpr float kShift = 12582912.0f;
+  float r[N], z[N];
+  std::uint32_t quadrant[N];
+#pragma GCC unroll 6
+  for (std::size_t i = 0; i < N; ++i) {
+    const float shifted = x[i] * kTwoOverPi + kShift;
+    std::uint32_t bits;
+    std::memcpy(&bits, &shifted, sizeof bits);
+    quadrant[i] = bits & 3u;
+    const float k = shifted - kShift;
+    float ri = x[i] - k * kP1;
+    ri = ri - k * kP2;
+    r[i] = ri - k * kP3;
+    z[i] = r[i] * r[i];
+  }
+#pragma GCC unroll 6
+  for (std::size_t i = 0; i < N; ++i) {
+    const float zi = z[i];
+    const float sin_r = r[i] + r[i] * zi * ((-1.9515295891e-4f * zi + 8.3321608736e-3f) * zi - 1.6666654611e-1f);
+    const float cos_r = 1.0f - 0.5f * zi +
+                        zi * zi * ((2.443315711809948e-5f * zi - 1.388731625493765e-3f) * zi + 4.166664568298827e-2f);
+    const std::uint32_t q = quadrant[i];
+    const float si = (q & 1u) ? cos_r : sin_r;
+    const float ci = (q & 1u) ? sin_r : cos_r;
+    out[i] = {(q & 2u) ? -si : si, ((q + 1u) & 2u) ? -ci : ci};
+  }
 }
 
 }  // namespace comanip::math

@@ -112,6 +112,63 @@ inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_
   return f;
 }
 
+// The folded chain's arithmetic: w = G x (G = [A | −B], 6×9 row-major, x = [n − b/k; g_ins]), then
+// w_r = [R_ins w_f; R_ins w_m]. The reference form, in this order: each row a multiply and eight
+// multiply-adds in column order, each rotated component R(r,0) w0 + R(r,1) w1 + R(r,2) w2.
+inline void folded_wrench_reference(const float (&G)[6][9], const float (&x)[9], const Mat3f& R, float* w_r) {
+  float w[6];
+  for (std::size_t r = 0; r < 6; ++r) {
+    float acc = G[r][0] * x[0];
+    for (std::size_t j = 1; j < 9; ++j) acc += G[r][j] * x[j];
+    w[r] = acc;
+  }
+  for (int r = 0; r < 3; ++r) {
+    w_r[r] = R(r, 0) * w[0] + R(r, 1) * w[1] + R(r, 2) * w[2];
+    w_r[3 + r] = R(r, 0) * w[3] + R(r, 1) * w[4] + R(r, 2) * w[5];
+  }
+}
+
+// The same on the Cortex-M4F's FPU, written out: the C form costs a VLDR per coefficient (GCC
+// does not merge them), this loads each row of G, x and R_ins with one VLDM (9 registers each):
+// 6 + 2 loads instead of 63, the same multiplies and fused multiply-adds in the same order as the
+// reference compiled for the target (tests/unit/sensing/folded_sensor_test.cpp compares the two
+// on the target). x in s16–s24, a row in s0–s8, w in s9–s14, then R_ins in s0–s8 and w_r in s16–s21.
+#if defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && (__ARM_FP & 4) && !defined(COMANIP_NO_VFP_KERNELS)
+#define COMANIP_FOLDED_WRENCH_VFP 1
+[[gnu::always_inline]] inline void folded_wrench(const float (&G)[6][9], const float (&x)[9], const Mat3f& R,
+                                                float* w_r) {
+  const float* g = &G[0][0];
+#define COMANIP_FOLDED_ROW(acc)                                                          \
+  "vldmia %[g]!, {s0-s8}\n\t"                                                            \
+  "vmul.f32 " acc ", s0, s16\n\t" "vfma.f32 " acc ", s1, s17\n\t" "vfma.f32 " acc ", s2, s18\n\t" \
+  "vfma.f32 " acc ", s3, s19\n\t" "vfma.f32 " acc ", s4, s20\n\t" "vfma.f32 " acc ", s5, s21\n\t" \
+  "vfma.f32 " acc ", s6, s22\n\t" "vfma.f32 " acc ", s7, s23\n\t" "vfma.f32 " acc ", s8, s24\n\t"
+  __asm__(
+      "vldmia %[x], {s16-s24}\n\t"
+      COMANIP_FOLDED_ROW("s9") COMANIP_FOLDED_ROW("s10") COMANIP_FOLDED_ROW("s11")
+      COMANIP_FOLDED_ROW("s12") COMANIP_FOLDED_ROW("s13") COMANIP_FOLDED_ROW("s14")
+      // R column-major: s0 s3 s6 / s1 s4 s7 / s2 s5 s8 are its rows.
+      "vldmia %[R], {s0-s8}\n\t"
+      "vmul.f32 s16, s0, s9\n\t"  "vfma.f32 s16, s3, s10\n\t" "vfma.f32 s16, s6, s11\n\t"
+      "vmul.f32 s17, s1, s9\n\t"  "vfma.f32 s17, s4, s10\n\t" "vfma.f32 s17, s7, s11\n\t"
+      "vmul.f32 s18, s2, s9\n\t"  "vfma.f32 s18, s5, s10\n\t" "vfma.f32 s18, s8, s11\n\t"
+      "vmul.f32 s19, s0, s12\n\t" "vfma.f32 s19, s3, s13\n\t" "vfma.f32 s19, s6, s14\n\t"
+      "vmul.f32 s20, s1, s12\n\t" "vfma.f32 s20, s4, s13\n\t" "vfma.f32 s20, s7, s14\n\t"
+      "vmul.f32 s21, s2, s12\n\t" "vfma.f32 s21, s5, s13\n\t" "vfma.f32 s21, s8, s14\n\t"
+      "vstmia %[w], {s16-s21}"
+      : [g] "+r"(g), "=m"(*reinterpret_cast<float(*)[6]>(w_r))
+      : [x] "r"(&x[0]), [R] "r"(R.data()), [w] "r"(w_r), "m"(G), "m"(x),
+        "m"(*reinterpret_cast<const float(*)[9]>(R.data()))
+      : "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13", "s14",
+        "s15", "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24");
+#undef COMANIP_FOLDED_ROW
+}
+#else
+inline void folded_wrench(const float (&G)[6][9], const float (&x)[9], const Mat3f& R, float* w_r) {
+  folded_wrench_reference(G, x, R, w_r);
+}
+#endif
+
 // The external wrench at O_i in F_r and the saturation flag, as read_wrench(c, counts,
 // R_ins S, g) gives them up to float rounding; gravity_ins = R_insᵀ g.
 [[gnu::noinline]] inline FtReading read_folded(const FoldedSensor& f, const GaugeCounts& counts, const Mat3f& R_ins,
@@ -127,19 +184,8 @@ inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_
   x[6] = gravity_ins(0);
   x[7] = gravity_ins(1);
   x[8] = gravity_ins(2);
-  float w[6];
-#pragma GCC unroll 6
-  for (std::size_t r = 0; r < 6; ++r) {
-    float acc = f.gain[r][0] * x[0];
-#pragma GCC unroll 9
-    for (std::size_t j = 1; j < 9; ++j) acc += f.gain[r][j] * x[j];
-    w[r] = acc;
-  }
   FtReading out;
-  for (int r = 0; r < 3; ++r) {
-    out.wrench_r(r) = R_ins(r, 0) * w[0] + R_ins(r, 1) * w[1] + R_ins(r, 2) * w[2];
-    out.wrench_r(3 + r) = R_ins(r, 0) * w[3] + R_ins(r, 1) * w[4] + R_ins(r, 2) * w[5];
-  }
+  folded_wrench(f.gain, x, R_ins, out.wrench_r.data());
   out.saturated = saturated != 0;
   return out;
 }

@@ -92,3 +92,33 @@ TEST(MotorModel, PrecomputedCoefficientsGiveTheSameCommands) {
     }
   }
 }
+
+// The step's quick test: inside the range reachable_torque() forms ⇒ within_reachable_torque()
+// may say so, and it never says so of a torque outside it (the step then takes the exact path).
+// Across both gear signs, speeds up to beyond what the bus holds, and torques across both ends.
+TEST(MotorModel, WithinReachableTorqueNeverAcceptsOutside) {
+  int inside_accepted = 0;
+  for (const float N : {100.0f, -100.0f, 500.0f}) {
+    comanip::control::MotorConfig m;
+    m.resistance_ohm = 4.0f;
+    m.torque_constant_NmA = 0.02f;
+    m.gear_ratio = N;
+    const auto k = comanip::control::motor_coefficients(m);
+    for (const float qd : {-30.0f, -3.0f, -0.2f, 0.0f, 0.7f, 5.0f, 30.0f}) {
+      for (const float bus : {0.0f, 12.0f, 24.0f}) {
+        const auto r = comanip::control::reachable_torque(k, qd, bus, 0.95f, 3.0f);
+        for (float tau = -4.0f; tau <= 4.0f; tau += 0.01f) {
+          const bool quick = comanip::control::within_reachable_torque(k, tau, qd, 0.95f * bus, 3.0f);
+          const bool inside = !(r.hi < tau || tau < r.lo);
+          EXPECT_TRUE(!quick || inside) << N << " " << qd << " " << bus << " " << tau;
+          // inside a non-degenerate range, the quick test accepts
+          if (inside && r.lo < r.hi) {
+            EXPECT_TRUE(quick) << N << " " << qd << " " << bus << " " << tau;
+            ++inside_accepted;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(inside_accepted, 1000);
+}

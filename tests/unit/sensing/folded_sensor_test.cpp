@@ -69,3 +69,26 @@ TEST(FoldedSensor, SaturationAtBothRails) {
     }
   }
 }
+
+// The step's kernel (on the Cortex-M4F a VLDM-per-row assembly routine, elsewhere the reference
+// itself) against the reference form: the same products in the same order, so equal up to the
+// target compiler's own contraction of the reference (a few ulp at most).
+TEST(FoldedSensor, KernelAgreesWithReference) {
+  float G[6][9];
+  for (int r = 0; r < 6; ++r)
+    for (int j = 0; j < 9; ++j) G[r][j] = 0.01f * static_cast<float>((r * 9 + j) % 13) - 0.05f + (r == j ? 1.0f : 0.0f);
+  const Mat3f R = comanip::math::rot_z(0.7f) * comanip::math::rot_x(-1.1f);
+  for (const float scale : {1.0f, -37.5f, 1e-3f}) {
+    float x[9];
+    for (int j = 0; j < 9; ++j) x[j] = scale * (static_cast<float>(j) - 3.7f);
+    float got[6], expected[6];
+    folded_wrench(G, x, R, got);
+    folded_wrench_reference(G, x, R, expected);
+    for (int i = 0; i < 6; ++i) {
+      // a few ulp of the sum of |terms| (≤ 150 |scale| here)
+      EXPECT_NEAR(static_cast<double>(got[i]), static_cast<double>(expected[i]),
+                  1.5e-4 * std::fabs(static_cast<double>(scale)))
+          << i;
+    }
+  }
+}
