@@ -85,7 +85,9 @@ std::uint32_t JointController::steps_for(float seconds) const noexcept {
 BoardOutputs JointController::step(const Sample& s, const BoardInputs& in) noexcept {
   // The law runs in every state once configured: it keeps tracking the encoders and reporting,
   // whatever the outputs below make of its duties.
-  const law::Outputs<kJoints> lo = law_.step(s);
+  // Into the controller's own record: nothing zeroed first (the law writes every field).
+  law_.step(s, law_out_);
+  const law::Outputs<kJoints>& lo = law_out_;
   BoardOutputs out{};
   out.telemetry = lo.telemetry;
   out.law_status = lo.telemetry.status;

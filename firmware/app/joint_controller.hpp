@@ -192,6 +192,7 @@ class JointController {
   volatile PersistentFaults* record_ = nullptr;
 
   // Interrupt-owned state.
+  law::Outputs<kJoints> law_out_{};  // the law's record of the current step
   State state_ = State::kBoot;
   FaultSnapshot latched_{};
   bool homed_ = false;
