@@ -382,7 +382,9 @@ int run_load_config(const Connect& connect, const std::string& file, const LoadC
   }
   TransferReport rep;
   if (Status s = load_config(*c, blob, &rep); !s.ok()) {
-    if (s.reason != can::Reason::kOk && !binary) {
+    const bool check_finds_it = s.reason == can::Reason::kOutOfRange || s.reason == can::Reason::kInconsistent ||
+                                s.reason == can::Reason::kNotFinite;
+    if (check_finds_it && !binary) {
       s.message += "; `comanip-can load-config --check FILE` checks a file without a board";
     }
     return report(s, io);

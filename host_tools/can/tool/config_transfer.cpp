@@ -40,7 +40,12 @@ Status load_config(BoardClient& client, const std::vector<std::uint8_t>& blob, T
   };
   const auto refused = [&](const char* step, can::Reason r, const std::string& more) {
     std::string m = fmt::format("{}: configuration {} refused: {}{}", client.where(), step, reason_text(r), more);
-    if (const std::string h = refusal_hint(r); !h.empty()) m += "; " + h;
+    if (std::string(step) == "commit" && r == can::Reason::kNotPassive) {
+      m += "; the gains in force are not passive with this configuration (its inertias and geometry change M(q) "
+           "and the workspace the gate sweeps): check the arm's figures, or lower K_p or the cutoffs first";
+    } else if (const std::string h = refusal_hint(r); !h.empty()) {
+      m += "; " + h;
+    }
     return Status{ExitCode::kRefused, m, r, can::kNoIndex};
   };
 
