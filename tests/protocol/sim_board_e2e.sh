@@ -2,7 +2,8 @@
 # End to end: comanip-can against simulated boards on a bus (comanip-sim serve, socketcand on TCP
 # loopback, paced to the wall clock), through the tool's commands and exit codes as a user runs
 # them. What is checked, with the number it is checked against:
-#   - two boards on one bus answer as nodes 1 and 2; node 3 is absent (exit 4);
+#   - two boards on one bus answer as nodes 1 and 2; node 3 is absent (exit 4); node 2 takes a
+#     configuration file (the tool's template) and reports it in force;
 #   - arm; a gain set the passivity gate refuses is refused with its reason (exit 6) and the old
 #     value is still in force; a set of two gains together is applied whole;
 #   - beta ramped to 0.5 over 1 s; a recorded second of telemetry later shows tau_e = beta tau_s on
@@ -40,6 +41,11 @@ expect_rc 0 can --node 1 status
 grep -q "state     idle" <<<"$out" || fail "node 1 not idle"
 expect_rc 0 can --node 2 status
 expect_rc 4 can --node 3 status
+# Node 2's configuration from a file: the reference one, written by the tool, loaded and in force.
+expect_rc 0 can config-template -o "$work/config.toml"
+expect_rc 0 can --node 2 load-config "$work/config.toml"
+expect_rc 0 can --node 2 status
+grep -q "configured" <<<"$out" || fail "node 2 does not report a loaded configuration"
 
 # Arm node 1; from here on each command follows the previous one within the host timeout.
 expect_rc 0 can --node 1 arm
