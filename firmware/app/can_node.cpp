@@ -213,18 +213,9 @@ void CanNode::on_command(const can::CanFrame& f) noexcept {
     case can::CommandCode::kClearFault: c = Command::kClearFault; break;
     default: break;
   }
-  if (in_flight_.active) {
-    // One command at a time; a disarm is never refused: it goes as soon as the slot is free.
-    if (c == Command::kDisarm) {
-      disarm_waiting_ = true;
-      disarm_token_ = m.token;
-      command_memory_ = {true, code, m.token, false, {}, now_ms_};
-    } else {
-      reply_command(code, m.token, can::Reason::kBusy);
-    }
-    return;
-  }
-  const std::uint32_t seq = app_.post(c);
+  // One command at a time (another in flight, or the application's slot still full); a disarm is
+  // never refused: it goes as soon as the slot is free (finish_command()).
+  const std::uint32_t seq = in_flight_.active ? 0u : app_.post(c);
   if (seq == 0u) {
     if (c == Command::kDisarm) {
       disarm_waiting_ = true;

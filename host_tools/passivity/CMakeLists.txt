@@ -8,7 +8,7 @@ target_link_libraries(comanip-passivity PRIVATE comanip_gains_file CLI11::CLI11)
 comanip_warnings(comanip-passivity)
 
 # Command-line tests: the exit code (0 passive, 1 not, 2 bad input) and a line of the output.
-set(check ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
+set(check ${PROJECT_SOURCE_DIR}/cmake/check_exit.cmake)
 set(data ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 function(passivity_cli_test name expect regex)
   add_test(NAME ${name}

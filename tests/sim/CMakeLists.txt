@@ -9,7 +9,7 @@ comanip_test(test_signal_analysis unit signal_analysis_test.cpp)
 comanip_test(test_gaussian_noise unit gaussian_noise_test.cpp)
 
 # comanip-sim's command line: exit codes (sim_host/app/exit_codes.hpp) and what it says.
-set(sim_check ${PROJECT_SOURCE_DIR}/host_tools/passivity/check_exit.cmake)
+set(sim_check ${PROJECT_SOURCE_DIR}/cmake/check_exit.cmake)
 set(sim_data ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 function(sim_cli_test name expect regex)
   add_test(NAME ${name}

@@ -20,7 +20,7 @@ target_compile_definitions(can_tool_tests PRIVATE CAN_TOOL_TESTDATA="${CMAKE_CUR
 function(can_tool_cli name expect regex)
   add_test(NAME can_tool_cli_${name}
            COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:comanip-can> "-DARGS=${ARGN}" -DEXPECT=${expect}
-                   "-DREGEX=${regex}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exit.cmake)
+                   "-DREGEX=${regex}" -P ${PROJECT_SOURCE_DIR}/cmake/check_exit.cmake)
   set_tests_properties(can_tool_cli_${name} PROPERTIES LABELS unit)
 endfunction()
 can_tool_cli(help 0 "Exit codes:.*2  usage.*10  the board went silent" --help)

@@ -1,5 +1,5 @@
 # Runs CMD with ARGS (a ;-list), checks its exit code against EXPECT and, if REGEX is not empty,
-# that stdout + stderr match it. Used by the comanip-passivity command-line tests.
+# that stdout + stderr match it. The command-line tests of comanip-passivity, comanip-sim and comanip-can.
 execute_process(COMMAND ${CMD} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message("${out}${err}")
 if(NOT rc EQUAL EXPECT)
