@@ -245,7 +245,8 @@ void CanNode::finish_command() noexcept {
   }
 }
 
-can::Reason CanNode::apply_gains(const law::Gains<kJoints>& gains, float beta_ramp_s, std::uint8_t* bad_index) noexcept {
+can::Reason CanNode::apply_gains(const law::Gains<kJoints>& gains, const law::BetaRampSpec& beta_ramp,
+                                 std::uint8_t* bad_index) noexcept {
   if (bad_index != nullptr) *bad_index = can::kNoIndex;
   if (!app_.configured()) return can::Reason::kWrongState;
   if (app_.law().commit_pending()) return can::Reason::kBusy;
@@ -259,7 +260,7 @@ can::Reason CanNode::apply_gains(const law::Gains<kJoints>& gains, float beta_ra
   if (config_.gate.passive == nullptr || !config_.gate.passive(config_.gate.context, candidate_)) {
     return can::Reason::kNotPassive;
   }
-  if (const law::ParamError e = app_.configure(candidate_, beta_changes ? beta_ramp_s : 0.0f)) {
+  if (const law::ParamError e = app_.configure(candidate_, beta_changes ? beta_ramp : law::BetaRampSpec{})) {
     if (bad_index != nullptr) *bad_index = can::param_index<kJoints>(e.name, e.joint);
     return can::reason_of(e.code);
   }
@@ -285,7 +286,7 @@ void CanNode::on_ramp(const can::CanFrame& f) noexcept {
   if (r == can::Reason::kOk) {
     law::Gains<kJoints> g = app_.params().gains;
     g.beta = m.target;
-    r = apply_gains(g, static_cast<float>(m.duration_ms) * 1e-3f, nullptr);
+    r = apply_gains(g, law::BetaRampSpec{static_cast<float>(m.duration_ms) * 1e-3f, 0.0f}, nullptr);
   }
   reply_command(kCode, m.token, r);
 }
@@ -366,7 +367,7 @@ void CanNode::on_param_write(const can::CanFrame& f) noexcept {
     if (r.result == can::Reason::kOk) {
       CanParamSet trial = set;
       *can::param_value<kJoints>(trial, m.index) = m.value;
-      r.result = apply_gains(trial.gains, link_.beta_ramp_time_s, nullptr);
+      r.result = apply_gains(trial.gains, link_.beta_ramp(), nullptr);
     }
     set.gains = app_.params().gains;
   } else {
@@ -423,7 +424,7 @@ void CanNode::on_stage(const can::CanFrame& f) noexcept {
         if (same_gains(session_.gains, app_.params().gains)) {
           r.result = can::Reason::kOk;  // nothing to change: nothing to gate
         } else {
-          r.result = apply_gains(session_.gains, beta_changes ? link_.beta_ramp_time_s : 0.0f, &r.bad_index);
+          r.result = apply_gains(session_.gains, beta_changes ? link_.beta_ramp() : law::BetaRampSpec{}, &r.bad_index);
         }
         if (r.result == can::Reason::kOk) {
           session_.open = false;

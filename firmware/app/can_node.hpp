@@ -14,8 +14,9 @@
 //     range), then the whole set it would make (law::validate), then the passivity gate on that
 //     whole set; a refusal leaves the set in force as it was and says why (Reason);
 //   - a staged gain set is applied whole at commit, or not at all;
-//   - β written over CAN is ramped over the link's beta_ramp_time (default 2 s; RampBeta gives
-//     its own, 0 a step), inside the law's step (law::ComanipLaw), never stepped by surprise;
+//   - β written over CAN is ramped as the link's beta_ramp_time and beta_ramp_bound say (by
+//     default error-bounded, at least 2 s; RampBeta gives a linear ramp of its own time, 0 a
+//     step), inside the law's step (law/beta_ramp.hpp), never stepped by surprise;
 //   - host silence while armed → the supervisor's host_silent fault and the safe state
 //     (JointController; the node calls host_alive() for every well-formed host frame and keeps the
 //     timeout the link's host_timeout parameter says);
@@ -150,7 +151,8 @@ class CanNode {
   void reply_command(std::uint8_t code, std::uint8_t token, can::Reason result) noexcept;
 
   // The law's gains → a full set in force, validated and gated; kOk once handed to the application.
-  can::Reason apply_gains(const law::Gains<kJoints>& gains, float beta_ramp_s, std::uint8_t* bad_index) noexcept;
+  can::Reason apply_gains(const law::Gains<kJoints>& gains, const law::BetaRampSpec& beta_ramp,
+                          std::uint8_t* bad_index) noexcept;
   void apply_link() noexcept;
   void queue(const can::CanFrame& f) noexcept;
 

@@ -394,7 +394,7 @@ void JointController::publish() noexcept {
 
 // ---- main loop ---------------------------------------------------------------------------------
 
-law::ParamError JointController::configure(const Params& p, float beta_ramp_s) noexcept {
+law::ParamError JointController::configure(const Params& p, const law::BetaRampSpec& beta_ramp) noexcept {
   if (tare_ready_.load(std::memory_order_acquire) || state() == State::kTare) {
     return {law::ParamErrorCode::kBusy, "tare", -1};
   }
@@ -403,7 +403,7 @@ law::ParamError JointController::configure(const Params& p, float beta_ramp_s) n
     next_.config.sensor1.bias_V = params_.config.sensor1.bias_V;
     next_.config.sensor2.bias_V = params_.config.sensor2.bias_V;
   }
-  if (const law::ParamError e = law_.stage(next_, beta_ramp_s)) return e;
+  if (const law::ParamError e = law_.stage(next_, beta_ramp)) return e;
   if (!law_.commit()) return {law::ParamErrorCode::kBusy, "commit", -1};
   params_ = next_;
   have_params_ = true;

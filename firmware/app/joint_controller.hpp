@@ -131,8 +131,11 @@ class JointController {
   // Validates and stages `p`, to be swapped in at the next step. The sensors' biases of the set
   // in force (the last tare's) are kept. Refused (kBusy) while a tare is being taken, or while
   // the previous set still waits for its step. A β that differs from the one in force is ramped
-  // to over beta_ramp_s (0: a step; law::ComanipLaw has the rule).
-  law::ParamError configure(const Params& p, float beta_ramp_s = 0.0f) noexcept;
+  // to as `beta_ramp` says (the default: a step; law/beta_ramp.hpp has the rule).
+  law::ParamError configure(const Params& p, const law::BetaRampSpec& beta_ramp = {}) noexcept;
+  law::ParamError configure(const Params& p, float beta_ramp_s) noexcept {
+    return configure(p, law::BetaRampSpec{beta_ramp_s, 0.0f});
+  }
   // The set last accepted by configure() (the tare's biases included): what is in force once
   // the next step has run. Main loop only.
   const Params& params() const noexcept { return params_; }

@@ -14,6 +14,7 @@
 #include "firmware/can/can_frame.hpp"
 #include "firmware/can/can_messages.hpp"
 #include "firmware/can/can_telemetry.hpp"
+#include "firmware/law/beta_ramp.hpp"
 #include "firmware/law/law_params.hpp"
 
 namespace comanip::can {
@@ -24,8 +25,13 @@ inline constexpr law::GainSpec kTelemetryRateSpec{"telemetry_rate", "Hz", 0.0f, 
 inline constexpr law::GainSpec kHostTimeoutSpec{"host_timeout", "s", 0.0f, 10.0f, false};  // 0: off
 // The ramp a β written over CAN (ParamWrite, a committed set) is moved along; RampBeta gives its
 // own. 0: a step, as in the paper. docs/can-protocol.md has what the default buys.
+// With beta_ramp_bound > 0 the ramp is error-bounded (law/beta_ramp.hpp): beta_ramp_time is then
+// its shortest time, and the torque error ε_τ is held within beta_ramp_bound × its noise RMS, the
+// ramp taking as long as the force loop needs (at most beta_ramp_time / 0.02). 0: linear.
 inline constexpr law::GainSpec kBetaRampTimeSpec{"beta_ramp_time", "s", 0.0f, 60.0f, false};
 inline constexpr float kDefaultBetaRampTime_s = 2.0f;
+inline constexpr law::GainSpec kBetaRampBoundSpec{"beta_ramp_bound", "rms", 0.0f, 20.0f, false};
+inline constexpr float kDefaultBetaRampBound = 2.5f;
 // A host heartbeat every 100 ms: a timeout shorter than 2.5 periods would trip on two lost frames.
 inline constexpr float kMinHostTimeout_s = 0.25f;
 
@@ -33,6 +39,9 @@ struct LinkParams {
   float telemetry_rate_Hz = 0.0f;
   float host_timeout_s = 0.5f;
   float beta_ramp_time_s = kDefaultBetaRampTime_s;
+  float beta_ramp_bound = kDefaultBetaRampBound;
+  // How a β written over CAN is ramped (RampBeta gives a linear ramp of its own time).
+  law::BetaRampSpec beta_ramp() const { return {beta_ramp_time_s, beta_ramp_bound}; }
 };
 
 template <class L, class F>
@@ -40,6 +49,7 @@ void for_each_link_param(L& p, F&& f) {
   f(kTelemetryRateSpec, p.telemetry_rate_Hz, -1);
   f(kHostTimeoutSpec, p.host_timeout_s, -1);
   f(kBetaRampTimeSpec, p.beta_ramp_time_s, -1);
+  f(kBetaRampBoundSpec, p.beta_ramp_bound, -1);
 }
 
 // Everything the protocol's parameter indices address.
@@ -159,6 +169,8 @@ Reason link_error(const LinkParams& p, float control_rate_Hz, std::uint8_t* bad 
         r = Reason::kInconsistent;
     } else if (&s == &kBetaRampTimeSpec) {
       r = value_error(s, p.beta_ramp_time_s);
+    } else if (&s == &kBetaRampBoundSpec) {
+      r = value_error(s, p.beta_ramp_bound);
     }
     if (r != Reason::kOk) at = i;
   });

@@ -15,11 +15,12 @@
 // inactive half of a double buffer (outside the interrupt); commit() asks the next step() to swap
 // it in. The step allocates nothing, calls nothing virtual and runs in constant time.
 //
-// β may be ramped: a set staged with beta_ramp_s > 0 does not step β at the swap but moves it
-// linearly from the β in force to the set's over that time, one increment per step (the paper's
-// experiment is a step, ramp 0; the CAN handler ramps by default, docs/can-protocol.md). Only β
-// is ramped: the passivity gate's binding condition on β, B ≥ β(1 + K_p)ω_c M, is monotone in β,
-// so a ramp between two accepted sets passes only through accepted values.
+// β may be ramped: a set staged with a BetaRampSpec of non-zero time does not step β at the swap
+// but moves it from the β in force to the set's, linearly over that time or as fast as the force
+// loop follows within an error bound (firmware/law/beta_ramp.hpp has the rule and the reason; the
+// paper's experiment is a step; the CAN handler ramps by default, docs/can-protocol.md). Only β is
+// ramped: the passivity gate's binding condition on β, B ≥ β(1 + K_p)ω_c M, is monotone in β, so a
+// ramp between two accepted sets passes only through accepted values.
 //
 // The step evaluates these in forms prepared at stage() (docs/control-law.md "How the step
 // evaluates it", docs/target-benchmarks.md): each sensor chain folded into one 6×9 map of the
@@ -41,6 +42,7 @@
 #include "firmware/control/motor_model.hpp"
 #include "firmware/control/organ_force_ceiling.hpp"
 #include "firmware/encoders/joint_encoder.hpp"
+#include "firmware/law/beta_ramp.hpp"
 #include "firmware/law/law_io.hpp"
 #include "firmware/law/law_params.hpp"
 #include "firmware/math/scalar.hpp"
@@ -62,7 +64,8 @@ class ComanipLaw {
 
   // Validates `p` as a whole and prepares it; the active set is untouched whatever the outcome.
   // Not for the interrupt (it computes exponentials and a determinant).
-  ParamError stage(const Params& p, float beta_ramp_s = 0.0f) {
+  ParamError stage(const Params& p, float beta_ramp_s = 0.0f) { return stage(p, BetaRampSpec{beta_ramp_s, 0.0f}); }
+  ParamError stage(const Params& p, const BetaRampSpec& beta_ramp) {
     if (pending_.load(std::memory_order_acquire)) return {ParamErrorCode::kBusy, "", -1};
     if (const ParamError e = validate(p)) return e;
     Compiled& c = sets_[1u - active_.load(std::memory_order_relaxed)];
@@ -71,9 +74,7 @@ class ComanipLaw {
     c.period_s = 1.0f / p.config.control_rate_Hz;
     c.tick_period_s = 1.0f / p.config.tick_rate_Hz;
     c.ticks_per_step = static_cast<std::uint32_t>(p.config.tick_rate_Hz / p.config.control_rate_Hz + 0.5f);
-    // A non-finite or negative ramp time is a step; the count is bounded (a ramp of at most a day).
-    const float ramp_steps = beta_ramp_s > 0.0f ? beta_ramp_s * p.config.control_rate_Hz + 0.5f : 0.0f;
-    c.beta_ramp_steps = ramp_steps < 8.64e8f ? static_cast<std::uint32_t>(ramp_steps) : 864000000u;
+    c.beta_ramp = BetaRamp<n>::plan(beta_ramp, p.config.control_rate_Hz, p.gains);
     c.velocity_alpha = control::low_pass_alpha(p.config.velocity_cutoff_Hz, c.period_s);
     c.inv_period_s = 1.0f / c.period_s;
     c.inv_step_s = 1.0f / (static_cast<float>(c.ticks_per_step) * c.tick_period_s);
@@ -117,13 +118,16 @@ class ComanipLaw {
       encoders_[j].reset(s.encoder_counts[j], q(static_cast<Eigen::Index>(j)));
       channels_[j].reset();
     }
+    beta_ramp_.reset_statistics();
     last_tick_ = s.tick;
     referenced_ = true;
   }
 
   // β as the step uses it (the ramped value while a ramp runs), and whether a ramp runs.
-  float beta_now() const { return beta_now_.load(std::memory_order_relaxed); }
-  bool beta_ramping() const { return beta_ramp_left_.load(std::memory_order_relaxed) != 0u; }
+  float beta_now() const { return beta_ramp_.beta(); }
+  bool beta_ramping() const { return beta_ramp_.running(); }
+  // The ramp's state: its governor's rate, ε_τ's noise RMS as it measures it (reports, tests).
+  const BetaRamp<n>& beta_ramp() const { return beta_ramp_; }
 
   // One control period: writes every field of `out` (the caller's record: nothing is zeroed first
   // or copied after; the control interrupt passes its own). `out` must not alias the law.
@@ -131,11 +135,16 @@ class ComanipLaw {
     Telemetry<n>& t = out.telemetry;
     if (pending_.load(std::memory_order_acquire)) {
       active_.store(1u - active_.load(std::memory_order_relaxed), std::memory_order_relaxed);
-      start_beta(sets_[active_.load(std::memory_order_relaxed)]);
+      const Compiled& next = sets_[active_.load(std::memory_order_relaxed)];
+      beta_ramp_.start(next.params.gains.beta, next.beta_ramp, !configured_);
+      beta_S_ = math::from_float<S>(beta_ramp_.beta());
       configured_ = true;
       pending_.store(false, std::memory_order_release);
     }
-    if (beta_ramp_left_.load(std::memory_order_relaxed) != 0u) advance_beta();
+    if (beta_ramp_.running()) {
+      beta_ramp_.advance();
+      beta_S_ = math::from_float<S>(beta_ramp_.beta());
+    }
     if (!configured_ || !referenced_) {
       out = Out{};
       t.tick = s.tick;
@@ -267,9 +276,10 @@ class ComanipLaw {
     }
     t.tick = s.tick;
     t.status = status;
-    t.beta = beta_now_.load(std::memory_order_relaxed);
+    t.beta = beta_ramp_.beta();
     t.bus_V = bus_V;
     t.tip_force_command_N = ceiling.tip_force_N;
+    beta_ramp_.observe(t.eps, c.beta_ramp);  // ε_τ's statistics, or the ramp's rate for the next step
   }
 
   // step(s, out) into a new record (the simulator, the tests; the interrupt uses the form above).
@@ -301,43 +311,8 @@ class ComanipLaw {
     float tick_period_s = 0.0f;
     float velocity_alpha = 0.0f;
     std::uint32_t ticks_per_step = 1;
-    std::uint32_t beta_ramp_steps = 0;  // 0: β steps to the set's at the swap
+    BetaRampPlan<n> beta_ramp{};  // how β reaches this set's at the swap
   };
-
-  // At a swap: β steps to the new set's, or starts a ramp to it from the β in force (the first
-  // set in force always steps: there is nothing to ramp from). A new ramp starts from the β the
-  // step is using, mid-ramp included.
-  void start_beta(const Compiled& c) {
-    const float target = c.params.gains.beta;
-    const float from = beta_now_.load(std::memory_order_relaxed);
-    // A set that changes other gains during a ramp to its own β lets the ramp run on.
-    if (configured_ && beta_ramp_left_.load(std::memory_order_relaxed) != 0u && target == beta_target_) return;
-    if (!configured_ || c.beta_ramp_steps == 0u || from == target) {
-      set_beta(target);
-      beta_ramp_left_.store(0u, std::memory_order_relaxed);
-      return;
-    }
-    beta_from_ = from;
-    beta_target_ = target;
-    beta_ramp_steps_ = c.beta_ramp_steps;
-    beta_ramp_left_.store(c.beta_ramp_steps, std::memory_order_relaxed);
-  }
-  // One step of the ramp: β = from + (target − from)·k/N, computed from k (no accumulated
-  // rounding), exactly the target at the last step.
-  void advance_beta() {
-    const std::uint32_t left = beta_ramp_left_.load(std::memory_order_relaxed) - 1u;
-    beta_ramp_left_.store(left, std::memory_order_relaxed);
-    if (left == 0u) {
-      set_beta(beta_target_);
-      return;
-    }
-    const float done = static_cast<float>(beta_ramp_steps_ - left) / static_cast<float>(beta_ramp_steps_);
-    set_beta(beta_from_ + (beta_target_ - beta_from_) * done);
-  }
-  void set_beta(float b) {
-    beta_now_.store(b, std::memory_order_relaxed);
-    beta_S_ = math::from_float<S>(b);
-  }
 
   std::array<Compiled, 2> sets_{};
   std::atomic<std::uint32_t> active_{0};
@@ -346,13 +321,8 @@ class ComanipLaw {
   bool configured_ = false;
   bool referenced_ = false;
   std::uint32_t last_tick_ = 0;
-  // β ramp (interrupt-owned; beta_now_ and beta_ramp_left_ are read by the main loop for reports).
-  std::atomic<float> beta_now_{1.0f};
-  std::atomic<std::uint32_t> beta_ramp_left_{0};
-  S beta_S_ = math::from_float<S>(1.0f);
-  float beta_from_ = 1.0f;
-  float beta_target_ = 1.0f;
-  std::uint32_t beta_ramp_steps_ = 0;
+  BetaRamp<n> beta_ramp_;                    // β in force and its ramp (interrupt-owned)
+  S beta_S_ = math::from_float<S>(1.0f);     // beta_ramp_.beta() in the joint path's scalar
   std::array<encoders::JointEncoder, static_cast<std::size_t>(n)> encoders_{};
   std::array<control::JointChannel<S>, static_cast<std::size_t>(n)> channels_{};
 };

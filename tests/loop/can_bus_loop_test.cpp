@@ -3,13 +3,20 @@
 // board's telemetry frames decoded as a host would. What is checked, against what:
 //   - after β is ramped to 0.5 over CAN the steady ratio τ_e/τ_s on the insertion is β within 2 %
 //     (eq. 7 in steady state: τ_e = β G τ_s with G(0) = 1);
-//   - the same change as a step (RampBeta with 0 ms, the paper's) and as the default ramp (β
-//     written as a parameter, beta_ramp_time 2 s): the ramp's ε_τ peak is at most a third of the
-//     step's (docs/can-protocol.md "β ramps" has the figures);
+//   - the same change as a step (RampBeta with 0 ms, the paper's) and as a linear ramp (RampBeta
+//     with 2000 ms): the ramp's ε_τ peak is at most a third of the step's (docs/can-protocol.md
+//     "β ramps" has the figures);
+//   - the default (β written as a parameter: the error-bounded ramp, beta_ramp_bound 2.5): the
+//     issue's target, the change's peak of ε_τ within 3× ε_τ's steady noise RMS. Both from every
+//     control step's ε_τ: the RMS over the second before the change about its mean, the peak of
+//     its 20 ms moving average (which passes the change's ≈ 1 s transient and takes the sensors'
+//     white noise down ≈ 14×: raw ε_τ at 10 kHz has peaks of ≈ 4.4× its RMS in any 2 s window,
+//     change or not, so the target can only be about the transient);
 //   - host silence while armed: the safe state and host_silent after host_timeout (0.5 s, 5000
 //     periods) of simulated time without a host frame, not before.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <variant>
 
@@ -39,9 +46,10 @@ struct Host {
   std::vector<can::CommandReply> replies;
 
   void send(const can::CanFrame& f) { board.receive(f); }
-  // Runs `seconds` of simulated time; `each` is called after every telemetry sample.
-  template <class F>
-  void run(double seconds, F&& each) {
+  // Runs `seconds` of simulated time; `each` is called after every telemetry sample, `each_step`
+  // after every control step.
+  template <class F, class G = void (*)()>
+  void run(double seconds, F&& each, G&& each_step = [] {}) {
     const long steps = std::lround(seconds * 10000.0);
     for (long k = 0; k < steps; ++k) {
       if (alive && board.uptime_ms() >= next_beat_ms) {
@@ -49,6 +57,7 @@ struct Host {
         next_beat_ms = board.uptime_ms() + 100;
       }
       board.step();
+      each_step();
       can::CanFrame f;
       while (board.pop_tx(f)) {
         const auto type = can::type_of(f.id);
@@ -127,11 +136,11 @@ TEST(CanBusLoop, BetaRampedOverCanSettlesAtTheNewScalingWithASmallerPeakThanASte
   const Change by_step = watch(step, 6.0);
   EXPECT_FLOAT_EQ(step.beta, 0.5f);
   EXPECT_NEAR(by_step.ratio, 0.5, 0.01);
-  // The default ramp (β written as a parameter: beta_ramp_time, 2 s).
+  // A linear ramp over 2 s.
   SimBoard ramp_board(s, kNode);
   Host ramp(ramp_board);
   arm_and_settle(ramp);
-  ramp.write(0, 0.5f);
+  ramp.send(can::encode(kNode, can::RampBeta{0.5f, 2000, 3}));
   const Change by_ramp = watch(ramp, 6.0);
   EXPECT_FLOAT_EQ(ramp.beta, 0.5f);
   EXPECT_NEAR(by_ramp.ratio, 0.5, 0.01);
@@ -140,6 +149,47 @@ TEST(CanBusLoop, BetaRampedOverCanSettlesAtTheNewScalingWithASmallerPeakThanASte
               by_ramp.ratio);
   EXPECT_LT(by_ramp.peak_eps, by_step.peak_eps / 3.0f);
   EXPECT_EQ(ramp_board.rig().app().faults(), 0u);
+}
+
+TEST(CanBusLoop, TheDefaultRampKeepsTheErrorsPeakWithinThreeTimesItsSteadyNoiseRms) {
+  const Scenario s = bench();
+  SimBoard board(s, kNode);
+  Host h(board);
+  arm_and_settle(h);
+  // ε_τ of the insertion at every step over the last second before the change: mean and RMS.
+  const auto eps3 = [&] { return static_cast<double>(board.rig().last().telemetry.eps[3]); };
+  double sum = 0.0, sq = 0.0;
+  long count = 0;
+  h.run(1.0, [] {}, [&] {
+    const double e = eps3();
+    sum += e;
+    sq += e * e;
+    ++count;
+  });
+  const double mean = sum / static_cast<double>(count);
+  const double rms = std::sqrt(sq / static_cast<double>(count) - mean * mean);
+  // The change, then its transient through a 20 ms (200-step) moving average.
+  h.write(0, 0.5f);
+  constexpr std::size_t kWindow = 200;
+  std::array<double, kWindow> window{};
+  double window_sum = 0.0, peak = 0.0, ramp_s = 0.0;
+  std::size_t k = 0;
+  h.run(40.0, [] {}, [&] {
+    const double e = eps3() - mean;
+    window_sum += e - window[k % kWindow];
+    window[k % kWindow] = e;
+    if (++k >= kWindow) peak = std::max(peak, std::fabs(window_sum / static_cast<double>(kWindow)));
+    if (board.rig().app().law().beta_ramping()) ramp_s = static_cast<double>(k) * 1e-4;
+  });
+  const Change after = watch(h, 2.0);
+  std::printf("insertion: steady eps RMS %.4f N (3x = %.4f N); error-bounded ramp over %.2f s: transient peak %.4f N;"
+              " ratio %.4f\n", rms, 3.0 * rms, ramp_s, peak, after.ratio);
+  EXPECT_FLOAT_EQ(h.beta, 0.5f);
+  EXPECT_GT(ramp_s, 2.0);   // at least beta_ramp_time
+  EXPECT_LT(ramp_s, 38.0);  // and it ended, well before the slowest rate's 100 s
+  EXPECT_LE(peak, 3.0 * rms);
+  EXPECT_NEAR(after.ratio, 0.5, 0.01);
+  EXPECT_EQ(board.rig().app().faults(), 0u);
 }
 
 TEST(CanBusLoop, HostSilenceWhileArmedTripsAfterTheTimeoutInSimulatedTime) {

@@ -20,7 +20,7 @@ using can::Reason;
 
 // Parameter indices of the document's table.
 constexpr std::uint8_t kBeta = 0, kKp0 = 1, kKp2 = 11, kKp3 = 16, kDamping3 = 18, kTelemetryRate = 22,
-                       kHostTimeout = 23, kBetaRampTime = 24;
+                       kHostTimeout = 23, kBetaRampTime = 24, kBetaRampBound = 25;
 constexpr std::uint8_t kNode = 3;
 
 struct Bench {
@@ -185,7 +185,7 @@ TEST(CanNode, AnnouncesItselfAtBootAndSendsAHeartbeatEvery100ms) {
   can::BoardInfo bi;
   ASSERT_EQ(can::decode(info[0], bi), can::DecodeStatus::kOk);
   EXPECT_EQ(bi.joints, 4u);
-  EXPECT_EQ(bi.param_count, 25u);  // indices 0..24 of the table
+  EXPECT_EQ(bi.param_count, 26u);  // indices 0..25 of the table
   EXPECT_EQ(bi.config_length, 692u);  // the configuration blob (docs/can-protocol.md's layout)
   // Heartbeats at t = 0, 100, …, 900 ms (the step at t = 1000 ms is the 10 000th: its service is
   // at now = 1000 ms): 11.
@@ -421,7 +421,12 @@ TEST(CanNode, RampBetaMovesBetaLinearlyAndWrittenBetaRampsOverTheDefaultTime) {
   EXPECT_NEAR(b.rig.last.telemetry.beta, 0.75f, 1e-3f);
   b.steps(600);
   EXPECT_EQ(b.rig.last.telemetry.beta, 0.5f);
-  // A β written as a parameter ramps over beta_ramp_time (2 s by default): half-way after 1 s.
+  // A β written as a parameter ramps as the link says: by default error-bounded (beta_ramp_bound
+  // 2.5, law/beta_ramp.hpp, tested there and in the loop tests); with the bound 0, linearly over
+  // beta_ramp_time (2 s by default): half-way after 1 s.
+  EXPECT_FLOAT_EQ(b.node->link().beta_ramp_bound, 2.5f);
+  ASSERT_EQ(b.write(kBetaRampBound, -1.0f).result, Reason::kOutOfRange);
+  ASSERT_EQ(b.write(kBetaRampBound, 0.0f).result, Reason::kOk);
   ASSERT_EQ(b.write(kBeta, 0.3f).result, Reason::kOk);
   b.steps(10000);
   EXPECT_NEAR(b.rig.last.telemetry.beta, 0.4f, 1e-3f);
