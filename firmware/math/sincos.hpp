@@ -7,7 +7,7 @@
 // Method (Cephes sinf/cosf): k = nearest integer to x·2/π, r = x − k·π/2 by a three-part
 // Cody–Waite reduction (k·P1 and k·P2 exact for |k| < 2^15), so |r| ≤ π/4 (+ rounding); on
 // [−π/4, π/4] sin r and cos r by Cephes' minimax polynomials of degree 7 and 8; the quadrant
-// k mod 4 swaps and negates them.
+// k mod 4 swaps and negates them (kSinCosQuadrant).
 //
 // Error bound (tests/unit/math/sincos_test.cpp, against double sin/cos on a grid of 2·10^6 points
 // of [−100, 100] and on the joint ranges): |sin − sin_exact|, |cos − cos_exact| ≤ 2.5e-7 absolute for
@@ -23,6 +23,13 @@ namespace comanip::math {
 struct SinCos {
   float s, c;
 };
+
+// sin(r + kπ/2) = a sin r + b cos r and cos(r + kπ/2) = c sin r + d cos r, {a, b, c, d} for
+// k mod 4 = 0..3. Each result is one exact product plus an exact zero: the quadrant's swap and
+// signs as one table load and two multiply(-add)s, where the selects took ≈14 instructions a pair
+// in IT blocks on the Cortex-M4F. (A zero result is +0 where the selects gave −0: sin(−0).)
+inline constexpr float kSinCosQuadrant[4][4] = {
+    {1.0f, 0.0f, 0.0f, 1.0f}, {0.0f, 1.0f, -1.0f, 0.0f}, {-1.0f, 0.0f, 0.0f, -1.0f}, {0.0f, -1.0f, 1.0f, 0.0f}};
 
 [[gnu::always_inline]] inline SinCos sincos(float x) {
   constexpr float kTwoOverPi = 0.636619772367581343076f;
@@ -45,10 +52,8 @@ struct SinCos {
   const float cos_r =
       1.0f - 0.5f * z + z * z * ((2.443315711809948e-5f * z - 1.388731625493765e-3f) * z + 4.166664568298827e-2f);
   // Quadrant: sin(r + kπ/2), cos(r + kπ/2) for k mod 4 = 0, 1, 2, 3.
-  const std::uint32_t quadrant = bits & 3u;
-  const float s = (quadrant & 1u) ? cos_r : sin_r;
-  const float c = (quadrant & 1u) ? sin_r : cos_r;
-  return {(quadrant & 2u) ? -s : s, ((quadrant + 1u) & 2u) ? -c : c};
+  const float* q = kSinCosQuadrant[bits & 3u];
+  return {q[0] * sin_r + q[1] * cos_r, q[2] * sin_r + q[3] * cos_r};
 }
 
 // sincos() of N angles at once, the same bits: the N evaluations interleaved so that the
@@ -80,10 +85,8 @@ template <std::size_t N>
     const float sin_r = r[i] + r[i] * zi * ((-1.9515295891e-4f * zi + 8.3321608736e-3f) * zi - 1.6666654611e-1f);
     const float cos_r = 1.0f - 0.5f * zi +
                         zi * zi * ((2.443315711809948e-5f * zi - 1.388731625493765e-3f) * zi + 4.166664568298827e-2f);
-    const std::uint32_t q = quadrant[i];
-    const float si = (q & 1u) ? cos_r : sin_r;
-    const float ci = (q & 1u) ? sin_r : cos_r;
-    out[i] = {(q & 2u) ? -si : si, ((q + 1u) & 2u) ? -ci : ci};
+    const float* q = kSinCosQuadrant[quadrant[i]];
+    out[i] = {q[0] * sin_r + q[1] * cos_r, q[2] * sin_r + q[3] * cos_r};
   }
 }
 
