@@ -9,6 +9,7 @@
 // of mass c (in F_i, from O_i) adds its weight [m g_i; c × m g_i], g_i = R_iᵀ g, which is removed.
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "firmware/math/geometry.hpp"
@@ -89,6 +90,9 @@ struct FoldedSensor {
   float bias_counts[6];      // b / k
   std::uint32_t first_ok;    // rail_margin + 1: counts − first_ok wraps below the lower rail band
   std::uint32_t ok_width;    // full_scale − 2 rail_margin − 1: the gauge is fine iff counts − first_ok < ok_width
+  // first_ok and ok_width in both halves of a word, for read_folded_pair's two-gauges-at-a-time test.
+  std::uint32_t first_ok_x2;
+  std::uint32_t ok_width_x2;
 };
 
 inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_instrument) {
@@ -109,6 +113,8 @@ inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_
   }
   f.first_ok = static_cast<std::uint32_t>(c.rail_margin_counts) + 1u;
   f.ok_width = static_cast<std::uint32_t>(c.adc_full_scale_counts) - 2u * c.rail_margin_counts - 1u;
+  f.first_ok_x2 = (f.first_ok & 0xffffu) * 0x10001u;
+  f.ok_width_x2 = (f.ok_width & 0xffffu) * 0x10001u;
   return f;
 }
 
@@ -189,5 +195,97 @@ inline void folded_wrench(const float (&G)[6][9], const float (&x)[9], const Mat
   out.saturated = saturated != 0;
   return out;
 }
+
+// Both sensors of the control step: read_folded(f1, n1, R_ins, g_ins) into w1 and read_folded(f2,
+// n2, R_ins, g_ins) into w2, the same bits (tests/unit/sensing/folded_sensor_test.cpp); the return
+// values are nonzero where read_folded's `saturated` is true. On the Cortex-M4F one assembly block
+// (docs/target-benchmarks.md) that, besides folded_wrench's kernel, keeps x in registers (no store
+// and reload), loads g_ins once for both sensors, loads the six counts as three words and converts
+// the low gauge of each with VCVT.F32.U16 (which reads the register's low 16 bits) and the high one
+// after a shift, and tests the rails two gauges at a time with USUB16/SEL: with d = n − first_ok
+// modulo 2^16, a gauge is saturated iff d ≥ ok_width, the 32-bit test of read_folded for a
+// validated sensor (2 rail_margin < full_scale ≤ 65535: a count below first_ok wraps to
+// d ≥ 65535 − rail_margin ≥ ok_width in 16 bits as in 32).
+struct FoldedPairSaturation {
+  std::uint32_t sensor1, sensor2;  // nonzero: a gauge of that sensor at a rail
+};
+#if defined(COMANIP_FOLDED_WRENCH_VFP)
+[[gnu::always_inline]] inline FoldedPairSaturation read_folded_pair(const FoldedSensor& f1, const GaugeCounts& n1,
+                                                                    const FoldedSensor& f2, const GaugeCounts& n2,
+                                                                    const Mat3f& R_ins, const Vec3f& gravity_ins,
+                                                                    float* w1, float* w2) {
+  // Per sensor: g_ins into s22–s24, the saturation test and x = [n − b/k] into s16–s21, then the
+  // rows of folded_wrench (the same instructions in the same order), R_ins and the store. The
+  // packed rail constants are read before the rows advance %[g] past them. Two statements, one a
+  // sensor (GCC keeps no FP register across statements for us: g_ins is loaded in each, one VLDM).
+#define COMANIP_FOLDED_GAUGE_PAIR(offset, lo, hi)                                                   \
+  "ldr %[c], [%[n], #" offset "]\n\t"                                                            \
+  "usub16 %[t], %[c], %[a]\n\t"                                                                 \
+  "usub16 %[t], %[t], %[b]\n\t" /* GE set for a half ≥ ok_width */                             \
+  "sel %[s], %[a], %[s]\n\t"    /* a saturated half takes first_ok (≥ 1): nonzero */            \
+  "lsr %[t], %[c], #16\n\t"                                                                     \
+  "vmov " lo ", " hi ", %[c], %[t]\n\t"
+#define COMANIP_FOLDED_ROW(acc)                                                          \
+  "vldmia %[g]!, {s0-s8}\n\t"                                                            \
+  "vmul.f32 " acc ", s0, s16\n\t" "vfma.f32 " acc ", s1, s17\n\t" "vfma.f32 " acc ", s2, s18\n\t" \
+  "vfma.f32 " acc ", s3, s19\n\t" "vfma.f32 " acc ", s4, s20\n\t" "vfma.f32 " acc ", s5, s21\n\t" \
+  "vfma.f32 " acc ", s6, s22\n\t" "vfma.f32 " acc ", s7, s23\n\t" "vfma.f32 " acc ", s8, s24\n\t"
+#define COMANIP_FOLDED_SENSOR(SENSOR, COUNTS, OUT, SAT)                                                      \
+  do {                                                                                                \
+    const float* g = &(SENSOR).gain[0][0];                                                                 \
+    std::uint32_t a, b, c, t;                                                                         \
+    __asm__(                                                                                          \
+        "vldmia %[gi], {s22-s24}\n\t"                                                              \
+        "ldrd %[a], %[b], [%[g], %[pk]]\n\t"                                                       \
+        "mov %[s], #0\n\t"                                                                         \
+        COMANIP_FOLDED_GAUGE_PAIR("0", "s16", "s17") COMANIP_FOLDED_GAUGE_PAIR("4", "s18", "s19")    \
+        COMANIP_FOLDED_GAUGE_PAIR("8", "s20", "s21")                                                 \
+        "add %[t], %[g], %[bias]\n\t"                                                              \
+        "vldmia %[t], {s0-s5}\n\t"                                                                 \
+        "vcvt.f32.u16 s16, s16, #0\n\t" "vcvt.f32.u32 s17, s17\n\t"                               \
+        "vcvt.f32.u16 s18, s18, #0\n\t" "vcvt.f32.u32 s19, s19\n\t"                               \
+        "vcvt.f32.u16 s20, s20, #0\n\t" "vcvt.f32.u32 s21, s21\n\t"                               \
+        "vsub.f32 s16, s16, s0\n\t" "vsub.f32 s17, s17, s1\n\t" "vsub.f32 s18, s18, s2\n\t"      \
+        "vsub.f32 s19, s19, s3\n\t" "vsub.f32 s20, s20, s4\n\t" "vsub.f32 s21, s21, s5\n\t"      \
+        COMANIP_FOLDED_ROW("s9") COMANIP_FOLDED_ROW("s10") COMANIP_FOLDED_ROW("s11")                 \
+        COMANIP_FOLDED_ROW("s12") COMANIP_FOLDED_ROW("s13") COMANIP_FOLDED_ROW("s14")                \
+        "vldmia %[R], {s0-s8}\n\t"                                                                 \
+        "vmul.f32 s16, s0, s9\n\t"  "vfma.f32 s16, s3, s10\n\t" "vfma.f32 s16, s6, s11\n\t"       \
+        "vmul.f32 s17, s1, s9\n\t"  "vfma.f32 s17, s4, s10\n\t" "vfma.f32 s17, s7, s11\n\t"       \
+        "vmul.f32 s18, s2, s9\n\t"  "vfma.f32 s18, s5, s10\n\t" "vfma.f32 s18, s8, s11\n\t"       \
+        "vmul.f32 s19, s0, s12\n\t" "vfma.f32 s19, s3, s13\n\t" "vfma.f32 s19, s6, s14\n\t"       \
+        "vmul.f32 s20, s1, s12\n\t" "vfma.f32 s20, s4, s13\n\t" "vfma.f32 s20, s7, s14\n\t"       \
+        "vmul.f32 s21, s2, s12\n\t" "vfma.f32 s21, s5, s13\n\t" "vfma.f32 s21, s8, s14\n\t"       \
+        "vstmia %[w], {s16-s21}"                                                                     \
+        : [g] "+r"(g), [s] "=&r"(SAT), [a] "=&r"(a), [b] "=&r"(b), [c] "=&r"(c), [t] "=&r"(t),      \
+          "=m"(*reinterpret_cast<float(*)[6]>(OUT))                                                    \
+        : [n] "r"((COUNTS).data()), [gi] "r"(gravity_ins.data()), [R] "r"(R_ins.data()), [w] "r"(OUT), \
+          [pk] "i"(offsetof(FoldedSensor, first_ok_x2)), [bias] "i"(offsetof(FoldedSensor, bias_counts)), \
+          "m"(SENSOR), "m"(COUNTS), "m"(*reinterpret_cast<const float(*)[9]>(R_ins.data())),             \
+          "m"(*reinterpret_cast<const float(*)[3]>(gravity_ins.data()))                              \
+        : "cc", "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12",      \
+          "s13", "s14", "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24");               \
+  } while (false)
+  FoldedPairSaturation sat;
+  COMANIP_FOLDED_SENSOR(f1, n1, w1, sat.sensor1);
+  COMANIP_FOLDED_SENSOR(f2, n2, w2, sat.sensor2);
+  return sat;
+}
+#undef COMANIP_FOLDED_SENSOR
+#undef COMANIP_FOLDED_ROW
+#undef COMANIP_FOLDED_GAUGE_PAIR
+#else
+inline FoldedPairSaturation read_folded_pair(const FoldedSensor& f1, const GaugeCounts& n1, const FoldedSensor& f2,
+                                             const GaugeCounts& n2, const Mat3f& R_ins, const Vec3f& gravity_ins,
+                                             float* w1, float* w2) {
+  const FtReading r1 = read_folded(f1, n1, R_ins, gravity_ins);
+  const FtReading r2 = read_folded(f2, n2, R_ins, gravity_ins);
+  for (int i = 0; i < 6; ++i) {
+    w1[i] = r1.wrench_r(i);
+    w2[i] = r2.wrench_r(i);
+  }
+  return {r1.saturated ? 1u : 0u, r2.saturated ? 1u : 0u};
+}
+#endif
 
 }  // namespace comanip::sensing
