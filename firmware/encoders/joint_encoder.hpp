@@ -30,7 +30,10 @@ class JointEncoder {
 
   // Sign-extended difference of two `bits`-wide counter values.
   static std::int32_t wrapped_delta(std::uint32_t raw, std::uint32_t last, std::uint8_t bits) {
-    const std::uint32_t shift = 32u - bits;
+    return wrapped_delta_shift(raw, last, 32u - bits);
+  }
+  // The same with shift = 32 − bits (the control step takes it once per parameter set).
+  static std::int32_t wrapped_delta_shift(std::uint32_t raw, std::uint32_t last, std::uint32_t shift) {
     const std::uint32_t d = (raw - last) << shift;
     return static_cast<std::int32_t>(d) >> shift;
   }
@@ -51,6 +54,23 @@ class JointEncoder {
     counts_ += delta;
     const float speed = static_cast<float>(delta) * c.position_per_count * inv_dt_s;
     velocity_ += alpha * (speed - velocity_);
+  }
+
+  // update_with_rate() then position() and velocity(), for the control step: the wrap shift
+  // 32 − counter_bits and position_per_count given apart (prepared when a parameter set is
+  // staged). The same arithmetic, so the same bits.
+  struct Reading {
+    float position, velocity;
+  };
+  [[gnu::always_inline]] Reading step(std::uint32_t raw, std::uint32_t shift, float per_count, float inv_dt_s,
+                                      float alpha) {
+    const std::int32_t delta = wrapped_delta_shift(raw, last_raw_, shift);
+    last_raw_ = raw;
+    counts_ += delta;
+    const float speed = static_cast<float>(delta) * per_count * inv_dt_s;
+    const float v = velocity_ + alpha * (speed - velocity_);
+    velocity_ = v;
+    return {position_at_reset_ + static_cast<float>(counts_) * per_count, v};
   }
 
   float position(const EncoderConfig& c) const {

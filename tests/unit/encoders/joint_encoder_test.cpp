@@ -42,3 +42,23 @@ TEST(JointEncoder, VelocityUsesTheRealInterval) {
   e.update(20u, c, 2e-4f, 1.0f);  // 20 counts in 0.2 ms: 10 rad/s, unfiltered (α = 1)
   EXPECT_NEAR(e.velocity(), 10.0f, 1e-4f);
 }
+
+// The control step's form (the wrap shift given apart, position and velocity returned) against
+// update_with_rate() and position(): the same bits, through 16- and 32-bit wraps both ways.
+TEST(JointEncoder, StepFormIsUpdateWithRateBitForBit) {
+  for (const EncoderConfig c : {EncoderConfig{16, 1.0e-5f}, EncoderConfig{32, -3.1e-6f}, EncoderConfig{12, 2.0e-4f}}) {
+    JointEncoder a, b;
+    a.reset(65500u, 0.3f);
+    b.reset(65500u, 0.3f);
+    std::uint32_t raw = 65500u;
+    for (int k = 0; k < 2000; ++k) {
+      raw += static_cast<std::uint32_t>((k % 7) * 37) - 90u;  // forwards and backwards, across wraps
+      const float inv_dt = k % 5 == 0 ? 5000.0f : 10000.0f;
+      a.update_with_rate(raw, c, inv_dt, 0.09f);
+      const JointEncoder::Reading r = b.step(raw, 32u - c.counter_bits, c.position_per_count, inv_dt, 0.09f);
+      ASSERT_EQ(r.position, a.position(c)) << k;
+      ASSERT_EQ(r.velocity, a.velocity()) << k;
+      ASSERT_EQ(b.counts(), a.counts()) << k;
+    }
+  }
+}
