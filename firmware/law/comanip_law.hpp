@@ -75,7 +75,14 @@ class ComanipLaw {
     const float ramp_steps = beta_ramp_s > 0.0f ? beta_ramp_s * p.config.control_rate_Hz + 0.5f : 0.0f;
     c.beta_ramp_steps = ramp_steps < 8.64e8f ? static_cast<std::uint32_t>(ramp_steps) : 864000000u;
     c.velocity_alpha = control::low_pass_alpha(p.config.velocity_cutoff_Hz, c.period_s);
+    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+      c.encoder[j] = {32u - p.config.encoders[j].counter_bits, p.config.encoders[j].position_per_count};
+    }
     c.inv_period_s = 1.0f / c.period_s;
+    c.bus_volts_per_count = p.config.bus_volts_per_count;
+    c.bus_undervoltage_V = p.config.bus_undervoltage_V;
+    c.duty_limit = p.config.duty_limit;
+    c.organ_force_limit_N = p.gains.organ_force_limit_N;
     c.inv_step_s = 1.0f / (static_cast<float>(c.ticks_per_step) * c.tick_period_s);
     c.sensor1 = sensing::fold_sensor(p.config.sensor1, p.config.arm.sensor1_in_instrument);
     c.sensor2 = sensing::fold_sensor(p.config.sensor2, p.config.arm.sensor2_in_instrument);
@@ -143,7 +150,6 @@ class ComanipLaw {
       return;
     }
     const Compiled& c = sets_[active_.load(std::memory_order_relaxed)];
-    const auto& cfg = c.params.config;
     std::uint32_t status = 0;
 
     // Time since the previous sample, from the tick (wraps safely as unsigned arithmetic); its
@@ -156,42 +162,44 @@ class ComanipLaw {
       inv_dt_s = dticks == 0 ? c.inv_period_s : 1.0f / (static_cast<float>(dticks) * c.tick_period_s);
     }
 
-    // Joint positions and velocities.
+    // Joint positions and velocities (α read once: the encoders' stores could alias it).
     JointVector q, qd;
+    const float velocity_alpha = c.velocity_alpha;
 #pragma GCC unroll 6
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
-      encoders_[j].update_with_rate(s.encoder_counts[j], cfg.encoders[j], inv_dt_s, c.velocity_alpha);
-      q(i) = encoders_[j].position(cfg.encoders[j]);
-      qd(i) = encoders_[j].velocity();
-      t.q[j] = q(i);
-      t.qd[j] = qd(i);
+      const encoders::JointEncoder::Reading e =
+          encoders_[j].step(s.encoder_counts[j], c.encoder[j].shift, c.encoder[j].per_count, inv_dt_s, velocity_alpha);
+      q(i) = e.position;
+      qd(i) = e.velocity;
+      t.q[j] = e.position;
+      t.qd[j] = e.velocity;
     }
     const auto pose = c.arm.pose(q);
     const sensing::Mat3f& R = pose.R_instrument;
     const sensing::Vec3f a = R.col(2);
 
     // Steps 1–3, with the constant parts of the sensor chains folded in at stage().
-    const sensing::Vec3f& g = cfg.arm.gravity_mps2;
+    const sensing::Vec3f& g = c.arm.params().gravity_mps2;
     const sensing::Vec3f gravity_ins(R(0, 0) * g(0) + R(1, 0) * g(1) + R(2, 0) * g(2),
                                      R(0, 1) * g(0) + R(1, 1) * g(1) + R(2, 1) * g(2),
                                      R(0, 2) * g(0) + R(1, 2) * g(1) + R(2, 2) * g(2));
-    const sensing::FtReading organ = sensing::read_folded(c.sensor1, s.sensor1_counts, R, gravity_ins);
-    const sensing::FtReading surgeon = sensing::read_folded(c.sensor2, s.sensor2_counts, R, gravity_ins);
-    if (organ.saturated) status |= kSensor1Saturated;
-    if (surgeon.saturated) status |= kSensor2Saturated;
+    // Both readings go straight into the record (−w_e, and −w_s at O2 whose moment T12 then
+    // replaces with that of −w_u at O1: the one field written twice, cheaper than a copy).
+    float* const organ = t.organ_on_instrument.data();
+    float* const surgeon = t.surgeon_on_instrument.data();
+    const sensing::FoldedPairSaturation saturated =
+        sensing::read_folded_pair(c.sensor1, s.sensor1_counts, c.sensor2, s.sensor2_counts, R, gravity_ins, organ, surgeon);
+    if (saturated.sensor1 != 0u) status |= kSensor1Saturated;
+    if (saturated.sensor2 != 0u) status |= kSensor2Saturated;
     // T12: −w_u = [f; m − O2O1 × f] with O2O1 = |O2O1| a.
-    const sensing::Vec3f f_u = surgeon.wrench_r.template head<3>();
+    const sensing::Vec3f f_u(surgeon[0], surgeon[1], surgeon[2]);
     const sensing::Vec3f m_u =
-        surgeon.wrench_r.template tail<3>() - (cfg.arm.handle_to_tip_m * a).cross(f_u);
+        sensing::Vec3f(surgeon[3], surgeon[4], surgeon[5]) - (c.arm.params().handle_to_tip_m * a).cross(f_u);
     const JointVector tau_s = c.arm.joint_torques(pose, f_u, m_u);
-    const JointVector tau_e =
-        -c.arm.joint_torques(pose, organ.wrench_r.template head<3>(), organ.wrench_r.template tail<3>());
-    for (std::size_t r = 0; r < 6; ++r) t.organ_on_instrument[r] = organ.wrench_r(static_cast<Eigen::Index>(r));
-    for (std::size_t r = 0; r < 3; ++r) {
-      t.surgeon_on_instrument[r] = f_u(static_cast<Eigen::Index>(r));
-      t.surgeon_on_instrument[3 + r] = m_u(static_cast<Eigen::Index>(r));
-    }
+    const JointVector tau_e = -c.arm.joint_torques(pose, sensing::Vec3f(organ[0], organ[1], organ[2]),
+                                                   sensing::Vec3f(organ[3], organ[4], organ[5]));
+    for (std::size_t r = 0; r < 3; ++r) t.surgeon_on_instrument[3 + r] = m_u(static_cast<Eigen::Index>(r));
 
     // Step 4: τ_d = β G τ_s per joint, then the organ-force ceiling on the vector.
     JointVector tau_d;
@@ -204,7 +212,7 @@ class ComanipLaw {
       t.tau_e[j] = tau_e(i);
     }
     const auto tip = c.arm.commanded_tip_force(pose, tau_d);
-    const float force_limit = c.params.gains.organ_force_limit_N;
+    const float force_limit = c.organ_force_limit_N;
     const control::CeilingResult ceiling{
         tip.singular ? 0.0f : (tip.norm > force_limit ? force_limit / tip.norm : 1.0f), tip.norm, tip.singular};
     if (ceiling.singular) status |= kKinematicSingular;
@@ -215,12 +223,12 @@ class ComanipLaw {
 
     // Steps 5–7.
     const JointVector feedforward = c.arm.feedforward_torque(pose, qd);
-    const float bus_V = static_cast<float>(s.bus_voltage_counts) * cfg.bus_volts_per_count;
-    const bool undervoltage = !(bus_V >= cfg.bus_undervoltage_V);
+    const float bus_V = static_cast<float>(s.bus_voltage_counts) * c.bus_volts_per_count;
+    const bool undervoltage = !(bus_V >= c.bus_undervoltage_V);
     if (undervoltage) status |= kBusUndervoltage;
     const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
     const float bus_for_range = undervoltage ? 0.0f : bus_V;
-    const float duty_limit = cfg.duty_limit;
+    const float duty_limit = c.duty_limit;
     const float range_V = duty_limit * bus_for_range;  // the winding voltage |duty| ≤ duty_limit allows
     // x − x is +0 for every finite x and NaN for ±Inf and NaN: one comparison for all joints.
     float nonfinite_probe = 0.0f;
@@ -290,11 +298,18 @@ class ComanipLaw {
     float torque_limit;
     float current_zero_counts, amps_per_count, current_limit_A;  // control::motor_current_A
   };
+  // A joint's encoder as the step reads it: the wrap shift 32 − counter_bits, and position_per_count.
+  struct EncoderPath {
+    std::uint32_t shift;
+    float per_count;
+  };
+  // The step's fields first: VLDR reaches 1,020 bytes from a base, so what the step reads sits
+  // within that of the set's start (the arm's step constants, the per-joint records, the scalars),
+  // the folded sensors (read through their own base) after, the full parameter set last.
   struct Compiled {
-    Params params{};
     Arm arm{};
+    std::array<EncoderPath, static_cast<std::size_t>(n)> encoder{};
     std::array<JointPath, static_cast<std::size_t>(n)> joint{};
-    sensing::FoldedSensor sensor1{}, sensor2{};
     float inv_period_s = 0.0f;  // 1/period_s
     float inv_step_s = 0.0f;    // 1/(ticks_per_step · tick_period_s): the regular interval's
     float period_s = 0.0f;
@@ -302,6 +317,10 @@ class ComanipLaw {
     float velocity_alpha = 0.0f;
     std::uint32_t ticks_per_step = 1;
     std::uint32_t beta_ramp_steps = 0;  // 0: β steps to the set's at the swap
+    // Copies of params' bus and ceiling fields, for the same reason.
+    float bus_volts_per_count = 0.0f, bus_undervoltage_V = 0.0f, duty_limit = 0.0f, organ_force_limit_N = 0.0f;
+    sensing::FoldedSensor sensor1{}, sensor2{};
+    Params params{};
   };
 
   // At a swap: β steps to the new set's, or starts a ramp to it from the β in force (the first
