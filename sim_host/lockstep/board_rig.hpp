@@ -28,7 +28,9 @@ class BoardRig {
   // One control period (interrupt, then the main loop's service()).
   const app::BoardOutputs& step();
   // A parameter write from the main loop (validated whole, swapped in at the next step).
-  law::ParamError configure(const law::RcmParams& p) { return app_.configure(p); }
+  law::ParamError configure(const law::RcmParams& p, const law::BetaRampSpec& beta_ramp = {}) {
+    return app_.configure(p, beta_ramp);
+  }
   bool commit_pending() const { return app_.law().commit_pending(); }
 
   app::JointController& app() { return app_; }

@@ -28,6 +28,12 @@ RunMetrics::RunMetrics(const Scenario& s, const Eigen::Vector3d& tremor_directio
   t_.reserve(steps);
   eps_.reserve(steps);
   samples_.reserve(static_cast<std::size_t>(s.duration_s * s.output_rate_Hz + 1.0));
+  change_end_s_.assign(s.beta.changes().size(), -1.0);
+}
+
+double RunMetrics::change_end(std::size_t index) const {
+  const BetaChange& c = s_.beta.changes()[index];
+  return change_end_s_[index] >= 0.0 ? change_end_s_[index] : c.t_s + c.ramp_s;
 }
 
 void RunMetrics::on_step(double t_s, const law::Telemetry<4>& tm) {
@@ -52,9 +58,12 @@ void RunMetrics::on_sample(double t_s, const law::Telemetry<4>& tm, const PlantT
 std::vector<RunMetrics::Window> RunMetrics::phases() const {
   std::vector<Window> w;
   double start = 0.0;
-  for (const BetaChange& c : s_.beta.changes()) {
-    w.push_back({start, c.t_s});
-    start = c.t_s + c.ramp_s;
+  const auto& changes = s_.beta.changes();
+  for (std::size_t i = 0; i < changes.size(); ++i) {
+    w.push_back({start, changes[i].t_s});
+    // An error-bounded ramp still running at the next change (or the end) leaves an empty phase.
+    const double next = i + 1 < changes.size() ? changes[i + 1].t_s : s_.duration_s;
+    start = std::min(change_end(i), next);
   }
   w.push_back({start, s_.duration_s});
   return w;
@@ -131,10 +140,11 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
     const PhaseSummary& ph = r.phases[c + 1];
     ChangeSummary ch;
     ch.t_s = changes[c].t_s;
-    ch.ramp_s = changes[c].ramp_s;
+    ch.ramp_s = change_end(c) - ch.t_s;
+    ch.ramp_bound = changes[c].ramp_bound;
     ch.beta_from = s_.beta.at(ch.t_s - 1e-12);
     ch.beta_to = changes[c].beta;
-    const double settle_from = ch.t_s + ch.ramp_s;
+    const double settle_from = change_end(c);
     const double w0 = ph.end_s - ph.window_s;
     const auto [a, b] = span(t_, ch.t_s, ph.end_s);
     const auto [wa, wb] = span(t_, w0, ph.end_s);
@@ -144,6 +154,17 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
       double peak = 0.0;
       for (std::size_t k = a; k < b; ++k) peak = std::max(peak, std::fabs(static_cast<double>(eps_[k][j]) - mean));
       ch.peak_eps[j] = peak;
+      // The transient: ε_τ − mean through a 20 ms moving average (a window of whole steps).
+      const auto window = static_cast<std::size_t>(std::max(1L, std::lround(0.02 * r.control_rate_Hz)));
+      double sum = 0.0, transient = 0.0;
+      for (std::size_t k = a; k < b; ++k) {
+        sum += static_cast<double>(eps_[k][j]) - mean;
+        if (k >= a + window) sum -= static_cast<double>(eps_[k - window][j]) - mean;
+        if (k + 1 >= a + window) transient = std::max(transient, std::fabs(sum) / static_cast<double>(window));
+      }
+      ch.peak_eps_transient[j] = transient;
+      const double rms_before = r.phases[c].joint[j].eps_rms;
+      ch.transient_over_rms[j] = rms_before > 0.0 ? transient / rms_before : 0.0;
       double envelope = 0.0;
       for (std::size_t k = wa; k < wb; ++k) envelope = std::max(envelope, std::fabs(static_cast<double>(eps_[k][j]) - mean));
       double tau_d = 0.0;

@@ -32,6 +32,11 @@ class RunMetrics {
   void on_sample(double t_s, const law::Telemetry<4>& tm, const PlantTruth& truth, const Eigen::Vector4d& qd,
                  double stored_J);
   void on_non_finite() { non_finite_ = true; }
+  // When change `index` of the schedule ended (β at its target in the law): an error-bounded
+  // ramp's end is known only then. A change with none recorded ends at t_s + ramp_s.
+  void on_beta_change_end(std::size_t index, double t_s) {
+    if (index < change_end_s_.size()) change_end_s_[index] = t_s;
+  }
 
   RunSummary finish(const PlantEnergy& end) const;
 
@@ -45,6 +50,8 @@ class RunMetrics {
     double from_s, to_s;
   };
   std::vector<Window> phases() const;
+  double change_end(std::size_t index) const;
+  std::vector<double> change_end_s_;  // per change; < 0: not recorded
 
   const Scenario& s_;
   Eigen::Vector3d tremor_direction_;

@@ -42,8 +42,14 @@ struct PhaseSummary {
 };
 
 struct ChangeSummary {
-  double t_s = 0.0, ramp_s = 0.0, beta_from = 1.0, beta_to = 1.0;
+  double t_s = 0.0, ramp_s = 0.0, beta_from = 1.0, beta_to = 1.0;  // ramp_s: the time it took
+  double ramp_bound = 0.0;  // > 0: an error-bounded ramp (firmware/law/beta_ramp.hpp)
   JointValues peak_eps{};   // max |ε_τ − steady mean| from the change to the end of its phase
+  // The same of ε_τ's 20 ms moving average: the change's transient without the sensors' white
+  // noise (whose own peaks are ≈ 4.4 RMS in any 2 s at 10 kHz), and its ratio to the RMS of ε_τ
+  // in the steady window before the change (the CAN issue's target: ≤ 3).
+  JointValues peak_eps_transient{};
+  JointValues transient_over_rms{};
   JointValues settling_s{}; // from the end of the ramp until the error stays in its band; < 0: never
   JointValues band{};       // the band: 1.5 × the steady window's envelope, + 2 % of |τ_d|
 };

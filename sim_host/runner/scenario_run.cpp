@@ -57,20 +57,24 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
   RunMetrics metrics(s, setup.params.surgeon.tremor_direction);
   double first_fault_s = -1.0;
   law::RcmParams staged = s.law;
-  float beta_active = s.law.gains.beta;
+  const std::vector<BetaChange>& changes = s.beta.changes();
+  std::size_t next_change = 0;   // the schedule's next change to stage
+  long ramping_change = -1;      // the change whose ramp the law runs, −1: none
 
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) / rate;  // the sample's instant
-    // β: stage and commit a whole set whenever the schedule moves it (each step during a ramp).
-    const auto beta = static_cast<float>(s.beta.at(t));
-    if (beta != beta_active && !rig.commit_pending()) {
-      staged.gains.beta = beta;
-      if (const law::ParamError e = rig.configure(staged)) {
-        result.error = fmt::format("the board refused beta = {:g} at t = {:g} s: {} ({})", beta, t,
+    // β: one whole set staged and committed at each change, with the ramp to take; the law ramps
+    // β itself (firmware/law/beta_ramp.hpp), as for a β written over CAN.
+    if (next_change < changes.size() && t >= changes[next_change].t_s && !rig.commit_pending()) {
+      const BetaChange& c = changes[next_change];
+      staged.gains.beta = static_cast<float>(c.beta);
+      const law::BetaRampSpec ramp{static_cast<float>(c.ramp_s), static_cast<float>(c.ramp_bound)};
+      if (const law::ParamError e = rig.configure(staged, ramp)) {
+        result.error = fmt::format("the board refused beta = {:g} at t = {:g} s: {} ({})", c.beta, t,
                                    law::describe(e.code), e.name);
         break;
       }
-      beta_active = beta;
+      ramping_change = static_cast<long>(next_change++);
     }
     apply_organ_motion(s, setup, t, rig.plant());
     // Truth and energy at the sample's instant, before the plant moves on.
@@ -85,6 +89,10 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
     const std::array<float, 4> applied = rig.applied_duty();
     const app::BoardOutputs& out = rig.step();
     metrics.on_step(t, out.telemetry);
+    if (ramping_change >= 0 && !rig.commit_pending() && !rig.app().law().beta_ramping()) {
+      metrics.on_beta_change_end(static_cast<std::size_t>(ramping_change), t);  // β is at its target
+      ramping_change = -1;
+    }
     if (out.faults != 0u && first_fault_s < 0.0) first_fault_s = t;
     if (row) {
       metrics.on_sample(t, out.telemetry, truth, qd, energy.stored);

@@ -50,8 +50,11 @@ nlohmann::json summary_json(const RunSummary& r) {
     nlohmann::json s = joints(c.settling_s);
     for (auto& x : s)
       if (x.is_number() && x.get<double>() < 0.0) x = nullptr;  // not settled
-    j["beta_changes"].push_back({{"t_s", c.t_s}, {"ramp_s", c.ramp_s}, {"from", c.beta_from}, {"to", c.beta_to},
-                                 {"peak_eps", joints(c.peak_eps)}, {"settling_s", s}, {"band", joints(c.band)}});
+    j["beta_changes"].push_back({{"t_s", c.t_s}, {"ramp_s", c.ramp_s}, {"ramp_bound", c.ramp_bound},
+                                 {"from", c.beta_from}, {"to", c.beta_to}, {"peak_eps", joints(c.peak_eps)},
+                                 {"peak_eps_transient", joints(c.peak_eps_transient)},
+                                 {"transient_over_rms", joints(c.transient_over_rms)}, {"settling_s", s},
+                                 {"band", joints(c.band)}});
   }
   j["energy_J"] = {{"electrical_in", r.energy.electrical_in_J}, {"drive_work", r.energy.drive_work_J},
                    {"organ_work", r.energy.organ_work_J},       {"surgeon_work", r.energy.surgeon_work_J},
@@ -123,13 +126,16 @@ std::string summary_table(const RunSummary& r) {
   }
   if (!r.changes.empty()) {
     fmt::format_to(out, "\nbeta changes (error against the new steady state):\n");
-    fmt::format_to(out, "  t (s)   beta         ramp (s)  joint  peak |eps|   settling (s)   band\n");
+    fmt::format_to(out, "  t (s)   beta         ramp (s)  joint  peak |eps|   20 ms avg  / RMS before   settling (s)   band\n");
     for (const ChangeSummary& c : r.changes) {
+      const std::string ramp = c.ramp_bound > 0.0 ? fmt::format("{:.2f} (bounded {:g})", c.ramp_s, c.ramp_bound)
+                                                  : fmt::format("{:g}", c.ramp_s);
       for (std::size_t j = 0; j < 4; ++j) {
         const std::string settle = c.settling_s[j] < 0.0 ? "not settled" : fmt::format("{:.3f}", c.settling_s[j]);
-        fmt::format_to(out, "  {:<7} {:<12} {:<9} {:>5}  {:>10.2e}   {:>12}   {:.2e}\n", j == 0 ? fmt::format("{:g}", c.t_s) : "",
-                       j == 0 ? fmt::format("{:.2f}->{:.2f}", c.beta_from, c.beta_to) : "",
-                       j == 0 ? fmt::format("{:g}", c.ramp_s) : "", j + 1, c.peak_eps[j], settle, c.band[j]);
+        fmt::format_to(out, "  {:<7} {:<12} {:<9} {:>5}  {:>10.2e}   {:>9.2e}  {:>10.1f}   {:>12}   {:.2e}\n",
+                       j == 0 ? fmt::format("{:g}", c.t_s) : "",
+                       j == 0 ? fmt::format("{:.2f}->{:.2f}", c.beta_from, c.beta_to) : "", j == 0 ? ramp : "", j + 1,
+                       c.peak_eps[j], c.peak_eps_transient[j], c.transient_over_rms[j], settle, c.band[j]);
       }
     }
   }

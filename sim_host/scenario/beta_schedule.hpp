@@ -1,7 +1,11 @@
 #pragma once
 // The β schedule of a scenario: β starts at the gains' value and changes at given times, each
-// change a step (ramp 0, as in the paper's experiment) or a linear ramp over ramp_s. The runner
-// stages a new parameter set whenever the scheduled β moves; the law sees whole sets only.
+// change a step (ramp 0, as in the paper's experiment), a linear ramp over ramp_s, or an
+// error-bounded ramp (ramp_bound > 0: at least ramp_s long, as long as the force loop needs to
+// keep ε_τ within ramp_bound × its noise RMS; firmware/law/beta_ramp.hpp). The runner stages one
+// whole parameter set at each change with the ramp to take, and the law ramps β itself, as the
+// board does for a β written over CAN. at() is the schedule as written: for an error-bounded ramp
+// the real β during the ramp is the telemetry's.
 #include <vector>
 
 namespace comanip::sim {
@@ -9,7 +13,8 @@ namespace comanip::sim {
 struct BetaChange {
   double t_s = 0.0;     // when the change starts
   double beta = 1.0;    // the value reached
-  double ramp_s = 0.0;  // 0: a step
+  double ramp_s = 0.0;  // 0: a step; error-bounded: the shortest time
+  double ramp_bound = 0.0;  // 0: linear; > 0: error-bounded, in noise RMS of ε_τ
   int line = 0;         // where it was written (for messages), 0 if built in code
 };
 

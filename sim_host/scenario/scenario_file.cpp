@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "firmware/can/can_params.hpp"
 #include "sim_host/plant/reference_plant.hpp"
 
 namespace comanip::sim {
@@ -51,6 +52,8 @@ void read_beta_schedule(const std::string& file, const toml::array& list, double
     f.number("t_s", c.t_s, 0.0, kInf);
     f.number("beta", c.beta, static_cast<double>(law::kBetaSpec.min), static_cast<double>(law::kBetaSpec.max));
     f.number("ramp_s", c.ramp_s, 0.0, 3600.0);
+    f.number("ramp_bound", c.ramp_bound, static_cast<double>(can::kBetaRampBoundSpec.min),
+             static_cast<double>(can::kBetaRampBoundSpec.max));
     f.finish();
     if (f.failed()) return;
     if (c.t_s < 0.0) return f.fail("t_s", "missing: when the change starts (s)");
@@ -59,6 +62,8 @@ void read_beta_schedule(const std::string& file, const toml::array& list, double
     if (c.t_s < previous_end)
       return f.fail("t_s", fmt::format("{:g} s is before the previous change has ended ({:g} s): changes are in time order "
                                        "and do not overlap", c.t_s, previous_end));
+    // An error-bounded ramp may run longer than ramp_s: a change after its shortest end starts
+    // from the β then in use (the law's rule), as a host writing over CAN would.
     previous_end = c.t_s + c.ramp_s;
     out.push_back(c);
   }

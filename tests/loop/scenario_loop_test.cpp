@@ -86,6 +86,35 @@ TEST(ScenarioLoop, PaperBetaSwitchErrorSettles) {
   }
 }
 
+// The paper's change along the error-bounded ramp the board uses over CAN: the CAN issue's target
+// (the change's transient, ε_τ's 20 ms moving average about its new steady mean, within 3× the
+// RMS of ε_τ before the change) on every joint with a resolved surgeon torque, the ramp at least
+// its shortest time and ended, and afterwards the same statics as the step's (the test above).
+TEST(ScenarioLoop, PaperChangeAlongTheErrorBoundedRampStaysWithinThreeNoiseRms) {
+  const Scenario s = load("paper_beta_bounded_ramp");
+  const RunSummary r = run(s);
+  ASSERT_EQ(r.changes.size(), 1u);
+  ASSERT_EQ(r.phases.size(), 2u);
+  const ChangeSummary& c = r.changes[0];
+  std::printf("error-bounded ramp (bound %.1f): %.2f s\n", c.ramp_bound, c.ramp_s);
+  EXPECT_GE(c.ramp_s, s.beta.changes()[0].ramp_s);
+  EXPECT_LT(c.t_s + c.ramp_s, s.duration_s - 10.0);  // ended, with 10 s left to settle
+  for (std::size_t j = 0; j < 4; ++j) {
+    std::printf("joint %zu: transient peak %.3e = %.2f x the RMS before (%.2e); raw peak %.3e\n", j + 1,
+                c.peak_eps_transient[j], c.transient_over_rms[j], r.phases[0].joint[j].eps_rms, c.peak_eps[j]);
+    if (!r.phases[0].joint[j].resolved) continue;
+    EXPECT_LE(c.transient_over_rms[j], 3.0) << "joint " << j + 1;
+  }
+  expect_scaling(r.phases[1], "after the ramp");
+  const double K = s.plant.surgeon.stiffness_N_per_m, k = s.plant.organ.stiffness;
+  const auto depth = [&](double beta) { return beta * K / (k + beta * K); };
+  const double kept = depth(0.5) / depth(1.0);
+  const auto& before = r.phases[0].joint[kInsertion];
+  const auto& after = r.phases[1].joint[kInsertion];
+  EXPECT_NEAR(after.tau_e / before.tau_e, kept, 0.01 * kept);
+  EXPECT_NEAR(after.tau_s / before.tau_s, 2.0 * kept, 0.01 * 2.0 * kept);
+}
+
 // Stability over stiffness × β with the default gains (the gate accepts them): the energy
 // stays bounded by what the surgeon's hand can store (½ K d² = 13.5 mJ for 3 mm at 3 kN/m) and
 // the motion does not grow.
