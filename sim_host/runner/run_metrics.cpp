@@ -23,15 +23,13 @@ std::pair<std::size_t, std::size_t> span(const std::vector<double>& t, double fr
 }  // namespace
 
 RunMetrics::RunMetrics(const Scenario& s, const Eigen::Vector3d& tremor_direction)
-    : s_(s), tremor_direction_(tremor_direction) {
-  const auto steps = static_cast<std::size_t>(s.duration_s * static_cast<double>(s.law.config.control_rate_Hz) + 1.0);
-  t_.reserve(steps);
+    : s_(s), tremor_direction_(tremor_direction), rate_(static_cast<double>(s.law.config.control_rate_Hz)) {
+  const auto steps = static_cast<std::size_t>(s.duration_s * rate_ + 1.0);
   eps_.reserve(steps);
   samples_.reserve(static_cast<std::size_t>(s.duration_s * s.output_rate_Hz + 1.0));
 }
 
-void RunMetrics::on_step(double t_s, const law::Telemetry<4>& tm) {
-  t_.push_back(t_s);
+void RunMetrics::on_step(const law::Telemetry<4>& tm) {
   eps_.push_back(tm.eps);
   status_ |= tm.status;
   if (tm.status & law::kNonFinite) non_finite_ = true;
@@ -47,6 +45,25 @@ void RunMetrics::on_sample(double t_s, const law::Telemetry<4>& tm, const PlantT
   if (!have_stored_) stored_start_J_ = stored_max_J_ = stored_J;
   have_stored_ = true;
   stored_max_J_ = std::max(stored_max_J_, stored_J);
+}
+
+std::pair<std::size_t, std::size_t> RunMetrics::step_span(double from_s, double to_s) const {
+  // The step times k / rate_ are non-decreasing in k (a correctly rounded division by a positive
+  // constant is monotone): binary searches over k, the same indices as searching stored times.
+  const auto first_at = [this](std::size_t lo, double t) {
+    std::size_t hi = eps_.size();
+    while (lo < hi) {
+      const std::size_t mid = lo + (hi - lo) / 2;
+      if (step_time(mid) < t) {
+        lo = mid + 1;
+      } else {
+        hi = mid;
+      }
+    }
+    return lo;
+  };
+  const std::size_t a = first_at(0, from_s);
+  return {a, first_at(a, to_s)};
 }
 
 std::vector<RunMetrics::Window> RunMetrics::phases() const {
@@ -68,7 +85,7 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
   r.control_rate_Hz = static_cast<double>(s_.law.config.control_rate_Hz);
   r.output_rate_Hz = s_.output_rate_Hz;
   r.seed = s_.seed;
-  r.steps = static_cast<long>(t_.size());
+  r.steps = static_cast<long>(eps_.size());
   r.status_seen = status_;
 
   // Whole run, every step.
@@ -97,7 +114,7 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
     ph.window_s = std::min(s_.steady_window_s, 0.25 * (ph.end_s - ph.start_s));
     const double w0 = ph.end_s - ph.window_s;
     const auto [a, b] = span(sample_t, w0, ph.end_s);
-    const auto [ea, eb] = span(t_, w0, ph.end_s);
+    const auto [ea, eb] = step_span(w0, ph.end_s);
     for (std::size_t j = 0; j < 4; ++j) {
       JointSteady& js = ph.joint[j];
       const auto i = static_cast<Eigen::Index>(j);
@@ -136,8 +153,8 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
     ch.beta_to = changes[c].beta;
     const double settle_from = ch.t_s + ch.ramp_s;
     const double w0 = ph.end_s - ph.window_s;
-    const auto [a, b] = span(t_, ch.t_s, ph.end_s);
-    const auto [wa, wb] = span(t_, w0, ph.end_s);
+    const auto [a, b] = step_span(ch.t_s, ph.end_s);
+    const auto [wa, wb] = step_span(w0, ph.end_s);
     const auto [sa, sb] = span(sample_t, w0, ph.end_s);
     for (std::size_t j = 0; j < 4; ++j) {
       const double mean = ph.joint[j].eps_mean;
@@ -159,7 +176,8 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
                             std::fabs(m2 / static_cast<double>(wb - mid) - m1 / static_cast<double>(mid - wa)) > 0.5 * ch.band[j];
       double last_out = settle_from;
       for (std::size_t k = a; k < b; ++k)
-        if (t_[k] >= settle_from && std::fabs(static_cast<double>(eps_[k][j]) - mean) > ch.band[j]) last_out = t_[k];
+        if (step_time(k) >= settle_from && std::fabs(static_cast<double>(eps_[k][j]) - mean) > ch.band[j])
+          last_out = step_time(k);
       ch.settling_s[j] = drifting ? -1.0 : last_out - settle_from;
     }
     r.changes.push_back(ch);
@@ -178,7 +196,7 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
   const double q3 = 0.75 * s_.duration_s, q2 = 0.5 * s_.duration_s;
   const auto [la, lb] = span(sample_t, q3, s_.duration_s + 1.0);
   const auto [pa, pb] = span(sample_t, q2, q3);
-  const auto [ela, elb] = span(t_, q3, s_.duration_s + 1.0);
+  const auto [ela, elb] = step_span(q3, s_.duration_s + 1.0);
   for (std::size_t j = 0; j < 4; ++j) {
     const auto i = static_cast<Eigen::Index>(j);
     auto rms = [&](std::size_t a, std::size_t b) {

@@ -1,7 +1,8 @@
 #pragma once
 // Accumulates what the summary needs while a scenario runs: the torque error ε_τ at every control
-// step (16 bytes a step, for RMS, peaks and settling at full rate), and the true torques, τ_d and
-// q̇ at the output rate; then computes the RunSummary. Definitions (docs/simulation.md):
+// step (16 bytes a step, for RMS, peaks and settling at full rate; step k is the sample at
+// t = k / control rate, so the times are not stored), and the true torques, τ_d and q̇ at the
+// output rate; then computes the RunSummary. Definitions (docs/simulation.md):
 //  - phase: from the end of a β change (or t = 0) to the next change (or the end); its steady
 //    window is its last `steady_window_s` (at most a quarter of the phase);
 //  - steady ratio: mean true τ_e over mean true τ_s in that window, per joint;
@@ -26,8 +27,8 @@ class RunMetrics {
   // `tremor_direction`: the surgeon's tremor direction in F_r, as resolved for the plant.
   RunMetrics(const Scenario& s, const Eigen::Vector3d& tremor_direction);
 
-  // Every control step, t the time of the sample.
-  void on_step(double t_s, const law::Telemetry<4>& tm);
+  // Every control step, in order from t = 0: the k-th call is the sample at t = k / control rate.
+  void on_step(const law::Telemetry<4>& tm);
   // At the output rate.
   void on_sample(double t_s, const law::Telemetry<4>& tm, const PlantTruth& truth, const Eigen::Vector4d& qd,
                  double stored_J);
@@ -45,10 +46,13 @@ class RunMetrics {
     double from_s, to_s;
   };
   std::vector<Window> phases() const;
+  // Steps [a, b) whose sample times k / rate lie in [from, to).
+  std::pair<std::size_t, std::size_t> step_span(double from_s, double to_s) const;
+  double step_time(std::size_t k) const { return static_cast<double>(k) / rate_; }
 
   const Scenario& s_;
   Eigen::Vector3d tremor_direction_;
-  std::vector<double> t_;                   // every step
+  double rate_;                             // control rate (Hz): step k's time is k / rate_
   std::vector<std::array<float, 4>> eps_;   // every step
   std::vector<Sample> samples_;             // output rate
   std::uint32_t status_ = 0;

@@ -84,7 +84,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
     }
     const std::array<float, 4> applied = rig.applied_duty();
     const app::BoardOutputs& out = rig.step();
-    metrics.on_step(t, out.telemetry);
+    metrics.on_step(out.telemetry);
     if (out.faults != 0u && first_fault_s < 0.0) first_fault_s = t;
     if (row) {
       metrics.on_sample(t, out.telemetry, truth, qd, energy.stored);

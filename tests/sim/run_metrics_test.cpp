@@ -33,7 +33,7 @@ TEST(RunMetrics, SettlingOfAnExponentialAndPhaseRatios) {
     PlantTruth truth;
     truth.tau_s = Eigen::Vector4d::Constant(2.0);
     truth.tau_e = beta * truth.tau_s;
-    m.on_step(t, tm);
+    m.on_step(tm);
     m.on_sample(t, tm, truth, Eigen::Vector4d::Zero(), 1.0);
   }
   const RunSummary r = m.finish(PlantEnergy{});
@@ -66,7 +66,7 @@ TEST(RunMetrics, StillDriftingIsNotSettled) {
     law::Telemetry<4> tm{};
     tm.tau_d.fill(0.0f);
     tm.eps.fill(t < 5.0 ? 0.0f : static_cast<float>(0.1 * std::exp(-(t - 5.0) / 20.0)));  // τ = 20 s
-    m.on_step(t, tm);
+    m.on_step(tm);
     m.on_sample(t, tm, PlantTruth{}, Eigen::Vector4d::Zero(), 0.0);
   }
   const RunSummary r = m.finish(PlantEnergy{});
