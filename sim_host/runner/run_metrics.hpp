@@ -13,10 +13,13 @@
 //  - tremor (if the surgeon has some): RMS in 8–12 Hz of the true organ and hand forces along the
 //    tremor direction over the second half of the run, trimmed to whole tremor periods.
 #include <Eigen/Core>
+#include <array>
+#include <utility>
 #include <vector>
 
 #include "firmware/law/law_io.hpp"
 #include "sim_host/plant/rcm_plant.hpp"
+#include "sim_host/runner/huge_page_allocator.hpp"
 #include "sim_host/runner/run_summary.hpp"
 #include "sim_host/scenario/scenario.hpp"
 
@@ -53,8 +56,8 @@ class RunMetrics {
   const Scenario& s_;
   Eigen::Vector3d tremor_direction_;
   double rate_;                             // control rate (Hz): step k's time is k / rate_
-  std::vector<std::array<float, 4>> eps_;   // every step
-  std::vector<Sample> samples_;             // output rate
+  std::vector<std::array<float, 4>, HugePageAllocator<std::array<float, 4>>> eps_;  // every step
+  std::vector<Sample, HugePageAllocator<Sample>> samples_;                        // output rate
   std::uint32_t status_ = 0;
   double stored_start_J_ = 0.0, stored_max_J_ = 0.0;
   bool have_stored_ = false;
