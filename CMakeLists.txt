@@ -8,6 +8,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 include(cmake/warnings.cmake)
+include(cmake/sim_lto.cmake)
 
 option(COMANIP_SANITIZE "Host build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(COMANIP_SANITIZE AND NOT CMAKE_CROSSCOMPILING)

@@ -14,4 +14,9 @@ comanip_warnings(comanip_firmware)
 if(CMAKE_CROSSCOMPILING)
   # Control code at -O2 whatever the build type (DESIGN.md §6).
   target_compile_options(comanip_firmware PRIVATE -O2)
+else()
+  # On the host the simulator steps the application and the law 10,000 times a simulated second;
+  # link-time optimisation lets the application's step inline the law's (rcm_law.cpp) and the
+  # simulator's rig inline both (cmake/sim_lto.cmake). Flags only: the same code.
+  comanip_sim_lto(comanip_firmware)
 endif()

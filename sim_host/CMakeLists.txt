@@ -9,8 +9,12 @@ find_package(Threads REQUIRED)
 # The simulator's speed is a product requirement (≥ 100× real time, docs/simulation.md): its
 # fixed-size Eigen code is built at -O3, where the small matrix products are inlined (-O2 leaves
 # them out of line; the plant then runs ~1.7× slower). Not in Debug builds.
+# The control period's path crosses libraries (runner → rig → plant, and the board application
+# in firmware/), so these and the two programs that run scenarios are also link-time optimised
+# (comanip_sim_lto, cmake/sim_lto.cmake).
 function(comanip_sim_fast target)
   target_compile_options(${target} PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)
+  comanip_sim_lto(${target})
 endfunction()
 
 # The simulator's plant: its own rigid-body dynamics, drives, sensors, organ and surgeon.
@@ -35,6 +39,7 @@ comanip_sim_fast(comanip_runner)
 add_executable(comanip-sim app/comanip_sim.cpp)
 target_link_libraries(comanip-sim PRIVATE comanip_runner comanip_sim_bus CLI11::CLI11)
 comanip_warnings(comanip-sim)
+comanip_sim_lto(comanip-sim)
 
 # The real-time factor benchmark (docs/simulation.md). Not a test: run it by hand.
 find_package(benchmark QUIET)
@@ -43,5 +48,6 @@ if(benchmark_FOUND)
   target_link_libraries(comanip-sim-bench PRIVATE comanip_runner benchmark::benchmark)
   target_compile_definitions(comanip-sim-bench PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   comanip_warnings(comanip-sim-bench)
+  comanip_sim_lto(comanip-sim-bench)
 endif()
 add_subdirectory(bus)
