@@ -88,7 +88,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
     }
     const std::array<float, 4> applied = rig.applied_duty();
     const app::BoardOutputs& out = rig.step();
-    metrics.on_step(t, out.telemetry);
+    metrics.on_step(out.telemetry);
     if (ramping_change >= 0 && !rig.commit_pending() && !rig.app().law().beta_ramping()) {
       metrics.on_beta_change_end(static_cast<std::size_t>(ramping_change), t);  // β is at its target
       ramping_change = -1;
