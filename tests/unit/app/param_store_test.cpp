@@ -21,7 +21,7 @@ using param_store::RecordStatus;
 using param_store::SaveError;
 
 constexpr std::uint32_t kSectorWords = 256;  // the fake's sectors (the board's are 32 Ki words)
-constexpr std::uint32_t kParams = 25;        // docs/can-protocol.md: indices 0..24
+constexpr std::uint32_t kParams = 26;        // docs/can-protocol.md: indices 0..25
 constexpr std::uint32_t kRecordWords = 5 + kParams + 1;
 
 class FakeFlash final : public ParamFlash {
@@ -92,12 +92,13 @@ CanParamSet make_set(float beta) {
   s.link.telemetry_rate_Hz = 100.0f;
   s.link.host_timeout_s = 0.5f;
   s.link.beta_ramp_time_s = 2.0f;
+  s.link.beta_ramp_bound = 2.5f;
   return s;
 }
 
 // The documented layout, independently of the store's encoder. Values in index order: β, then per
 // joint kp, ki, damping, filter cutoff, torque limit, then organ force limit, then the link's
-// telemetry rate, host timeout, β ramp time (docs/can-protocol.md's table).
+// telemetry rate, host timeout, β ramp time and bound (docs/can-protocol.md's table).
 std::vector<std::uint32_t> record(const CanParamSet& s, std::uint32_t seq) {
   std::vector<float> v;
   v.push_back(s.gains.beta);
@@ -112,6 +113,7 @@ std::vector<std::uint32_t> record(const CanParamSet& s, std::uint32_t seq) {
   v.push_back(s.link.telemetry_rate_Hz);
   v.push_back(s.link.host_timeout_s);
   v.push_back(s.link.beta_ramp_time_s);
+  v.push_back(s.link.beta_ramp_bound);
   EXPECT_EQ(v.size(), kParams);
   std::vector<std::uint32_t> w{0x53504D43u, 1u | (kParams << 16), seq, 4u * kParams, can::param_table_crc<4>()};
   for (float f : v) w.push_back(std::bit_cast<std::uint32_t>(f));

@@ -38,15 +38,16 @@ std::vector<Expected> expected_table() {
   t.push_back({"telemetry_rate", "Hz", 0.0f, 1000.0f, -1});
   t.push_back({"host_timeout", "s", 0.0f, 10.0f, -1});
   t.push_back({"beta_ramp_time", "s", 0.0f, 60.0f, -1});
+  t.push_back({"beta_ramp_bound", "rms", 0.0f, 20.0f, -1});
   return t;
 }
 }  // namespace
 
 TEST(CanParams, IndicesFollowTheLawsWalk) {
   const auto want = expected_table();
-  // 1 + 5·4 + 1 = 22 gains, + 3 link parameters.
-  ASSERT_EQ(want.size(), 25u);
-  EXPECT_EQ(param_count<4>(), 25);
+  // 1 + 5·4 + 1 = 22 gains, + 4 link parameters.
+  ASSERT_EQ(want.size(), 26u);
+  EXPECT_EQ(param_count<4>(), 26);
   for (std::size_t i = 0; i < want.size(); ++i) {
     const ParamInfo p = param_info<4>(static_cast<int>(i));
     ASSERT_TRUE(p.valid) << i;
@@ -58,10 +59,10 @@ TEST(CanParams, IndicesFollowTheLawsWalk) {
     EXPECT_EQ(p.joint, want[i].joint) << i;
     EXPECT_EQ(p.law_gain, i < 22) << i;
   }
-  EXPECT_FALSE(param_info<4>(25).valid);
+  EXPECT_FALSE(param_info<4>(26).valid);
   EXPECT_FALSE(param_info<4>(-1).valid);
-  // The same walk for another arm: 2 joints give 1 + 10 + 1 + 3 = 15.
-  EXPECT_EQ(param_count<2>(), 15);
+  // The same walk for another arm: 2 joints give 1 + 10 + 1 + 4 = 16.
+  EXPECT_EQ(param_count<2>(), 16);
 }
 
 TEST(CanParams, AnIndexAddressesTheLawsField) {
@@ -77,7 +78,9 @@ TEST(CanParams, AnIndexAddressesTheLawsField) {
   EXPECT_EQ(set.link.telemetry_rate_Hz, 200.0f);
   *param_value<4>(set, 24) = 3.0f;
   EXPECT_EQ(set.link.beta_ramp_time_s, 3.0f);
-  EXPECT_EQ(param_value<4>(set, 25), nullptr);
+  *param_value<4>(set, 25) = 1.5f;
+  EXPECT_EQ(set.link.beta_ramp_bound, 1.5f);
+  EXPECT_EQ(param_value<4>(set, 26), nullptr);
   const ParamSet<4>& cset = set;
   EXPECT_EQ(*param_value<4>(cset, 0), 1.0f);  // β's default
   // From what the law's validation names back to the index.
