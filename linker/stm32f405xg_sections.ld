@@ -1,17 +1,22 @@
 /* Sections of an STM32F405xG firmware image. Included by an entry script after the memory map
- * (stm32f405xg_memory.ld) and after a REGION_ALIAS naming CONTROL_STATE, the region that holds
- * the control state (CCMRAM on the board, SRAM on the emulated variant: QEMU has no CCM).
+ * (stm32f405xg_memory.ld), after the RAM regions SRAM and STACK, and after a REGION_ALIAS naming
+ * CONTROL_STATE, the region that holds the control state (CCM on the board, SRAM on the emulated
+ * variant: QEMU has no CCM). The entry script also sets _stack_ram_end, the top of the RAM that
+ * holds STACK.
  *
  * SRAM layout, from the bottom:
- *   .noinit        fixed at 0x20000000, never cleared: the latched fault record survives a
- *                  watchdog (or any warm) reset, and a new image finds it at the same address
- *   .data          initialised data, copied from flash by the reset handler
- *   .bss           zeroed by the reset handler
- *   .control_state here only when CONTROL_STATE is SRAM (otherwise in CCM)
+ *   .noinit              fixed at 0x20000000, never cleared: the latched fault record survives
+ *                        a watchdog (or any warm) reset, and a new image finds it at the same
+ *                        address
+ *   .control_state*      here only when CONTROL_STATE is SRAM (otherwise in CCM)
+ *   .data                initialised data, copied from flash by the reset handler
+ *   .bss                 zeroed by the reset handler
  *   (free)                                          -- end of the SRAM region
+ * and at the top of the STACK region's RAM (CCM on the board, SRAM under QEMU):
  *   .stack_guard   256 B, no access through the MPU: an overflowing stack faults (MemManage)
- *                  instead of silently overwriting .bss   -- the STACK region
- *   .stack         main stack (MSP), 8 KB, full descending, top = _estack = 0x20020000
+ *                  instead of silently overwriting what lies below
+ *   .stack         main stack (MSP), 8 KB unless the board sets _stack_size, full descending,
+ *                  top = _estack = _stack_ram_end
  *
  * No heap: the firmware must not allocate (DESIGN.md §3: the step allocates nothing, Eigen runs
  * with EIGEN_NO_MALLOC). The heap is zero bytes, the symbol `end` that newlib's and libgloss's
@@ -118,6 +123,39 @@ SECTIONS
     _enoinit = .;
   } > SRAM
 
+  /* The control state: the application with the law, and whatever else the control interrupt
+   * owns. Which RAM it lives in is the entry script's choice (REGION_ALIAS CONTROL_STATE): CCM on
+   * the board (zero wait states, no contention with the DMA's bus traffic), SRAM on QEMU. Two
+   * sections, so that the usual case costs no flash:
+   *   COMANIP_CONTROL_STATE (board/joint_ctrl_f405/control_state.hpp), the input section
+   *     .bss.control_state: zeroed at reset like .bss, then the constructors run; GCC gives
+   *     a name starting ".bss." no contents, so a non-zero constant initialiser there is a
+   *     compile error rather than a value silently lost.
+   *   [[gnu::section(".control_state")]]: initialised like .data, its image copied from flash at
+   *     reset (costs as much flash as it is large).
+   * Listed before .bss in this script: an input section goes to the first output section whose
+   * pattern matches, and .bss's ".bss.*" would take .bss.control_state. When both are empty, the
+   * reset handler touches no CONTROL_STATE memory at all. */
+  .control_state_bss (NOLOAD) :
+  {
+    . = ALIGN(8);
+    _scontrol_state_bss = .;
+    *(.bss.control_state .bss.control_state.*)
+    . = ALIGN(8);
+    _econtrol_state_bss = .;
+  } > CONTROL_STATE
+
+  .control_state :
+  {
+    . = ALIGN(8);
+    _scontrol_state = .;
+    *(.control_state .control_state.*)
+    *(.ccmram .ccmram.*)
+    . = ALIGN(8);
+    _econtrol_state = .;
+  } > CONTROL_STATE AT> FLASH
+  _sicontrol_state = LOADADDR(.control_state);
+
   /* Initialised data: runs in SRAM, its initial image is stored in flash after the constants. */
   .data :
   {
@@ -139,29 +177,12 @@ SECTIONS
     _ebss = .;
   } > SRAM
 
-  /* The control state: the law object and whatever the control interrupt owns, placed with
-   * [[gnu::section(".control_state")]] (".ccmram" is accepted too). Initialised like .data (its
-   * image is copied from flash at reset), so zero and non-zero initialisers both hold; this
-   * costs as much flash as the state is large. Which RAM it runs in is the entry script's
-   * choice (REGION_ALIAS CONTROL_STATE): CCM on the board (no DMA contention, zero wait
-   * states), SRAM on QEMU. When the section is empty, the reset handler touches no CCM. */
-  .control_state :
-  {
-    . = ALIGN(8);
-    _scontrol_state = .;
-    *(.control_state .control_state.*)
-    *(.ccmram .ccmram.*)
-    . = ALIGN(8);
-    _econtrol_state = .;
-  } > CONTROL_STATE AT> FLASH
-  _sicontrol_state = LOADADDR(.control_state);
-
   /* Zero-sized heap, for tools that look for the symbols. No `end`, no `_end`: see the top. */
   _sheap = ALIGN(_ebss, 8);
   _eheap = _sheap + _heap_size;
 
-  /* Guard and stack: the STACK region, the top of SRAM. If .data/.bss outgrow the SRAM region
-   * below it, the link fails ("region SRAM overflowed"). */
+  /* Guard and stack: the STACK region, the top of CCM on the board (of SRAM under QEMU). If what
+   * shares that RAM outgrows the region below it, the link fails ("region ... overflowed"). */
   .stack_guard (NOLOAD) :
   {
     _stack_guard_start = .;
@@ -185,8 +206,11 @@ ASSERT(_sfirmware_info == ORIGIN(FLASH) + 392, "the firmware info must follow th
 ASSERT(_efirmware_info == _sfirmware_info || _efirmware_info - _sfirmware_info == 104,
        "one FirmwareInfo (104 B) at most")
 ASSERT(_snoinit == ORIGIN(SRAM), ".noinit must stay at the start of SRAM")
-ASSERT(_eheap <= _stack_guard_start, "data + bss run into the stack reservation")
+ASSERT(_stack_ram_end != _sram_origin + _sram_size || _eheap <= _stack_guard_start,
+       "data + bss run into the stack reservation")
 ASSERT(_stack_guard_start % _stack_guard_size == 0, "the stack guard must be aligned to its size (MPU)")
-ASSERT(_estack == ORIGIN(SRAM) + 128K, "the stack must end at the top of SRAM")
+ASSERT(_estack == _stack_ram_end, "the stack must end at the top of its RAM")
+ASSERT(_stack_ram_end == _sram_origin + _sram_size || _stack_ram_end == _ccm_origin + _ccm_size,
+       "the stack must be in SRAM or in CCM")
 ASSERT(!DEFINED(malloc) && !DEFINED(_malloc_r),
        "the firmware must not allocate, yet something pulled in malloc: see the .map's archive members")

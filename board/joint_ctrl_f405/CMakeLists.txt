@@ -35,7 +35,10 @@ endif()
 # The passivity gate on the board (README.md, "Budgets"): without it every gain change is refused.
 option(COMANIP_F405_PASSIVITY_GATE "Link the passivity gate into the F405 image" ON)
 
-add_executable(${image}
+# The image's own code, compiled once: linked into the board image (control state and stack in
+# CCM) and into the image QEMU boots (the same objects, both in SRAM: QEMU has no CCM; see the
+# boot test at the end).
+add_library(${image}_objects OBJECT
   startup.cpp
   fault_latch.cpp
   board_io.cpp
@@ -44,15 +47,14 @@ add_executable(${image}
   firmware_info.cpp
   main.cpp
 )
-target_compile_definitions(${image} PRIVATE
+target_compile_definitions(${image}_objects PRIVATE
   COMANIP_F405_CAN_NODE=${COMANIP_F405_CAN_NODE}
   COMANIP_F405_PASSIVITY_GATE=$<BOOL:${COMANIP_F405_PASSIVITY_GATE}>)
-add_dependencies(${image} ${image}_build_id)
-set_target_properties(${image} PROPERTIES SUFFIX ".elf")
-target_include_directories(${image} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(${image} PRIVATE comanip_firmware comanip_drivers_stm32f4)
+add_dependencies(${image}_objects ${image}_build_id)
+target_include_directories(${image}_objects PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(${image}_objects PRIVATE comanip_firmware comanip_drivers_stm32f4)
 # The board's own code at -O2 like the control code (the interrupt path runs here too) ...
-target_compile_options(${image} PRIVATE -O2)
+target_compile_options(${image}_objects PRIVATE -O2)
 # ... except what runs only in the main loop (boot, the CAN pump, the parameter store), at -Os,
 # and so the CAN node (firmware/app/can_node.cpp: requests, replies, parameter writes; its on_step
 # in the control interrupt is a few dozen instructions): 64 KB of flash do not hold the image with
@@ -65,36 +67,50 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/firmware/app/can_node.cpp
   PROPERTIES COMPILE_OPTIONS -Os)
 # Per-function stack frames and call graphs (.su, .ci next to each object) of everything the
 # image's own code comes from, for the worst-case stack report below. No effect on the code.
-foreach(t ${image} comanip_firmware comanip_drivers_stm32f4)
+foreach(t ${image}_objects comanip_firmware comanip_drivers_stm32f4)
   target_compile_options(${t} PRIVATE -fstack-usage -fcallgraph-info=su)
 endforeach()
 set(callgraph_dirs
-  ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/${image}.dir
+  ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/${image}_objects.dir
   ${PROJECT_BINARY_DIR}/firmware/CMakeFiles/comanip_firmware.dir
   ${PROJECT_BINARY_DIR}/drivers/CMakeFiles/comanip_drivers_stm32f4.dir)
 string(REPLACE ";" "$<SEMICOLON>" callgraph_dirs_arg "${callgraph_dirs}")
 # What can be on the stack at once: the main loop preempted by the control interrupt; the startup
 # (constructors) before it; the fault path, which restarts at the top of the stack.
 set(stack_chains "main+isr=main+DMA2_Stream0_IRQHandler$<SEMICOLON>startup=comanip_startup$<SEMICOLON>fault=comanip_fault_entry")
-comanip_warnings(${image})
+comanip_warnings(${image}_objects)
+
+# An image of those objects, linked with the given entry script.
 # No crt0/crti/crtbegin: startup.cpp is the C runtime start (it runs the init arrays itself).
 # No system-call layer (neither nosys nor rdimon): the image needs none, and whatever would
 # (malloc, printf, exit) then fails to link instead of shipping a silent one.
-target_link_options(${image} PRIVATE
-  # Before the script: stm32f405xg_memory.ld takes it if DEFINED (16 KB, see the budget above).
-  -Wl,--defsym=_stack_size=${COMANIP_F405_STACK_RESERVATION}
-  -nostartfiles
-  -T${linker_script}
-  -L${linker_dir}
-  -Wl,-Map=${out_dir}/${image}.map
-  -Wl,--print-memory-usage
-  -Wl,--fatal-warnings
-)
-set_property(TARGET ${image} APPEND PROPERTY LINK_DEPENDS
-  ${linker_script}
-  ${linker_dir}/stm32f405xg_memory.ld
-  ${linker_dir}/stm32f405xg_sections.ld
-)
+function(comanip_f405_image target script)
+  add_executable(${target})
+  set_target_properties(${target} PROPERTIES SUFFIX ".elf")
+  target_link_libraries(${target} PRIVATE ${image}_objects comanip_firmware comanip_drivers_stm32f4)
+  target_link_options(${target} PRIVATE
+    # Before the script: stm32f405xg_memory.ld takes it if DEFINED (16 KB, see the budget above).
+    -Wl,--defsym=_stack_size=${COMANIP_F405_STACK_RESERVATION}
+    -nostartfiles
+    -T${script}
+    -L${linker_dir}
+    -Wl,-Map=${out_dir}/${target}.map
+    -Wl,--print-memory-usage
+    -Wl,--fatal-warnings
+  )
+  set_property(TARGET ${target} APPEND PROPERTY LINK_DEPENDS
+    ${script}
+    ${linker_dir}/stm32f405xg_memory.ld
+    ${linker_dir}/stm32f405xg_sections.ld
+  )
+endfunction()
+
+# The board's image: control state and main stack in CCM (linker/stm32f405xg.ld).
+comanip_f405_image(${image} ${linker_script})
+# The same objects with both in SRAM, for QEMU's netduinoplus2 (no CCM there: the board image's
+# first push onto its CCM stack is a BusFault under QEMU). Only the boot test runs it; built with
+# ALL so that the test finds it.
+comanip_f405_image(${image}_in_sram ${linker_dir}/stm32f405xg_state_in_sram.ld)
 
 # .bin/.hex and the budget check, as build outputs of their own: if the check fails, its stamp
 # is missing and the next build runs it (and fails) again.
@@ -128,9 +144,9 @@ add_custom_target(${image}_image ALL
 find_program(COMANIP_QEMU_SYSTEM_ARM qemu-system-arm)
 if(COMANIP_QEMU_SYSTEM_ARM)
   add_custom_target(${image}_qemu_boot
-    COMMAND ${CMAKE_COMMAND} -DQEMU=${COMANIP_QEMU_SYSTEM_ARM} -DELF=$<TARGET_FILE:${image}>
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${COMANIP_QEMU_SYSTEM_ARM} -DELF=$<TARGET_FILE:${image}_in_sram>
             -P ${CMAKE_CURRENT_SOURCE_DIR}/qemu_boot_check.cmake
-    DEPENDS ${image}
+    DEPENDS ${image}_in_sram
     COMMENT "${image}: boot under QEMU netduinoplus2"
     VERBATIM)
 endif()

@@ -3,6 +3,7 @@
 #include <array>
 #include <atomic>
 
+#include "board/joint_ctrl_f405/control_state.hpp"
 #include "board/joint_ctrl_f405/cortex_m4.hpp"
 #include "board/joint_ctrl_f405/fault_latch.hpp"
 #include "board/joint_ctrl_f405/pin_map.hpp"
@@ -89,16 +90,18 @@ alignas(4) volatile std::uint16_t g_adc3[d::kAdc3Conversions];
 // The application's persistent faults (app/persistent_faults.hpp), never cleared at reset.
 [[gnu::noinit]] volatile app::PersistentFaults g_app_faults;
 
-app::JointController g_app{app::AppConfig{}, &g_app_faults};
+// The application with the law, and the control interrupt's own state: CCM (control_state.hpp).
+COMANIP_CONTROL_STATE app::JointController g_app{app::AppConfig{}, &g_app_faults};
 
-// Control interrupt state.
-std::uint32_t g_last_entry = 0;
-std::uint32_t g_tick = 0;
-bool g_first_step = true;
-bool g_overrun_pending = false;
-std::uint32_t g_overruns = 0;
-std::uint32_t g_min = 0xFFFFFFFFu, g_max = 0, g_window_steps = 0;
-std::uint32_t g_sum = 0;  // ≤ 10,000 steps of ≤ 2^18 cycles each (capped): no overflow
+COMANIP_CONTROL_STATE std::uint32_t g_last_entry = 0;
+COMANIP_CONTROL_STATE std::uint32_t g_tick = 0;
+COMANIP_CONTROL_STATE_DATA bool g_first_step = true;
+COMANIP_CONTROL_STATE bool g_overrun_pending = false;
+COMANIP_CONTROL_STATE std::uint32_t g_overruns = 0;
+COMANIP_CONTROL_STATE_DATA std::uint32_t g_min = 0xFFFFFFFFu;
+COMANIP_CONTROL_STATE std::uint32_t g_max = 0;
+COMANIP_CONTROL_STATE std::uint32_t g_window_steps = 0;
+COMANIP_CONTROL_STATE std::uint32_t g_sum = 0;  // ≤ 10,000 steps of ≤ 2^18 cycles each (capped): no overflow
 // Published once per window (a sequence lock: odd while the interrupt writes).
 volatile std::uint32_t g_stats_seq = 0;
 volatile CycleStats g_stats{};

@@ -20,6 +20,7 @@
 
 #include "board/joint_ctrl_f405/board_io.hpp"
 #include "board/joint_ctrl_f405/can_link.hpp"
+#include "board/joint_ctrl_f405/control_state.hpp"
 #include "board/joint_ctrl_f405/fault_latch.hpp"
 #include "board/joint_ctrl_f405/param_flash_f405.hpp"
 #include "drivers/stm32f4/reset_cause.hpp"
@@ -64,7 +65,8 @@ comanip::law::RcmParams g_boot_params = comanip::law::reference_rcm_params();
 comanip::board::F405ParamFlash g_param_flash;
 comanip::app::ParamStoreAB g_param_store{g_param_flash};
 comanip::app::CanParamSet g_stored{};
-alignas(comanip::app::CanNode) unsigned char g_node_storage[sizeof(comanip::app::CanNode)];
+// The node's on_step runs in the control interrupt (telemetry): CCM with the rest of its state.
+COMANIP_CONTROL_STATE alignas(comanip::app::CanNode) unsigned char g_node_storage[sizeof(comanip::app::CanNode)];
 
 void write_faults(std::uint32_t word) {
   debug_write_hex(word);

@@ -7,7 +7,9 @@
 //      with -mfloat-abi=hard, so the compiler may use FP registers anywhere in C++ (even to copy
 //      memory); no C++ runs before this.
 //   3. comanip_startup(): VTOR, fault classes, .data and .control_state copied from flash,
-//      .bss zeroed (.noinit untouched), the MPU guard below the stack, static constructors.
+//      .control_state_bss and .bss zeroed (.noinit untouched), the MPU guard below the stack,
+//      static constructors. The stack and the control state are in CCM on the board (SRAM in
+//      the image booted under QEMU); CCM is clocked from reset (RCC_AHB1ENR.CCMDATARAMEN = 1).
 //   4. main(), which does not return; if it did, the fault path latches kMainReturned.
 #include <array>
 #include <cstddef>
@@ -16,6 +18,8 @@
 
 #include "board/joint_ctrl_f405/cortex_m4.hpp"
 #include "board/joint_ctrl_f405/fault_latch.hpp"
+#include "drivers/stm32f4/registers/memory_map.hpp"
+#include "drivers/stm32f4/registers/rcc.hpp"
 
 // Linker script symbols (linker/stm32f405xg_sections.ld): only their addresses mean anything.
 extern "C" {
@@ -29,6 +33,8 @@ extern std::uint32_t _edata[];
 extern std::uint32_t _sicontrol_state[];
 extern std::uint32_t _scontrol_state[];
 extern std::uint32_t _econtrol_state[];
+extern std::uint32_t _scontrol_state_bss[];
+extern std::uint32_t _econtrol_state_bss[];
 extern std::uint32_t _sbss[];
 extern std::uint32_t _ebss[];
 extern void (*__preinit_array_start[])();
@@ -309,9 +315,10 @@ extern "C" [[gnu::used]] void comanip_startup() noexcept {
   m4::write(m4::kShcsr, m4::read(m4::kShcsr) | m4::kShcsrMemFaultEna | m4::kShcsrBusFaultEna |
                             m4::kShcsrUsgFaultEna);
   std::memcpy(_sdata, _sidata, bytes_between(_sdata, _edata));
-  // Nothing in .control_state (the case of this image): no access to its region at all, which
-  // matters where CCM is absent (QEMU).
+  // The control state (control_state.hpp): CCM on the board, SRAM under QEMU. Either section
+  // empty: no access to its memory at all.
   std::memcpy(_scontrol_state, _sicontrol_state, bytes_between(_scontrol_state, _econtrol_state));
+  std::memset(_scontrol_state_bss, 0, bytes_between(_scontrol_state_bss, _econtrol_state_bss));
   std::memset(_sbss, 0, bytes_between(_sbss, _ebss));
   protect_stack_guard();
   run_constructors();
@@ -321,8 +328,24 @@ extern "C" [[gnu::used, noreturn]] void comanip_main_returned() noexcept {
   comanip::board::halt(comanip::board::FaultCode::kMainReturned);
 }
 
+// The reset handler's literal RCC_AHB1ENR address and CCMDATARAMEN bit (a naked function takes
+// basic assembly only, no operands): the drivers' register map's.
+static_assert(comanip::drivers::stm32f4::memory_map::kRcc + offsetof(comanip::drivers::stm32f4::RccRegs, AHB1ENR) == 0x40023830u, "RCC_AHB1ENR address");
+static_assert(comanip::drivers::stm32f4::rcc::kAhb1CcmDataRamEn == (1u << 20), "CCMDATARAMEN bit");
+
 extern "C" [[gnu::naked]] void Reset_Handler() noexcept {
   __asm__(
+      // CCM's clock on before anything touches the stack (on the board the stack is in CCM):
+      // RCC_AHB1ENR.CCMDATARAMEN is 1 at reset, but the system bootloader clears the enable
+      // registers before it jumps to an image (ST community, "Unexpected CCM state after using
+      // the STM32F4 boot loader"), so it is set here, not assumed. RCC_AHB1ENR = 0x40023830
+      // (RM0090 §7.3.10), bit 20.
+      "movw r0, #0x3830\n"
+      "movt r0, #0x4002\n"
+      "ldr r1, [r0]\n"
+      "orr r1, r1, #0x00100000\n"
+      "str r1, [r0]\n"
+      "dsb\n"
       "movw r0, #:lower16:_estack\n"
       "movt r0, #:upper16:_estack\n"
       "msr msp, r0\n"

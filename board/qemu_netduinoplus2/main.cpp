@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "board/joint_ctrl_f405/control_state.hpp"
 #include "board/joint_ctrl_f405/fault_latch.hpp"
 #include "board/qemu_netduinoplus2/emulated_board.hpp"
 #include "board/qemu_netduinoplus2/output_record.hpp"
@@ -38,9 +39,9 @@ constexpr std::uint32_t kSteps = COMANIP_QEMU_STEPS;
 // time: the law counts ticks from the sample, not time, so the rate does not matter here.)
 constexpr std::uint32_t kSysTickReload = 168000000u / 10000u - 1u;
 
-// The control state in .control_state: SRAM with linker/stm32f405xg_state_in_sram.ld (QEMU has no
-// CCM), CCM with the board's script.
-[[gnu::section(".control_state")]] RcmLaw g_law;
+// The control state (board/joint_ctrl_f405/control_state.hpp): SRAM with
+// linker/stm32f405xg_state_in_sram.ld (QEMU has no CCM), CCM with the board's script.
+COMANIP_CONTROL_STATE RcmLaw g_law;
 
 // The "PWM": the duties of the last step, where the TIM1 compare registers would take them.
 volatile float g_pwm_duty[em::kJoints];

@@ -108,14 +108,22 @@ add_test(NAME target_step_instructions
          COMMAND sh ${qemu_run} ${board_images}/comanip_qemu_bench.elf)
 list(APPEND target_tests target_step_instructions)
 
-# The real board's image under QEMU (board/joint_ctrl_f405/README.md): its banner with version and
-# build id on USART1, then the clock tree's bounded HSE wait times out (QEMU has no RCC), the fault
+# The real board's image under QEMU (board/joint_ctrl_f405/README.md): its objects linked with the
+# control state and the stack in SRAM (QEMU has no CCM); its banner with version and build id on USART1, then the clock tree's bounded HSE wait times out (QEMU has no RCC), the fault
 # is latched and reported, and the board waits in the safe state.
 find_program(COMANIP_QEMU_SYSTEM_ARM qemu-system-arm)
 add_test(NAME target_board_image_boots_to_the_hse_timeout
          COMMAND ${CMAKE_COMMAND} -DQEMU=${COMANIP_QEMU_SYSTEM_ARM}
-                 -DELF=${COMANIP_TARGET_BUILD_DIR}/board/joint_ctrl_f405/comanip_joint_ctrl_f405.elf
+                 -DELF=${COMANIP_TARGET_BUILD_DIR}/board/joint_ctrl_f405/comanip_joint_ctrl_f405_in_sram.elf
                  -P ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/qemu_boot_check.cmake)
 list(APPEND target_tests target_board_image_boots_to_the_hse_timeout)
+
+# The board image's RAM: the control state and the main stack in CCM, the DMA buffers in SRAM.
+find_program(COMANIP_ARM_NM arm-none-eabi-nm)
+add_test(NAME target_board_image_places_the_control_state_in_ccm
+         COMMAND ${CMAKE_COMMAND} -DNM=${COMANIP_ARM_NM}
+                 -DELF=${COMANIP_TARGET_BUILD_DIR}/board/joint_ctrl_f405/comanip_joint_ctrl_f405.elf
+                 -P ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/ccm_placement_check.cmake)
+list(APPEND target_tests target_board_image_places_the_control_state_in_ccm)
 
 set_tests_properties(${target_tests} PROPERTIES LABELS target TIMEOUT 120)
