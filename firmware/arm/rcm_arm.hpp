@@ -60,21 +60,24 @@ class RcmArm4 {
   explicit RcmArm4(const Params& p) : p_(p), d_(step_constants(p)) {}
   const Params& params() const { return p_; }
 
+  // sin and cos through trig() (below), as in the step: in float on the board this also keeps
+  // newlib's sinf/cosf and their ≈4 KB of argument reduction out of the image.
   Kinematics kinematics(const JointVector& q) const {
-    using std::cos;
-    using std::sin;
     Kinematics k;
     k.insertion_m = q(3);
-    const S c1 = cos(q(0)), s1 = sin(q(0));
+    const TrigPair t1 = trig(q(0));
+    const S c1 = t1.c, s1 = t1.s;
     // Rx(φ) Rx(π) = Rx(φ + π): columns (1,0,0), (0,−cφ,−sφ), (0, sφ,−cφ) with φ = q2 + θ0.
     const S phi = q(1) + p_.pitch_tilt_rad;
-    const S cp = cos(phi), sp = sin(phi);
+    const TrigPair tp = trig(phi);
+    const S cp = tp.c, sp = tp.s;
     Mat3 R2;
     R2 << c1, s1 * cp, -s1 * sp,  //
         s1, -c1 * cp, c1 * sp,    //
         S(0), -sp, -cp;
     k.R_pitch = R2;
-    const S c3 = cos(q(2)), s3 = sin(q(2));
+    const TrigPair t3 = trig(q(2));
+    const S c3 = t3.c, s3 = t3.s;
     k.R_instrument.col(0) = c3 * R2.col(0) + s3 * R2.col(1);
     k.R_instrument.col(1) = -s3 * R2.col(0) + c3 * R2.col(1);
     k.R_instrument.col(2) = R2.col(2);
@@ -271,7 +274,8 @@ class RcmArm4 {
   JointMatrix inertia(const JointVector& q) const {
     const InertiaTerms t = inertia_terms(q(3) + p_.insertion_com_from_tip_m);
     const S phi = q(1) + p_.pitch_tilt_rad;
-    const S s = std::sin(phi), c = std::cos(phi);
+    const TrigPair t_phi = trig(phi);
+    const S s = t_phi.s, c = t_phi.c;
     JointMatrix M = JointMatrix::Zero();
     M(0, 0) = t.m11_const + t.a_s * s * s + t.a_c * c * c + t.a_sc * s * c;
     M(1, 1) = t.m22;

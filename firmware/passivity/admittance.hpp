@@ -25,7 +25,9 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <complex>
+#include <type_traits>
 
+#include "firmware/math/sincos.hpp"
 #include "firmware/passivity/hermitian.hpp"
 
 namespace comanip::passivity {
@@ -221,15 +223,29 @@ struct SampledScalars {
   std::complex<S> integrator;  // T/(1 − z⁻¹)
 };
 
+// e^{−jx}. In float (the board's gate) through math::sincos, the control step's own sin/cos
+// (|error| ≤ 2.5e-7 for the |x| ≤ 100 of any grid here, ωT ≤ 1e5 rad/s × the period): newlib's
+// sinf/cosf would bring their Payne–Hanek reduction for huge arguments, ≈4 KB of flash the board
+// otherwise no longer links.
+template <class S>
+std::complex<S> unit_phasor_conj(S x) {
+  if constexpr (std::is_same_v<S, float>) {
+    const math::SinCos t = math::sincos(x);
+    return {t.c, -t.s};
+  } else {
+    return {std::cos(x), -std::sin(x)};
+  }
+}
+
 template <int n, class S>
 SampledScalars<S> sampled_scalars(const SampledLoop<n, S>& sd, S omega) {
   using Cx = std::complex<S>;
   const S wT = omega * sd.period_s;
-  const Cx z_inv(std::cos(wT), -std::sin(wT));
+  const Cx z_inv = unit_phasor_conj(wT);
   const Cx one_minus = Cx(S(1), S(0)) - z_inv;  // 1 − z⁻¹
   const Cx per_jwT(S(0), -S(1) / wT);           // 1/(jωT)
   const S dwT = static_cast<S>(sd.delay_periods) * wT;
-  const Cx delay(std::cos(dwT), -std::sin(dwT));
+  const Cx delay = unit_phasor_conj(dwT);
   SampledScalars<S> s;
   s.z_inv = z_inv;
   const Cx difference = mul(one_minus, per_jwT);  // (1 − z⁻¹)/(jωT)

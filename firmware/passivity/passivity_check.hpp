@@ -141,14 +141,18 @@ struct FrequencyGrid {
   S hi_rad_s = S(1e5);
   int per_decade = 6;
 
+  // Through log and exp, not log10 and pow: the same values to a few ulp (the count's 1e-3 of a
+  // step absorbs them), and the board's gate then links neither powf nor log10f (≈2.4 KB), which
+  // nothing else on the board uses; logf and expf it needs anyway.
+  static constexpr S kLn10 = S(2.30258509299404568402);
   int count() const {
     if (!(lo_rad_s > S(0)) || !(hi_rad_s >= lo_rad_s) || per_decade < 1 || per_decade > 100) return 0;
-    const S decades = std::log10(hi_rad_s / lo_rad_s);
+    const S decades = std::log(hi_rad_s / lo_rad_s) / kLn10;
     const S c = std::floor(decades * static_cast<S>(per_decade) + S(1e-3)) + S(1);
     return c > static_cast<S>(kMaxFrequencies) ? kMaxFrequencies + 1 : static_cast<int>(c);
   }
   S at(int k) const {
-    return lo_rad_s * std::pow(S(10), static_cast<S>(k) / static_cast<S>(per_decade));
+    return lo_rad_s * std::exp(kLn10 * static_cast<S>(k) / static_cast<S>(per_decade));
   }
 };
 
