@@ -53,13 +53,8 @@ void expect_scaling(const PhaseSummary& p, const char* what) {
 // to an intended depth d past the surface and the organ a spring k, so in equilibrium
 // k δ = β K (d − δ): the indentation is δ(β) = β K d / (k + β K). The organ's force after the
 // switch is δ(0.5)/δ(1) of what it was (not exactly kept: the hand yields), and the surgeon's
-// (δ/β) grows by 2 δ(0.5)/δ(1).
-TEST(ScenarioLoop, PaperBetaSwitchScalesAndKeepsTheOrgansForce) {
-  const Scenario s = load("paper_beta_switch");
-  const RunSummary r = run(s);
-  ASSERT_EQ(r.phases.size(), 2u);
-  expect_scaling(r.phases[0], "before the switch");
-  expect_scaling(r.phases[1], "after the switch");
+// (δ/β) grows by 2 δ(0.5)/δ(1). Checked on the insertion, within 1 %, between the two phases.
+void expect_paper_statics(const Scenario& s, const RunSummary& r) {
   const double K = s.plant.surgeon.stiffness_N_per_m, k = s.plant.organ.stiffness;
   const auto depth = [&](double beta) { return beta * K / (k + beta * K); };
   const double kept = depth(0.5) / depth(1.0);
@@ -69,6 +64,15 @@ TEST(ScenarioLoop, PaperBetaSwitchScalesAndKeepsTheOrgansForce) {
               kept, after.tau_s / before.tau_s, 2.0 * kept);
   EXPECT_NEAR(after.tau_e / before.tau_e, kept, 0.01 * kept);
   EXPECT_NEAR(after.tau_s / before.tau_s, 2.0 * kept, 0.01 * 2.0 * kept);
+}
+
+TEST(ScenarioLoop, PaperBetaSwitchScalesAndKeepsTheOrgansForce) {
+  const Scenario s = load("paper_beta_switch");
+  const RunSummary r = run(s);
+  ASSERT_EQ(r.phases.size(), 2u);
+  expect_scaling(r.phases[0], "before the switch");
+  expect_scaling(r.phases[1], "after the switch");
+  expect_paper_statics(s, r);
 }
 
 // After the switch the torque error settles (the peak is reported, the settling time bounded).
@@ -106,13 +110,7 @@ TEST(ScenarioLoop, PaperChangeAlongTheErrorBoundedRampStaysWithinThreeNoiseRms) 
     EXPECT_LE(c.transient_over_rms[j], 3.0) << "joint " << j + 1;
   }
   expect_scaling(r.phases[1], "after the ramp");
-  const double K = s.plant.surgeon.stiffness_N_per_m, k = s.plant.organ.stiffness;
-  const auto depth = [&](double beta) { return beta * K / (k + beta * K); };
-  const double kept = depth(0.5) / depth(1.0);
-  const auto& before = r.phases[0].joint[kInsertion];
-  const auto& after = r.phases[1].joint[kInsertion];
-  EXPECT_NEAR(after.tau_e / before.tau_e, kept, 0.01 * kept);
-  EXPECT_NEAR(after.tau_s / before.tau_s, 2.0 * kept, 0.01 * 2.0 * kept);
+  expect_paper_statics(s, r);
 }
 
 // Stability over stiffness × β with the default gains (the gate accepts them): the energy

@@ -3,6 +3,7 @@
 // byte by byte against the layouts of docs/can-protocol.md.
 #include <gtest/gtest.h>
 
+#include "client_rig.hpp"
 #include "fake_board.hpp"
 #include "firmware/can/can_messages.hpp"
 #include "host_tools/can/tool/board_client.hpp"
@@ -13,11 +14,7 @@ namespace {
 using test::FakeBoard;
 using test::FakeClock;
 
-struct Rig {
-  FakeClock clock;
-  FakeBoard board{clock};
-  BoardClient client{board, clock, ClientOptions{1, 0.1, 2, std::uint8_t{7}}};
-};
+using Rig = test::ClientRig<7>;
 
 std::vector<can::CanFrame> of_type(const FakeBoard& b, std::uint16_t id) {
   std::vector<can::CanFrame> v;

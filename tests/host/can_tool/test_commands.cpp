@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "client_rig.hpp"
 #include "fake_board.hpp"
 #include "host_tools/can/tool/commands.hpp"
 #include "host_tools/can/tool/telemetry_csv.hpp"
@@ -18,10 +19,7 @@ namespace {
 using test::FakeBoard;
 using test::FakeClock;
 
-struct Rig {
-  FakeClock clock;
-  FakeBoard board{clock};
-  BoardClient client{board, clock, ClientOptions{1, 0.1, 2, std::uint8_t{40}}};
+struct Rig : test::ClientRig<40> {
   std::ostringstream out, err;
   CommandIo io{out, err};
   bool connected = false;

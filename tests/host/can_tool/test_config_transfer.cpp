@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "client_rig.hpp"
 #include "fake_board.hpp"
 #include "host_tools/can/tool/commands.hpp"
 #include "host_tools/can/tool/config_transfer.hpp"
@@ -16,11 +17,7 @@ namespace {
 using test::FakeBoard;
 using test::FakeClock;
 
-struct Rig {
-  FakeClock clock;
-  FakeBoard board{clock};
-  BoardClient client{board, clock, ClientOptions{1, 0.1, 2, std::uint8_t{0}}};
-};
+using Rig = test::ClientRig<0>;
 
 std::vector<std::uint8_t> bytes(const std::string& s) { return {s.begin(), s.end()}; }
 
