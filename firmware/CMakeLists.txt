@@ -3,6 +3,7 @@
 add_library(comanip_firmware STATIC
   law/rcm_law.cpp
   app/joint_controller.cpp
+  app/joint_controller_main_loop.cpp
   app/persistent_faults.cpp
   app/can_node.cpp
 )

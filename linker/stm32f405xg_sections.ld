@@ -20,8 +20,8 @@
  *
  * No heap: the firmware must not allocate (DESIGN.md §3: the step allocates nothing, Eigen runs
  * with EIGEN_NO_MALLOC). The heap is zero bytes, the symbol `end` that newlib's and libgloss's
- * _sbrk start from is not defined and the image links no system-call layer, so anything that
- * pulls malloc in fails to link; the ASSERT at the end says why.
+ * _sbrk start from is not defined and the image links no system-call layer, so any kept code
+ * that calls malloc fails the link; the ASSERT on .heap_code at the end says why.
  */
 
 ENTRY(Reset_Handler)
@@ -49,6 +49,25 @@ SECTIONS
     _sfirmware_info = .;
     KEEP(*(.firmware_info))
     _efirmware_info = .;
+  } > FLASH
+
+  /* The heap's code, where an image keeps it: this must stay empty (ASSERT at the end). An object
+   * may reference malloc from code the link then discards (GCC can emit an unused out-of-line
+   * copy of Eigen's aligned_malloc at -Os), which pulls newlib's malloc objects into the link
+   * without keeping their code; only kept code counts. Listed before .text: the first output
+   * section whose pattern matches takes an input section. */
+  .heap_code :
+  {
+    *libc_nano.a:lib_a-malloc.o(.text .text.*)
+    *libc_nano.a:lib_a-nano-mallocr.o(.text .text.*)
+    *libc_nano.a:lib_a-callocr.o(.text .text.*)
+    *libc_nano.a:lib_a-reallocr.o(.text .text.*)
+    *libc_nano.a:lib_a-sbrkr.o(.text .text.*)
+    *libc.a:lib_a-malloc.o(.text .text.*)
+    *libc.a:lib_a-mallocr.o(.text .text.*)
+    *libc.a:lib_a-sbrkr.o(.text .text.*)
+    *(.text.malloc .text._malloc_r .text.calloc .text._calloc_r .text.realloc .text._realloc_r)
+    *(.text.free .text._free_r .text._sbrk .text._sbrk_r)
   } > FLASH
 
   .text :
@@ -212,5 +231,5 @@ ASSERT(_stack_guard_start % _stack_guard_size == 0, "the stack guard must be ali
 ASSERT(_estack == _stack_ram_end, "the stack must end at the top of its RAM")
 ASSERT(_stack_ram_end == _sram_origin + _sram_size || _stack_ram_end == _ccm_origin + _ccm_size,
        "the stack must be in SRAM or in CCM")
-ASSERT(!DEFINED(malloc) && !DEFINED(_malloc_r),
-       "the firmware must not allocate, yet something pulled in malloc: see the .map's archive members")
+ASSERT(SIZEOF(.heap_code) == 0,
+       "the firmware must not allocate, yet the image keeps malloc's code: see the .map's archive members and .heap_code")

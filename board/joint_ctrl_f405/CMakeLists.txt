@@ -62,7 +62,11 @@ target_compile_options(${image}_objects PRIVATE -O2)
 # here because it is this image's budget; it applies to the cross build only (the host build has
 # no board/ folder). Later options win over the target's -O2.
 set_source_files_properties(main.cpp can_link.cpp param_flash_f405.cpp PROPERTIES COMPILE_OPTIONS -Os)
+# The application's main-loop side (construction, configure(), the tare's solve: the law's stage()
+# and the parameter checks it inlines) likewise; its interrupt path, joint_controller.cpp, stays
+# at -O2.
 set_source_files_properties(${PROJECT_SOURCE_DIR}/firmware/app/can_node.cpp
+                            ${PROJECT_SOURCE_DIR}/firmware/app/joint_controller_main_loop.cpp
   DIRECTORY ${PROJECT_SOURCE_DIR}/firmware
   PROPERTIES COMPILE_OPTIONS -Os)
 # Per-function stack frames and call graphs (.su, .ci next to each object) of everything the

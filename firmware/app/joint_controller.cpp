@@ -1,3 +1,6 @@
+// The application's interrupt path: JointController::step and what it calls, at -O2 like the law.
+// The construction, the configuration and the main loop's side are joint_controller_main_loop.cpp
+// (built for size on the board).
 #include "firmware/app/joint_controller.hpp"
 
 #include <cmath>
@@ -10,69 +13,7 @@ namespace {
 
 constexpr std::uint8_t kAllJoints = static_cast<std::uint8_t>((1u << kJointCount) - 1u);
 
-bool finite_in(float v, float lo, float hi) { return std::isfinite(v) && v >= lo && v <= hi; }
-
-// The mean of `count` samples summed in integer counts, exact up to float's rounding.
-float mean_of(std::uint32_t sum, std::uint32_t count) {
-  return static_cast<float>(sum / count) + static_cast<float>(sum % count) / static_cast<float>(count);
-}
-
 }  // namespace
-
-const char* state_name(State s) {
-  switch (s) {
-    case State::kBoot: return "boot";
-    case State::kHoming: return "homing";
-    case State::kTare: return "tare";
-    case State::kIdle: return "idle";
-    case State::kArmed: return "armed";
-    case State::kFault: return "fault";
-  }
-  return "unknown";
-}
-
-const char* command_result_name(CommandResult r) {
-  switch (r) {
-    case CommandResult::kNone: return "none";
-    case CommandResult::kAccepted: return "accepted";
-    case CommandResult::kRefusedState: return "refused: not in this state";
-    case CommandResult::kRefusedFaultLatched: return "refused: a fault is latched";
-    case CommandResult::kRefusedCauseActive: return "refused: a fault condition is present";
-    case CommandResult::kRefusedBusUndervoltage: return "refused: bus undervoltage";
-  }
-  return "unknown";
-}
-
-const char* config_error(const AppConfig& c) {
-  if (!finite_in(c.frozen_time_s, 0.0f, 60.0f)) return "frozen_time_s";
-  // 12-bit counts summed in 32 bits: at most 2^32 / 4096 samples.
-  if (c.tare_samples < 1u || c.tare_samples > 1'000'000u) return "tare_samples";
-  if (!finite_in(c.tare_rest_speed, 1e-6f, 10.0f)) return "tare_rest_speed";
-  for (const I2tConfig& m : c.i2t) {
-    if (!m.valid()) return "i2t";
-  }
-  if (!finite_in(c.i2t_clear_fraction, 0.0f, 1.0f)) return "i2t_clear_fraction";
-  for (std::size_t j = 0; j < kJointCount; ++j) {
-    if (!finite_in(c.joint_limit_margin[j], 0.0f, 10.0f)) return "joint_limit_margin";
-    if (!std::isfinite(c.index_position[j])) return "index_position";
-  }
-  if (!finite_in(c.host_timeout_s, 0.0f, 3600.0f)) return "host_timeout_s";
-  return nullptr;
-}
-
-JointController::JointController(const AppConfig& config, volatile PersistentFaults* record) noexcept
-    : config_(config), config_error_(config_error(config)), record_(record) {
-  host_timeout_pub_.store(config_error_ == nullptr ? config_.host_timeout_s : 0.0f, std::memory_order_relaxed);
-  if (record_ != nullptr && load_faults(*record_, latched_)) {
-    state_ = State::kFault;
-    // The thermal state of a tripped motor was lost with the reset: it restarts at its limit
-    // and must cool down before the fault can be cleared.
-    for (std::size_t j = 0; j < kJointCount; ++j) {
-      if ((latched_.i2t_motors & (1u << j)) != 0u) i2t_[j].set_hot(config_.i2t[j]);
-    }
-  }
-  publish();
-}
 
 std::uint32_t JointController::steps_for(float seconds) const noexcept {
   if (!(seconds > 0.0f)) return 0u;
@@ -390,105 +331,6 @@ void JointController::publish() noexcept {
   state_pub_.store(static_cast<std::uint32_t>(state_), std::memory_order_release);
   faults_pub_.store(latched_.latched, std::memory_order_release);
   first_pub_.store(latched_.first, std::memory_order_release);
-}
-
-// ---- main loop ---------------------------------------------------------------------------------
-
-law::ParamError JointController::configure(const Params& p, const law::BetaRampSpec& beta_ramp) noexcept {
-  if (tare_ready_.load(std::memory_order_acquire) || state() == State::kTare) {
-    return {law::ParamErrorCode::kBusy, "tare", -1};
-  }
-  next_ = p;
-  if (tare_applied_) {
-    next_.config.sensor1.bias_V = params_.config.sensor1.bias_V;
-    next_.config.sensor2.bias_V = params_.config.sensor2.bias_V;
-  }
-  if (const law::ParamError e = law_.stage(next_, beta_ramp)) return e;
-  if (!law_.commit()) return {law::ParamErrorCode::kBusy, "commit", -1};
-  params_ = next_;
-  have_params_ = true;
-  update_host_timeout_steps();
-  return {};
-}
-
-std::uint32_t JointController::post(Command c) noexcept {
-  if (c == Command::kNone || command_.load(std::memory_order_acquire) != 0u) return 0u;
-  const std::uint32_t seq = next_sequence_;
-  next_sequence_ = next_sequence_ >= 0xFFFFu ? 1u : next_sequence_ + 1u;
-  command_.store((seq << 8) | static_cast<std::uint32_t>(c), std::memory_order_release);
-  return seq;
-}
-
-CommandReply JointController::reply() const noexcept {
-  const std::uint32_t w = reply_.load(std::memory_order_acquire);
-  return {w >> 16, static_cast<Command>((w >> 8) & 0xFFu), static_cast<CommandResult>(w & 0xFFu)};
-}
-
-void JointController::service() noexcept {
-  if (!tare_ready_.load(std::memory_order_acquire)) return;
-  TareResult result = TareResult::kFailed;
-  const std::uint32_t n = tare_handoff_count_;
-  if (have_params_ && n > 0u) {
-    const auto& cfg = params_.config;
-    sensing::Vec6f v1, v2;
-    for (std::size_t k = 0; k < 6; ++k) {
-      const auto i = static_cast<Eigen::Index>(k);
-      v1(i) = mean_of(tare_handoff_sum_[k], n) * cfg.sensor1.volts_per_count;
-      v2(i) = mean_of(tare_handoff_sum_[6 + k], n) * cfg.sensor2.volts_per_count;
-    }
-    law::RcmLaw::JointVector q;
-    for (std::size_t j = 0; j < kJointCount; ++j) {
-      q(static_cast<Eigen::Index>(j)) = tare_handoff_q_sum_[j] / static_cast<float>(n);
-    }
-    // The weight model stays in charge of the pose: the bias is solved for the tare's pose.
-    const auto kin = law_.arm().kinematics(q);
-    const sensing::TareResult t1 = sensing::tare_bias(cfg.sensor1, v1, kin.R_sensor1, cfg.arm.gravity_mps2);
-    const sensing::TareResult t2 = sensing::tare_bias(cfg.sensor2, v2, kin.R_sensor2, cfg.arm.gravity_mps2);
-    if (t1.ok && t2.ok) {
-      next_ = params_;
-      next_.config.sensor1.bias_V = t1.bias_V;
-      next_.config.sensor2.bias_V = t2.bias_V;
-      if (!law_.stage(next_) && law_.commit()) {
-        params_ = next_;
-        tare_applied_ = true;
-        result = TareResult::kApplied;
-      }
-    }
-  }
-  tare_result_.store(static_cast<std::uint32_t>(result), std::memory_order_release);
-  tare_ready_.store(false, std::memory_order_release);
-}
-
-void JointController::host_alive() noexcept {
-  host_alive_.store(host_alive_.load(std::memory_order_relaxed) + 1u, std::memory_order_release);
-}
-
-void JointController::set_host_timeout(float seconds) noexcept {
-  host_timeout_pub_.store(seconds > 0.0f && seconds < 3600.0f ? seconds : 0.0f, std::memory_order_relaxed);
-  update_host_timeout_steps();
-}
-
-// In steps of the rate of the set last configured (nothing can be armed before one is: until
-// then the timeout waits for it).
-void JointController::update_host_timeout_steps() noexcept {
-  const float s = host_timeout_pub_.load(std::memory_order_relaxed);
-  std::uint32_t steps = 0u;
-  if (s > 0.0f && have_params_) {
-    const float n = s * params_.config.control_rate_Hz + 0.5f;
-    steps = n >= 4.0e9f ? 4'000'000'000u : (n < 1.0f ? 1u : static_cast<std::uint32_t>(n));
-  }
-  host_timeout_steps_.store(steps, std::memory_order_relaxed);
-}
-
-void JointController::report_board_fault(std::uint32_t code) noexcept {
-  board_fault_.store(code == 0u ? 0xFFFFFFFFu : code, std::memory_order_release);
-}
-
-bool JointController::watchdog_may_feed() noexcept {
-  const std::uint32_t n = steps_.load(std::memory_order_acquire);
-  const bool ran = n != fed_steps_;
-  fed_steps_ = n;
-  return ran && healthy_.load(std::memory_order_acquire);
 }
 
 }  // namespace comanip::app
