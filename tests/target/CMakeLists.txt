@@ -126,4 +126,13 @@ add_test(NAME target_board_image_places_the_control_state_in_ccm
                  -P ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/ccm_placement_check.cmake)
 list(APPEND target_tests target_board_image_places_the_control_state_in_ccm)
 
+# The linker script's no-heap guard: kept code that calls malloc fails the link, with its message.
+find_program(COMANIP_ARM_CXX arm-none-eabi-g++)
+add_test(NAME target_link_refuses_a_heap
+         COMMAND ${CMAKE_COMMAND} -DCXX=${COMANIP_ARM_CXX} -DLINKER_DIR=${PROJECT_SOURCE_DIR}/linker
+                 -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/heap_guard/uses_heap.cpp
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/heap_guard
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/heap_guard/heap_guard_check.cmake)
+list(APPEND target_tests target_link_refuses_a_heap)
+
 set_tests_properties(${target_tests} PROPERTIES LABELS target TIMEOUT 120)
