@@ -8,9 +8,12 @@
 
 namespace comanip::app {
 
+// The verdict alone (kDiagnostics = false): the node refuses with `not_passive` and reports no
+// more, so the sampled-data warning and the directions are neither computed nor linked (half the
+// check's time, docs/passivity.md §6).
 template <class S>
 bool rcm_gains_passive(void* /*context*/, const law::RcmParams& set) {
-  return passivity::check_rcm<S>(set).passive();
+  return passivity::check_rcm<S, /*kDiagnostics=*/false>(set).passive();
 }
 
 template <class S>

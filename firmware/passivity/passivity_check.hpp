@@ -845,7 +845,12 @@ template <int n, class S>
 // kFullMatrices: compile the path for full (non-diagonal) K_p, K_i, B and the 2n-port (host). The
 // board's gains are diagonal (rcm_passivity.hpp's check_rcm passes false): without that path the
 // check is ~40 % smaller in flash, and a full set or a two-port request is refused as input.
-template <int n, class S, bool kFullMatrices = true, class InertiaFn>
+// kDiagnostics: compile what the report says beyond the verdict, the sampled-data warning (§5 of
+// docs/passivity.md: a warning, never the gate) and the joint of each least dissipative
+// direction. Without it (the board's gate, which acts on passive() alone) the report's verdicts,
+// margins, bounds, bindings and frequencies are the same, `sampled_*` stay unevaluated and every
+// `joint` of a port is −1 (tests/unit/passivity/rcm_passivity_test.cpp compares both forms).
+template <int n, class S, bool kFullMatrices = true, bool kDiagnostics = true, class InertiaFn>
 Report<n, S> check(const LoopGains<n, S>& g, InertiaFn&& inertia, const CheckOptions<n, S>& opt,
                    const SampledLoop<n, S>* sampled = nullptr) {
   using detail::Affine;
@@ -857,8 +862,10 @@ Report<n, S> check(const LoopGains<n, S>& g, InertiaFn&& inertia, const CheckOpt
   Report<n, S> rep;
   if ((rep.error = validate(g))) return rep;
   if ((rep.error = validate(opt))) return rep;
-  const bool do_sampled = opt.sampled && sampled != nullptr;
-  if (do_sampled && (rep.error = validate(*sampled))) return rep;
+  // A malformed sampled model is an input error with or without the diagnostics: the same sets
+  // are refused either way.
+  if (opt.sampled && sampled != nullptr && (rep.error = validate(*sampled))) return rep;
+  const bool do_sampled = kDiagnostics && opt.sampled && sampled != nullptr;
 
   const Normaliser<n, S> norm(g.damping);
   const S flat_tol = S(16) * std::sqrt(eps);
@@ -1262,6 +1269,10 @@ Report<n, S> check(const LoopGains<n, S>& g, InertiaFn&& inertia, const CheckOpt
     // The joint of the least dissipative direction: from the affine form (fast path), else by
     // Jacobi on the general form.
     auto direction = [&](int config, const Affine<n, S>& f, auto&& general) {
+      if constexpr (!kDiagnostics) {
+        (void)config, (void)f, (void)general;
+        return -1;
+      }
       const RealMatrix<n, S> M = inertia_at(config);
       const detail::Coupling<n> cp = detail::coupling<n, S>(M);
       const int j = fast ? detail::affine_direction<n, S>(f, M, cp) : -1;
@@ -1306,7 +1317,7 @@ Report<n, S> check(const LoopGains<n, S>& g, InertiaFn&& inertia, const CheckOpt
         min_eigenvalue(norm.apply(high_frequency_limit(port, g, M)), j);
       });
     }
-    ++rep.work.real_symmetric;
+    if constexpr (kDiagnostics) ++rep.work.real_symmetric;
     r.joint = joint;
   };
   assemble(Port::kSurgeon, rep.surgeon, lf_u, hf_u, sw_u);

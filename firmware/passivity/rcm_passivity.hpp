@@ -133,21 +133,23 @@ inline InputError joint_range_input_error(const arm::RcmArmParams<float>& a) {
   return e ? InputError{InputErrorCode::kOutOfRange, e.what, e.joint} : InputError{};
 }
 
-template <class S>
+// kDiagnostics = false: the verdict alone, as the board's gate takes it (check()'s kDiagnostics:
+// no sampled-data warning, no directions; the same passive(), margins and bounds).
+template <class S, bool kDiagnostics = true>
 Report<4, S> check_rcm(const RcmLawParams& p, const CheckOptions<4, S>& opt) {
   const LoopGains<4, S> g = loop_gains<4, S>(p.gains);
   const SampledLoop<4, S> sd = sampled_loop<4, S>(p.config);
-  return check<4, S, /*kFullMatrices=*/false>(g, RcmInertia<S>(p), opt, &sd);
+  return check<4, S, /*kFullMatrices=*/false, kDiagnostics>(g, RcmInertia<S>(p), opt, &sd);
 }
 
-template <class S>
+template <class S, bool kDiagnostics = true>
 Report<4, S> check_rcm(const RcmLawParams& p, GridPreset preset = GridPreset::kBoard) {
   if (const InputError e = joint_range_input_error(p.config.arm)) {
     Report<4, S> r;
     r.error = e;
     return r;
   }
-  return check_rcm<S>(p, rcm_options<S>(p.config.arm, preset));
+  return check_rcm<S, kDiagnostics>(p, rcm_options<S>(p.config.arm, preset));
 }
 
 }  // namespace comanip::passivity

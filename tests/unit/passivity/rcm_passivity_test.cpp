@@ -363,3 +363,70 @@ TEST(PassivityRcm, ShortcutsDoNotChangeTheResult) {
     EXPECT_LT(b.work.points, e.work.points) << variant;
   }
 }
+
+// The board's gate takes the verdict alone (check_rcm<S, false>: no sampled-data warning, no
+// directions, app/passivity_gate.hpp). It must decide every set as the full report does, with
+// the same margins, bounds, bindings and frequencies: the verdict's own path is the same code,
+// only what follows it is left out. Passing and failing sets, every binding condition, in the
+// board's float and in double.
+template <class S>
+void expect_verdict_only_decides_as_the_full_report(const law::RcmParams& p, const char* what) {
+  const Report<4, S> full = check_rcm<S>(p);
+  const Report<4, S> gate = check_rcm<S, /*kDiagnostics=*/false>(p);
+  EXPECT_EQ(static_cast<bool>(gate.error), static_cast<bool>(full.error)) << what;
+  EXPECT_EQ(gate.passive(), full.passive()) << what;
+  const std::pair<const PortResult<4, S>*, const PortResult<4, S>*> ports[] = {{&gate.surgeon, &full.surgeon},
+                                                                                {&gate.organ, &full.organ}};
+  for (const auto& [g, f] : ports) {
+    EXPECT_EQ(g->passive, f->passive) << what;
+    EXPECT_EQ(g->binding, f->binding) << what;
+    EXPECT_EQ(g->margin, f->margin) << what;
+    EXPECT_EQ(g->margin_bound, f->margin_bound) << what;
+    EXPECT_EQ(g->omega_rad_s, f->omega_rad_s) << what;
+    // The structural failures name their joint without a direction; the others leave it out.
+    if (f->binding == Condition::kIntegratorResidue || f->binding == Condition::kHighFrequencyGrowth) {
+      EXPECT_EQ(g->joint, f->joint) << what;
+    } else {
+      EXPECT_EQ(g->joint, -1) << what;
+    }
+  }
+  EXPECT_FALSE(gate.sampled_surgeon.evaluated) << what;
+  EXPECT_FALSE(gate.sampled_organ.evaluated) << what;
+  EXPECT_TRUE(full.error || full.sampled_surgeon.evaluated) << what;
+}
+
+TEST(PassivityRcm, TheBoardsVerdictOnlyGateDecidesAsTheFullReport) {
+  struct Case {
+    const char* what;
+    void (*edit)(law::RcmParams&);
+  };
+  const Case cases[] = {
+      {"reference (passes)", [](law::RcmParams&) {}},
+      {"beta 0.5, kp 1, 5 Hz (Y_u fails at omega -> inf)",
+       [](law::RcmParams& p) {
+         p.gains.beta = 0.5f;
+         p.gains.kp = {1.0f, 1.0f, 1.0f, 1.0f};
+         p.gains.filter_cutoff_Hz = {5.0f, 5.0f, 5.0f, 5.0f};
+       }},
+      {"ki 30, 0.5 Hz (Y_u fails at omega -> 0+)",
+       [](law::RcmParams& p) {
+         p.gains.ki_per_s = {30.0f, 30.0f, 30.0f, 30.0f};
+         p.gains.filter_cutoff_Hz = {0.5f, 0.5f, 0.5f, 0.5f};
+       }},
+      {"kp unequal on yaw and roll (Y_e: high-frequency growth)",
+       [](law::RcmParams& p) { p.gains.kp = {0.5f, 0.5f, 1.0f, 0.5f}; }},
+      {"cradle COM off the pitch plane, kp 1, B 1/1/0.1/10 (3x3 blocks)",
+       [](law::RcmParams& p) {
+         p.config.arm.pitch_com_m.x() = 0.015f;
+         p.gains.kp = {1.0f, 1.0f, 1.0f, 1.0f};
+         p.gains.damping = {1.0f, 1.0f, 0.1f, 10.0f};
+       }},
+      {"inverted joint range (input error)", [](law::RcmParams& p) { p.config.arm.joint_max(1) = -2.0f; }},
+  };
+  for (const Case& c : cases) {
+    law::RcmParams p = law::reference_rcm_params();
+    c.edit(p);
+    expect_verdict_only_decides_as_the_full_report<float>(p, c.what);
+    expect_verdict_only_decides_as_the_full_report<double>(p, c.what);
+  }
+}
