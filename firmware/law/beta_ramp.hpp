@@ -20,8 +20,9 @@
 // The passivity gate's binding condition, B ≥ β(1 + K_p)ω_c M, is monotone in β, so any path
 // between two accepted values stays accepted (docs/passivity.md): the rate does not matter to it.
 //
-// Cost in the interrupt: out of a ramp, ε_τ's running mean and noise every kStatsEvery-th step
-// (a few multiply-adds a joint); during an error-bounded ramp, a one-pole filter and a comparison a
+// Cost in the interrupt: out of a ramp, a step keeps one joint's sample or updates one joint's
+// running mean and noise of ε_τ (round robin, each joint every kStatsEvery-th step: a few
+// multiply-adds); during an error-bounded ramp, a one-pole filter and a comparison a
 // joint, and at its start one square root and division a joint. Nothing else, no allocation.
 #include <array>
 #include <atomic>
@@ -53,14 +54,16 @@ class BetaRamp {
   // The governor's filter of ε_τ: fast against the force loop's ≈1 s, slow against the sensors'
   // noise (a 10 Hz one-pole passes 5.6 % of white noise's RMS at 10 kHz).
   static constexpr float kEpsCutoff_Hz = 10.0f;
-  // ε_τ's statistics before a change, sampled every 8th step (and the one before it, for the
-  // noise): its noise RMS over about a second; its mean over 0.1 s, the level the ramp starts
-  // from (longer, and a mean still carries the tail of the last transient: over 1 s it sat 0.9σ
-  // off the last second's mean 3.5 s after a push settled; 0.1 s of samples every 8th step leave
-  // the mean 6 % of σ of noise).
+  // ε_τ's statistics before a change, each joint's sampled every 8th step (and the step before,
+  // for the noise): its noise RMS over about a second; its mean over 0.1 s, the level the ramp
+  // starts from (longer, and a mean still carries the tail of the last transient: over 1 s it sat
+  // 0.9σ off the last second's mean 3.5 s after a push settled; 0.1 s of samples every 8th step
+  // leave the mean 6 % of σ of noise). The joints take turns, two steps each (round robin): joint
+  // j's pair is steps 2j + 1 and 2j + 2 of each cycle of kStatsEvery, so a step does at most one
+  // joint's update (the step's worst case), and kStatsEvery ≥ 2n leaves every joint a turn.
   static constexpr float kStatsTime_s = 1.0f;
   static constexpr float kMeanTime_s = 0.1f;
-  static constexpr std::uint32_t kStatsEvery = 8;
+  static constexpr std::uint32_t kStatsEvery = 2 * n > 8 ? 2 * n : 8;
   // The slowest an error-bounded ramp goes, as a fraction of its full rate.
   static constexpr float kSlowestRate = 0.02f;
   // A joint's noise floor as a fraction of its torque limit: 3 N·m → 0.3 mN·m, 20 N → 2 mN, below
@@ -97,6 +100,7 @@ class BetaRamp {
     from_ = from;
     to_ = to;
     steps_ = plan.steps;
+    stats_count_ = 0;  // after the ramp the statistics resume with a fresh pair (none straddles it)
     bounded_ = plan.error_bound > 0.0f;
     if (bounded_) {
       eps_alpha_ = plan.eps_alpha;
@@ -142,27 +146,30 @@ class BetaRamp {
       rate_ = rate > kSlowestRate ? rate : kSlowestRate;
       return;
     }
-    // Every kStatsEvery steps, two consecutive samples: the mean from the second, the noise from
-    // their difference. Why the difference: the sensors' noise is white at the control rate, so
-    // E[(ε_k − ε_{k−1})²] = 2σ², while the surgeon's motions and the loop's transients (≈ 1 s)
-    // barely move ε_τ from one step to the next. A variance about a running mean would instead
-    // carry every recent transient for seconds (the first version measured 4.6× the noise 3 s
-    // after a push). Noise correlated over steps (hum) is underestimated: the ramp goes slower.
-    ++stats_count_;
-    if (stats_count_ == kStatsEvery - 1u) {
-      eps_previous_ = eps;
+    // Each joint every kStatsEvery steps, two consecutive samples: the mean from the second, the
+    // noise from their difference. Why the difference: the sensors' noise is white at the control
+    // rate, so E[(ε_k − ε_{k−1})²] = 2σ², while the surgeon's motions and the loop's transients
+    // (≈ 1 s) barely move ε_τ from one step to the next. A variance about a running mean would
+    // instead carry every recent transient for seconds (the first version measured 4.6× the noise
+    // 3 s after a push). Noise correlated over steps (hum) is underestimated: the ramp goes slower.
+    // The joints in turn (kStatsEvery): phase 2j keeps joint j's first sample, 2j + 1 updates it.
+    const std::uint32_t phase = stats_count_;
+    stats_count_ = (kStatsEvery & (kStatsEvery - 1u)) == 0u ? (phase + 1u) & (kStatsEvery - 1u)
+                                                            : (phase + 1u < kStatsEvery ? phase + 1u : 0u);
+    const std::uint32_t j = phase >> 1;
+    if constexpr (kStatsEvery > 2u * static_cast<std::uint32_t>(n)) {
+      if (j >= static_cast<std::uint32_t>(n)) return;  // the cycle's idle steps
+    }
+    const float e = eps[j];
+    if ((phase & 1u) == 0u) {
+      eps_previous_ = e;
       return;
     }
-    if (stats_count_ < kStatsEvery) return;
-    stats_count_ = 0;
-    const float a = plan.stats_alpha, am = plan.mean_alpha;
-    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
-      const float d = eps[j] - eps_mean_[j];
-      const float step = eps[j] - eps_previous_[j];
-      if (!(std::fabs(d) < 1e30f && std::fabs(step) < 1e30f)) continue;  // non-finite: not noise
-      eps_mean_[j] += am * d;
-      eps_var_[j] += a * (0.5f * step * step - eps_var_[j]);
-    }
+    const float d = e - eps_mean_[j];
+    const float step = e - eps_previous_;
+    if (!(std::fabs(d) < 1e30f && std::fabs(step) < 1e30f)) return;  // non-finite: not noise
+    eps_mean_[j] += plan.mean_alpha * d;
+    eps_var_[j] += plan.stats_alpha * (0.5f * step * step - eps_var_[j]);
   }
 
   float beta() const { return beta_.load(std::memory_order_relaxed); }
@@ -197,8 +204,9 @@ class BetaRamp {
   std::uint32_t progress_ = 0, increment_ = 0;
   float rate_ = 1.0f, eps_alpha_ = 0.0f;
   std::array<float, static_cast<std::size_t>(n)> eps_filtered_{}, inv_allowed_{};
-  std::array<float, static_cast<std::size_t>(n)> eps_mean_{}, eps_var_{}, eps_previous_{};
-  std::uint32_t stats_count_ = 0;
+  std::array<float, static_cast<std::size_t>(n)> eps_mean_{}, eps_var_{};
+  float eps_previous_ = 0.0f;      // the first sample of the joint whose turn it is
+  std::uint32_t stats_count_ = 0;  // the phase in the cycle of kStatsEvery steps
 };
 
 }  // namespace comanip::law

@@ -5,7 +5,11 @@
 //     1 − ρ^k (ρ = 1 − α), the rate is 1 − c/(bound·σ), so the ramp ends when
 //     Σ rate = N, i.e. k·(1 − r) + r·ρ(1 − ρ^k)/(1 − ρ) ≈ k(1 − r) + r·ρ/(1 − ρ) = N;
 //   - ε_τ far outside the bound, or not a number: the slowest rate, N/kSlowestRate steps;
-//   - the noise RMS it measures before a change: that of the sequence fed (σ = 1 mN·m here).
+//   - the noise RMS it measures before a change: that of the sequence fed (σ = 1 mN·m here);
+//   - the statistics' cadence: joint j takes steps 2j + 1 and 2j + 2 of each cycle of 8 (round
+//     robin), so after K steps it has had u_j(K) = ⌊(K − 2j − 2)/8⌋ + 1 updates (0 before step
+//     2j + 2). For ε_k = (−1)^k a the pair's second sample is +a and their difference ±2a, so the
+//     mean is a(1 − (1 − α_m)^u) and the noise variance ½(2a)²(1 − (1 − α)^u), α = 1 − e^(−8/(τf)).
 // Also run on the emulated Cortex-M4F (tests/target).
 #include "firmware/law/beta_ramp.hpp"
 
@@ -124,6 +128,60 @@ TEST(BetaRamp, MeasuresTheNoiseRmsOfTheErrorBeforeAChange) {
     // (σ·√(α/2) ≈ 6.3 % of σ; 30 % is about five of those).
     EXPECT_NEAR(r.eps_rms(j), 1e-3f, 1e-4f) << j;
     EXPECT_NEAR(r.eps_mean(j), 0.0f, 3e-4f) << j;
+  }
+}
+
+// u_j(K): joint j's updates in the first K steps (its second sample is step 2j + 2 of every 8).
+long updates(std::size_t j, long K) {
+  const long first = 2 * static_cast<long>(j) + 2;
+  return K < first ? 0 : (K - first) / 8 + 1;
+}
+
+TEST(BetaRamp, EachJointsStatisticsAreUpdatedEveryEighthStepInTurn) {
+  static_assert(Ramp::kStatsEvery == 8);
+  const auto plan = Ramp::plan({0.5f, 2.5f}, kRate_Hz, Limits{});
+  // The time constants: 1 s for the noise, 0.1 s for the mean, at one update every 8 steps.
+  EXPECT_NEAR(-8.0 / (static_cast<double>(kRate_Hz) * std::log1p(-static_cast<double>(plan.stats_alpha))), 1.0, 1e-4);
+  EXPECT_NEAR(-8.0 / (static_cast<double>(kRate_Hz) * std::log1p(-static_cast<double>(plan.mean_alpha))), 0.1, 1e-5);
+  const double a = 2e-3;
+  const double am = plan.mean_alpha, as = plan.stats_alpha;
+  Ramp r;
+  for (long K = 1; K <= 4000; ++K) {
+    const float e = static_cast<float>(K % 2 == 0 ? a : -a);
+    r.observe(Eps{e, e, e, e}, plan);
+    if (K > 40 && K % 397 != 0) continue;  // every step of the first cycles, then a sample of them
+    for (std::size_t j = 0; j < n; ++j) {
+      const double u = static_cast<double>(updates(j, K));
+      const double mean = a * (1.0 - std::pow(1.0 - am, u));
+      const double var = 2.0 * a * a * (1.0 - std::pow(1.0 - as, u));
+      EXPECT_NEAR(static_cast<double>(r.eps_mean(j)), mean, 1e-5 * a + 1e-9) << "joint " << j << " step " << K;
+      EXPECT_NEAR(static_cast<double>(r.eps_rms(j)) * static_cast<double>(r.eps_rms(j)), var, 1e-5 * var + 1e-12)
+          << "joint " << j << " step " << K;
+    }
+  }
+}
+
+TEST(BetaRamp, AStepUpdatesAtMostOneJoint) {
+  const auto plan = Ramp::plan({0.5f, 2.5f}, kRate_Hz, Limits{});
+  Ramp r;
+  std::array<float, n> mean_before{};
+  for (long K = 1; K <= 64; ++K) {
+    const float e = static_cast<float>(K);  // every pair differs by 1: every update moves both
+    r.observe(Eps{e, e, e, e}, plan);
+    int moved = 0;
+    long which = -1;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (r.eps_mean(j) != mean_before[j]) {
+        ++moved;
+        which = static_cast<long>(j);
+      }
+      mean_before[j] = r.eps_mean(j);
+    }
+    // Joint j's update is step 2j + 2 of the cycle: the even steps, joint ((K − 2) mod 8)/2.
+    EXPECT_EQ(moved, K % 2 == 0 ? 1 : 0) << K;
+    if (K % 2 == 0) {
+      EXPECT_EQ(which, ((K - 2) % 8) / 2) << K;
+    }
   }
 }
 
