@@ -143,6 +143,7 @@ class ComanipLaw {
     if (pending_.load(std::memory_order_acquire)) {
       active_.store(1u - active_.load(std::memory_order_relaxed), std::memory_order_relaxed);
       const Compiled& next = sets_[active_.load(std::memory_order_relaxed)];
+      in_force_ = &next;
       beta_ramp_.start(next.params.gains.beta, next.beta_ramp, !configured_);
       beta_S_ = math::from_float<S>(beta_ramp_.beta());
       configured_ = true;
@@ -158,7 +159,7 @@ class ComanipLaw {
       t.status = configured_ ? kNotReset : kNotConfigured;
       return;
     }
-    const Compiled& c = sets_[active_.load(std::memory_order_relaxed)];
+    const Compiled& c = *in_force_;
     std::uint32_t status = 0;
 
     // Time since the previous sample, from the tick (wraps safely as unsigned arithmetic); its
@@ -239,7 +240,10 @@ class ComanipLaw {
     const float bus_for_range = undervoltage ? 0.0f : bus_V;
     const float duty_limit = c.duty_limit;
     const float range_V = duty_limit * bus_for_range;  // the winding voltage |duty| ≤ duty_limit allows
-    // x − x is +0 for every finite x and NaN for ±Inf and NaN: one comparison for all joints.
+    // Every duty and command, summed: |d| ≤ duty_limit and |τ| is within the joint's limits or
+    // NaN (the range tests pass NaN, clamp anything else), so the sum of finite ones is finite,
+    // and a NaN or ±Inf makes it NaN or ±Inf; then x − x is +0 for a finite x and NaN otherwise:
+    // one comparison for all joints.
     float nonfinite_probe = 0.0f;
     bool limited = false, over_current = false;
 #pragma GCC unroll 6
@@ -264,7 +268,7 @@ class ComanipLaw {
       limited = limited || cmd.limited;
       float d = undervoltage ? 0.0f : control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V);
       d = math::clamp_abs(d, duty_limit);  // NaN passes, caught below
-      nonfinite_probe += (d - d) + (tau - tau);
+      nonfinite_probe += d + tau;
       out.duty[j] = d;
       t.duty[j] = d;
       t.tau[j] = tau;
@@ -277,7 +281,7 @@ class ComanipLaw {
     }
     if (limited) status |= kTorqueLimited;
     if (over_current) status |= kOverCurrent;
-    if (!(nonfinite_probe == 0.0f)) {
+    if (!(nonfinite_probe - nonfinite_probe == 0.0f)) {
       status |= kNonFinite;
       out.duty.fill(0.0f);
       t.duty.fill(0.0f);
@@ -335,6 +339,10 @@ class ComanipLaw {
 
   std::array<Compiled, 2> sets_{};
   std::atomic<std::uint32_t> active_{0};
+  // &sets_[active_], the step's own copy: one load where GCC otherwise re-forms this + active_ ×
+  // sizeof(Compiled) (four instructions) after each register spill. (The law is neither copied
+  // nor moved: its atomics forbid both, so the pointer stays into this object.)
+  const Compiled* in_force_ = &sets_[0];
   std::atomic<bool> pending_{false};
   bool staged_ = false;
   bool configured_ = false;
