@@ -93,6 +93,10 @@ struct FoldedSensor {
   // first_ok and ok_width in both halves of a word, for read_folded_pair's two-gauges-at-a-time test.
   std::uint32_t first_ok_x2;
   std::uint32_t ok_width_x2;
+  // gain and bias_counts again, in the order read_folded_pair reads them on the Cortex-M4F (by
+  // columns, so that it needs only s0–s15): for each gauge pair p = 0, 1, 2, column 2p of gain,
+  // b_2p, b_2p+1, column 2p + 1; then columns 6, 7, 8 (those of g_ins).
+  float pair_stream[3 * 14 + 3 * 6];
 };
 
 inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_instrument) {
@@ -115,6 +119,17 @@ inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_
   f.ok_width = static_cast<std::uint32_t>(c.adc_full_scale_counts) - 2u * c.rail_margin_counts - 1u;
   f.first_ok_x2 = (f.first_ok & 0xffffu) * 0x10001u;
   f.ok_width_x2 = (f.ok_width & 0xffffu) * 0x10001u;
+  std::size_t k = 0;
+  const auto column = [&f, &k](std::size_t j) {
+    for (std::size_t r = 0; r < 6; ++r) f.pair_stream[k++] = f.gain[r][j];
+  };
+  for (std::size_t p = 0; p < 3; ++p) {
+    column(2 * p);
+    f.pair_stream[k++] = f.bias_counts[2 * p];
+    f.pair_stream[k++] = f.bias_counts[2 * p + 1];
+    column(2 * p + 1);
+  }
+  for (std::size_t j = 6; j < 9; ++j) column(j);
   return f;
 }
 
@@ -199,8 +214,9 @@ inline void folded_wrench(const float (&G)[6][9], const float (&x)[9], const Mat
 // Both sensors of the control step: read_folded(f1, n1, R_ins, g_ins) into w1 and read_folded(f2,
 // n2, R_ins, g_ins) into w2, the same bits (tests/unit/sensing/folded_sensor_test.cpp); the return
 // values are nonzero where read_folded's `saturated` is true. On the Cortex-M4F one assembly block
-// (docs/target-benchmarks.md) that, besides folded_wrench's kernel, keeps x in registers (no store
-// and reload), loads g_ins once for both sensors, loads the six counts as three words and converts
+// a sensor (docs/target-benchmarks.md) that computes folded_wrench's sums by columns of G in
+// s0–s15 only, takes g_ins and R_ins in registers (no store and reload of them or of the pose
+// around it), centres each gauge pair just before its columns, loads the six counts as three words and converts
 // the low gauge of each with VCVT.F32.U16 (which reads the register's low 16 bits) and the high one
 // after a shift, and tests the rails two gauges at a time with USUB16/SEL: with d = n − first_ok
 // modulo 2^16, a gauge is saturated iff d ≥ ok_width, the 32-bit test of read_folded for a
@@ -214,57 +230,65 @@ struct FoldedPairSaturation {
                                                                     const FoldedSensor& f2, const GaugeCounts& n2,
                                                                     const Mat3f& R_ins, const Vec3f& gravity_ins,
                                                                     float* w1, float* w2) {
-  // Per sensor: g_ins into s22–s24, the saturation test and x = [n − b/k] into s16–s21, then the
-  // rows of folded_wrench (the same instructions in the same order), R_ins and the store. The
-  // packed rail constants are read before the rows advance %[g] past them. Two statements, one a
-  // sensor (GCC keeps no FP register across statements for us: g_ins is loaded in each, one VLDM).
-#define COMANIP_FOLDED_GAUGE_PAIR(offset, lo, hi)                                                   \
+  // Per sensor, by columns of G (f.pair_stream): the six row sums in s0–s5, a column in s8–s13
+  // (one VLDM of six; a gauge pair's two biases come with the first column, in s14–s15), the
+  // pair's centred counts in s6–s7; then R_ins by columns into s8–s13 and the store. Each row's
+  // sum is folded_wrench's (a multiply, then eight multiply-adds in column order), each rotated
+  // component too (R(r,0) w0, + R(r,1) w1, + R(r,2) w2): the same operations in the same order,
+  // so the same bits. Only s0–s15 are used: g_ins and R_ins come in as register operands (GCC
+  // keeps them in s16–s31 for both sensors, as it does the pose around them, instead of storing
+  // them for the block and reloading its own values after it).
+#define COMANIP_FOLDED_GAUGE_PAIR(offset)                                                          \
   "ldr %[c], [%[n], #" offset "]\n\t"                                                            \
   "usub16 %[t], %[c], %[a]\n\t"                                                                 \
   "usub16 %[t], %[t], %[b]\n\t" /* GE set for a half ≥ ok_width */                             \
   "sel %[s], %[a], %[s]\n\t"    /* a saturated half takes first_ok (≥ 1): nonzero */            \
   "lsr %[t], %[c], #16\n\t"                                                                     \
-  "vmov " lo ", " hi ", %[c], %[t]\n\t"
-#define COMANIP_FOLDED_ROW(acc)                                                          \
-  "vldmia %[g]!, {s0-s8}\n\t"                                                            \
-  "vmul.f32 " acc ", s0, s16\n\t" "vfma.f32 " acc ", s1, s17\n\t" "vfma.f32 " acc ", s2, s18\n\t" \
-  "vfma.f32 " acc ", s3, s19\n\t" "vfma.f32 " acc ", s4, s20\n\t" "vfma.f32 " acc ", s5, s21\n\t" \
-  "vfma.f32 " acc ", s6, s22\n\t" "vfma.f32 " acc ", s7, s23\n\t" "vfma.f32 " acc ", s8, s24\n\t"
+  "vmov s6, s7, %[c], %[t]\n\t"                                                                 \
+  "vldmia %[g]!, {s8-s15}\n\t" /* column 2p, b_2p, b_2p+1 */                                  \
+  "vcvt.f32.u16 s6, s6, #0\n\t" "vcvt.f32.u32 s7, s7\n\t"                                        \
+  "vsub.f32 s6, s6, s14\n\t" "vsub.f32 s7, s7, s15\n\t"
+#define COMANIP_FOLDED_COLUMN(first, x)                                                   \
+  first " s0, s8, " x "\n\t" first " s1, s9, " x "\n\t" first " s2, s10, " x "\n\t"         \
+  first " s3, s11, " x "\n\t" first " s4, s12, " x "\n\t" first " s5, s13, " x "\n\t"
+#define COMANIP_FOLDED_NEXT_COLUMN(x) "vldmia %[g]!, {s8-s13}\n\t" COMANIP_FOLDED_COLUMN("vfma.f32", x)
+#define COMANIP_FOLDED_ROTATED(out, r0, r1, r2, w0, w1, w2)                                       \
+  "vmul.f32 " out ", %[" r0 "], " w0 "\n\t" "vfma.f32 " out ", %[" r1 "], " w1 "\n\t"           \
+  "vfma.f32 " out ", %[" r2 "], " w2 "\n\t"
 #define COMANIP_FOLDED_SENSOR(SENSOR, COUNTS, OUT, SAT)                                                      \
   do {                                                                                                \
-    const float* g = &(SENSOR).gain[0][0];                                                                 \
+    const float* g = &(SENSOR).pair_stream[0];                                                            \
     std::uint32_t a, b, c, t;                                                                         \
     __asm__(                                                                                          \
-        "vldmia %[gi], {s22-s24}\n\t"                                                              \
-        "ldrd %[a], %[b], [%[g], %[pk]]\n\t"                                                       \
+        "ldrd %[a], %[b], [%[g], %[pk]]\n\t"                                                      \
         "mov %[s], #0\n\t"                                                                         \
-        COMANIP_FOLDED_GAUGE_PAIR("0", "s16", "s17") COMANIP_FOLDED_GAUGE_PAIR("4", "s18", "s19")    \
-        COMANIP_FOLDED_GAUGE_PAIR("8", "s20", "s21")                                                 \
-        "add %[t], %[g], %[bias]\n\t"                                                              \
-        "vldmia %[t], {s0-s5}\n\t"                                                                 \
-        "vcvt.f32.u16 s16, s16, #0\n\t" "vcvt.f32.u32 s17, s17\n\t"                               \
-        "vcvt.f32.u16 s18, s18, #0\n\t" "vcvt.f32.u32 s19, s19\n\t"                               \
-        "vcvt.f32.u16 s20, s20, #0\n\t" "vcvt.f32.u32 s21, s21\n\t"                               \
-        "vsub.f32 s16, s16, s0\n\t" "vsub.f32 s17, s17, s1\n\t" "vsub.f32 s18, s18, s2\n\t"      \
-        "vsub.f32 s19, s19, s3\n\t" "vsub.f32 s20, s20, s4\n\t" "vsub.f32 s21, s21, s5\n\t"      \
-        COMANIP_FOLDED_ROW("s9") COMANIP_FOLDED_ROW("s10") COMANIP_FOLDED_ROW("s11")                 \
-        COMANIP_FOLDED_ROW("s12") COMANIP_FOLDED_ROW("s13") COMANIP_FOLDED_ROW("s14")                \
-        "vldmia %[R], {s0-s8}\n\t"                                                                 \
-        "vmul.f32 s16, s0, s9\n\t"  "vfma.f32 s16, s3, s10\n\t" "vfma.f32 s16, s6, s11\n\t"       \
-        "vmul.f32 s17, s1, s9\n\t"  "vfma.f32 s17, s4, s10\n\t" "vfma.f32 s17, s7, s11\n\t"       \
-        "vmul.f32 s18, s2, s9\n\t"  "vfma.f32 s18, s5, s10\n\t" "vfma.f32 s18, s8, s11\n\t"       \
-        "vmul.f32 s19, s0, s12\n\t" "vfma.f32 s19, s3, s13\n\t" "vfma.f32 s19, s6, s14\n\t"       \
-        "vmul.f32 s20, s1, s12\n\t" "vfma.f32 s20, s4, s13\n\t" "vfma.f32 s20, s7, s14\n\t"       \
-        "vmul.f32 s21, s2, s12\n\t" "vfma.f32 s21, s5, s13\n\t" "vfma.f32 s21, s8, s14\n\t"       \
-        "vstmia %[w], {s16-s21}"                                                                     \
+        COMANIP_FOLDED_GAUGE_PAIR("0") COMANIP_FOLDED_COLUMN("vmul.f32", "s6")                      \
+        COMANIP_FOLDED_NEXT_COLUMN("s7")                                                           \
+        COMANIP_FOLDED_GAUGE_PAIR("4") COMANIP_FOLDED_COLUMN("vfma.f32", "s6")                      \
+        COMANIP_FOLDED_NEXT_COLUMN("s7")                                                           \
+        COMANIP_FOLDED_GAUGE_PAIR("8") COMANIP_FOLDED_COLUMN("vfma.f32", "s6")                      \
+        COMANIP_FOLDED_NEXT_COLUMN("s7")                                                           \
+        COMANIP_FOLDED_NEXT_COLUMN("%[g0]") COMANIP_FOLDED_NEXT_COLUMN("%[g1]")                      \
+        COMANIP_FOLDED_NEXT_COLUMN("%[g2]")                                                        \
+        COMANIP_FOLDED_ROTATED("s8", "r00", "r01", "r02", "s0", "s1", "s2")                        \
+        COMANIP_FOLDED_ROTATED("s9", "r10", "r11", "r12", "s0", "s1", "s2")                        \
+        COMANIP_FOLDED_ROTATED("s10", "r20", "r21", "r22", "s0", "s1", "s2")                       \
+        COMANIP_FOLDED_ROTATED("s11", "r00", "r01", "r02", "s3", "s4", "s5")                       \
+        COMANIP_FOLDED_ROTATED("s12", "r10", "r11", "r12", "s3", "s4", "s5")                       \
+        COMANIP_FOLDED_ROTATED("s13", "r20", "r21", "r22", "s3", "s4", "s5")                       \
+        "vstmia %[w], {s8-s13}"                                                                      \
         : [g] "+r"(g), [s] "=&r"(SAT), [a] "=&r"(a), [b] "=&r"(b), [c] "=&r"(c), [t] "=&r"(t),      \
           "=m"(*reinterpret_cast<float(*)[6]>(OUT))                                                    \
-        : [n] "r"((COUNTS).data()), [gi] "r"(gravity_ins.data()), [R] "r"(R_ins.data()), [w] "r"(OUT), \
-          [pk] "i"(offsetof(FoldedSensor, first_ok_x2)), [bias] "i"(offsetof(FoldedSensor, bias_counts)), \
-          "m"(SENSOR), "m"(COUNTS), "m"(*reinterpret_cast<const float(*)[9]>(R_ins.data())),             \
-          "m"(*reinterpret_cast<const float(*)[3]>(gravity_ins.data()))                              \
+        : [n] "r"((COUNTS).data()), [w] "r"(OUT),                                                    \
+          [pk] "i"(static_cast<int>(offsetof(FoldedSensor, first_ok_x2)) -                             \
+                   static_cast<int>(offsetof(FoldedSensor, pair_stream))),                           \
+          [g0] "t"(gravity_ins(0)), [g1] "t"(gravity_ins(1)), [g2] "t"(gravity_ins(2)),              \
+          [r00] "t"(R_ins(0, 0)), [r01] "t"(R_ins(0, 1)), [r02] "t"(R_ins(0, 2)),                    \
+          [r10] "t"(R_ins(1, 0)), [r11] "t"(R_ins(1, 1)), [r12] "t"(R_ins(1, 2)),                    \
+          [r20] "t"(R_ins(2, 0)), [r21] "t"(R_ins(2, 1)), [r22] "t"(R_ins(2, 2)),                    \
+          "m"(SENSOR), "m"(COUNTS)                                                                    \
         : "cc", "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12",      \
-          "s13", "s14", "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24");               \
+          "s13", "s14", "s15");                                                                       \
   } while (false)
   FoldedPairSaturation sat;
   COMANIP_FOLDED_SENSOR(f1, n1, w1, sat.sensor1);
@@ -272,7 +296,9 @@ struct FoldedPairSaturation {
   return sat;
 }
 #undef COMANIP_FOLDED_SENSOR
-#undef COMANIP_FOLDED_ROW
+#undef COMANIP_FOLDED_ROTATED
+#undef COMANIP_FOLDED_NEXT_COLUMN
+#undef COMANIP_FOLDED_COLUMN
 #undef COMANIP_FOLDED_GAUGE_PAIR
 #else
 inline FoldedPairSaturation read_folded_pair(const FoldedSensor& f1, const GaugeCounts& n1, const FoldedSensor& f2,
