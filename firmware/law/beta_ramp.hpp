@@ -167,7 +167,7 @@ class BetaRamp {
     }
     const float d = e - eps_mean_[j];
     const float step = e - eps_previous_;
-    if (!(std::fabs(d) < 1e30f && std::fabs(step) < 1e30f)) return;  // non-finite: not noise
+    if (!(std::fabs(d) + std::fabs(step) < 1e30f)) return;  // non-finite (or absurd): not noise
     eps_mean_[j] += plan.mean_alpha * d;
     eps_var_[j] += plan.stats_alpha * (0.5f * step * step - eps_var_[j]);
   }

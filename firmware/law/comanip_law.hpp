@@ -34,6 +34,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
@@ -245,7 +246,11 @@ class ComanipLaw {
     // and a NaN or ±Inf makes it NaN or ±Inf; then x − x is +0 for a finite x and NaN otherwise:
     // one comparison for all joints.
     float nonfinite_probe = 0.0f;
-    bool limited = false, over_current = false;
+    bool limited = false;
+    // The over-current test as one sign test: limit − |i| is negative exactly where |i| > limit
+    // (|i| = limit gives +0, not over), and i is finite (a count times finite validated
+    // coefficients), so the sign bits OR-ed over the joints say whether any joint is over.
+    std::uint32_t current_excess_bits = 0;
 #pragma GCC unroll 6
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
@@ -276,11 +281,11 @@ class ComanipLaw {
       t.tau_d[j] = tau_d(i);
 
       const float amps = (static_cast<float>(s.motor_current_counts[j]) - jp.current_zero_counts) * jp.amps_per_count;
-      over_current = over_current || !(std::fabs(amps) <= jp.current_limit_A);
+      current_excess_bits |= std::bit_cast<std::uint32_t>(jp.current_limit_A - std::fabs(amps));
       t.current_A[j] = amps;
     }
     if (limited) status |= kTorqueLimited;
-    if (over_current) status |= kOverCurrent;
+    if ((current_excess_bits >> 31) != 0u) status |= kOverCurrent;
     if (!(nonfinite_probe - nonfinite_probe == 0.0f)) {
       status |= kNonFinite;
       out.duty.fill(0.0f);
