@@ -214,11 +214,12 @@ class ComanipLaw {
 
     // Step 4: τ_d = β G τ_s per joint, then the organ-force ceiling on the vector.
     JointVector tau_d;
+    const S beta = beta_S_;  // read once (the filters' stores could alias it)
 #pragma GCC unroll 6
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
       tau_d(i) = math::to_float(
-          channels_[j].desired(math::from_float<S>(tau_s(i)), beta_S_, c.joint[j].gains.alpha_G));
+          channels_[j].desired(math::from_float<S>(tau_s(i)), beta, c.joint[j].gains.alpha_G));
       t.tau_s[j] = tau_s(i);
       t.tau_e[j] = tau_e(i);
     }
