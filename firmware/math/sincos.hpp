@@ -24,12 +24,13 @@ struct SinCos {
   float s, c;
 };
 
-// sin(r + kπ/2) = a sin r + b cos r and cos(r + kπ/2) = c sin r + d cos r, {a, b, c, d} for
-// k mod 4 = 0..3. Each result is one exact product plus an exact zero: the quadrant's swap and
-// signs as one table load and two multiply(-add)s, where the selects took ≈14 instructions a pair
-// in IT blocks on the Cortex-M4F. (A zero result is +0 where the selects gave −0: sin(−0).)
-inline constexpr float kSinCosQuadrant[4][4] = {
-    {1.0f, 0.0f, 0.0f, 1.0f}, {0.0f, 1.0f, -1.0f, 0.0f}, {-1.0f, 0.0f, 0.0f, -1.0f}, {0.0f, -1.0f, 1.0f, 0.0f}};
+// sin(r + kπ/2) = a sin r + b cos r and cos(r + kπ/2) = a cos r − b sin r with
+// {a, b} = {cos kπ/2, sin kπ/2} for k mod 4 = 0..3. Each result is one exact product plus an
+// exact zero: the quadrant's swap and signs as two table loads and two multiply(-add)s, where the
+// selects took ≈14 instructions a pair in IT blocks on the Cortex-M4F. (A zero result is +0 where
+// the selects gave −0: sin(−0). The pair {a, b} replaced a row {a, b, −b, a} of four: the same
+// products, so the same bits, two loads fewer an angle.)
+inline constexpr float kSinCosQuadrant[4][2] = {{1.0f, 0.0f}, {0.0f, 1.0f}, {-1.0f, 0.0f}, {0.0f, -1.0f}};
 
 [[gnu::always_inline]] inline SinCos sincos(float x) {
   constexpr float kTwoOverPi = 0.636619772367581343076f;
@@ -53,7 +54,7 @@ inline constexpr float kSinCosQuadrant[4][4] = {
       1.0f - 0.5f * z + z * z * ((2.443315711809948e-5f * z - 1.388731625493765e-3f) * z + 4.166664568298827e-2f);
   // Quadrant: sin(r + kπ/2), cos(r + kπ/2) for k mod 4 = 0, 1, 2, 3.
   const float* q = kSinCosQuadrant[bits & 3u];
-  return {q[0] * sin_r + q[1] * cos_r, q[2] * sin_r + q[3] * cos_r};
+  return {q[0] * sin_r + q[1] * cos_r, q[0] * cos_r - q[1] * sin_r};
 }
 
 // sincos() of N angles at once, the same bits: the N evaluations interleaved so that the
@@ -86,7 +87,7 @@ template <std::size_t N>
     const float cos_r = 1.0f - 0.5f * zi +
                         zi * zi * ((2.443315711809948e-5f * zi - 1.388731625493765e-3f) * zi + 4.166664568298827e-2f);
     const float* q = kSinCosQuadrant[quadrant[i]];
-    out[i] = {q[0] * sin_r + q[1] * cos_r, q[2] * sin_r + q[3] * cos_r};
+    out[i] = {q[0] * sin_r + q[1] * cos_r, q[0] * cos_r - q[1] * sin_r};
   }
 }
 
