@@ -216,12 +216,12 @@ inline void folded_wrench(const float (&G)[6][9], const float (&x)[9], const Mat
 // values are nonzero where read_folded's `saturated` is true. On the Cortex-M4F one assembly block
 // a sensor (docs/target-benchmarks.md) that computes folded_wrench's sums by columns of G in
 // s0–s15 only, takes g_ins and R_ins in registers (no store and reload of them or of the pose
-// around it), centres each gauge pair just before its columns, loads the six counts as three words and converts
-// the low gauge of each with VCVT.F32.U16 (which reads the register's low 16 bits) and the high one
-// after a shift, and tests the rails two gauges at a time with USUB16/SEL: with d = n − first_ok
-// modulo 2^16, a gauge is saturated iff d ≥ ok_width, the 32-bit test of read_folded for a
-// validated sensor (2 rail_margin < full_scale ≤ 65535: a count below first_ok wraps to
-// d ≥ 65535 − rail_margin ≥ ok_width in 16 bits as in 32).
+// around it), centres each gauge pair just before its columns, loads the six counts as three
+// words and converts the low gauge of each with VCVT.F32.U16 (which reads the register's low 16
+// bits) and the high one after a shift, and tests the rails two gauges at a time with USUB16/SEL:
+// with d = n − first_ok modulo 2^16, a gauge is saturated iff d ≥ ok_width, the 32-bit test of
+// read_folded for a validated sensor (2 rail_margin < full_scale ≤ 65535: a count below first_ok
+// wraps to d ≥ 65535 − rail_margin ≥ ok_width in 16 bits as in 32).
 struct FoldedPairSaturation {
   std::uint32_t sensor1, sensor2;  // nonzero: a gauge of that sensor at a rail
 };
