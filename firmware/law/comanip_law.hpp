@@ -34,6 +34,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
@@ -143,6 +144,7 @@ class ComanipLaw {
     if (pending_.load(std::memory_order_acquire)) {
       active_.store(1u - active_.load(std::memory_order_relaxed), std::memory_order_relaxed);
       const Compiled& next = sets_[active_.load(std::memory_order_relaxed)];
+      in_force_ = &next;
       beta_ramp_.start(next.params.gains.beta, next.beta_ramp, !configured_);
       beta_S_ = math::from_float<S>(beta_ramp_.beta());
       configured_ = true;
@@ -158,7 +160,7 @@ class ComanipLaw {
       t.status = configured_ ? kNotReset : kNotConfigured;
       return;
     }
-    const Compiled& c = sets_[active_.load(std::memory_order_relaxed)];
+    const Compiled& c = *in_force_;
     std::uint32_t status = 0;
 
     // Time since the previous sample, from the tick (wraps safely as unsigned arithmetic); its
@@ -212,11 +214,12 @@ class ComanipLaw {
 
     // Step 4: τ_d = β G τ_s per joint, then the organ-force ceiling on the vector.
     JointVector tau_d;
+    const S beta = beta_S_;  // read once (the filters' stores could alias it)
 #pragma GCC unroll 6
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
       tau_d(i) = math::to_float(
-          channels_[j].desired(math::from_float<S>(tau_s(i)), beta_S_, c.joint[j].gains.alpha_G));
+          channels_[j].desired(math::from_float<S>(tau_s(i)), beta, c.joint[j].gains.alpha_G));
       t.tau_s[j] = tau_s(i);
       t.tau_e[j] = tau_e(i);
     }
@@ -239,9 +242,16 @@ class ComanipLaw {
     const float bus_for_range = undervoltage ? 0.0f : bus_V;
     const float duty_limit = c.duty_limit;
     const float range_V = duty_limit * bus_for_range;  // the winding voltage |duty| ≤ duty_limit allows
-    // x − x is +0 for every finite x and NaN for ±Inf and NaN: one comparison for all joints.
+    // Every duty and command, summed: |d| ≤ duty_limit and |τ| is within the joint's limits or
+    // NaN (the range tests pass NaN, clamp anything else), so the sum of finite ones is finite,
+    // and a NaN or ±Inf makes it NaN or ±Inf; then x − x is +0 for a finite x and NaN otherwise:
+    // one comparison for all joints.
     float nonfinite_probe = 0.0f;
-    bool limited = false, over_current = false;
+    bool limited = false;
+    // The over-current test as one sign test: limit − |i| is negative exactly where |i| > limit
+    // (|i| = limit gives +0, not over), and i is finite (a count times finite validated
+    // coefficients), so the sign bits OR-ed over the joints say whether any joint is over.
+    std::uint32_t current_excess_bits = 0;
 #pragma GCC unroll 6
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
       const auto i = static_cast<Eigen::Index>(j);
@@ -264,7 +274,7 @@ class ComanipLaw {
       limited = limited || cmd.limited;
       float d = undervoltage ? 0.0f : control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V);
       d = math::clamp_abs(d, duty_limit);  // NaN passes, caught below
-      nonfinite_probe += (d - d) + (tau - tau);
+      nonfinite_probe += d + tau;
       out.duty[j] = d;
       t.duty[j] = d;
       t.tau[j] = tau;
@@ -272,12 +282,12 @@ class ComanipLaw {
       t.tau_d[j] = tau_d(i);
 
       const float amps = (static_cast<float>(s.motor_current_counts[j]) - jp.current_zero_counts) * jp.amps_per_count;
-      over_current = over_current || !(std::fabs(amps) <= jp.current_limit_A);
+      current_excess_bits |= std::bit_cast<std::uint32_t>(jp.current_limit_A - std::fabs(amps));
       t.current_A[j] = amps;
     }
     if (limited) status |= kTorqueLimited;
-    if (over_current) status |= kOverCurrent;
-    if (!(nonfinite_probe == 0.0f)) {
+    if ((current_excess_bits >> 31) != 0u) status |= kOverCurrent;
+    if (!(nonfinite_probe - nonfinite_probe == 0.0f)) {
       status |= kNonFinite;
       out.duty.fill(0.0f);
       t.duty.fill(0.0f);
@@ -335,6 +345,10 @@ class ComanipLaw {
 
   std::array<Compiled, 2> sets_{};
   std::atomic<std::uint32_t> active_{0};
+  // &sets_[active_], the step's own copy: one load where GCC otherwise re-forms this + active_ ×
+  // sizeof(Compiled) (four instructions) after each register spill. (The law is neither copied
+  // nor moved: its atomics forbid both, so the pointer stays into this object.)
+  const Compiled* in_force_ = &sets_[0];
   std::atomic<bool> pending_{false};
   bool staged_ = false;
   bool configured_ = false;
