@@ -33,6 +33,23 @@ class FtSensorDevice {
     Eigen::Matrix<double, 6, 1> w;
     w << R.transpose() * external_r.head<3>() + weight,
         R.transpose() * external_r.tail<3>() + p_.carried_com_m.cross(weight);
+    return counts_of_wrench(w, noise);
+  }
+  // The same for a pure force at O_i (what the plant applies: the organ's and the hand's forces
+  // act at O1 and O2, without moments). The moment's rotation, Rᵀ 0, is left out: it adds exact
+  // zeros, so the counts are those of counts() above bit for bit.
+  sensing::GaugeCounts counts_of_force(const Eigen::Vector3d& force_r, const Eigen::Matrix3d& R,
+                                       const Eigen::Vector3d& gravity_r, GaussianNoise& noise) const {
+    const Eigen::Vector3d weight = p_.carried_mass_kg * (R.transpose() * gravity_r);
+    Eigen::Matrix<double, 6, 1> w;
+    w << R.transpose() * force_r + weight, p_.carried_com_m.cross(weight);
+    return counts_of_wrench(w, noise);
+  }
+  const FtSensorDeviceParams& params() const { return p_; }
+
+ private:
+  // The wrench in the sensor frame (its weight included) → gauge volts → noise → counts.
+  sensing::GaugeCounts counts_of_wrench(const Eigen::Matrix<double, 6, 1>& w, GaussianNoise& noise) const {
     Eigen::Matrix<double, 6, 1> volts = volts_of_wrench_ * w + p_.offset_V;
     if (p_.noise_V_rms > 0.0) {
       double n[6];
@@ -44,9 +61,7 @@ class FtSensorDevice {
     for (int k = 0; k < 6; ++k) out[static_cast<std::size_t>(k)] = adc_counts(volts(k) * counts_per_volt_, p_.full_scale_counts);
     return out;
   }
-  const FtSensorDeviceParams& params() const { return p_; }
 
- private:
   FtSensorDeviceParams p_;
   Eigen::Matrix<double, 6, 6> volts_of_wrench_;
   double counts_per_volt_;

@@ -17,6 +17,14 @@
 
 namespace comanip::sim {
 
+// |v| > limit, the same answer as v.norm() > limit bit for bit, without the square root when
+// |v|² is clearly below limit² (the common case: the tissue holds). The margin covers the
+// roundings of both squares and of the square root: below it the rounded norm is below limit.
+inline bool norm_exceeds(const Eigen::Vector3d& v, double limit) {
+  if (v.squaredNorm() < (limit * limit) * (1.0 - 1e-14)) return false;
+  return v.norm() > limit;
+}
+
 enum class ContactLaw { kKelvinVoigt, kHuntCrossley };
 
 struct OrganParams {
@@ -60,7 +68,7 @@ inline OrganContact organ_contact(const OrganParams& p, const Eigen::Vector3d& t
     const Eigen::Vector3d d = tip_m - *anchor_m;
     Eigen::Vector3d spring = -p.tangential_stiffness * (d - d.dot(n) * n);
     const double limit = p.friction_coefficient * f;
-    if (spring.norm() > limit) spring *= limit / spring.norm();
+    if (norm_exceeds(spring, limit)) spring *= limit / spring.norm();
     f_t += spring;
   }
   c.force_on_instrument_N = f * n + f_t;
@@ -95,7 +103,7 @@ class Organ {
     Eigen::Vector3d d = tip_m - anchor_;
     d -= d.dot(n) * n;
     const double max_stretch = p_.friction_coefficient * f_n / p_.tangential_stiffness;
-    if (d.norm() > max_stretch) anchor_ += d * (1.0 - max_stretch / d.norm());  // slip
+    if (norm_exceeds(d, max_stretch)) anchor_ += d * (1.0 - max_stretch / d.norm());  // slip
   }
   OrganParams& params() { return p_; }
   const OrganParams& params() const { return p_; }

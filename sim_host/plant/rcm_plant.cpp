@@ -7,14 +7,6 @@
 
 namespace comanip::sim {
 
-namespace {
-Eigen::Matrix<double, 6, 1> pure_force(const Eigen::Vector3d& f) {
-  Eigen::Matrix<double, 6, 1> w;
-  w << f, Eigen::Vector3d::Zero();
-  return w;
-}
-}  // namespace
-
 RcmPlant::RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0)
     : p_(p), chain_(rcm_chain(p.arm)), sensor1_(p.sensor1), sensor2_(p.sensor2), organ_(p.organ), q_(q0), qd_(Eigen::Vector4d::Zero()),
       rng_(p.seed), t_(p.start_time_s) {
@@ -45,9 +37,10 @@ void RcmPlant::update_kinematics() {
 
 const RcmPlant::Forces& RcmPlant::forces() const {
   if (forces_valid_) return forces_;
-  const Eigen::Vector3d v1 = kin_.Jv1 * qd_, v2 = kin_.Jv2 * qd_;
-  forces_.organ = organ_.contact(kin_.tip, v1);
-  forces_.hand_N = hand_on() ? hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), kin_.handle, v2)
+  forces_.v1 = kin_.Jv1 * qd_;
+  forces_.v2 = kin_.Jv2 * qd_;
+  forces_.organ = organ_.contact(kin_.tip, forces_.v1);
+  forces_.hand_N = hand_on() ? hand_force(p_.surgeon, hand_target(p_.surgeon, handle_start_, t_), kin_.handle, forces_.v2)
                              : Eigen::Vector3d::Zero();
   forces_valid_ = true;
   return forces_;
@@ -101,8 +94,8 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
 
   energy_.electrical_in += V.dot(current_A_) * dt;
   energy_.drive_work += tau_drive.dot(qd_) * dt;
-  energy_.organ_work += F.organ.force_on_instrument_N.dot(K.Jv1 * qd_) * dt;
-  energy_.surgeon_work += F.hand_N.dot(J2v * qd_) * dt;
+  energy_.organ_work += F.organ.force_on_instrument_N.dot(F.v1) * dt;
+  energy_.surgeon_work += F.hand_N.dot(F.v2) * dt;
 
   // Semi-implicit (symplectic) Euler: velocity first, then position with the new velocity.
   qd_ += dt * qdd;
@@ -150,10 +143,18 @@ law::RawSample<4> RcmPlant::sample(std::uint32_t tick) {
   s.tick = tick;
   // The forces truth() reports, without its joint torques (not needed here).
   const Forces& F = forces();
+  if (!sensor_mounts_known_) {
+    sensor1_mount_identity_ = p_.arm.sensor1_in_instrument.isIdentity(0.0);
+    sensor2_mount_identity_ = p_.arm.sensor2_in_instrument.isIdentity(0.0);
+    sensor_mounts_known_ = true;
+  }
   const Eigen::Matrix3d& R_ins = kin_.frames.R[3];
-  const Eigen::Matrix3d R1 = R_ins * p_.arm.sensor1_in_instrument, R2 = R_ins * p_.arm.sensor2_in_instrument;
-  s.sensor1_counts = sensor1_.counts(pure_force(F.organ.force_on_instrument_N), R1, p_.arm.gravity_mps2, rng_);
-  s.sensor2_counts = sensor2_.counts(pure_force(surgeon_force_N(F)), R2, p_.arm.gravity_mps2, rng_);
+  Eigen::Matrix3d R1, R2;
+  const Eigen::Matrix3d& R1_ref = sensor1_mount_identity_ ? R_ins : (R1 = R_ins * p_.arm.sensor1_in_instrument);
+  const Eigen::Matrix3d& R2_ref = sensor2_mount_identity_ ? R_ins : (R2 = R_ins * p_.arm.sensor2_in_instrument);
+  // Pure forces (no moments at O1 and O2).
+  s.sensor1_counts = sensor1_.counts_of_force(F.organ.force_on_instrument_N, R1_ref, p_.arm.gravity_mps2, rng_);
+  s.sensor2_counts = sensor2_.counts_of_force(surgeon_force_N(F), R2_ref, p_.arm.gravity_mps2, rng_);
   for (std::size_t j = 0; j < 4; ++j) {
     const auto& d = p_.drives[j];
     const auto i = static_cast<Eigen::Index>(j);

@@ -86,6 +86,7 @@ class RcmPlant {
   const RcmPlantParams& params() const { return p_; }
   RcmPlantParams& params() {
     forces_valid_ = false;
+    sensor_mounts_known_ = false;
     return p_;
   }
   Organ& organ() {
@@ -104,6 +105,9 @@ class RcmPlant {
   struct Forces {
     OrganContact organ;
     Eigen::Vector3d hand_N;
+    // The tip's and the handle's velocities the forces were evaluated at (J_v q̇): the step's
+    // power bookkeeping needs the same products, taken from here instead of computed again.
+    Eigen::Vector3d v1, v2;
   };
   void update_kinematics();
   bool hand_on() const { return t_ >= p_.surgeon.grasp_time_s; }
@@ -140,6 +144,11 @@ class RcmPlant {
   // per run instead of per step).
   std::array<double, 4> current_decay_{};
   double decay_dt_s_ = -1.0;
+  // Whether the sensors' mounting rotations in the instrument's frame are the identity (the
+  // default): R_ins · 1 is R_ins exactly, so the sample skips the product. Found at the first
+  // sample and again after params() has handed out a mutable reference.
+  bool sensor1_mount_identity_ = false, sensor2_mount_identity_ = false;
+  bool sensor_mounts_known_ = false;
 };
 
 }  // namespace comanip::sim

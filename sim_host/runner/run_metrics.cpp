@@ -3,6 +3,7 @@
 #include "sim_host/runner/band_rms.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace comanip::sim {
@@ -97,16 +98,21 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
   r.steps = static_cast<long>(eps_.size());
   r.status_seen = status_;
 
-  // Whole run, every step.
-  for (std::size_t j = 0; j < 4; ++j) {
-    double sq = 0.0, peak = 0.0;
+  // Whole run, every step: one pass over the steps for the four joints (the buffer is a few MB;
+  // a pass per joint read it four times), each joint's sum in step order as before.
+  {
+    std::array<double, 4> sq{}, peak{};
     for (const auto& e : eps_) {
-      const double v = static_cast<double>(e[j]);
-      sq += v * v;
-      peak = std::max(peak, std::fabs(v));
+      for (std::size_t j = 0; j < 4; ++j) {
+        const double v = static_cast<double>(e[j]);
+        sq[j] += v * v;
+        peak[j] = std::max(peak[j], std::fabs(v));
+      }
     }
-    r.eps_rms[j] = eps_.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(eps_.size()));
-    r.eps_peak[j] = peak;
+    for (std::size_t j = 0; j < 4; ++j) {
+      r.eps_rms[j] = eps_.empty() ? 0.0 : std::sqrt(sq[j] / static_cast<double>(eps_.size()));
+      r.eps_peak[j] = peak[j];
+    }
   }
 
   std::vector<double> sample_t;
@@ -166,24 +172,15 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
     const auto [a, b] = step_span(ch.t_s, ph.end_s);
     const auto [wa, wb] = step_span(w0, ph.end_s);
     const auto [sa, sb] = span(sample_t, w0, ph.end_s);
+    // First what needs only the steady window (the band), then one pass over the steps after
+    // the change for the four joints: the peak, the 20 ms moving average's peak and the last step
+    // outside the band (a pass per joint and quantity read the same steps twelve times).
+    std::array<double, 4> mean{};
+    std::array<bool, 4> drifting{};
     for (std::size_t j = 0; j < 4; ++j) {
-      const double mean = ph.joint[j].eps_mean;
-      double peak = 0.0;
-      for (std::size_t k = a; k < b; ++k) peak = std::max(peak, std::fabs(static_cast<double>(eps_[k][j]) - mean));
-      ch.peak_eps[j] = peak;
-      // The transient: ε_τ − mean through a 20 ms moving average (a window of whole steps).
-      const auto window = static_cast<std::size_t>(std::max(1L, std::lround(0.02 * r.control_rate_Hz)));
-      double sum = 0.0, transient = 0.0;
-      for (std::size_t k = a; k < b; ++k) {
-        sum += static_cast<double>(eps_[k][j]) - mean;
-        if (k >= a + window) sum -= static_cast<double>(eps_[k - window][j]) - mean;
-        if (k + 1 >= a + window) transient = std::max(transient, std::fabs(sum) / static_cast<double>(window));
-      }
-      ch.peak_eps_transient[j] = transient;
-      const double rms_before = r.phases[c].joint[j].eps_rms;
-      ch.transient_over_rms[j] = rms_before > 0.0 ? transient / rms_before : 0.0;
+      mean[j] = ph.joint[j].eps_mean;
       double envelope = 0.0;
-      for (std::size_t k = wa; k < wb; ++k) envelope = std::max(envelope, std::fabs(static_cast<double>(eps_[k][j]) - mean));
+      for (std::size_t k = wa; k < wb; ++k) envelope = std::max(envelope, std::fabs(static_cast<double>(eps_[k][j]) - mean[j]));
       double tau_d = 0.0;
       for (std::size_t k = sa; k < sb; ++k) tau_d += samples_[k].tau_d(static_cast<Eigen::Index>(j));
       if (sb > sa) tau_d /= static_cast<double>(sb - sa);
@@ -193,13 +190,30 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
       double m1 = 0.0, m2 = 0.0;
       for (std::size_t k = wa; k < mid; ++k) m1 += static_cast<double>(eps_[k][j]);
       for (std::size_t k = mid; k < wb; ++k) m2 += static_cast<double>(eps_[k][j]);
-      const bool drifting = mid > wa && wb > mid &&
-                            std::fabs(m2 / static_cast<double>(wb - mid) - m1 / static_cast<double>(mid - wa)) > 0.5 * ch.band[j];
-      double last_out = settle_from;
-      for (std::size_t k = a; k < b; ++k)
-        if (step_time(k) >= settle_from && std::fabs(static_cast<double>(eps_[k][j]) - mean) > ch.band[j])
-          last_out = step_time(k);
-      ch.settling_s[j] = drifting ? -1.0 : last_out - settle_from;
+      drifting[j] = mid > wa && wb > mid &&
+                    std::fabs(m2 / static_cast<double>(wb - mid) - m1 / static_cast<double>(mid - wa)) > 0.5 * ch.band[j];
+    }
+    // The transient: ε_τ − mean through a 20 ms moving average (a window of whole steps).
+    const auto window = static_cast<std::size_t>(std::max(1L, std::lround(0.02 * r.control_rate_Hz)));
+    std::array<double, 4> peak{}, sum{}, transient{}, last_out{};
+    last_out.fill(settle_from);
+    for (std::size_t k = a; k < b; ++k) {
+      const bool settling = step_time(k) >= settle_from;
+      for (std::size_t j = 0; j < 4; ++j) {
+        const double d = static_cast<double>(eps_[k][j]) - mean[j];
+        peak[j] = std::max(peak[j], std::fabs(d));
+        sum[j] += d;
+        if (k >= a + window) sum[j] -= static_cast<double>(eps_[k - window][j]) - mean[j];
+        if (k + 1 >= a + window) transient[j] = std::max(transient[j], std::fabs(sum[j]) / static_cast<double>(window));
+        if (settling && std::fabs(d) > ch.band[j]) last_out[j] = step_time(k);
+      }
+    }
+    for (std::size_t j = 0; j < 4; ++j) {
+      ch.peak_eps[j] = peak[j];
+      ch.peak_eps_transient[j] = transient[j];
+      const double rms_before = r.phases[c].joint[j].eps_rms;
+      ch.transient_over_rms[j] = rms_before > 0.0 ? transient[j] / rms_before : 0.0;
+      ch.settling_s[j] = drifting[j] ? -1.0 : last_out[j] - settle_from;
     }
     r.changes.push_back(ch);
   }
@@ -230,10 +244,11 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
     if (r.stability.qd_rms_last[j] > kRestSpeed)
       r.stability.growth = std::max(r.stability.growth,
                                     r.stability.qd_rms_last[j] / std::max(r.stability.qd_rms_prev[j], kRestSpeed));
-    double peak = 0.0;
-    for (std::size_t k = ela; k < elb; ++k) peak = std::max(peak, std::fabs(static_cast<double>(eps_[k][j])));
-    r.stability.eps_peak_last[j] = peak;
   }
+  // The last quarter's peak ε_τ, one pass for the four joints.
+  for (std::size_t k = ela; k < elb; ++k)
+    for (std::size_t j = 0; j < 4; ++j)
+      r.stability.eps_peak_last[j] = std::max(r.stability.eps_peak_last[j], std::fabs(static_cast<double>(eps_[k][j])));
   r.stability.non_finite = non_finite_;
 
   const SurgeonParams& h = s_.plant.surgeon;
