@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "sim_host/plant/fast_tanh.hpp"
+
 namespace comanip::sim {
 
 struct JointDriveParams {
@@ -54,7 +56,8 @@ inline double advance_current(const JointDriveParams& p, double current_A, doubl
 // The torque the drive puts on the joint (N·m or N): through the gear, less friction.
 inline double joint_drive_torque(const JointDriveParams& p, double current_A, double qd) {
   const double motor = p.gear_ratio * p.torque_constant_NmA * current_A * p.gear_efficiency;
-  const double friction = p.viscous_friction * qd + p.coulomb_friction * std::tanh(qd / p.coulomb_speed);
+  // tanh to within 4.5e-16 (sim_host/plant/fast_tanh.hpp), without libm's two calls.
+  const double friction = p.viscous_friction * qd + p.coulomb_friction * fast_tanh(qd / p.coulomb_speed);
   return motor - friction;
 }
 

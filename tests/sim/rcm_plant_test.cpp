@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "firmware/sensing/ft_sensor.hpp"
 #include "sim_host/plant/adc.hpp"
+#include "sim_host/plant/fast_tanh.hpp"
 #include "sim_host/plant/rcm_plant.hpp"
 
 using namespace comanip::sim;
@@ -39,6 +41,27 @@ TEST(JointDrive, TorqueThroughTheGearLessFriction) {
   EXPECT_NEAR(joint_drive_torque(d, 0.5, 1.0), 1.0 - 0.02 - 0.05, 1e-9);
   EXPECT_NEAR(joint_drive_torque(d, 0.0, 0.0), 0.0, 1e-12);
   EXPECT_NEAR(reflected_inertia(d), 0.01, 1e-15);
+}
+
+// The friction's tanh (sim_host/plant/fast_tanh.hpp) against libm's: to a few units in the last
+// place over the whole range, exactly odd, exactly ±1 where tanh rounds to 1, and tiny
+// arguments keep their relative accuracy (tanh x ≈ x).
+TEST(JointDrive, FastTanhIsTanh) {
+  double worst_abs = 0.0, worst_rel = 0.0;
+  for (double x = -25.0; x <= 25.0; x += 1.0e-4 * std::sqrt(2.0)) {
+    const double f = fast_tanh(x), ref = std::tanh(x);
+    worst_abs = std::max(worst_abs, std::fabs(f - ref));
+    if (ref != 0.0) worst_rel = std::max(worst_rel, std::fabs(f - ref) / std::fabs(ref));
+    EXPECT_EQ(fast_tanh(-x), -f);
+  }
+  EXPECT_LT(worst_abs, 5e-16);
+  EXPECT_LT(worst_rel, 1e-15);
+  for (double x = 1e-300; x < 1e-2; x *= 1.7) EXPECT_NEAR(fast_tanh(x) / std::tanh(x), 1.0, 1e-15) << x;
+  EXPECT_EQ(fast_tanh(0.0), 0.0);
+  EXPECT_EQ(fast_tanh(19.5), 1.0);
+  EXPECT_EQ(fast_tanh(1e300), 1.0);
+  EXPECT_EQ(fast_tanh(-std::numeric_limits<double>::infinity()), -1.0);
+  EXPECT_TRUE(std::isnan(fast_tanh(std::nan(""))));
 }
 
 TEST(JointDrive, EncoderCountsAndWraps) {
