@@ -67,6 +67,12 @@ class SerialChain {
       diagonal_inertia_[i] = I(0, 1) == 0.0 && I(0, 2) == 0.0 && I(1, 2) == 0.0 && I(1, 0) == 0.0 && I(2, 0) == 0.0 &&
                              I(2, 1) == 0.0;
       has_com_[i] = !b.com_m.isZero(0.0);
+      // A diagonal inertia symmetric about the body's z axis (I_xx = I_yy: a cylinder, a rod,
+      // the RCM arm's roll and insertion bodies, the massless yaw body's I_zz alone).
+      axisymmetric_inertia_[i] = diagonal_inertia_[i] && I(0, 0) == I(1, 1);
+      com_axis_[i] = -1;
+      for (int c = 0; c < 3; ++c)
+        if (b.com_m((c + 1) % 3) == 0.0 && b.com_m((c + 2) % 3) == 0.0) com_axis_[i] = c;
       // Body i's origin is body i−1's (the world origin for i = 0) when the joint is revolute
       // without an offset; a prismatic joint moves it.
       same_origin_[i] = j.type == JointType::kRevolute && !has_offset_[i];
@@ -100,8 +106,30 @@ class SerialChain {
       f.origin[u] = o;
       f.axis[u] = z;
       const ChainBody& b = bodies_[u];
-      f.com_offset[u] = has_com_[u] ? Vec3(R * b.com_m) : Vec3::Zero();
-      if (diagonal_inertia_[u]) {
+      // R c for a COM on a coordinate axis is that column of R scaled: the same products as the
+      // full R c but for the exact zeros.
+      if (!has_com_[u]) {
+        f.com_offset[u] = Vec3::Zero();
+      } else if (com_axis_[u] >= 0) {
+        f.com_offset[u] = R.col(com_axis_[u]) * b.com_m(com_axis_[u]);
+      } else {
+        f.com_offset[u] = R * b.com_m;
+      }
+      if (axisymmetric_inertia_[u]) {
+        // R diag(a, a, c) Rᵀ = a R Rᵀ + (c − a) e eᵀ = a 1 + (c − a) e eᵀ with e = R e_z (R is a
+        // rotation): 9 products instead of 36. Equal to the product below to rounding (R's
+        // columns are orthonormal to ~1e-16: the tests compare to 1e-15).
+        const double a = b.inertia_kgm2(0, 0), dc = b.inertia_kgm2(2, 2) - a;
+        const Vec3 ez = R.col(2);
+        const Vec3 dz = dc * ez;
+        Mat3& I = f.inertia_world[u];
+        for (int r = 0; r < 3; ++r) {
+          for (int c = r; c < 3; ++c) {
+            I(r, c) = dz(r) * ez(c) + (r == c ? a : 0.0);
+            I(c, r) = I(r, c);
+          }
+        }
+      } else if (diagonal_inertia_[u]) {
         // R diag(d) Rᵀ = (R diag(d)) Rᵀ: the columns of R scaled, then the upper triangle of the
         // product, mirrored (27 products instead of 54).
         const Vec3& d = b.inertia_kgm2.diagonal();
@@ -366,6 +394,8 @@ class SerialChain {
   std::array<int, kN> coordinate_axis_{};    // 0, 1, 2 for x, y, z; −1 for any other axis
   std::array<bool, kN> diagonal_inertia_{};  // the body's inertia is diagonal in its frame
   std::array<bool, kN> has_com_{};           // the body's COM is off its origin
+  std::array<bool, kN> axisymmetric_inertia_{};  // diagonal with I_xx = I_yy
+  std::array<int, kN> com_axis_{};           // the COM on this coordinate axis of the body; −1: not
   std::array<bool, kN> same_origin_{};       // body i's origin is always body i−1's (world's for 0)
   std::array<bool, kN> origin_at_base_{};    // body i's origin is always the world origin
 };
