@@ -370,17 +370,8 @@ class RcmArm4 {
   }
 
   // sin and cos: math::sincos in float (one reduction, inline), the library's in double.
-  struct TrigPair {
-    S s, c;
-  };
-  static TrigPair trig(S x) {
-    if constexpr (std::is_same_v<S, float>) {
-      const math::SinCos t = math::sincos(x);
-      return {t.s, t.c};
-    } else {
-      return {std::sin(x), std::cos(x)};
-    }
-  }
+  using TrigPair = math::SinCosOf<S>;
+  static TrigPair trig(S x) { return math::sincos_of(x); }
 
   // The q-independent factors of feedforward_torque(), computed once per parameter set.
   struct StepConstants {

@@ -16,7 +16,9 @@
 // range the parameters allow, plus the pitch tilt). NaN or ±Inf give NaN (as sinf/cosf do).
 #include <cstddef>
 #include <cstdint>
+#include <cmath>
 #include <cstring>
+#include <type_traits>
 
 namespace comanip::math {
 
@@ -55,6 +57,23 @@ inline constexpr float kSinCosQuadrant[4][2] = {{1.0f, 0.0f}, {0.0f, 1.0f}, {-1.
   // Quadrant: sin(r + kπ/2), cos(r + kπ/2) for k mod 4 = 0, 1, 2, 3.
   const float* q = kSinCosQuadrant[bits & 3u];
   return {q[0] * sin_r + q[1] * cos_r, q[0] * cos_r - q[1] * sin_r};
+}
+
+// sin and cos in the scalar of the code that asks: sincos() in float (the board's code, which
+// then links no sinf/cosf and their ≈4 KB of argument reduction), the library's in double (the
+// host's references and tools).
+template <class S>
+struct SinCosOf {
+  S s, c;
+};
+template <class S>
+[[gnu::always_inline]] inline SinCosOf<S> sincos_of(S x) {
+  if constexpr (std::is_same_v<S, float>) {
+    const SinCos t = sincos(x);
+    return {t.s, t.c};
+  } else {
+    return {std::sin(x), std::cos(x)};
+  }
 }
 
 // sincos() of N angles at once, the same bits: the N evaluations interleaved so that the

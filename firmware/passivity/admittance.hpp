@@ -25,7 +25,6 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <complex>
-#include <type_traits>
 
 #include "firmware/math/sincos.hpp"
 #include "firmware/passivity/hermitian.hpp"
@@ -223,18 +222,12 @@ struct SampledScalars {
   std::complex<S> integrator;  // T/(1 − z⁻¹)
 };
 
-// e^{−jx}. In float (the board's gate) through math::sincos, the control step's own sin/cos
-// (|error| ≤ 2.5e-7 for the |x| ≤ 100 of any grid here, ωT ≤ 1e5 rad/s × the period): newlib's
-// sinf/cosf would bring their Payne–Hanek reduction for huge arguments, ≈4 KB of flash the board
-// otherwise no longer links.
+// e^{−jx}, through math::sincos_of: in float (the board's gate) the control step's own sin/cos
+// (|error| ≤ 2.5e-7 for the |x| ≤ 100 of any grid here, ωT ≤ 1e5 rad/s × the period).
 template <class S>
 std::complex<S> unit_phasor_conj(S x) {
-  if constexpr (std::is_same_v<S, float>) {
-    const math::SinCos t = math::sincos(x);
-    return {t.c, -t.s};
-  } else {
-    return {std::cos(x), -std::sin(x)};
-  }
+  const math::SinCosOf<S> t = math::sincos_of(x);
+  return {t.c, -t.s};
 }
 
 template <int n, class S>
