@@ -96,7 +96,9 @@ set(stamp_text "flash ${flash}\nram ${ram}\n")
 
 # ---- Worst-case stack depth (optional) -----------------------------------------------------------
 # With -DCALLGRAPH_DIRS="<dir>;..." (object directories compiled with -fstack-usage
-# -fcallgraph-info=su, which writes one .ci call graph per object), -DSTACK_BUDGET=<bytes> and
+# -fcallgraph-info=su, which writes one .ci call graph per object) and/or -DCALLGRAPH_FILES=
+# "<file.ci>;..." (a link-time optimised link with those flags writes the graph of the code it
+# generates as <image>.ltrans<N>.ltrans.ci), -DSTACK_BUDGET=<bytes> and
 # -DSTACK_CHAINS="name=root[+root...];...": the deepest call chain from each root, summed over the
 # roots of a chain (a chain is what can be on the stack at once: the main loop's deepest point,
 # plus an exception frame and the interrupt that preempts it), printed and checked against the
@@ -105,7 +107,7 @@ set(stamp_text "flash ${flash}\nram ${ram}\n")
 # the report; recursion or a dynamic frame fails the check, since no bound follows.
 #   -DEXCEPTION_FRAME=<bytes>: added per preempting root (default 104: the Cortex-M4F frame with
 #   the FPU's registers, 26 words, plus alignment).
-if(DEFINED CALLGRAPH_DIRS)
+if(DEFINED CALLGRAPH_DIRS OR DEFINED CALLGRAPH_FILES)
   foreach(var STACK_BUDGET STACK_CHAINS)
     if(NOT DEFINED ${var})
       message(FATAL_ERROR "check_size.cmake: ${var} is not set (needed with CALLGRAPH_DIRS)")
@@ -123,6 +125,12 @@ if(DEFINED CALLGRAPH_DIRS)
     file(GLOB_RECURSE found "${dir}/*.ci")
     list(APPEND ci_files ${found})
   endforeach()
+  foreach(ci IN LISTS CALLGRAPH_FILES)
+    if(NOT EXISTS "${ci}")
+      message(FATAL_ERROR "call graph ${ci} is missing (linked with -flto -fcallgraph-info=su?)")
+    endif()
+    list(APPEND ci_files "${ci}")
+  endforeach()
   if(NOT ci_files)
     message(FATAL_ERROR "no .ci call graphs under ${CALLGRAPH_DIRS} (compiled with -fcallgraph-info=su?)")
   endif()
@@ -132,9 +140,14 @@ if(DEFINED CALLGRAPH_DIRS)
   # public: TU-local functions, but also template instances and inline functions (COMDAT). Those
   # are one function program-wide, so a C++ name other than an anonymous namespace's loses the
   # prefix, and a call from another file finds its frame.
+  # A link-time optimised link's graph prefixes every title with its partition's object
+  # (/tmp/ccXXXXXX.ltrans0.o:); one partition is the whole image, where LTO has already renamed
+  # the TU-local functions apart (.lto_priv.N), so the prefix goes.
   macro(callgraph_id title out)
     set(_t "${title}")
-    if(NOT _t MATCHES "_GLOBAL__N_")
+    if(_t MATCHES "^[^:]*\\.ltrans[0-9]+\\.o:(.+)$")
+      set(_t "${CMAKE_MATCH_1}")
+    elseif(NOT _t MATCHES "_GLOBAL__N_")
       if(_t MATCHES "^.+:(_Z.*)$")
         set(_t "${CMAKE_MATCH_1}")
       endif()

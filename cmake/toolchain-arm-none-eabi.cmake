@@ -24,7 +24,11 @@ set(CMAKE_ASM_FLAGS_INIT "${COMANIP_MCU_FLAGS}")
 # image none, so that malloc/printf/exit fail to link; a semihosted test runner on QEMU
 # --specs=rdimon.specs). libnosys is left out on purpose: it would link every such call to a
 # silent failure, and its _sbrk grows a heap without bound into the stack.
-set(CMAKE_EXE_LINKER_FLAGS_INIT "--specs=nano.specs -Wl,--gc-sections")
+# -fno-lto: an image links the objects' regular code even when they also carry link-time IR (the
+# board's libraries are built with -ffat-lto-objects, board/joint_ctrl_f405/CMakeLists.txt); only
+# an image that asks for -flto at its link (the board's) is link-time optimised. The emulated
+# images and the target tests so run the very code their objects were compiled to.
+set(CMAKE_EXE_LINKER_FLAGS_INIT "--specs=nano.specs -Wl,--gc-sections -fno-lto")
 
 # Control code runs at -O2 (at -Os Eigen's loops stay out of line: ~3.5x the instructions).
 # Set as the cache entries themselves: CMake appends its own "-O3 -DNDEBUG" to a *_RELEASE_INIT,

@@ -2,6 +2,8 @@
 # registers; hardware reaches it through the raw sample of law/law_io.hpp.
 add_library(comanip_firmware STATIC
   law/rcm_law.cpp
+  law/rcm_law_config.cpp
+  law/rcm_law_fixed.cpp
   app/joint_controller.cpp
   app/joint_controller_main_loop.cpp
   app/persistent_faults.cpp

@@ -60,25 +60,47 @@ target_compile_options(${image}_objects PRIVATE -O2)
 # in the control interrupt is a few dozen instructions): 64 KB of flash do not hold the image with
 # the node at -O2 (README.md, "Budgets"). A source property of comanip_firmware's directory, set
 # here because it is this image's budget; it applies to the cross build only (the host build has
-# no board/ folder). Later options win over the target's -O2.
-set_source_files_properties(main.cpp can_link.cpp param_flash_f405.cpp PROPERTIES COMPILE_OPTIONS -Os)
+# no board/ folder). Later options win over the target's -O2. EIGEN_UNROLLING_LIMIT=0 in these
+# files: Eigen's fixed-size expressions as loops, not unrolled element by element, which Eigen does
+# at compile time whatever the -O level (4.4 KB of the image; README.md, "Budgets", has why the
+# interrupt path, whose files keep the default, does not change).
+set_source_files_properties(main.cpp can_link.cpp param_flash_f405.cpp PROPERTIES COMPILE_OPTIONS "-Os;-DEIGEN_UNROLLING_LIMIT=0")
 # The application's main-loop side (construction, configure(), the tare's solve: the law's stage()
 # and the parameter checks it inlines) likewise; its interrupt path, joint_controller.cpp, stays
 # at -O2.
 set_source_files_properties(${PROJECT_SOURCE_DIR}/firmware/app/can_node.cpp
                             ${PROJECT_SOURCE_DIR}/firmware/app/joint_controller_main_loop.cpp
+                            ${PROJECT_SOURCE_DIR}/firmware/law/rcm_law_config.cpp
   DIRECTORY ${PROJECT_SOURCE_DIR}/firmware
-  PROPERTIES COMPILE_OPTIONS -Os)
-# Per-function stack frames and call graphs (.su, .ci next to each object) of everything the
-# image's own code comes from, for the worst-case stack report below. No effect on the code.
+  PROPERTIES COMPILE_OPTIONS "-Os;-DEIGEN_UNROLLING_LIMIT=0")
+# Link-time optimisation of the board's images (README.md, "Budgets"): about 9 KB less flash,
+# from template instances built once instead of once per object, calls specialised on the one
+# application object, and functions merged across files. Each function keeps the -O level its
+# file was compiled with (-O2 for the interrupt path, -Os for the main loop's side).
+# -ffat-lto-objects: the same objects also hold regular code, which every other image links (the
+# emulated images and the target tests: the toolchain's -fno-lto), so they run what they ran.
+option(COMANIP_F405_LTO "Link-time optimise the F405 image" ON)
+# Per-function stack frames and call graphs (.su, .ci) of everything the image's own code comes
+# from, for the worst-case stack report below. No effect on the code. Without LTO GCC writes
+# them next to each object; with LTO the link writes them for the code it generates, next to the
+# image (<image>.elf.ltrans0.ltrans.ci: one partition, so one file).
+set(callgraph_flags -fstack-usage -fcallgraph-info=su)
 foreach(t ${image}_objects comanip_firmware comanip_drivers_stm32f4)
-  target_compile_options(${t} PRIVATE -fstack-usage -fcallgraph-info=su)
+  target_compile_options(${t} PRIVATE ${callgraph_flags})
+  if(COMANIP_F405_LTO)
+    target_compile_options(${t} PRIVATE -flto -ffat-lto-objects)
+  endif()
 endforeach()
-set(callgraph_dirs
-  ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/${image}_objects.dir
-  ${PROJECT_BINARY_DIR}/firmware/CMakeFiles/comanip_firmware.dir
-  ${PROJECT_BINARY_DIR}/drivers/CMakeFiles/comanip_drivers_stm32f4.dir)
-string(REPLACE ";" "$<SEMICOLON>" callgraph_dirs_arg "${callgraph_dirs}")
+if(COMANIP_F405_LTO)
+  set(callgraph_arg "-DCALLGRAPH_FILES=${out_dir}/${image}.elf.ltrans0.ltrans.ci")
+else()
+  set(callgraph_dirs
+    ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/${image}_objects.dir
+    ${PROJECT_BINARY_DIR}/firmware/CMakeFiles/comanip_firmware.dir
+    ${PROJECT_BINARY_DIR}/drivers/CMakeFiles/comanip_drivers_stm32f4.dir)
+  string(REPLACE ";" "$<SEMICOLON>" callgraph_dirs_arg "${callgraph_dirs}")
+  set(callgraph_arg "-DCALLGRAPH_DIRS=${callgraph_dirs_arg}")
+endif()
 # What can be on the stack at once: the main loop preempted by the control interrupt; the startup
 # (constructors) before it; the fault path, which restarts at the top of the stack.
 set(stack_chains "main+isr=main+DMA2_Stream0_IRQHandler$<SEMICOLON>startup=comanip_startup$<SEMICOLON>fault=comanip_fault_entry")
@@ -102,6 +124,13 @@ function(comanip_f405_image target script)
     -Wl,--print-memory-usage
     -Wl,--fatal-warnings
   )
+  if(COMANIP_F405_LTO)
+    # After the toolchain's -fno-lto, so it wins. One partition: the whole image is optimised as
+    # one unit and the call graph for the stack report is one file. The warnings (and -Werror)
+    # apply to the code the link generates too.
+    target_link_options(${target} PRIVATE -flto -flto-partition=one ${callgraph_flags})
+    comanip_link_warnings(${target})
+  endif()
   set_property(TARGET ${target} APPEND PROPERTY LINK_DEPENDS
     ${script}
     ${linker_dir}/stm32f405xg_memory.ld
@@ -132,7 +161,7 @@ add_custom_command(
           -DBIN=${out_dir}/${image}.bin
           -DBIN_LIMIT=786432
           -DSTAMP=${out_dir}/${image}.size_ok
-          -DCALLGRAPH_DIRS=${callgraph_dirs_arg}
+          ${callgraph_arg}
           -DSTACK_BUDGET=${COMANIP_F405_STACK_BUDGET}
           -DSTACK_CHAINS=${stack_chains}
           -P ${check_script}

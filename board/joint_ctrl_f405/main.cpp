@@ -142,7 +142,9 @@ void write_store_scan(const comanip::app::ParamStoreScan& s) {
 
 }  // namespace
 
-int main() {
+// `used`: Reset_Handler calls main from its assembly (startup.cpp), which link-time optimisation
+// does not see as a reference; without it the board's LTO link would drop main.
+[[gnu::used]] int main() {
   comanip::board::FaultRecord boot_fault{};
   const bool had_fault = comanip::board::latched_fault(boot_fault);
   g_boot_fault_code = had_fault ? boot_fault.code : 0u;
