@@ -13,6 +13,7 @@
 #include "firmware/control/motor_model.hpp"
 #include "firmware/encoders/joint_encoder.hpp"
 #include "firmware/sensing/ft_sensor.hpp"
+#include "firmware/sensing/tare.hpp"
 
 namespace comanip::law {
 
@@ -84,6 +85,10 @@ struct LawConfig {
 
 template <int n, class ArmParams>
 struct LawParams {
+  // Out of line: a set's defaults are a few hundred stores, and the board default-constructs
+  // four sets before main (the law's two, the application's in-force and staged ones), which GCC
+  // otherwise inlines each time (1.9 KB of the board's flash).
+  [[gnu::noinline]] LawParams() noexcept {}
   Gains<n> gains{};
   LawConfig<n, ArmParams> config{};
 };
@@ -139,7 +144,7 @@ inline ParamError validate_sensor(const sensing::FtSensorConfig& s, const char* 
     return {ParamErrorCode::kOutOfRange, name, -1};
   }
   // A calibration matrix that cannot be inverted cannot be tared against.
-  if (std::fabs(s.calibration.determinant()) < 1e-12f) {
+  if (!sensing::calibration_invertible(s.calibration)) {
     return {ParamErrorCode::kInconsistent, name, -1};
   }
   return {};
