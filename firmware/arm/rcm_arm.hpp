@@ -7,6 +7,7 @@
 // Every term is written out for this structure rather than computed by a general recursive
 // algorithm: it is what keeps one control step within the instruction budget of the board.
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 
@@ -304,7 +305,9 @@ class RcmArm4 {
     for (const S q4 : {x.q4_min_rho2, x.q4_max_rho2}) {
       const InertiaTerms t = inertia_terms(q4 + p_.insertion_com_from_tip_m);
       const S d = t.a_s - t.a_c;
-      k.pitch(0, 0) = std::fmax(k.pitch(0, 0), S(2) * std::sqrt(d * d + t.a_sc * t.a_sc));
+      // std::max, not fmax (a library call on the board); the same here: the first operand is
+      // never NaN, and a NaN second one is ignored by both.
+      k.pitch(0, 0) = std::max(k.pitch(0, 0), S(2) * std::sqrt(d * d + t.a_sc * t.a_sc));
     }
     const Vec3& pc = p_.pitch_com_m;
     k.pitch(0, 1) = k.pitch(1, 0) = p_.pitch_mass_kg * std::fabs(pc(0)) * std::sqrt(pc(1) * pc(1) + pc(2) * pc(2));

@@ -101,12 +101,14 @@ T max_of(T acc, T x) {
 }  // namespace detail
 
 // A lower bound of the smallest eigenvalue (Gershgorin, with |z| ≤ |Re z| + |Im z|): cheap, and
-// tight for the nearly diagonal matrices of a nearly decoupled arm. Reads the lower triangle.
+// tight for the nearly diagonal matrices of a nearly decoupled arm. Reads the lower triangle of
+// the leading n×n block (1 ≤ n ≤ A's size; all of A by default).
 template <class Mat>
-typename detail::RealOf<typename Mat::Scalar>::type hermitian_eigenvalue_lower_bound(const Mat& A) {
+typename detail::RealOf<typename Mat::Scalar>::type hermitian_eigenvalue_lower_bound(
+    const Mat& A, int n = Mat::RowsAtCompileTime) {
   using R = typename detail::RealOf<typename Mat::Scalar>::type;
-  constexpr int n = Mat::RowsAtCompileTime;
-  std::array<R, static_cast<std::size_t>(n)> radius{};
+  if (n > Mat::RowsAtCompileTime) n = Mat::RowsAtCompileTime;
+  std::array<R, static_cast<std::size_t>(Mat::RowsAtCompileTime)> radius{};
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < i; ++j) {
       const auto& z = A(i, j);
@@ -119,22 +121,28 @@ typename detail::RealOf<typename Mat::Scalar>::type hermitian_eigenvalue_lower_b
   return lo;
 }
 
-// The smallest eigenvalue of the Hermitian matrix A (only its lower triangle is read). With a
-// `floor`, the bisection stops as soon as the eigenvalue is known to be ≥ floor and returns a
-// value ≥ floor (for callers that only want it if it is below).
+// The smallest eigenvalue of the Hermitian leading n×n block of A (only its lower triangle is
+// read; 1 ≤ n ≤ A's size). The block size is a run-time argument so that one copy serves every
+// size up to A's: the board's gate solves its 3×3 coupled blocks and its 4×4 matrices with the
+// same code (1.2 KB of flash less than a 3×3 instance), the very same operations in the same order
+// as a routine of the block's own size. With a `floor`, the bisection stops as soon as the
+// eigenvalue is known to be ≥ floor and returns a value ≥ floor (for callers that only want it if
+// it is below).
 template <class Mat>
-typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue(
-    const Mat& A_in,
+typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue_leading(
+    const Mat& A_in, int n,
     typename detail::RealOf<typename Mat::Scalar>::type floor = -std::numeric_limits<
         typename detail::RealOf<typename Mat::Scalar>::type>::infinity()) {
   using C = typename Mat::Scalar;
   using R = typename detail::RealOf<C>::type;
-  constexpr int n = Mat::RowsAtCompileTime;
-  static_assert(n >= 1 && n == Mat::ColsAtCompileTime, "a fixed-size square matrix");
-  if constexpr (n == 1) {
+  static_assert(Mat::RowsAtCompileTime >= 1 && Mat::RowsAtCompileTime == Mat::ColsAtCompileTime,
+                "a fixed-size square matrix");
+  constexpr int kMax = Mat::RowsAtCompileTime;
+  if (n > kMax) n = kMax;  // never more than A holds (and GCC then knows the arrays suffice)
+  if (n <= 1) {
     return detail::real_of(A_in(0, 0));
   } else {
-    constexpr std::size_t N = static_cast<std::size_t>(n);
+    constexpr std::size_t N = static_cast<std::size_t>(kMax);
     // Lower triangle into a full Hermitian working copy.
     std::array<std::array<C, N>, N> a;  // every entry written below
     for (int i = 0; i < n; ++i)
@@ -147,33 +155,35 @@ typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue(
     std::array<R, N> e2{};  // |T(k+1, k)|²
     // Householder: for each column k, a reflection H = I − 2vvᴴ of rows k+1… zeroes A(k+2…, k);
     // the trailing block becomes H B H = B − v wᴴ − w vᴴ with p = 2Bv, w = p − (vᴴp)v (‖v‖ = 1).
-    for (int k = 0; k + 2 < n; ++k) {
-      R x2 = R(0);
-      for (int i = k + 1; i < n; ++i) x2 += detail::abs2_of(at(i, k));
-      const R head2 = detail::abs2_of(at(k + 1, k));
-      e2[static_cast<std::size_t>(k)] = x2;
-      if (!(x2 - head2 > R(0))) continue;  // the column is already tridiagonal
-      const R xn = std::sqrt(x2);
-      const R ax0 = std::sqrt(head2);
-      const C phase = ax0 > R(0) ? at(k + 1, k) / ax0 : C(R(1));
-      std::array<C, N> v, p;  // entries k+1 … n−1 used, all written
-      const R inv_vn = R(1) / std::sqrt(R(2) * xn * (xn + ax0));
-      v[static_cast<std::size_t>(k + 1)] = phase * (ax0 + xn) * inv_vn;
-      for (int i = k + 2; i < n; ++i) v[static_cast<std::size_t>(i)] = at(i, k) * inv_vn;
-      R vp = R(0);
-      for (int i = k + 1; i < n; ++i) {
-        C s = C(R(0));
-        for (int j = k + 1; j < n; ++j) s += detail::mul(at(i, j), v[static_cast<std::size_t>(j)]);
-        p[static_cast<std::size_t>(i)] = R(2) * s;
-        vp += detail::real_of(detail::mul_conj(p[static_cast<std::size_t>(i)], v[static_cast<std::size_t>(i)]));
-      }
-      for (int i = k + 1; i < n; ++i) p[static_cast<std::size_t>(i)] -= vp * v[static_cast<std::size_t>(i)];
-      for (int i = k + 1; i < n; ++i)
-        for (int j = k + 1; j <= i; ++j) {
-          const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
-          at(i, j) -= detail::mul_conj(v[ui], p[uj]) + detail::mul_conj(p[ui], v[uj]);
-          at(j, i) = detail::conj_of(at(i, j));
+    if constexpr (kMax >= 3) {  // a 2×2 is tridiagonal already
+      for (int k = 0; k + 2 < n; ++k) {
+        R x2 = R(0);
+        for (int i = k + 1; i < n; ++i) x2 += detail::abs2_of(at(i, k));
+        const R head2 = detail::abs2_of(at(k + 1, k));
+        e2[static_cast<std::size_t>(k)] = x2;
+        if (!(x2 - head2 > R(0))) continue;  // the column is already tridiagonal
+        const R xn = std::sqrt(x2);
+        const R ax0 = std::sqrt(head2);
+        const C phase = ax0 > R(0) ? at(k + 1, k) / ax0 : C(R(1));
+        std::array<C, N> v, p;  // entries k+1 … n−1 used, all written
+        const R inv_vn = R(1) / std::sqrt(R(2) * xn * (xn + ax0));
+        v[static_cast<std::size_t>(k + 1)] = phase * (ax0 + xn) * inv_vn;
+        for (int i = k + 2; i < n; ++i) v[static_cast<std::size_t>(i)] = at(i, k) * inv_vn;
+        R vp = R(0);
+        for (int i = k + 1; i < n; ++i) {
+          C s = C(R(0));
+          for (int j = k + 1; j < n; ++j) s += detail::mul(at(i, j), v[static_cast<std::size_t>(j)]);
+          p[static_cast<std::size_t>(i)] = R(2) * s;
+          vp += detail::real_of(detail::mul_conj(p[static_cast<std::size_t>(i)], v[static_cast<std::size_t>(i)]));
         }
+        for (int i = k + 1; i < n; ++i) p[static_cast<std::size_t>(i)] -= vp * v[static_cast<std::size_t>(i)];
+        for (int i = k + 1; i < n; ++i)
+          for (int j = k + 1; j <= i; ++j) {
+            const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
+            at(i, j) -= detail::mul_conj(v[ui], p[uj]) + detail::mul_conj(p[ui], v[uj]);
+            at(j, i) = detail::conj_of(at(i, j));
+          }
+      }
     }
     e2[static_cast<std::size_t>(n - 2)] = detail::abs2_of(at(n - 1, n - 2));
     for (int i = 0; i < n; ++i) d[static_cast<std::size_t>(i)] = detail::real_of(at(i, i));
@@ -235,6 +245,16 @@ typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue(
     }
     return R(0.5) * (lo + hi) * scale;
   }
+}
+
+// The smallest eigenvalue of the Hermitian matrix A (only its lower triangle is read); `floor` as
+// above.
+template <class Mat>
+typename detail::RealOf<typename Mat::Scalar>::type min_hermitian_eigenvalue(
+    const Mat& A,
+    typename detail::RealOf<typename Mat::Scalar>::type floor = -std::numeric_limits<
+        typename detail::RealOf<typename Mat::Scalar>::type>::infinity()) {
+  return min_hermitian_eigenvalue_leading(A, Mat::RowsAtCompileTime, floor);
 }
 
 // The smallest eigenvalue and its unit eigenvector, by cyclic Jacobi rotations (a bounded number

@@ -703,10 +703,13 @@ S affine_min_blocks(const Affine<n, S>& f, const RealMatrix<n, S>& M, const Coup
       lam = min_of(lam, S(0.5) * (x + y) - std::sqrt(half * half + z2));
     }
   }
+  // A 3×3 block is solved as the leading block of an n×n matrix (n ≥ 3 whenever a block of 3
+  // exists): the same routine as the full matrices', so the board links one copy of it.
+  constexpr int kB = n >= 3 ? n : 3;
   for (int k = 0; k < cp.count; ++k) {
     if (cp.size[static_cast<std::size_t>(k)] != 3) continue;
     const auto& m = cp.member[static_cast<std::size_t>(k)];
-    Eigen::Matrix<std::complex<S>, 3, 3> B3;
+    Eigen::Matrix<std::complex<S>, kB, kB> B3;  // the leading 3×3's lower triangle is written and read
     for (int r = 0; r < 3; ++r) {
       const int i = m[static_cast<std::size_t>(r)];
       B3(r, r) = std::complex<S>(f.a(i) + f.b(i) * M(i, i), S(0));
@@ -716,13 +719,13 @@ S affine_min_blocks(const Affine<n, S>& f, const RealMatrix<n, S>& M, const Coup
       }
     }
     const S threshold = prune ? min_of(lam, needed) : std::numeric_limits<S>::infinity();
-    const S lb = hermitian_eigenvalue_lower_bound(B3);
+    const S lb = hermitian_eigenvalue_lower_bound(B3, 3);
     if (!(lb < threshold)) {
       lam = min_of(lam, lb);
       continue;
     }
     ++*general;
-    lam = min_of(lam, min_hermitian_eigenvalue(B3, threshold));
+    lam = min_of(lam, min_hermitian_eigenvalue_leading(B3, 3, threshold));
   }
   *solved = lam < needed;
   return lam;

@@ -9,8 +9,10 @@
 //   rep.sampled_*         → warning only (sampling, delay, velocity-estimate lag, back-EMF)
 //
 // M(q) is the controller's model (arm/rcm_arm.hpp) plus the reflected rotor inertia N² J_r.
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "firmware/arm/rcm_arm.hpp"
 #include "firmware/law/law_params.hpp"
@@ -36,6 +38,17 @@ enum class GridPreset : unsigned char {
 
 inline constexpr int kBoardPitchPoints = 9;
 
+// The arm's parameters in the check's scalar: the firmware's own set itself (no copy) when that is
+// float, as on the board.
+template <class S>
+decltype(auto) arm_params_in(const arm::RcmArmParams<float>& p) {
+  if constexpr (std::is_same_v<S, float>) {
+    return (p);  // const arm::RcmArmParams<float>&
+  } else {
+    return arm::cast_params<S>(p);
+  }
+}
+
 // The workspace grid and the bound on M between its configurations, from the arm's joint ranges
 // (arm::RcmArmParams::joint_min/max) and its closed-form M(q) (arm/rcm_arm.hpp):
 //   - M does not depend on q1 or q3: one point each is exact;
@@ -48,7 +61,7 @@ inline constexpr int kBoardPitchPoints = 9;
 template <class S>
 CheckOptions<4, S> rcm_options(const arm::RcmArmParams<float>& arm_params, GridPreset preset) {
   using Vec = RealVector<4, S>;
-  const arm::RcmArm4<S> arm(arm::cast_params<S>(arm_params));
+  const arm::RcmArm4<S> arm(arm_params_in<S>(arm_params));
   const Vec lo = arm.params().joint_min, hi = arm.params().joint_max;
   const typename arm::RcmArm4<S>::InertiaCurvature k = arm.inertia_curvature();
   CheckOptions<4, S> o;
@@ -61,8 +74,10 @@ CheckOptions<4, S> rcm_options(const arm::RcmArmParams<float>& arm_params, GridP
   if (preset == GridPreset::kBoard) {
     o.workspace.count = {1, kBoardPitchPoints, 1, 2};
     const typename arm::RcmArm4<S>::InsertionExtremes x = arm.insertion_extremes();
-    o.workspace.lo(3) = std::fmin(x.q4_min_rho2, x.q4_max_rho2);
-    o.workspace.hi(3) = std::fmax(x.q4_min_rho2, x.q4_max_rho2);
+    // std::min/max, not fmin/fmax (library calls on the board): both are finite, the joint
+    // ranges having been checked (check_rcm).
+    o.workspace.lo(3) = std::min(x.q4_min_rho2, x.q4_max_rho2);
+    o.workspace.hi(3) = std::max(x.q4_min_rho2, x.q4_max_rho2);
     const S h2 = step(1);
     o.inertia_error = (h2 * h2 / S(8)) * k.pitch;
     o.frequencies = FrequencyGrid<S>{S(1e-2), S(1e5), 6};
@@ -115,7 +130,7 @@ template <class S>
 class RcmInertia {
  public:
   explicit RcmInertia(const RcmLawParams& p)
-      : arm_(arm::cast_params<S>(p.config.arm)), rotor_(reflected_rotor_inertia<S>(p.config.motors)) {}
+      : arm_(arm_params_in<S>(p.config.arm)), rotor_(reflected_rotor_inertia<S>(p.config.motors)) {}
   RealMatrix<4, S> operator()(const RealVector<4, S>& q) const {
     RealMatrix<4, S> M = arm_.inertia(q);
     M.diagonal() += rotor_;

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <limits>
 
 #include "firmware/passivity/hermitian.hpp"
 
@@ -107,4 +108,29 @@ TEST(Hermitian, FloorStopsEarlyOnlyAboveIt) {
   EXPECT_NEAR(min_hermitian_eigenvalue(A, 0.0), -1.5, 1e-12);
   EXPECT_GE(min_hermitian_eigenvalue(A, -2.0), -2.0);
   EXPECT_NEAR(min_hermitian_eigenvalue(A, -1.4), -1.5, 1e-12);
+}
+
+// The leading k×k block of a larger matrix (the board's gate solves its 3×3 coupled blocks so):
+// its own spectrum, whatever the rest of the matrix holds (NaN here), for every k; and bit for bit
+// what the routine gives for a k×k matrix of the same entries (the same operations in the same
+// order), in double and in float. The lower bound likewise reads the block alone.
+TEST(Hermitian, LeadingBlockAloneAndAsItsOwnSize) {
+  using comanip::passivity::hermitian_eigenvalue_lower_bound;
+  using comanip::passivity::min_hermitian_eigenvalue_leading;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Matrix<Cx, 3, 3> B = with_spectrum<3>({2.0, -0.75, 5.0}, 0.9);
+  Eigen::Matrix<Cx, 4, 4> A = Eigen::Matrix<Cx, 4, 4>::Constant(Cx(nan, nan));
+  A.topLeftCorner<3, 3>() = B;
+  EXPECT_NEAR(min_hermitian_eigenvalue_leading(A, 3), -0.75, 1e-12);
+  EXPECT_EQ(min_hermitian_eigenvalue_leading(A, 3), min_hermitian_eigenvalue(B));
+  EXPECT_EQ(min_hermitian_eigenvalue_leading(A, 3, 0.0), min_hermitian_eigenvalue(B, 0.0));
+  EXPECT_EQ(hermitian_eigenvalue_lower_bound(A, 3), hermitian_eigenvalue_lower_bound(B));
+  const Eigen::Matrix<Cx, 2, 2> B2 = B.topLeftCorner<2, 2>();
+  EXPECT_EQ(min_hermitian_eigenvalue_leading(A, 2), min_hermitian_eigenvalue(B2));
+  EXPECT_EQ(min_hermitian_eigenvalue_leading(A, 1), B(0, 0).real());
+
+  const Eigen::Matrix<std::complex<float>, 3, 3> Bf = B.cast<std::complex<float>>();
+  Eigen::Matrix<std::complex<float>, 4, 4> Af = A.cast<std::complex<float>>();
+  EXPECT_NEAR(static_cast<double>(min_hermitian_eigenvalue_leading(Af, 3)), -0.75, 2e-5);
+  EXPECT_EQ(min_hermitian_eigenvalue_leading(Af, 3), min_hermitian_eigenvalue(Bf));
 }
