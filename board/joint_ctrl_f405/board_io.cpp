@@ -326,9 +326,11 @@ CycleStats cycle_stats() noexcept {
 }
 
 void debug_write(const char* text) noexcept {
-  std::size_t n = 0;
-  while (text[n] != '\0') ++n;
-  (void)d::usart_write(usart1(), reinterpret_cast<const std::uint8_t*>(text), n);
+  // A character at a time up to the NUL, stopping at the first timeout: no length first (GCC
+  // makes a counting loop a call of newlib's strlen, 220 B of flash for this alone).
+  for (const char* p = text; *p != '\0'; ++p) {
+    if (d::usart_write(usart1(), reinterpret_cast<const std::uint8_t*>(p), 1) != DriverError::kOk) return;
+  }
 }
 
 void debug_write_u32(std::uint32_t value) noexcept {

@@ -14,9 +14,15 @@ constexpr std::uint32_t usart_brr(std::uint32_t pclk_Hz, std::uint32_t baud) {
   return baud == 0u ? 0u : (pclk_Hz + baud / 2u) / baud;
 }
 // Baud-rate error of a BRR value, in parts per million (signed: + means faster than asked).
+// In unsigned arithmetic (no signed 64-bit division: libgcc's __aeabi_ldivmod, 160 B of the
+// board's flash), the same value as the signed (actual − asked) / baud: C++ truncates a signed
+// quotient toward zero, i.e. the magnitude's quotient with the sign, and narrows modulo 2³².
 constexpr std::int32_t usart_baud_error_ppm(std::uint32_t pclk_Hz, std::uint32_t baud, std::uint32_t brr) {
-  const std::int64_t actual_x1e6 = static_cast<std::int64_t>(pclk_Hz) * 1'000'000 / brr;
-  return static_cast<std::int32_t>((actual_x1e6 - static_cast<std::int64_t>(baud) * 1'000'000) / baud);
+  const std::uint64_t actual_x1e6 = static_cast<std::uint64_t>(pclk_Hz) * 1'000'000u / brr;
+  const std::uint64_t asked_x1e6 = static_cast<std::uint64_t>(baud) * 1'000'000u;
+  const bool slower = actual_x1e6 < asked_x1e6;
+  const auto q = static_cast<std::uint32_t>((slower ? asked_x1e6 - actual_x1e6 : actual_x1e6 - asked_x1e6) / baud);
+  return static_cast<std::int32_t>(slower ? 0u - q : q);
 }
 // Refused above 2 % (the receiver tolerates some 3-4 % in total, RM0090 §30.3.5).
 inline constexpr std::int32_t kUsartMaxErrorPpm = 20'000;

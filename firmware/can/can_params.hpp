@@ -188,12 +188,11 @@ std::uint32_t param_table_crc() {
     const std::uint8_t head[2] = {i, static_cast<std::uint8_t>(static_cast<std::int8_t>(joint))};
     crc = crc32_update(crc, head, 2);
     for (const char* text : {s.name, s.unit}) {
-      std::size_t len = 0;
-      while (text[len] != '\0') ++len;
       // The characters as bytes, NUL included (char → unsigned char is value-preserving mod 256).
-      for (std::size_t k = 0; k <= len; ++k) {
-        const auto c = static_cast<std::uint8_t>(text[k]);
+      for (const char* p = text;; ++p) {
+        const auto c = static_cast<std::uint8_t>(*p);
         crc = crc32_update(crc, &c, 1);
+        if (c == 0u) break;
       }
     }
     for (const float v : {s.min, s.max}) {

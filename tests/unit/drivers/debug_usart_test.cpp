@@ -15,6 +15,11 @@ TEST(DebugUsart, BaudRateRegister) {
   EXPECT_EQ(usart_baud_error_ppm(42'000'000u, 115'200u, 0x16Du), -1141);
   // 1 Mbaud at 84 MHz: 84 exactly.
   EXPECT_EQ(usart_brr(84'000'000u, 1'000'000u), 84u);
+  EXPECT_EQ(usart_baud_error_ppm(84'000'000u, 1'000'000u, 84u), 0);
+  // A quotient that is not whole truncates toward zero on both sides, as a signed division does:
+  // 16 MHz / 139 = 115107.9 baud (−799.4 ppm → −799), 16 MHz / 138 = 115942.0 (+6441.2 → +6441).
+  EXPECT_EQ(usart_baud_error_ppm(16'000'000u, 115'200u, 139u), -799);
+  EXPECT_EQ(usart_baud_error_ppm(16'000'000u, 115'200u, 138u), 6441);
 }
 
 TEST(DebugUsart, InitImage) {
