@@ -6,10 +6,11 @@ set(linker_script ${linker_dir}/stm32f405xg.ld)
 set(out_dir ${CMAKE_CURRENT_BINARY_DIR})
 
 # Memory budget of the image (flash: text + data; RAM: data + bss without the stack reservation).
-# 128 KB, not the board issue's 64 KB: the passivity gate must be on the board (every gain write
-# over CAN is gated, docs/can-protocol.md) and costs 32 KB at -Os; the part has 768 KB for code.
-# README.md "Budgets" has the figures and the decision.
-set(COMANIP_F405_FLASH_BUDGET 131072 CACHE STRING "Flash budget of the F405 image, bytes")
+# 64 KB of flash, the board issue's: the image holds the passivity gate (every gain write over CAN
+# is gated, docs/can-protocol.md) in it because it is link-time optimised (COMANIP_F405_LTO below;
+# without LTO it is 71 KB, so -DCOMANIP_F405_LTO=OFF needs -DCOMANIP_F405_FLASH_BUDGET=131072).
+# README.md "Budgets" has the figures.
+set(COMANIP_F405_FLASH_BUDGET 65536 CACHE STRING "Flash budget of the F405 image, bytes")
 set(COMANIP_F405_RAM_BUDGET 32768 CACHE STRING "RAM budget of the F405 image, bytes")
 # The main stack reservation is 16 KB (the gate's check nests 5.7 KB deep in the main loop) and the
 # budget stays half of it: the other half is the margin for what the report cannot see (indirect
