@@ -208,8 +208,10 @@ class ComanipLaw {
     const sensing::Vec3f m_u =
         sensing::Vec3f(surgeon[3], surgeon[4], surgeon[5]) - (c.arm.params().handle_to_tip_m * a).cross(f_u);
     const JointVector tau_s = c.arm.joint_torques(pose, f_u, m_u);
-    const JointVector tau_e = -c.arm.joint_torques(pose, sensing::Vec3f(organ[0], organ[1], organ[2]),
-                                                   sensing::Vec3f(organ[3], organ[4], organ[5]));
+    // τ_e = Jᵀ w_e of w_e = −(−w_e): Jᵀ is linear and a negation exact, so the same bits as
+    // −Jᵀ(−w_e), with the negations where the compiler folds them into the products.
+    const JointVector tau_e = c.arm.joint_torques(pose, sensing::Vec3f(-organ[0], -organ[1], -organ[2]),
+                                                  sensing::Vec3f(-organ[3], -organ[4], -organ[5]));
     for (std::size_t r = 0; r < 3; ++r) t.surgeon_on_instrument[3 + r] = m_u(static_cast<Eigen::Index>(r));
 
     // Step 4: τ_d = β G τ_s per joint, then the organ-force ceiling on the vector.
@@ -247,7 +249,6 @@ class ComanipLaw {
     // and a NaN or ±Inf makes it NaN or ±Inf; then x − x is +0 for a finite x and NaN otherwise:
     // one comparison for all joints.
     float nonfinite_probe = 0.0f;
-    bool limited = false;
     // The over-current test as one sign test: limit − |i| is negative exactly where |i| > limit
     // (|i| = limit gives +0, not over), and i is finite (a count times finite validated
     // coefficients), so the sign bits OR-ed over the joints say whether any joint is over.
@@ -261,6 +262,7 @@ class ComanipLaw {
           math::from_float<S>(feedforward(i)), jp.gains);
       // The command inside the joint's reachable torque (its limit, and what the bus gives at this
       // speed) is accepted as it is; otherwise the range is formed and the anti-windup decides.
+      // (Only the exact path can limit: the flag is set there, and the accepted path costs nothing.)
       control::JointCommand<S> cmd;
       if (std::is_same_v<S, float> &&
           control::within_reachable_torque(jp.motor, math::to_float(tent.tau), qd(i), range_V, jp.torque_limit)) {
@@ -269,10 +271,12 @@ class ComanipLaw {
         const control::TorqueRange range =
             control::reachable_torque(jp.motor, qd(i), bus_for_range, duty_limit, jp.torque_limit);
         cmd = channels_[j].limit(tent, math::from_float<S>(range.lo), math::from_float<S>(range.hi), jp.gains);
+        if (cmd.limited) status |= kTorqueLimited;
       }
       const float tau = math::to_float(cmd.tau);
-      limited = limited || cmd.limited;
-      float d = undervoltage ? 0.0f : control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V);
+      // Under undervoltage inv_bus_V = 0 makes d ±0 (q̇ is finite, so NaN only where τ is not,
+      // which the probe catches): the duties are then written +0 after the loop, not tested here.
+      float d = control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V);
       d = math::clamp_abs(d, duty_limit);  // NaN passes, caught below
       nonfinite_probe += d + tau;
       out.duty[j] = d;
@@ -285,10 +289,10 @@ class ComanipLaw {
       current_excess_bits |= std::bit_cast<std::uint32_t>(jp.current_limit_A - std::fabs(amps));
       t.current_A[j] = amps;
     }
-    if (limited) status |= kTorqueLimited;
     if ((current_excess_bits >> 31) != 0u) status |= kOverCurrent;
-    if (!(nonfinite_probe - nonfinite_probe == 0.0f)) {
-      status |= kNonFinite;
+    const bool nonfinite = !(nonfinite_probe - nonfinite_probe == 0.0f);
+    if (nonfinite) status |= kNonFinite;
+    if (nonfinite || undervoltage) {
       out.duty.fill(0.0f);
       t.duty.fill(0.0f);
     }
