@@ -74,6 +74,11 @@ inline MotorCoefficients motor_coefficients(const MotorConfig& m) {
 inline float duty_for_torque(const MotorCoefficients& k, float tau, float qd, float inv_bus_V) {
   return (k.volts_per_torque * tau + k.back_emf_per_speed * qd) * inv_bus_V;
 }
+// The same with the back-EMF voltage e_V = back_emf_per_speed · q̇ given (the step keeps it for
+// duty_certainly_reachable): the same expression, so the same bits.
+inline float duty_for_torque_emf(const MotorCoefficients& k, float tau, float emf_V, float inv_bus_V) {
+  return (k.volts_per_torque * tau + emf_V) * inv_bus_V;
+}
 
 // reachable_torque(MotorConfig) without its ordering test: with p = per_volt, the two ends
 // (±V_d − e)·p are ordered by the sign of p, and (−V_d − e)·p = (−V_d + e)·|p| for p < 0 exactly
@@ -90,17 +95,45 @@ inline TorqueRange reachable_torque(const MotorCoefficients& k, float qd, float 
   return {lo, hi};
 }
 
-// Whether τ lies inside reachable_torque(k, qd, bus_V, duty_limit, torque_limit), without forming
-// the range: inside both [lo_r, hi_r] (the same expressions, so the same bits) and [−L, L] means
-// inside their intersection. An empty intersection (driven faster than the bus can hold) answers
-// false; so may the single τ reachable_torque() then returns: the caller takes the exact path.
-// NaN answers true (inside, as limit() treats it: passed on, and caught by the step's probe).
-inline bool within_reachable_torque(const MotorCoefficients& k, float tau, float qd, float v_d,
-                                    float torque_limit) {
-  const float emf = k.signed_back_emf * qd;
-  const float lo = (-v_d - emf) * k.abs_per_volt;
-  const float hi = (v_d - emf) * k.abs_per_volt;
-  return !(tau < lo || hi < tau || torque_limit < std::fabs(tau));
+// ---- the control step's quick test, in duty space (docs/target-benchmarks.md) ------------------
+// The step accepts the PI's tentative command τ as it is when τ lies inside the range
+// reachable_torque(k, q̇, V_bus, D, L) forms; it finds that out from the duty it computes anyway,
+//   e_V = back_emf_per_speed · q̇,   d = (volts_per_torque · τ + e_V) · (1/V_bus)   (duty_for_torque),
+// without forming the range: τ is taken as inside when
+//   |τ| ≤ L   and   |d| + 2^-18 |e_V| / V_bus < D (1 − 2^-18)       (duty_certainly_reachable).
+// Why this is safe (u = 2^-24, p = per_volt, σ = sign p, X = τ/p + e q̇, V_d = D V_bus): in exact
+// arithmetic τ lies between (±V_d − σ e q̇)|p| iff |X| ≤ V_d. reachable_torque's float ends are
+// within |p| (3u V_d + 4u |e q̇|) of the exact ones, so |X| ≤ V_d (1 − 3u) − 4u |e q̇| puts τ inside
+// them. The test's own arithmetic (its roundings, each at its worst, and volts_per_torque · p = 1
+// within 4u, checked at stage time) gives |X| < V_d (1 − 53u) − 57u |e q̇| where it passes: inside,
+// with about 50u to spare on either term. Fused or separate multiply-adds alike (the bound takes
+// every operation as rounded), on the host and the target. The test fails only within a few millionths of a range end or of D (the exact path then
+// decides) and for a NaN or ±Inf (the exact path passes a NaN on, as limit() does). The bound
+// counts relative errors only: duty_test_bound() returns 0 (the test never passes) outside
+// D ≥ 2^-20, 2^-20 V ≤ V_bus ≤ 2^40 V, 2^-40 ≤ |p| ≤ 2^40, which keeps underflow's absolute
+// errors (≤ 2^-150 an operation) below 2^-60 of the margin.
+inline constexpr float kDutyTestMargin = 0x1p-18f;  // 64u
+
+// Whether the test's bound holds for this joint's coefficients (stage time).
+inline bool duty_test_applies(const MotorCoefficients& k) {
+  const double p = static_cast<double>(k.per_volt);  // products of two floats are exact in double
+  return std::fabs(p) >= 0x1p-40 && std::fabs(p) <= 0x1p40 &&
+         std::fabs(static_cast<double>(k.volts_per_torque) * p - 1.0) <= 0x1p-22 &&
+         static_cast<double>(k.abs_per_volt) == std::fabs(p) &&
+         static_cast<double>(k.signed_back_emf) == (p < 0.0 ? -1.0 : 1.0) * static_cast<double>(k.back_emf_per_speed);
+}
+// The bound the test compares with, D (1 − 2^-18), when every joint passes duty_test_applies()
+// and D, the bus's lowest voltage that forms a duty (bus_min_V) and its highest reading
+// (bus_max_V) are inside the envelope above; 0 otherwise (stage time).
+inline float duty_test_bound(float duty_limit, float bus_min_V, float bus_max_V, bool all_joints_apply) {
+  const bool applies = all_joints_apply && duty_limit >= 0x1p-20f && duty_limit <= 1.0f && bus_min_V >= 0x1p-20f &&
+                       bus_max_V <= 0x1p40f;
+  return applies ? duty_limit - duty_limit * kDutyTestMargin : 0.0f;
+}
+// The test, given e_V and d as above, 2^-18/V_bus as `emf_weight` (per step) and the bound (0 in
+// undervoltage: never passes). |τ| ≤ L is the caller's other half.
+inline bool duty_certainly_reachable(float d, float emf_V, float emf_weight, float bound) {
+  return std::fabs(emf_V) * emf_weight + std::fabs(d) < bound;
 }
 
 inline float motor_current_A(const MotorConfig& m, std::uint16_t counts) {

@@ -103,6 +103,10 @@ class ComanipLaw {
                     m.amps_per_count,
                     m.current_limit_A};
     }
+    bool duty_test_applies = true;
+    for (const JointPath& jp : c.joint) duty_test_applies = duty_test_applies && control::duty_test_applies(jp.motor);
+    c.duty_test_bound = control::duty_test_bound(p.config.duty_limit, p.config.bus_undervoltage_V,
+                                                 65535.0f * p.config.bus_volts_per_count, duty_test_applies);
     staged_ = true;
     return {};
   }
@@ -243,7 +247,9 @@ class ComanipLaw {
     const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
     const float bus_for_range = undervoltage ? 0.0f : bus_V;
     const float duty_limit = c.duty_limit;
-    const float range_V = duty_limit * bus_for_range;  // the winding voltage |duty| ≤ duty_limit allows
+    // The quick test's bound (0 in undervoltage: never passes) and its back-EMF weight 2^-18/V_bus.
+    const float duty_test_bound = undervoltage ? 0.0f : c.duty_test_bound;
+    const float emf_weight = control::kDutyTestMargin * inv_bus_V;
     // Every duty and command, summed: |d| ≤ duty_limit and |τ| is within the joint's limits or
     // NaN (the range tests pass NaN, clamp anything else), so the sum of finite ones is finite,
     // and a NaN or ±Inf makes it NaN or ±Inf; then x − x is +0 for a finite x and NaN otherwise:
@@ -261,23 +267,29 @@ class ComanipLaw {
           math::from_float<S>(tau_d(i)), math::from_float<S>(tau_e(i)), math::from_float<S>(qd(i)),
           math::from_float<S>(feedforward(i)), jp.gains);
       // The command inside the joint's reachable torque (its limit, and what the bus gives at this
-      // speed) is accepted as it is; otherwise the range is formed and the anti-windup decides.
-      // (Only the exact path can limit: the flag is set there, and the accepted path costs nothing.)
+      // speed) is accepted as it is: the duty it needs, computed anyway, tells (with a margin of a
+      // few millionths: control::duty_certainly_reachable). Otherwise the range is formed and the
+      // anti-windup decides; only that path can limit, so the flag is set there. The same command
+      // and duty bit for bit as forming the range every step (the quick test never passes a
+      // command outside it, and inside it limit() accepts it as it is and the duty clamp is idle).
       control::JointCommand<S> cmd;
-      if (std::is_same_v<S, float> &&
-          control::within_reachable_torque(jp.motor, math::to_float(tent.tau), qd(i), range_V, jp.torque_limit)) {
+      float tau = math::to_float(tent.tau);
+      const float emf_V = jp.motor.back_emf_per_speed * qd(i);
+      float d = control::duty_for_torque_emf(jp.motor, tau, emf_V, inv_bus_V);
+      if (std::is_same_v<S, float> && !(jp.torque_limit < std::fabs(tau)) &&
+          control::duty_certainly_reachable(d, emf_V, emf_weight, duty_test_bound)) {
         cmd = channels_[j].accept(tent, jp.gains);
       } else {
         const control::TorqueRange range =
             control::reachable_torque(jp.motor, qd(i), bus_for_range, duty_limit, jp.torque_limit);
         cmd = channels_[j].limit(tent, math::from_float<S>(range.lo), math::from_float<S>(range.hi), jp.gains);
         if (cmd.limited) status |= kTorqueLimited;
+        tau = math::to_float(cmd.tau);
+        d = control::duty_for_torque_emf(jp.motor, tau, emf_V, inv_bus_V);
+        d = math::clamp_abs(d, duty_limit);  // NaN passes, caught below
       }
-      const float tau = math::to_float(cmd.tau);
       // Under undervoltage inv_bus_V = 0 makes d ±0 (q̇ is finite, so NaN only where τ is not,
       // which the probe catches): the duties are then written +0 after the loop, not tested here.
-      float d = control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V);
-      d = math::clamp_abs(d, duty_limit);  // NaN passes, caught below
       nonfinite_probe += d + tau;
       out.duty[j] = d;
       t.duty[j] = d;
@@ -342,6 +354,7 @@ class ComanipLaw {
     std::uint32_t ticks_per_step = 1;
     // Copies of params' bus and ceiling fields, for the same reason.
     float bus_volts_per_count = 0.0f, bus_undervoltage_V = 0.0f, duty_limit = 0.0f, organ_force_limit_N = 0.0f;
+    float duty_test_bound = 0.0f;  // control::duty_test_bound: D (1 − 2^-18), or 0 outside its envelope
     sensing::FoldedSensor sensor1{}, sensor2{};
     BetaRampPlan<n> beta_ramp{};  // how β reaches this set's at the swap
     Params params{};

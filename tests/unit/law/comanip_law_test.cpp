@@ -248,9 +248,19 @@ TEST(ComanipLaw, UndervoltageCommandsNothing) {
   configure(law, p, s);
   s.tick = 1;
   s.bus_voltage_counts = 100;  // ~0.9 V: the bus is gone
+  // ... while the joints move both ways (the torque range then sits at each joint's back-EMF torque)
+  const std::array<std::int32_t, 4> moved{40, -777, 1234, -95};
+  for (std::size_t j = 0; j < 4; ++j) s.encoder_counts[j] += static_cast<std::uint32_t>(moved[j]);
   const auto out = law.step(s);
   EXPECT_TRUE(out.telemetry.status & law::kBusUndervoltage);
-  for (const float d : out.duty) EXPECT_EQ(d, 0.0f);
+  for (const float d : out.duty) {
+    EXPECT_EQ(d, 0.0f);
+    EXPECT_FALSE(std::signbit(d));  // +0, in the record as in the outputs
+  }
+  for (const float d : out.telemetry.duty) {
+    EXPECT_EQ(d, 0.0f);
+    EXPECT_FALSE(std::signbit(d));
+  }
 }
 
 TEST(ComanipLaw, ReportsOverCurrentAndIrregularTicks) {
