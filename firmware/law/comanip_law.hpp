@@ -133,6 +133,7 @@ class ComanipLaw {
     beta_ramp_.reset_statistics();
     last_tick_ = s.tick;
     referenced_ = true;
+    ready_ = configured_;
   }
 
   // β as the step uses it (the ramped value while a ramp runs), and whether a ramp runs.
@@ -152,13 +153,14 @@ class ComanipLaw {
       beta_ramp_.start(next.params.gains.beta, next.beta_ramp, !configured_);
       beta_S_ = math::from_float<S>(beta_ramp_.beta());
       configured_ = true;
+      ready_ = referenced_;
       pending_.store(false, std::memory_order_release);
     }
     if (beta_ramp_.running()) {
       beta_ramp_.advance();
       beta_S_ = math::from_float<S>(beta_ramp_.beta());
     }
-    if (!configured_ || !referenced_) {
+    if (!ready_) {  // configured_ && referenced_, kept as one flag (one load and test)
       out = Out{};
       t.tick = s.tick;
       t.status = configured_ ? kNotReset : kNotConfigured;
@@ -166,6 +168,7 @@ class ComanipLaw {
     }
     const Compiled& c = *in_force_;
     std::uint32_t status = 0;
+    t.tick = s.tick;  // written here: the tick is not kept in a register (or on the stack) to the end
 
     // Time since the previous sample, from the tick (wraps safely as unsigned arithmetic); its
     // reciprocal, precomputed for the regular interval.
@@ -231,12 +234,13 @@ class ComanipLaw {
     }
     const auto tip = c.arm.commanded_tip_force(pose, tau_d);
     const float force_limit = c.organ_force_limit_N;
-    const control::CeilingResult ceiling{
-        tip.singular ? 0.0f : (tip.norm > force_limit ? force_limit / tip.norm : 1.0f), tip.norm, tip.singular};
-    if (ceiling.singular) status |= kKinematicSingular;
-    if (ceiling.scale < 1.0f) {
+    // The scale limit/|f_d| (0 where singular) is below 1 exactly when |f_d| > limit: the limit is a
+    // validated 0.1–40 N, the nearest float above it lies at least 2^-24 of it away, so the quotient
+    // rounds to 1 − 2^-24 at most (and an infinite |f_d| gives 0). The comparison decides alone.
+    if (tip.singular || tip.norm > force_limit) {
+      if (tip.singular) status |= kKinematicSingular;
       status |= kForceCeiling;
-      tau_d *= ceiling.scale;
+      tau_d *= tip.singular ? 0.0f : force_limit / tip.norm;
     }
 
     // Steps 5–7.
@@ -308,11 +312,10 @@ class ComanipLaw {
       out.duty.fill(0.0f);
       t.duty.fill(0.0f);
     }
-    t.tick = s.tick;
     t.status = status;
     t.beta = beta_ramp_.beta();
     t.bus_V = bus_V;
-    t.tip_force_command_N = ceiling.tip_force_N;
+    t.tip_force_command_N = tip.norm;
     beta_ramp_.observe(t.eps, c.beta_ramp);  // ε_τ's statistics, or the ramp's rate for the next step
   }
 
@@ -360,7 +363,8 @@ class ComanipLaw {
     Params params{};
   };
 
-  std::array<Compiled, 2> sets_{};
+  // The interrupt's state first, the two parameter sets (≈2.4 KB each) last: the step's loads and
+  // stores of its state then reach it from `this` with an immediate offset (below 4 KB).
   std::atomic<std::uint32_t> active_{0};
   // &sets_[active_], the step's own copy: one load where GCC otherwise re-forms this + active_ ×
   // sizeof(Compiled) (four instructions) after each register spill. (The law is neither copied
@@ -370,11 +374,13 @@ class ComanipLaw {
   bool staged_ = false;
   bool configured_ = false;
   bool referenced_ = false;
+  bool ready_ = false;  // configured_ && referenced_
   std::uint32_t last_tick_ = 0;
   BetaRamp<n> beta_ramp_;                    // β in force and its ramp (interrupt-owned)
   S beta_S_ = math::from_float<S>(1.0f);     // beta_ramp_.beta() in the joint path's scalar
   std::array<encoders::JointEncoder, static_cast<std::size_t>(n)> encoders_{};
   std::array<control::JointChannel<S>, static_cast<std::size_t>(n)> channels_{};
+  std::array<Compiled, 2> sets_{};
 };
 
 }  // namespace comanip::law
