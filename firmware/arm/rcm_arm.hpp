@@ -190,11 +190,18 @@ class RcmArm4 {
     k.q4 = q(3);
     // R2 = [u2, r2_col1, a] (see kinematics()); R_ins = R2 Rz(q3).
     const Vec3 u2(t1.c, t1.s, S(0));
-    k.r2_col1 = Vec3(t1.s * tp.c, -t1.c * tp.c, -tp.s);
+    pitch_axes(k);
     k.R_instrument.col(0) = t3.c * u2 + t3.s * k.r2_col1;
     k.R_instrument.col(1) = t3.c * k.r2_col1 - t3.s * u2;
-    k.R_instrument.col(2) = Vec3(-t1.s * tp.s, t1.c * tp.s, -tp.c);
     return k;
+  }
+
+  // The pose's R2 second column and axis a = R_ins e_z = R2 e_z from c1, s1, cp, sp, as pose()
+  // computes them: what joint_torques(), commanded_tip_force() and feedforward_torque() read of
+  // R_ins. (The control step forms them again after the sensor blocks: ComanipLaw::step.)
+  [[gnu::always_inline]] static void pitch_axes(Pose& k) {
+    k.r2_col1 = Vec3(k.s1 * k.cp, -k.c1 * k.cp, -k.sp);
+    k.R_instrument.col(2) = Vec3(-k.s1 * k.sp, k.c1 * k.sp, -k.cp);
   }
 
   // Jᵀ w for a wrench w = [f; m] at O1 in F_r. With O1 = q4 a, u × O1 = q4 u × a, so

@@ -195,7 +195,6 @@ class ComanipLaw {
     }
     const auto pose = c.arm.pose(q);
     const sensing::Mat3f& R = pose.R_instrument;
-    const sensing::Vec3f a = R.col(2);
 
     // Steps 1–3, with the constant parts of the sensor chains folded in at stage().
     const sensing::Vec3f& g = c.arm.params().gravity_mps2;
@@ -210,14 +209,23 @@ class ComanipLaw {
         sensing::read_folded_pair(c.sensor1, s.sensor1_counts, c.sensor2, s.sensor2_counts, R, gravity_ins, organ, surgeon);
     if (saturated.sensor1 != 0u) status |= kSensor1Saturated;
     if (saturated.sensor2 != 0u) status |= kSensor2Saturated;
+    // The rest of the step reads of the pose only c1, s1, cφ, sφ, q4, R2's second column and the
+    // axis a: those two formed again from the four (RcmArm4::pitch_axes, the same products, so
+    // the same bits), hidden behind math::opaque so that the compiler does not keep the first ones.
+    // R_ins and g_ins then die with the sensor blocks, and five values instead of about ten stay
+    // live across them (fewer stored to the stack and reloaded: docs/target-benchmarks.md).
+    auto k = pose;
+    math::opaque(k.c1, k.s1, k.cp, k.sp, k.q4);
+    Arm::pitch_axes(k);
+    const sensing::Vec3f a = k.R_instrument.col(2);
     // T12: −w_u = [f; m − O2O1 × f] with O2O1 = |O2O1| a.
     const sensing::Vec3f f_u(surgeon[0], surgeon[1], surgeon[2]);
     const sensing::Vec3f m_u =
         sensing::Vec3f(surgeon[3], surgeon[4], surgeon[5]) - (c.arm.params().handle_to_tip_m * a).cross(f_u);
-    const JointVector tau_s = c.arm.joint_torques(pose, f_u, m_u);
+    const JointVector tau_s = c.arm.joint_torques(k, f_u, m_u);
     // τ_e = Jᵀ w_e of w_e = −(−w_e): Jᵀ is linear and a negation exact, so the same bits as
     // −Jᵀ(−w_e), with the negations where the compiler folds them into the products.
-    const JointVector tau_e = c.arm.joint_torques(pose, sensing::Vec3f(-organ[0], -organ[1], -organ[2]),
+    const JointVector tau_e = c.arm.joint_torques(k, sensing::Vec3f(-organ[0], -organ[1], -organ[2]),
                                                   sensing::Vec3f(-organ[3], -organ[4], -organ[5]));
     for (std::size_t r = 0; r < 3; ++r) t.surgeon_on_instrument[3 + r] = m_u(static_cast<Eigen::Index>(r));
 
@@ -232,7 +240,7 @@ class ComanipLaw {
       t.tau_s[j] = tau_s(i);
       t.tau_e[j] = tau_e(i);
     }
-    const auto tip = c.arm.commanded_tip_force(pose, tau_d);
+    const auto tip = c.arm.commanded_tip_force(k, tau_d);
     const float force_limit = c.organ_force_limit_N;
     // The scale limit/|f_d| (0 where singular) is below 1 exactly when |f_d| > limit: the limit is a
     // validated 0.1–40 N, the nearest float above it lies at least 2^-24 of it away, so the quotient
@@ -244,7 +252,7 @@ class ComanipLaw {
     }
 
     // Steps 5–7.
-    const JointVector feedforward = c.arm.feedforward_torque(pose, qd);
+    const JointVector feedforward = c.arm.feedforward_torque(k, qd);
     const float bus_V = static_cast<float>(s.bus_voltage_counts) * c.bus_volts_per_count;
     const bool undervoltage = !(bus_V >= c.bus_undervoltage_V);
     if (undervoltage) status |= kBusUndervoltage;

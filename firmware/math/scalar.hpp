@@ -50,4 +50,21 @@ inline float clamp_abs(float x, float bound) {
   return x;
 }
 
+// The values as they are, but hidden from the optimiser: on the Cortex-M4F an empty asm that may
+// change them (no instruction), elsewhere nothing. What is computed from them afterwards is computed
+// again rather than kept from before (the control step re-forms the pose's axis after its sensor
+// blocks this way, so that fewer values stay live across them: ComanipLaw::step).
+[[gnu::always_inline]] inline void opaque(float& x) {
+#if defined(__arm__) && defined(__ARM_FP) && (__ARM_FP & 4)
+  __asm__("" : "+t"(x));
+#else
+  (void)x;
+#endif
+}
+template <class... T>
+[[gnu::always_inline]] inline void opaque(float& x, T&... rest) {
+  opaque(x);
+  (opaque(rest), ...);
+}
+
 }  // namespace comanip::math
