@@ -207,8 +207,10 @@ class ComanipLaw {
     float* const surgeon = t.surgeon_on_instrument.data();
     const sensing::FoldedPairSaturation saturated =
         sensing::read_folded_pair(c.sensor1, s.sensor1_counts, c.sensor2, s.sensor2_counts, R, gravity_ins, organ, surgeon);
-    if (saturated.sensor1 != 0u) status |= kSensor1Saturated;
-    if (saturated.sensor2 != 0u) status |= kSensor2Saturated;
+    if ((saturated.sensor1 | saturated.sensor2) != 0u) {  // rare: one test on the way
+      if (saturated.sensor1 != 0u) status |= kSensor1Saturated;
+      if (saturated.sensor2 != 0u) status |= kSensor2Saturated;
+    }
     // The rest of the step reads of the pose only c1, s1, cφ, sφ, q4, R2's second column and the
     // axis a: those two formed again from the four (RcmArm4::pitch_axes, the same products, so
     // the same bits), hidden behind math::opaque so that the compiler does not keep the first ones.
@@ -262,10 +264,11 @@ class ComanipLaw {
     // The quick test's bound (0 in undervoltage: never passes) and its back-EMF weight 2^-18/V_bus.
     const float duty_test_bound = undervoltage ? 0.0f : c.duty_test_bound;
     const float emf_weight = control::kDutyTestMargin * inv_bus_V;
-    // Every duty and command, summed: |d| ≤ duty_limit and |τ| is within the joint's limits or
-    // NaN (the range tests pass NaN, clamp anything else), so the sum of finite ones is finite,
-    // and a NaN or ±Inf makes it NaN or ±Inf; then x − x is +0 for a finite x and NaN otherwise:
-    // one comparison for all joints.
+    // Every command, summed: τ is finite and within the joint's range, or NaN (the limits pass a
+    // NaN on and clamp anything else, ±Inf included), so the sum is NaN exactly where a τ is; then
+    // x − x is +0 for a finite x and NaN otherwise: one comparison for all joints. The duties need
+    // no term of their own: d is NaN exactly where τ is (q̇ and 1/V_bus are finite) and never
+    // infinite (clamped, or below the quick test's bound).
     float nonfinite_probe = 0.0f;
     // The over-current test as one sign test: limit − |i| is negative exactly where |i| > limit
     // (|i| = limit gives +0, not over), and i is finite (a count times finite validated
@@ -302,7 +305,7 @@ class ComanipLaw {
       }
       // Under undervoltage inv_bus_V = 0 makes d ±0 (q̇ is finite, so NaN only where τ is not,
       // which the probe catches): the duties are then written +0 after the loop, not tested here.
-      nonfinite_probe += d + tau;
+      nonfinite_probe += tau;
       out.duty[j] = d;
       t.duty[j] = d;
       t.tau[j] = tau;
