@@ -385,7 +385,9 @@ class ComanipLaw {
   bool staged_ = false;
   bool configured_ = false;
   bool referenced_ = false;
-  bool ready_ = false;  // configured_ && referenced_
+  // configured_ && referenced_, for the step's one test: set where either is (the swap in step(),
+  // and reset(), which runs in the step's context as it rewrites the encoders and channels).
+  bool ready_ = false;
   std::uint32_t last_tick_ = 0;
   BetaRamp<n> beta_ramp_;                    // β in force and its ramp (interrupt-owned)
   S beta_S_ = math::from_float<S>(1.0f);     // beta_ramp_.beta() in the joint path's scalar
