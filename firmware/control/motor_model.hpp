@@ -98,7 +98,7 @@ inline TorqueRange reachable_torque(const MotorCoefficients& k, float qd, float 
 // ---- the control step's quick test, in duty space (docs/target-benchmarks.md) ------------------
 // The step accepts the PI's tentative command τ as it is when τ lies inside the range
 // reachable_torque(k, q̇, V_bus, D, L) forms; it finds that out from the duty it computes anyway,
-//   e_V = back_emf_per_speed · q̇,   d = (volts_per_torque · τ + e_V) · (1/V_bus)   (duty_for_torque),
+//   e_V = back_emf_per_speed · q̇,   d = (volts_per_torque · τ + e_V) · (1/V_bus)   (duty_for_torque_emf),
 // without forming the range: τ is taken as inside when
 //   |τ| ≤ L   and   |d| + 2^-18 |e_V| / V_bus < D (1 − 2^-18)       (duty_certainly_reachable).
 // Why this is safe (u = 2^-24, p = per_volt, σ = sign p, X = τ/p + e q̇, V_d = D V_bus): in exact
@@ -107,11 +107,12 @@ inline TorqueRange reachable_torque(const MotorCoefficients& k, float qd, float 
 // them. The test's own arithmetic (its roundings, each at its worst, and volts_per_torque · p = 1
 // within 4u, checked at stage time) gives |X| < V_d (1 − 53u) − 57u |e q̇| where it passes: inside,
 // with about 50u to spare on either term. Fused or separate multiply-adds alike (the bound takes
-// every operation as rounded), on the host and the target. The test fails only within a few millionths of a range end or of D (the exact path then
-// decides) and for a NaN or ±Inf (the exact path passes a NaN on, as limit() does). The bound
-// counts relative errors only: duty_test_bound() returns 0 (the test never passes) outside
-// D ≥ 2^-20, 2^-20 V ≤ V_bus ≤ 2^40 V, 2^-40 ≤ |p| ≤ 2^40, which keeps underflow's absolute
-// errors (≤ 2^-150 an operation) below 2^-60 of the margin.
+// every operation as rounded), on the host and the target. The test fails only within a few
+// millionths of a range end or of D (the exact path then decides) and for a NaN or ±Inf (the exact
+// path passes a NaN on, as limit() does). The bound counts relative errors only: duty_test_bound()
+// returns 0 (the test never passes) outside D ≥ 2^-20, 2^-20 V ≤ V_bus ≤ 2^40 V,
+// 2^-40 ≤ |p| ≤ 2^40, which keeps underflow's absolute errors (≤ 2^-150 an operation, ≤ 2^-110
+// in volts) below 2^-50 of the margin.
 inline constexpr float kDutyTestMargin = 0x1p-18f;  // 64u
 
 // Whether the test's bound holds for this joint's coefficients (stage time).
