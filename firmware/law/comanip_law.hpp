@@ -103,6 +103,10 @@ class ComanipLaw {
                     m.amps_per_count,
                     m.current_limit_A};
     }
+    bool duty_test_applies = true;
+    for (const JointPath& jp : c.joint) duty_test_applies = duty_test_applies && control::duty_test_applies(jp.motor);
+    c.duty_test_bound = control::duty_test_bound(p.config.duty_limit, p.config.bus_undervoltage_V,
+                                                 65535.0f * p.config.bus_volts_per_count, duty_test_applies);
     staged_ = true;
     return {};
   }
@@ -129,6 +133,7 @@ class ComanipLaw {
     beta_ramp_.reset_statistics();
     last_tick_ = s.tick;
     referenced_ = true;
+    ready_ = configured_;
   }
 
   // β as the step uses it (the ramped value while a ramp runs), and whether a ramp runs.
@@ -148,13 +153,14 @@ class ComanipLaw {
       beta_ramp_.start(next.params.gains.beta, next.beta_ramp, !configured_);
       beta_S_ = math::from_float<S>(beta_ramp_.beta());
       configured_ = true;
+      ready_ = referenced_;
       pending_.store(false, std::memory_order_release);
     }
     if (beta_ramp_.running()) {
       beta_ramp_.advance();
       beta_S_ = math::from_float<S>(beta_ramp_.beta());
     }
-    if (!configured_ || !referenced_) {
+    if (!ready_) {  // configured_ && referenced_, kept as one flag (one load and test)
       out = Out{};
       t.tick = s.tick;
       t.status = configured_ ? kNotReset : kNotConfigured;
@@ -162,6 +168,7 @@ class ComanipLaw {
     }
     const Compiled& c = *in_force_;
     std::uint32_t status = 0;
+    t.tick = s.tick;  // written here: the tick is not kept in a register (or on the stack) to the end
 
     // Time since the previous sample, from the tick (wraps safely as unsigned arithmetic); its
     // reciprocal, precomputed for the regular interval.
@@ -188,7 +195,6 @@ class ComanipLaw {
     }
     const auto pose = c.arm.pose(q);
     const sensing::Mat3f& R = pose.R_instrument;
-    const sensing::Vec3f a = R.col(2);
 
     // Steps 1–3, with the constant parts of the sensor chains folded in at stage().
     const sensing::Vec3f& g = c.arm.params().gravity_mps2;
@@ -201,15 +207,28 @@ class ComanipLaw {
     float* const surgeon = t.surgeon_on_instrument.data();
     const sensing::FoldedPairSaturation saturated =
         sensing::read_folded_pair(c.sensor1, s.sensor1_counts, c.sensor2, s.sensor2_counts, R, gravity_ins, organ, surgeon);
-    if (saturated.sensor1 != 0u) status |= kSensor1Saturated;
-    if (saturated.sensor2 != 0u) status |= kSensor2Saturated;
+    if ((saturated.sensor1 | saturated.sensor2) != 0u) {  // rare: one test on the way
+      if (saturated.sensor1 != 0u) status |= kSensor1Saturated;
+      if (saturated.sensor2 != 0u) status |= kSensor2Saturated;
+    }
+    // The rest of the step reads of the pose only c1, s1, cφ, sφ, q4, R2's second column and the
+    // axis a: those two formed again from the four (RcmArm4::pitch_axes, the same products, so
+    // the same bits), hidden behind math::opaque so that the compiler does not keep the first ones.
+    // R_ins and g_ins then die with the sensor blocks, and five values instead of about ten stay
+    // live across them (fewer stored to the stack and reloaded: docs/target-benchmarks.md).
+    auto k = pose;
+    math::opaque(k.c1, k.s1, k.cp, k.sp, k.q4);
+    Arm::pitch_axes(k);
+    const sensing::Vec3f a = k.R_instrument.col(2);
     // T12: −w_u = [f; m − O2O1 × f] with O2O1 = |O2O1| a.
     const sensing::Vec3f f_u(surgeon[0], surgeon[1], surgeon[2]);
     const sensing::Vec3f m_u =
         sensing::Vec3f(surgeon[3], surgeon[4], surgeon[5]) - (c.arm.params().handle_to_tip_m * a).cross(f_u);
-    const JointVector tau_s = c.arm.joint_torques(pose, f_u, m_u);
-    const JointVector tau_e = -c.arm.joint_torques(pose, sensing::Vec3f(organ[0], organ[1], organ[2]),
-                                                   sensing::Vec3f(organ[3], organ[4], organ[5]));
+    const JointVector tau_s = c.arm.joint_torques(k, f_u, m_u);
+    // τ_e = Jᵀ w_e of w_e = −(−w_e): Jᵀ is linear and a negation exact, so the same bits as
+    // −Jᵀ(−w_e), with the negations where the compiler folds them into the products.
+    const JointVector tau_e = c.arm.joint_torques(k, sensing::Vec3f(-organ[0], -organ[1], -organ[2]),
+                                                  sensing::Vec3f(-organ[3], -organ[4], -organ[5]));
     for (std::size_t r = 0; r < 3; ++r) t.surgeon_on_instrument[3 + r] = m_u(static_cast<Eigen::Index>(r));
 
     // Step 4: τ_d = β G τ_s per joint, then the organ-force ceiling on the vector.
@@ -223,31 +242,34 @@ class ComanipLaw {
       t.tau_s[j] = tau_s(i);
       t.tau_e[j] = tau_e(i);
     }
-    const auto tip = c.arm.commanded_tip_force(pose, tau_d);
+    const auto tip = c.arm.commanded_tip_force(k, tau_d);
     const float force_limit = c.organ_force_limit_N;
-    const control::CeilingResult ceiling{
-        tip.singular ? 0.0f : (tip.norm > force_limit ? force_limit / tip.norm : 1.0f), tip.norm, tip.singular};
-    if (ceiling.singular) status |= kKinematicSingular;
-    if (ceiling.scale < 1.0f) {
+    // The scale limit/|f_d| (0 where singular) is below 1 exactly when |f_d| > limit: the limit is a
+    // validated 0.1–40 N, the nearest float above it lies at least 2^-24 of it away, so the quotient
+    // rounds to 1 − 2^-24 at most (and an infinite |f_d| gives 0). The comparison decides alone.
+    if (tip.singular || tip.norm > force_limit) {
+      if (tip.singular) status |= kKinematicSingular;
       status |= kForceCeiling;
-      tau_d *= ceiling.scale;
+      tau_d *= tip.singular ? 0.0f : force_limit / tip.norm;
     }
 
     // Steps 5–7.
-    const JointVector feedforward = c.arm.feedforward_torque(pose, qd);
+    const JointVector feedforward = c.arm.feedforward_torque(k, qd);
     const float bus_V = static_cast<float>(s.bus_voltage_counts) * c.bus_volts_per_count;
     const bool undervoltage = !(bus_V >= c.bus_undervoltage_V);
     if (undervoltage) status |= kBusUndervoltage;
     const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
     const float bus_for_range = undervoltage ? 0.0f : bus_V;
     const float duty_limit = c.duty_limit;
-    const float range_V = duty_limit * bus_for_range;  // the winding voltage |duty| ≤ duty_limit allows
-    // Every duty and command, summed: |d| ≤ duty_limit and |τ| is within the joint's limits or
-    // NaN (the range tests pass NaN, clamp anything else), so the sum of finite ones is finite,
-    // and a NaN or ±Inf makes it NaN or ±Inf; then x − x is +0 for a finite x and NaN otherwise:
-    // one comparison for all joints.
+    // The quick test's bound (0 in undervoltage: never passes) and its back-EMF weight 2^-18/V_bus.
+    const float duty_test_bound = undervoltage ? 0.0f : c.duty_test_bound;
+    const float emf_weight = control::kDutyTestMargin * inv_bus_V;
+    // Every command, summed: τ is finite and within the joint's range, or NaN (the limits pass a
+    // NaN on and clamp anything else, ±Inf included), so the sum is NaN exactly where a τ is; then
+    // x − x is +0 for a finite x and NaN otherwise: one comparison for all joints. The duties need
+    // no term of their own: d is NaN exactly where τ is (q̇ and 1/V_bus are finite) and never
+    // infinite (clamped, or below the quick test's bound).
     float nonfinite_probe = 0.0f;
-    bool limited = false;
     // The over-current test as one sign test: limit − |i| is negative exactly where |i| > limit
     // (|i| = limit gives +0, not over), and i is finite (a count times finite validated
     // coefficients), so the sign bits OR-ed over the joints say whether any joint is over.
@@ -260,21 +282,30 @@ class ComanipLaw {
           math::from_float<S>(tau_d(i)), math::from_float<S>(tau_e(i)), math::from_float<S>(qd(i)),
           math::from_float<S>(feedforward(i)), jp.gains);
       // The command inside the joint's reachable torque (its limit, and what the bus gives at this
-      // speed) is accepted as it is; otherwise the range is formed and the anti-windup decides.
+      // speed) is accepted as it is: the duty it needs, computed anyway, tells (with a margin of a
+      // few millionths: control::duty_certainly_reachable). Otherwise the range is formed and the
+      // anti-windup decides; only that path can limit, so the flag is set there. The same command
+      // and duty bit for bit as forming the range every step (the quick test never passes a
+      // command outside it, and inside it limit() accepts it as it is and the duty clamp is idle).
       control::JointCommand<S> cmd;
-      if (std::is_same_v<S, float> &&
-          control::within_reachable_torque(jp.motor, math::to_float(tent.tau), qd(i), range_V, jp.torque_limit)) {
+      float tau = math::to_float(tent.tau);
+      const float emf_V = jp.motor.back_emf_per_speed * qd(i);
+      float d = control::duty_for_torque_emf(jp.motor, tau, emf_V, inv_bus_V);
+      if (std::is_same_v<S, float> && !(jp.torque_limit < std::fabs(tau)) &&
+          control::duty_certainly_reachable(d, emf_V, emf_weight, duty_test_bound)) {
         cmd = channels_[j].accept(tent, jp.gains);
       } else {
         const control::TorqueRange range =
             control::reachable_torque(jp.motor, qd(i), bus_for_range, duty_limit, jp.torque_limit);
         cmd = channels_[j].limit(tent, math::from_float<S>(range.lo), math::from_float<S>(range.hi), jp.gains);
+        if (cmd.limited) status |= kTorqueLimited;
+        tau = math::to_float(cmd.tau);
+        d = control::duty_for_torque_emf(jp.motor, tau, emf_V, inv_bus_V);
+        d = math::clamp_abs(d, duty_limit);  // NaN passes, caught below
       }
-      const float tau = math::to_float(cmd.tau);
-      limited = limited || cmd.limited;
-      float d = undervoltage ? 0.0f : control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V);
-      d = math::clamp_abs(d, duty_limit);  // NaN passes, caught below
-      nonfinite_probe += d + tau;
+      // Under undervoltage inv_bus_V = 0 makes d ±0 (q̇ is finite, so NaN only where τ is not,
+      // which the probe catches): the duties are then written +0 after the loop, not tested here.
+      nonfinite_probe += tau;
       out.duty[j] = d;
       t.duty[j] = d;
       t.tau[j] = tau;
@@ -285,18 +316,17 @@ class ComanipLaw {
       current_excess_bits |= std::bit_cast<std::uint32_t>(jp.current_limit_A - std::fabs(amps));
       t.current_A[j] = amps;
     }
-    if (limited) status |= kTorqueLimited;
     if ((current_excess_bits >> 31) != 0u) status |= kOverCurrent;
-    if (!(nonfinite_probe - nonfinite_probe == 0.0f)) {
-      status |= kNonFinite;
+    const bool nonfinite = !(nonfinite_probe - nonfinite_probe == 0.0f);
+    if (nonfinite) status |= kNonFinite;
+    if (nonfinite || undervoltage) {
       out.duty.fill(0.0f);
       t.duty.fill(0.0f);
     }
-    t.tick = s.tick;
     t.status = status;
     t.beta = beta_ramp_.beta();
     t.bus_V = bus_V;
-    t.tip_force_command_N = ceiling.tip_force_N;
+    t.tip_force_command_N = tip.norm;
     beta_ramp_.observe(t.eps, c.beta_ramp);  // ε_τ's statistics, or the ramp's rate for the next step
   }
 
@@ -338,12 +368,14 @@ class ComanipLaw {
     std::uint32_t ticks_per_step = 1;
     // Copies of params' bus and ceiling fields, for the same reason.
     float bus_volts_per_count = 0.0f, bus_undervoltage_V = 0.0f, duty_limit = 0.0f, organ_force_limit_N = 0.0f;
+    float duty_test_bound = 0.0f;  // control::duty_test_bound: D (1 − 2^-18), or 0 outside its envelope
     sensing::FoldedSensor sensor1{}, sensor2{};
     BetaRampPlan<n> beta_ramp{};  // how β reaches this set's at the swap
     Params params{};
   };
 
-  std::array<Compiled, 2> sets_{};
+  // The interrupt's state first, the two parameter sets (≈2.4 KB each) last: the step's loads and
+  // stores of its state then reach it from `this` with an immediate offset (below 4 KB).
   std::atomic<std::uint32_t> active_{0};
   // &sets_[active_], the step's own copy: one load where GCC otherwise re-forms this + active_ ×
   // sizeof(Compiled) (four instructions) after each register spill. (The law is neither copied
@@ -353,11 +385,15 @@ class ComanipLaw {
   bool staged_ = false;
   bool configured_ = false;
   bool referenced_ = false;
+  // configured_ && referenced_, for the step's one test: set where either is (the swap in step(),
+  // and reset(), which runs in the step's context as it rewrites the encoders and channels).
+  bool ready_ = false;
   std::uint32_t last_tick_ = 0;
   BetaRamp<n> beta_ramp_;                    // β in force and its ramp (interrupt-owned)
   S beta_S_ = math::from_float<S>(1.0f);     // beta_ramp_.beta() in the joint path's scalar
   std::array<encoders::JointEncoder, static_cast<std::size_t>(n)> encoders_{};
   std::array<control::JointChannel<S>, static_cast<std::size_t>(n)> channels_{};
+  std::array<Compiled, 2> sets_{};
 };
 
 }  // namespace comanip::law
