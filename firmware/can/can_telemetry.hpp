@@ -47,7 +47,7 @@ inline Reason telemetry_rate_error(float rate_Hz, float control_rate_Hz, int joi
   if (rate_Hz == 0.0f) return Reason::kOk;
   if (board_bus_load(rate_Hz, joints) > kBusLoadBudget) return Reason::kBusLoad;
   const float steps = control_rate_Hz / rate_Hz;
-  if (!std::isfinite(steps) || steps < 1.0f || std::fabs(steps - std::round(steps)) > 1e-3f)
+  if (!std::isfinite(steps) || steps < 1.0f || !math::near_whole(steps, 1e-3f))
     return Reason::kInconsistent;
   return Reason::kOk;
 }

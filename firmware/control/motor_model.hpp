@@ -115,13 +115,16 @@ inline TorqueRange reachable_torque(const MotorCoefficients& k, float qd, float 
 // in volts) below 2^-50 of the margin.
 inline constexpr float kDutyTestMargin = 0x1p-18f;  // 64u
 
-// Whether the test's bound holds for this joint's coefficients (stage time).
+// Whether the test's bound holds for this joint's coefficients (stage time). In float only (a
+// double here is soft-float on the board: 4 KB of libgcc): volts_per_torque · p − 1 through one
+// fused multiply-add, i.e. the exact product minus 1 rounded once, so within 2^-46 of the exact
+// difference near 2^-22 — far inside the bound's 50u of spare; the other tests are exact in float
+// (a negation and |·| are exact).
 inline bool duty_test_applies(const MotorCoefficients& k) {
-  const double p = static_cast<double>(k.per_volt);  // products of two floats are exact in double
-  return std::fabs(p) >= 0x1p-40 && std::fabs(p) <= 0x1p40 &&
-         std::fabs(static_cast<double>(k.volts_per_torque) * p - 1.0) <= 0x1p-22 &&
-         static_cast<double>(k.abs_per_volt) == std::fabs(p) &&
-         static_cast<double>(k.signed_back_emf) == (p < 0.0 ? -1.0 : 1.0) * static_cast<double>(k.back_emf_per_speed);
+  const float p = k.per_volt;
+  const float abs_p = std::fabs(p);
+  return abs_p >= 0x1p-40f && abs_p <= 0x1p40f && std::fabs(std::fma(k.volts_per_torque, p, -1.0f)) <= 0x1p-22f &&
+         k.abs_per_volt == abs_p && k.signed_back_emf == (p < 0.0f ? -k.back_emf_per_speed : k.back_emf_per_speed);
 }
 // The bound the test compares with, D (1 − 2^-18), when every joint passes duty_test_applies()
 // and D, the bus's lowest voltage that forms a duty (bus_min_V) and its highest reading

@@ -12,6 +12,7 @@
 
 #include "firmware/control/motor_model.hpp"
 #include "firmware/encoders/joint_encoder.hpp"
+#include "firmware/math/near_whole.hpp"
 #include "firmware/sensing/ft_sensor.hpp"
 #include "firmware/sensing/tare.hpp"
 
@@ -182,7 +183,7 @@ ParamError validate(const LawParams<n, ArmParams>& p) {
   }
   const float ticks_per_step = c.tick_rate_Hz / c.control_rate_Hz;
   if (!std::isfinite(ticks_per_step) || ticks_per_step < 1.0f || ticks_per_step > 1.0e6f ||
-      std::fabs(ticks_per_step - std::round(ticks_per_step)) > 1e-3f) {
+      !math::near_whole(ticks_per_step, 1e-3f)) {
     return {ParamErrorCode::kInconsistent, "tick_rate_Hz", -1};
   }
   for (int j = 0; j < n; ++j) {

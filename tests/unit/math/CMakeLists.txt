@@ -1,2 +1,3 @@
 comanip_test(test_fixed_point unit fixed_point_test.cpp)
 comanip_test(test_sincos unit sincos_test.cpp)
+comanip_test(test_near_whole unit near_whole_test.cpp)
