@@ -244,7 +244,9 @@ class RcmArm4 {
   //   c2 = 2 m4 ρ q̇2 q̇4 − ½ D q̇1² − I∥ s q̇1 q̇3
   //   c3 = I∥ s q̇1 q̇2,   c4 = −m4 ρ (s² q̇1² + q̇2²)
   // and Ĝ_g as gravity_torque() with body 2's COM R2 p2 = p_x u2 + p_y r2_col1 + p_z a.
-  [[gnu::always_inline]] JointVector feedforward_torque(const Pose& k, const JointVector& qd) const {
+  // (qd: anything with qd(0)..qd(3): a JointVector, or a Map over the record's q̇ in the step.)
+  template <class JointSpeeds = JointVector>
+  [[gnu::always_inline]] JointVector feedforward_torque(const Pose& k, const JointSpeeds& qd) const {
     const Vec3& g = p_.gravity_mps2;
     const Vec3 u2(k.c1, k.s1, S(0));
     const Vec3 a = k.R_instrument.col(2);

@@ -54,11 +54,18 @@ class JointChannel {
     S tau_d, eps, without_integral, integral, tau;
   };
   Tentative tentative(S tau_d, S tau_e, S qd, S feedforward, const JointCoefficients<S>& c) const {
+    return tentative(tau_d, tau_e, qd, feedforward, c.kp, c.ki_T, c.damping, c.integral_bound);
+  }
+  // The same with the four gains it reads given apart (the law's quick path keeps them packed:
+  // law/joint_quick_path.hpp).
+  Tentative tentative(S tau_d, S tau_e, S qd, S feedforward, S kp, S ki_T, S damping, S integral_bound) const {
     const S eps = tau_d - tau_e;
-    const S without_integral = feedforward - c.damping * qd + tau_d + c.kp * eps;
-    const S integral = pi_.tentative(eps, c.ki_T, c.integral_bound);
+    const S without_integral = feedforward - damping * qd + tau_d + kp * eps;
+    const S integral = pi_.tentative(eps, ki_T, integral_bound);
     return {tau_d, eps, without_integral, integral, without_integral + integral};
   }
+  // The tentative integral accepted (what accept() stores; the quick path forms the rest itself).
+  void accept_integral(const Tentative& t) { pi_.accept(t.integral); }
   // The tentative command inside [lo, hi]: accepted as it is (what limit() does then).
   JointCommand<S> accept(const Tentative& t, const JointCoefficients<S>& c) {
     pi_.accept(t.integral);
@@ -78,6 +85,10 @@ class JointChannel {
     pi_.accept(integral);
     return {math::clamp(tau, lo, hi), t.eps, t.tau_d + c.kp * t.eps + integral, true};
   }
+
+  // The integral's storage, for the law's quick path on the Cortex-M4F, whose assembly block reads
+  // it and stores the accepted value (law/joint_quick_path.hpp).
+  S* integral_storage() { return pi_.storage(); }
 
   S filtered_tau_s() const { return filter_.value(); }
   S integral() const { return pi_.integral(); }

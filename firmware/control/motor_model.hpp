@@ -76,8 +76,11 @@ inline float duty_for_torque(const MotorCoefficients& k, float tau, float qd, fl
 }
 // The same with the back-EMF voltage e_V = back_emf_per_speed · q̇ given (the step keeps it for
 // duty_certainly_reachable): the same expression, so the same bits.
+inline float duty_for_torque_emf(float volts_per_torque, float tau, float emf_V, float inv_bus_V) {
+  return (volts_per_torque * tau + emf_V) * inv_bus_V;
+}
 inline float duty_for_torque_emf(const MotorCoefficients& k, float tau, float emf_V, float inv_bus_V) {
-  return (k.volts_per_torque * tau + emf_V) * inv_bus_V;
+  return duty_for_torque_emf(k.volts_per_torque, tau, emf_V, inv_bus_V);
 }
 
 // reachable_torque(MotorConfig) without its ordering test: with p = per_volt, the two ends

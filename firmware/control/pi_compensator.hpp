@@ -22,6 +22,7 @@ class PiCompensator {
     return math::clamp_abs(integral_ + ki_T * eps, bound);
   }
   void accept(S integral) { integral_ = integral; }
+  S* storage() { return &integral_; }  // JointChannel::integral_storage
 
  private:
   S integral_{};

@@ -44,6 +44,7 @@
 #include "firmware/control/organ_force_ceiling.hpp"
 #include "firmware/encoders/joint_encoder.hpp"
 #include "firmware/law/beta_ramp.hpp"
+#include "firmware/law/joint_quick_path.hpp"
 #include "firmware/law/law_io.hpp"
 #include "firmware/law/law_params.hpp"
 #include "firmware/math/scalar.hpp"
@@ -98,10 +99,12 @@ class ComanipLaw {
                      math::from_float<S>(g.damping[j]),
                      math::from_float<S>(g.torque_limit[j])},
                     control::motor_coefficients(m),
-                    g.torque_limit[j],
-                    m.current_zero_counts,
-                    m.amps_per_count,
-                    m.current_limit_A};
+                    g.torque_limit[j]};
+      const JointPath& jp = c.joint[j];
+      c.quick.joint[j] = {math::to_float(jp.gains.kp), math::to_float(jp.gains.ki_T), math::to_float(jp.gains.damping),
+                          math::to_float(jp.gains.integral_bound), jp.motor.volts_per_torque,
+                          jp.motor.back_emf_per_speed, jp.torque_limit};
+      c.quick.current[j] = {m.current_zero_counts, m.amps_per_count, m.current_limit_A};
     }
     bool duty_test_applies = true;
     for (const JointPath& jp : c.joint) duty_test_applies = duty_test_applies && control::duty_test_applies(jp.motor);
@@ -252,81 +255,15 @@ class ComanipLaw {
       status |= kForceCeiling;
       tau_d *= tip.singular ? 0.0f : force_limit / tip.norm;
     }
-
-    // Steps 5–7.
-    const JointVector feedforward = c.arm.feedforward_torque(k, qd);
-    const float bus_V = static_cast<float>(s.bus_voltage_counts) * c.bus_volts_per_count;
-    const bool undervoltage = !(bus_V >= c.bus_undervoltage_V);
-    if (undervoltage) status |= kBusUndervoltage;
-    const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
-    const float bus_for_range = undervoltage ? 0.0f : bus_V;
-    const float duty_limit = c.duty_limit;
-    // The quick test's bound (0 in undervoltage: never passes) and its back-EMF weight 2^-18/V_bus.
-    const float duty_test_bound = undervoltage ? 0.0f : c.duty_test_bound;
-    const float emf_weight = control::kDutyTestMargin * inv_bus_V;
-    // Every command, summed: τ is finite and within the joint's range, or NaN (the limits pass a
-    // NaN on and clamp anything else, ±Inf included), so the sum is NaN exactly where a τ is; then
-    // x − x is +0 for a finite x and NaN otherwise: one comparison for all joints. The duties need
-    // no term of their own: d is NaN exactly where τ is (q̇ and 1/V_bus are finite) and never
-    // infinite (clamped, or below the quick test's bound).
-    float nonfinite_probe = 0.0f;
-    // The over-current test as one sign test: limit − |i| is negative exactly where |i| > limit
-    // (|i| = limit gives +0, not over), and i is finite (a count times finite validated
-    // coefficients), so the sign bits OR-ed over the joints say whether any joint is over.
-    std::uint32_t current_excess_bits = 0;
+    // The record's copy is what the joint path reads (law/joint_quick_path.hpp).
 #pragma GCC unroll 6
-    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
-      const auto i = static_cast<Eigen::Index>(j);
-      const JointPath& jp = c.joint[j];
-      const typename control::JointChannel<S>::Tentative tent = channels_[j].tentative(
-          math::from_float<S>(tau_d(i)), math::from_float<S>(tau_e(i)), math::from_float<S>(qd(i)),
-          math::from_float<S>(feedforward(i)), jp.gains);
-      // The command inside the joint's reachable torque (its limit, and what the bus gives at this
-      // speed) is accepted as it is: the duty it needs, computed anyway, tells (with a margin of a
-      // few millionths: control::duty_certainly_reachable). Otherwise the range is formed and the
-      // anti-windup decides; only that path can limit, so the flag is set there. The same command
-      // and duty bit for bit as forming the range every step (the quick test never passes a
-      // command outside it, and inside it limit() accepts it as it is and the duty clamp is idle).
-      control::JointCommand<S> cmd;
-      float tau = math::to_float(tent.tau);
-      const float emf_V = jp.motor.back_emf_per_speed * qd(i);
-      float d = control::duty_for_torque_emf(jp.motor, tau, emf_V, inv_bus_V);
-      if (std::is_same_v<S, float> && !(jp.torque_limit < std::fabs(tau)) &&
-          control::duty_certainly_reachable(d, emf_V, emf_weight, duty_test_bound)) {
-        cmd = channels_[j].accept(tent, jp.gains);
-      } else {
-        const control::TorqueRange range =
-            control::reachable_torque(jp.motor, qd(i), bus_for_range, duty_limit, jp.torque_limit);
-        cmd = channels_[j].limit(tent, math::from_float<S>(range.lo), math::from_float<S>(range.hi), jp.gains);
-        if (cmd.limited) status |= kTorqueLimited;
-        tau = math::to_float(cmd.tau);
-        d = control::duty_for_torque_emf(jp.motor, tau, emf_V, inv_bus_V);
-        d = math::clamp_abs(d, duty_limit);  // NaN passes, caught below
-      }
-      // Under undervoltage inv_bus_V = 0 makes d ±0 (q̇ is finite, so NaN only where τ is not,
-      // which the probe catches): the duties are then written +0 after the loop, not tested here.
-      nonfinite_probe += tau;
-      out.duty[j] = d;
-      t.duty[j] = d;
-      t.tau[j] = tau;
-      t.eps[j] = math::to_float(cmd.eps);
-      t.tau_d[j] = tau_d(i);
+    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) t.tau_d[j] = tau_d(static_cast<Eigen::Index>(j));
 
-      const float amps = (static_cast<float>(s.motor_current_counts[j]) - jp.current_zero_counts) * jp.amps_per_count;
-      current_excess_bits |= std::bit_cast<std::uint32_t>(jp.current_limit_A - std::fabs(amps));
-      t.current_A[j] = amps;
-    }
-    if ((current_excess_bits >> 31) != 0u) status |= kOverCurrent;
-    const bool nonfinite = !(nonfinite_probe - nonfinite_probe == 0.0f);
-    if (nonfinite) status |= kNonFinite;
-    if (nonfinite || undervoltage) {
-      out.duty.fill(0.0f);
-      t.duty.fill(0.0f);
-    }
+    // Steps 5–7 (out of line: joint_commands()).
+    t.tip_force_command_N = tip.norm;
+    status |= joint_commands(s, out, k.c1, k.s1, k.cp, k.sp, k.q4);
     t.status = status;
     t.beta = beta_ramp_.beta();
-    t.bus_V = bus_V;
-    t.tip_force_command_N = tip.norm;
     beta_ramp_.observe(t.eps, c.beta_ramp);  // ε_τ's statistics, or the ramp's rate for the next step
   }
 
@@ -341,12 +278,124 @@ class ComanipLaw {
   const Arm& arm() const { return sets_[active_.load(std::memory_order_relaxed)].arm; }
 
  private:
-  // Everything the per-joint path of a step reads, in one record a joint.
+  // Steps 5–7 of the step for every joint, from the record's q̇, τ_d and τ_e and the pose's five
+  // scalars: the feedforward Ĝ_g + Ĉq̇, the bus voltage, the commands and duties into the record
+  // and `out`, the currents; returns the status bits it finds (kBusUndervoltage, kTorqueLimited,
+  // kOverCurrent, kNonFinite). A function of its own (out of line, rcm_law.cpp) so that GCC
+  // allocates its registers apart from the first half's: the quick path's assembly block uses 25
+  // of the FPU's 32 registers, and inline in step() it spoils the allocation of the whole step
+  // (values spilled to the stack around the sensor blocks, the joint vectors kept in memory:
+  // docs/target-benchmarks.md has the counts). The call costs ≈10 instructions.
+  //
+  // The quick path first, for every joint (law/joint_quick_path.hpp: one assembly block on the
+  // Cortex-M4F): the PI's tentative command and its duty, accepted as they are where the command
+  // lies inside the joint's reachable torque (its limit, and what the bus gives at this speed) —
+  // the duty tells, with a margin of a few millionths (control::duty_certainly_reachable) — and the
+  // motor currents. A joint it does not accept (rare: a limit near, undervoltage, a NaN; and every
+  // joint of the fixed-point path) comes back in `slow`, its state untouched; the exact path then
+  // forms the range and lets the anti-windup decide, and only it can limit, so the flag is set
+  // there. The same command and duty bit for bit as forming the range every step (the quick test
+  // never passes a command outside it, and inside it limit() accepts it as it is and the duty
+  // clamp is idle).
+  [[gnu::noinline]] std::uint32_t joint_commands(const Sample& s, Out& __restrict out, float c1, float s1, float cp,
+                                                 float sp, float q4) {
+    const Compiled& c = *in_force_;
+    Telemetry<n>& t = out.telemetry;
+    std::uint32_t status = 0;
+    typename Arm::Pose k;
+    k.c1 = c1;
+    k.s1 = s1;
+    k.cp = cp;
+    k.sp = sp;
+    k.q4 = q4;
+    Arm::pitch_axes(k);  // the same products as pose(), so the same bits
+    const JointVector feedforward = c.arm.feedforward_torque(k, Eigen::Map<const JointVector>(t.qd.data()));
+    std::array<float, static_cast<std::size_t>(n)> ff;
+#pragma GCC unroll 6
+    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) ff[j] = feedforward(static_cast<Eigen::Index>(j));
+    const float bus_V = static_cast<float>(s.bus_voltage_counts) * c.bus_volts_per_count;
+    t.bus_V = bus_V;
+    const bool undervoltage = !(bus_V >= c.bus_undervoltage_V);
+    if (undervoltage) status |= kBusUndervoltage;
+    const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
+    // The quick test's bound (0 in undervoltage: never passes) and its back-EMF weight 2^-18/V_bus.
+    const QuickJointScalars scalars{inv_bus_V, control::kDutyTestMargin * inv_bus_V,
+                                    undervoltage ? 0.0f : c.duty_test_bound};
+    std::uint32_t slow = (1u << n) - 1u;
+    // The over-current test as one sign test: limit − |i| is negative exactly where |i| > limit
+    // (|i| = limit gives +0, not over), and i is finite (a count times finite validated
+    // coefficients), so the sign bits OR-ed over the joints say whether any joint is over.
+    std::uint32_t current_excess_bits = 0;
+    if constexpr (std::is_same_v<S, float>) {
+      QuickJointResult r;
+      if constexpr (n == 4) {
+        r = quick_joint_path(c.quick, scalars, ff, channels_, s.motor_current_counts, t, out.duty, slow_ff_);
+      } else {
+        r = quick_joint_path_reference<n>(c.quick, scalars, ff, channels_, s.motor_current_counts, t, out.duty,
+                                          slow_ff_);
+      }
+      slow = r.slow;
+      current_excess_bits = r.current_excess_bits;
+    } else {
+      slow_ff_ = ff;
+      current_excess_bits = motor_currents<n>(c.quick, s.motor_current_counts, t);
+    }
+    // The exact path's commands, summed: τ is finite and within the joint's range, or NaN (the
+    // limits pass a NaN on and clamp anything else, ±Inf included), so the sum is NaN exactly where
+    // a τ is; then x − x is +0 for a finite x and NaN otherwise: one comparison for all joints. The
+    // quick path's need no term (it accepts only a finite τ and d), nor do the duties: d is NaN
+    // exactly where τ is (q̇ and 1/V_bus are finite) and never infinite (clamped).
+    // The undervoltage flag again, through math::opaque: GCC would otherwise duplicate everything
+    // from its first test to the ones below (the quick path's block, which it counts as one
+    // statement, included) to know it along each path: 700 B of flash for nothing.
+    std::uint32_t undervoltage_again = undervoltage ? 1u : 0u;
+    math::opaque(undervoltage_again);
+    float nonfinite_probe = 0.0f;
+    if (slow != 0u) {
+      const float bus_for_range = undervoltage_again != 0u ? 0.0f : bus_V;
+      // One copy of the exact path for all joints (rare; unrolled it would be four).
+#pragma GCC unroll 1
+      for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+        if ((slow & (1u << j)) == 0u) continue;
+        const JointPath& jp = c.joint[j];
+        const float qd_j = t.qd[j];
+        const typename control::JointChannel<S>::Tentative tent = channels_[j].tentative(
+            math::from_float<S>(t.tau_d[j]), math::from_float<S>(t.tau_e[j]), math::from_float<S>(qd_j),
+            math::from_float<S>(slow_ff_[j]), jp.gains);
+        const control::TorqueRange range =
+            control::reachable_torque(jp.motor, qd_j, bus_for_range, c.duty_limit, jp.torque_limit);
+        const control::JointCommand<S> cmd =
+            channels_[j].limit(tent, math::from_float<S>(range.lo), math::from_float<S>(range.hi), jp.gains);
+        if (cmd.limited) status |= kTorqueLimited;
+        const float tau = math::to_float(cmd.tau);
+        const float emf_V = jp.motor.back_emf_per_speed * qd_j;
+        // Under undervoltage inv_bus_V = 0 makes d ±0 (q̇ is finite, so NaN only where τ is not,
+        // which the probe catches): the duties are then written +0 below.
+        const float d =
+            math::clamp_abs(control::duty_for_torque_emf(jp.motor, tau, emf_V, scalars.inv_bus_V), c.duty_limit);
+        nonfinite_probe += tau;
+        out.duty[j] = d;
+        t.duty[j] = d;
+        t.tau[j] = tau;
+        t.eps[j] = math::to_float(cmd.eps);
+      }
+    }
+    if ((current_excess_bits >> 31) != 0u) status |= kOverCurrent;
+    const bool nonfinite = !(nonfinite_probe - nonfinite_probe == 0.0f);
+    if (nonfinite) status |= kNonFinite;
+    if (nonfinite || undervoltage_again != 0u) {
+      out.duty.fill(0.0f);
+      t.duty.fill(0.0f);
+    }
+    return status;
+  }
+
+  // Everything the exact per-joint path of a step reads, in one record a joint (the quick path's
+  // share is packed again in Compiled::quick).
   struct JointPath {
     control::JointCoefficients<S> gains;
     control::MotorCoefficients motor;
     float torque_limit;
-    float current_zero_counts, amps_per_count, current_limit_A;  // control::motor_current_A
   };
   // A joint's encoder as the step reads it: the wrap shift 32 − counter_bits, and position_per_count.
   struct EncoderPath {
@@ -360,6 +409,7 @@ class ComanipLaw {
     Arm arm{};
     std::array<EncoderPath, static_cast<std::size_t>(n)> encoder{};
     std::array<JointPath, static_cast<std::size_t>(n)> joint{};
+    QuickJointTable<n> quick{};  // the quick path's coefficients and the current sense, packed
     float inv_period_s = 0.0f;  // 1/period_s
     float inv_step_s = 0.0f;    // 1/(ticks_per_step · tick_period_s): the regular interval's
     float period_s = 0.0f;
@@ -393,6 +443,9 @@ class ComanipLaw {
   S beta_S_ = math::from_float<S>(1.0f);     // beta_ramp_.beta() in the joint path's scalar
   std::array<encoders::JointEncoder, static_cast<std::size_t>(n)> encoders_{};
   std::array<control::JointChannel<S>, static_cast<std::size_t>(n)> channels_{};
+  // The feedforward of the joints the quick path leaves to the exact path (it stores them only for
+  // those, out of its way: joint_commands() keeps the feedforward in registers).
+  std::array<float, static_cast<std::size_t>(n)> slow_ff_{};
   std::array<Compiled, 2> sets_{};
 };
 

@@ -61,6 +61,13 @@ inline float clamp_abs(float x, float bound) {
   (void)x;
 #endif
 }
+[[gnu::always_inline]] inline void opaque(std::uint32_t& x) {
+#if defined(__arm__)
+  __asm__("" : "+r"(x));
+#else
+  (void)x;
+#endif
+}
 template <class... T>
 [[gnu::always_inline]] inline void opaque(float& x, T&... rest) {
   opaque(x);
