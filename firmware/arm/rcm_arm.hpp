@@ -247,25 +247,57 @@ class RcmArm4 {
   // (qd: anything with qd(0)..qd(3): a JointVector, or a Map over the record's q̇ in the step.)
   template <class JointSpeeds = JointVector>
   [[gnu::always_inline]] JointVector feedforward_torque(const Pose& k, const JointSpeeds& qd) const {
-    const Vec3& g = p_.gravity_mps2;
+    return feedforward_torque(k, qd, d_);
+  }
+
+  // The q-independent factors of feedforward_torque(), computed once per parameter set (with
+  // copies of the gravity and d4, so that the fourteen values it reads are consecutive).
+  struct StepConstants {
+    S m2_px, m2_py, axial_moment0, m4;  // first moment: m2 p2 + (m3 d3 + m4 (q4 + d4)) a
+    S a_s0, a_c, a_sc, m12_y, m12_z, axial;
+    S gravity_x, gravity_y, gravity_z, insertion_com_from_tip;  // p_.gravity_mps2, p_.insertion_com_from_tip_m
+  };
+  // The same with the constants given (the control step's: loaded_step_constants()).
+  template <class JointSpeeds = JointVector>
+  [[gnu::always_inline]] JointVector feedforward_torque(const Pose& k, const JointSpeeds& qd,
+                                                        const StepConstants& d) const {
+    const Vec3 g(d.gravity_x, d.gravity_y, d.gravity_z);
     const Vec3 u2(k.c1, k.s1, S(0));
     const Vec3 a = k.R_instrument.col(2);
-    const S rho = k.q4 + p_.insertion_com_from_tip_m;
-    const Vec3 moment = d_.m2_px * u2 + d_.m2_py * k.r2_col1 + (d_.axial_moment0 + d_.m4 * k.q4) * a;
+    const S rho = k.q4 + d.insertion_com_from_tip;
+    const Vec3 moment = d.m2_px * u2 + d.m2_py * k.r2_col1 + (d.axial_moment0 + d.m4 * k.q4) * a;
     const Vec3 mxg = moment.cross(g);
     const S s = k.sp, c = k.cp;
     const S v1 = qd(0), v2 = qd(1), v3 = qd(2), v4 = qd(3);
-    const S a_s = d_.a_s0 + d_.m4 * rho * rho;
-    const S D = S(2) * (a_s - d_.a_c) * s * c + d_.a_sc * (c * c - s * s);
-    const S beta = d_.m12_y * c - d_.m12_z * s;
-    const S m4rho = d_.m4 * rho;
-    const S ax_s = d_.axial * s;
+    const S a_s = d.a_s0 + d.m4 * rho * rho;
+    const S D = S(2) * (a_s - d.a_c) * s * c + d.a_sc * (c * c - s * s);
+    const S beta = d.m12_y * c - d.m12_z * s;
+    const S m4rho = d.m4 * rho;
+    const S ax_s = d.axial * s;
     JointVector t;
     t << -mxg(2) + (D * v2 + S(2) * m4rho * s * s * v4) * v1 + beta * v2 * v2 + ax_s * v2 * v3,
         -(u2.dot(mxg)) + S(2) * m4rho * v2 * v4 - S(0.5) * D * v1 * v1 - ax_s * v1 * v3,
         ax_s * v1 * v2,
-        -d_.m4 * a.dot(g) - m4rho * (s * s * v1 * v1 + v2 * v2);
+        -d.m4 * a.dot(g) - m4rho * (s * s * v1 * v1 + v2 * v2);
     return t;
+  }
+
+  // The step constants as the control step reads them: on the Cortex-M4F all fourteen with one
+  // VLDM into s16–s29 (GCC loads each with its own VLDR), elsewhere a copy. The same values.
+  [[gnu::always_inline]] StepConstants loaded_step_constants() const {
+#if defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && (__ARM_FP & 4) && !defined(COMANIP_NO_VFP_KERNELS)
+    if constexpr (std::is_same_v<S, float>) {
+      register float c0 __asm__("s16"), c1 __asm__("s17"), c2 __asm__("s18"), c3 __asm__("s19"), c4 __asm__("s20"),
+          c5 __asm__("s21"), c6 __asm__("s22"), c7 __asm__("s23"), c8 __asm__("s24"), c9 __asm__("s25"),
+          c10 __asm__("s26"), c11 __asm__("s27"), c12 __asm__("s28"), c13 __asm__("s29");
+      __asm__("vldmia %[d], {s16-s29}"
+              : "=t"(c0), "=t"(c1), "=t"(c2), "=t"(c3), "=t"(c4), "=t"(c5), "=t"(c6), "=t"(c7), "=t"(c8), "=t"(c9),
+                "=t"(c10), "=t"(c11), "=t"(c12), "=t"(c13)
+              : [d] "r"(&d_), "m"(d_));
+      return {c0, c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12, c13};
+    }
+#endif
+    return d_;
   }
 
   // M(q) = Σ_b m_b J_vbᵀ J_vb + J_ωbᵀ I_b J_ωb, written out for this structure (not used in the
@@ -385,11 +417,6 @@ class RcmArm4 {
   using TrigPair = math::SinCosOf<S>;
   static TrigPair trig(S x) { return math::sincos_of(x); }
 
-  // The q-independent factors of feedforward_torque(), computed once per parameter set.
-  struct StepConstants {
-    S m2_px, m2_py, axial_moment0, m4;  // first moment: m2 p2 + (m3 d3 + m4 (q4 + d4)) a
-    S a_s0, a_c, a_sc, m12_y, m12_z, axial;
-  };
   static StepConstants step_constants(const Params& p) {
     const S m2 = p.pitch_mass_kg, m3 = p.roll_mass_kg, m4 = p.insertion_mass_kg;
     const math::Vec3<S>& pc = p.pitch_com_m;
@@ -408,6 +435,10 @@ class RcmArm4 {
     d.m12_y = m2 * pc(0) * pc(1);
     d.m12_z = m2 * pc(0) * pc(2);
     d.axial = axial;
+    d.gravity_x = p.gravity_mps2(0);
+    d.gravity_y = p.gravity_mps2(1);
+    d.gravity_z = p.gravity_mps2(2);
+    d.insertion_com_from_tip = d4;
     return d;
   }
 

@@ -309,7 +309,8 @@ class ComanipLaw {
     k.sp = sp;
     k.q4 = q4;
     Arm::pitch_axes(k);  // the same products as pose(), so the same bits
-    const JointVector feedforward = c.arm.feedforward_torque(k, Eigen::Map<const JointVector>(t.qd.data()));
+    const JointVector feedforward =
+        c.arm.feedforward_torque(k, Eigen::Map<const JointVector>(t.qd.data()), c.arm.loaded_step_constants());
     std::array<float, static_cast<std::size_t>(n)> ff;
 #pragma GCC unroll 6
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) ff[j] = feedforward(static_cast<Eigen::Index>(j));
