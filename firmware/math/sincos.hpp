@@ -76,15 +76,44 @@ template <class S>
   }
 }
 
+// sincos()'s eleven constants in one table, in the order sincos_n() loads them.
+struct SinCosConstants {
+  float two_over_pi, shift, p1, p2, p3;
+  float s3, s2, s1;  // sin r = r + r z ((s3 z + s2) z + s1)
+  float c3, c2, c1;  // cos r = 1 − z/2 + z² ((c3 z + c2) z + c1)
+};
+inline constexpr SinCosConstants kSinCosConstants = {
+    0.636619772367581343076f, 12582912.0f, 1.5703125f, 4.837512969970703125e-4f, 7.54978995489188216e-8f,
+    -1.9515295891e-4f, 8.3321608736e-3f, -1.6666654611e-1f,
+    2.443315711809948e-5f, -1.388731625493765e-3f, 4.166664568298827e-2f};
+
+// The table as the evaluation reads it: on the Cortex-M4F with one VLDM into s20–s30 (GCC loads
+// each constant from its literal pool with its own VLDR), elsewhere as it is. The same values.
+[[gnu::always_inline]] inline SinCosConstants loaded_sincos_constants() {
+#if defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && (__ARM_FP & 4) && !defined(COMANIP_NO_VFP_KERNELS)
+  register float k0 __asm__("s20"), k1 __asm__("s21"), k2 __asm__("s22"), k3 __asm__("s23"), k4 __asm__("s24"),
+      k5 __asm__("s25"), k6 __asm__("s26"), k7 __asm__("s27"), k8 __asm__("s28"), k9 __asm__("s29"),
+      k10 __asm__("s30");
+  __asm__("vldmia %[t], {s20-s30}"
+          : "=t"(k0), "=t"(k1), "=t"(k2), "=t"(k3), "=t"(k4), "=t"(k5), "=t"(k6), "=t"(k7), "=t"(k8), "=t"(k9),
+            "=t"(k10)
+          : [t] "r"(&kSinCosConstants), "m"(kSinCosConstants));
+  return {k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10};
+#else
+  return kSinCosConstants;
+#endif
+}
+
 // sincos() of N angles at once, the same bits: the N evaluations interleaved so that the
 // reduction and polynomial constants are loaded once for all (the control step's pose takes 3).
 template <std::size_t N>
 [[gnu::always_inline]] inline void sincos_n(const float (&x)[N], SinCos (&out)[N]) {
-  constexpr float kTwoOverPi = 0.636619772367581343076f;
-  constexpr float kP1 = 1.5703125f;
-  constexpr float kP2 = 4.837512969970703125e-4f;
-  constexpr float kP3 = 7.54978995489188216e-8f;
-  constexpr float kShift = 12582912.0f;
+  const SinCosConstants kc = loaded_sincos_constants();
+  const float kTwoOverPi = kc.two_over_pi;
+  const float kP1 = kc.p1;
+  const float kP2 = kc.p2;
+  const float kP3 = kc.p3;
+  const float kShift = kc.shift;
   float r[N], z[N];
   std::uint32_t quadrant[N];
 #pragma GCC unroll 6
@@ -102,9 +131,8 @@ template <std::size_t N>
 #pragma GCC unroll 6
   for (std::size_t i = 0; i < N; ++i) {
     const float zi = z[i];
-    const float sin_r = r[i] + r[i] * zi * ((-1.9515295891e-4f * zi + 8.3321608736e-3f) * zi - 1.6666654611e-1f);
-    const float cos_r = 1.0f - 0.5f * zi +
-                        zi * zi * ((2.443315711809948e-5f * zi - 1.388731625493765e-3f) * zi + 4.166664568298827e-2f);
+    const float sin_r = r[i] + r[i] * zi * ((kc.s3 * zi + kc.s2) * zi + kc.s1);
+    const float cos_r = 1.0f - 0.5f * zi + zi * zi * ((kc.c3 * zi + kc.c2) * zi + kc.c1);
     const float* q = kSinCosQuadrant[quadrant[i]];
     out[i] = {q[0] * sin_r + q[1] * cos_r, q[0] * cos_r - q[1] * sin_r};
   }
