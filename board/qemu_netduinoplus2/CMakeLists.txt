@@ -29,7 +29,9 @@ foreach(objects comanip_qemu_startup comanip_qemu_fault_board comanip_qemu_fault
 endforeach()
 
 set(COMANIP_QEMU_STEPS 1000 CACHE STRING "Control steps the emulated image runs before it exits")
-set(COMANIP_STEP_INSTRUCTION_LIMIT 0 CACHE STRING
+# The board issue's target: ctest target_step_instructions fails when one of the sequence's steps
+# takes more (docs/target-benchmarks.md §1; 0 turns the check off).
+set(COMANIP_STEP_INSTRUCTION_LIMIT 1000 CACHE STRING
     "If > 0, the benchmark image fails when a control step takes more instructions than this")
 
 set(image comanip_qemu_netduinoplus2)

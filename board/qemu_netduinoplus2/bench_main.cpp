@@ -11,6 +11,7 @@
 //     synthetic_inputs.hpp after 600 steps of warm-up (the filters moving, the surgeon's push on,
 //     the organ-force ceiling active), min / max / mean over 100 steps, and min / max over all
 //     1000 steps of the sequence;
+//   - one step with every joint on the exact path (the bus in undervoltage), after the sequence;
 //   - the pieces of the step, each called once on the inputs of the last measured step through
 //     the same functions the step uses (the out-of-line ones are the very same code: one copy is
 //     linked), so that the owner sees where the instructions go.
@@ -270,6 +271,21 @@ int main() {
       static_cast<unsigned long>(ceiling_on.max), static_cast<unsigned long>(ceiling_off.n),
       static_cast<unsigned long>(ceiling_off.min), static_cast<unsigned long>(ceiling_off.max));
   print(line);
+
+  // ---- the exact path for every joint ----
+  // The sequence's steps take the quick path (law/joint_quick_path.hpp) for every joint; a joint
+  // near a limit takes the exact one. Its worst case: the bus in undervoltage, where the quick
+  // test passes nothing, so all four joints take it (the duties are then zeroed).
+  {
+    em::Sample uv = em::synthetic_sample(kSequence + 1);
+    uv.bus_voltage_counts = 0;
+    const std::uint32_t n_exact = count([&] { (g_law.*g_step)(uv, g_out); });
+    keep(g_out);
+    (void)comanip::board::text::format(
+        line, sizeof line, "  every joint on the exact path (bus undervoltage, status 0x%03lx): %lu\n",
+        static_cast<unsigned long>(g_out.telemetry.status), static_cast<unsigned long>(n_exact));
+    print(line);
+  }
 
   // ---- the pieces, on the inputs of the last measured step ----
   const RcmLaw::Params& p = g_law.active_params();

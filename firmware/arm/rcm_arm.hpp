@@ -287,6 +287,7 @@ class RcmArm4 {
   [[gnu::always_inline]] StepConstants loaded_step_constants() const {
 #if defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && (__ARM_FP & 4) && !defined(COMANIP_NO_VFP_KERNELS)
     if constexpr (std::is_same_v<S, float>) {
+      static_assert(sizeof(StepConstants) == 14 * sizeof(float), "one VLDM of fourteen registers");
       register float c0 __asm__("s16"), c1 __asm__("s17"), c2 __asm__("s18"), c3 __asm__("s19"), c4 __asm__("s20"),
           c5 __asm__("s21"), c6 __asm__("s22"), c7 __asm__("s23"), c8 __asm__("s24"), c9 __asm__("s25"),
           c10 __asm__("s26"), c11 __asm__("s27"), c12 __asm__("s28"), c13 __asm__("s29");

@@ -9,8 +9,9 @@
 // control::duty_for_torque_emf, the same expressions), and the quick test that accepts it as it is
 // (|τ| ≤ L and control::duty_certainly_reachable). A joint that passes has its integral stored and
 // its ε_τ, τ and duty written; a joint that fails is marked in `slow` and nothing of it is stored
-// but the tentative values in the record, which the law's exact path (the reachable range and
-// the anti-windup, ComanipLaw::step) then overwrites. Also each motor's current from its ADC3
+// but the tentative values in the record (and its feedforward, for the exact path), which the
+// law's exact path (the reachable range and the anti-windup, ComanipLaw::joint_commands) then
+// overwrites. Also each motor's current from its ADC3
 // count and the over-current test's sign bits (the law's kOverCurrent).
 //
 // Why a function of its own: on the Cortex-M4F the four joints are one assembly block
@@ -18,7 +19,8 @@
 // result with its own VSTR; here each joint's seven coefficients and each motor's three come with
 // one VLDM, the four joints' ε_τ, τ, current and duty leave with one VSTM of sixteen registers
 // (the record's eps, tau, current_A and duty arrays are consecutive) and the duties again with one
-// into the caller's duty array: ≈40 instructions a joint fewer than ≈55. The same operations in
+// into the caller's duty array: ≈38 instructions a joint where GCC's code took ≈55 (the block is
+// 154 for four joints and four motors; docs/target-benchmarks.md §1). The same operations in
 // the same order as the reference below as GCC compiles it for the target (its multiply-adds fused
 // where GCC fuses them), so the same bits: tests/unit/law/joint_quick_path_test.cpp compares the
 // two on the target, the reference is what the host runs.
@@ -181,7 +183,8 @@ static_assert(sizeof(control::JointChannel<float>) == 2 * sizeof(float));
   NEXT ":\n\t"
 // Two motors' currents: their counts (one word of two halfwords at OFFSET) into s13 and s14, both
 // motors' coefficients with one VLDM into s7–s12, the amps into OUT0 and OUT1, and limit − |amps|
-// of both (s13, s14) OR-ed into x with one move to two core registers (FIRST: x is set instead).
+// of both (s13, s14) moved to two core registers at once and OR-ed into x (COMBINE: the first
+// pair sets x).
 #define COMANIP_QUICK_CURRENT_PAIR(OFFSET, OUT0, OUT1, COMBINE)                                      \
   "ldr %[a], [%[n], #" OFFSET "]\n\t"                                                                \
   "lsr %[b], %[a], #16\n\t"                                                                          \
@@ -227,7 +230,7 @@ static_assert(sizeof(control::JointChannel<float>) == 2 * sizeof(float));
       "23:\n\t" "orr %[m], %[m], #8\n\t" "vstr %[f3], [%[sf], #12]\n\t" "b 33b\n"
       "9:"
       : [k] "+r"(walk), [m] "=&r"(slow), [x] "=&r"(excess), [a] "=&r"(a), [b] "=&r"(b),
-        "=m"(*reinterpret_cast<float(*)[16]>(&t.eps[0])), "=m"(duty), "+m"(channels), "=m"(slow_ff)
+        "=m"(*reinterpret_cast<float(*)[16]>(&t.eps[0])), "=m"(duty), "+m"(channels), "+m"(slow_ff)
       : [e] "r"(&t.eps[0]), [o] "r"(duty.data()), [i] "r"(channels[0].integral_storage()),
         [n] "r"(current_counts.data()), [sf] "r"(slow_ff.data()), [f0] "t"(ff[0]), [f1] "t"(ff[1]), [f2] "t"(ff[2]), [f3] "t"(ff[3]),
         [iv] "t"(g.inv_bus_V), [w] "t"(g.emf_weight), [tb] "t"(g.duty_test_bound),

@@ -3,6 +3,7 @@
 // Cortex-M4F, the host) and fixed point (the FPU-less Cortex-M3). The conversions happen at the
 // boundary of the per-joint path only; the arm model and the sensor pipelines stay in float.
 #include <cmath>
+#include <cstdint>
 
 #include "firmware/math/fixed_point.hpp"
 
@@ -61,6 +62,8 @@ inline float clamp_abs(float x, float bound) {
   (void)x;
 #endif
 }
+// The same for a word in a core register (the law tests a flag again after an assembly block this
+// way: ComanipLaw::joint_commands).
 [[gnu::always_inline]] inline void opaque(std::uint32_t& x) {
 #if defined(__arm__)
   __asm__("" : "+r"(x));

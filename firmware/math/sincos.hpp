@@ -34,15 +34,28 @@ struct SinCos {
 // products, so the same bits, two loads fewer an angle.)
 inline constexpr float kSinCosQuadrant[4][2] = {{1.0f, 0.0f}, {0.0f, 1.0f}, {-1.0f, 0.0f}, {0.0f, -1.0f}};
 
+// The eleven constants of sincos() and sincos_n() in one table, in the order sincos_n() loads them
+// (one VLDM on the Cortex-M4F: loaded_sincos_constants() below).
+struct SinCosConstants {
+  float two_over_pi, shift, p1, p2, p3;
+  float s3, s2, s1;  // sin r = r + r z ((s3 z + s2) z + s1)
+  float c3, c2, c1;  // cos r = 1 − z/2 + z² ((c3 z + c2) z + c1)
+};
+inline constexpr SinCosConstants kSinCosConstants = {
+    0.636619772367581343076f, 12582912.0f, 1.5703125f, 4.837512969970703125e-4f, 7.54978995489188216e-8f,
+    -1.9515295891e-4f, 8.3321608736e-3f, -1.6666654611e-1f,
+    2.443315711809948e-5f, -1.388731625493765e-3f, 4.166664568298827e-2f};
+
 [[gnu::always_inline]] inline SinCos sincos(float x) {
-  constexpr float kTwoOverPi = 0.636619772367581343076f;
+  constexpr SinCosConstants kc = kSinCosConstants;
+  constexpr float kTwoOverPi = kc.two_over_pi;
   // π/2 = P1 + P2 + P3; P1 and P2 have few significant bits, so k·P1 and k·P2 are exact.
-  constexpr float kP1 = 1.5703125f;
-  constexpr float kP2 = 4.837512969970703125e-4f;
-  constexpr float kP3 = 7.54978995489188216e-8f;
+  constexpr float kP1 = kc.p1;
+  constexpr float kP2 = kc.p2;
+  constexpr float kP3 = kc.p3;
   // Round to nearest through the float format: adding 1.5·2^23 leaves the integer in the low
   // mantissa bits (valid for |x·2/π| < 2^22).
-  constexpr float kShift = 12582912.0f;
+  constexpr float kShift = kc.shift;
   const float shifted = x * kTwoOverPi + kShift;
   std::uint32_t bits;
   std::memcpy(&bits, &shifted, sizeof bits);
@@ -51,9 +64,8 @@ inline constexpr float kSinCosQuadrant[4][2] = {{1.0f, 0.0f}, {0.0f, 1.0f}, {-1.
   r = r - k * kP2;
   r = r - k * kP3;
   const float z = r * r;
-  const float sin_r = r + r * z * ((-1.9515295891e-4f * z + 8.3321608736e-3f) * z - 1.6666654611e-1f);
-  const float cos_r =
-      1.0f - 0.5f * z + z * z * ((2.443315711809948e-5f * z - 1.388731625493765e-3f) * z + 4.166664568298827e-2f);
+  const float sin_r = r + r * z * ((kc.s3 * z + kc.s2) * z + kc.s1);
+  const float cos_r = 1.0f - 0.5f * z + z * z * ((kc.c3 * z + kc.c2) * z + kc.c1);
   // Quadrant: sin(r + kπ/2), cos(r + kπ/2) for k mod 4 = 0, 1, 2, 3.
   const float* q = kSinCosQuadrant[bits & 3u];
   return {q[0] * sin_r + q[1] * cos_r, q[0] * cos_r - q[1] * sin_r};
@@ -75,17 +87,6 @@ template <class S>
     return {std::sin(x), std::cos(x)};
   }
 }
-
-// sincos()'s eleven constants in one table, in the order sincos_n() loads them.
-struct SinCosConstants {
-  float two_over_pi, shift, p1, p2, p3;
-  float s3, s2, s1;  // sin r = r + r z ((s3 z + s2) z + s1)
-  float c3, c2, c1;  // cos r = 1 − z/2 + z² ((c3 z + c2) z + c1)
-};
-inline constexpr SinCosConstants kSinCosConstants = {
-    0.636619772367581343076f, 12582912.0f, 1.5703125f, 4.837512969970703125e-4f, 7.54978995489188216e-8f,
-    -1.9515295891e-4f, 8.3321608736e-3f, -1.6666654611e-1f,
-    2.443315711809948e-5f, -1.388731625493765e-3f, 4.166664568298827e-2f};
 
 // The table as the evaluation reads it: on the Cortex-M4F with one VLDM into s20–s30 (GCC loads
 // each constant from its literal pool with its own VLDR), elsewhere as it is. The same values.
