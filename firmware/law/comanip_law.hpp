@@ -341,17 +341,19 @@ class ComanipLaw {
       slow_ff_ = ff;
       current_excess_bits = motor_currents<n>(c.quick, s.motor_current_counts, t);
     }
-    // The exact path's commands, summed: τ is finite and within the joint's range, or NaN (the
-    // limits pass a NaN on and clamp anything else, ±Inf included), so the sum is NaN exactly where
-    // a τ is; then x − x is +0 for a finite x and NaN otherwise: one comparison for all joints. The
-    // quick path's need no term (it accepts only a finite τ and d), nor do the duties: d is NaN
-    // exactly where τ is (q̇ and 1/V_bus are finite) and never infinite (clamped).
     // The undervoltage flag again, through math::opaque: GCC would otherwise duplicate everything
     // from its first test to the ones below (the quick path's block, which it counts as one
     // statement, included) to know it along each path: 700 B of flash for nothing.
     std::uint32_t undervoltage_again = undervoltage ? 1u : 0u;
     math::opaque(undervoltage_again);
+    // The exact path's commands, summed: τ is finite and within the joint's range, or NaN (the
+    // limits pass a NaN on and clamp anything else, ±Inf included), so the sum is NaN exactly where
+    // a τ is; then x − x is +0 for a finite x and NaN otherwise: one comparison for all joints. The
+    // quick path's need no term (it accepts only a finite τ and d), nor do the duties: d is NaN
+    // exactly where τ is (q̇ and 1/V_bus are finite) and never infinite (clamped).
     float nonfinite_probe = 0.0f;
+    // The exact path reads its inputs from the record and slow_ff_ (where the quick path left
+    // them), not from values kept in registers across the block.
     if (slow != 0u) {
       const float bus_for_range = undervoltage_again != 0u ? 0.0f : bus_V;
       // One copy of the exact path for all joints (rare; unrolled it would be four).
