@@ -2,7 +2,8 @@
 // assembly block, elsewhere the reference form. Three things are checked, on the host and on the
 // emulated target:
 //   - the block against the reference, bit for bit, on random inputs that reach every branch
-//     (the integral's clamp either way, the torque limit, the duty bound, NaN, undervoltage);
+//     (the integral's clamp either way, the torque limit, the duty bound, NaN, undervoltage) — on
+//     the target; on the host the block is the reference, so there this one holds trivially;
 //   - the reference against the law's equations in double (eq. 4 and 2, the motor model): ε_τ, τ,
 //     the duty and the currents, and that a joint it accepts is inside its reachable torque, one it
 //     refuses leaves its integral as it was and its feedforward for the exact path;
