@@ -14,6 +14,7 @@
 #include "firmware/arm/rcm_arm_params.hpp"
 #include "firmware/math/geometry.hpp"
 #include "firmware/math/sincos.hpp"
+#include "firmware/math/vfp_kernels.hpp"
 
 namespace comanip::arm {
 
@@ -285,7 +286,7 @@ class RcmArm4 {
   // The step constants as the control step reads them: on the Cortex-M4F all fourteen with one
   // VLDM into s16–s29 (GCC loads each with its own VLDR), elsewhere a copy. The same values.
   [[gnu::always_inline]] StepConstants loaded_step_constants() const {
-#if defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && (__ARM_FP & 4) && !defined(COMANIP_NO_VFP_KERNELS)
+#if defined(COMANIP_VFP_KERNELS)
     if constexpr (std::is_same_v<S, float>) {
       static_assert(sizeof(StepConstants) == 14 * sizeof(float), "one VLDM of fourteen registers");
       register float c0 __asm__("s16"), c1 __asm__("s17"), c2 __asm__("s18"), c3 __asm__("s19"), c4 __asm__("s20"),

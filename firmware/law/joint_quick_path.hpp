@@ -33,6 +33,7 @@
 #include "firmware/control/joint_channel.hpp"
 #include "firmware/control/motor_model.hpp"
 #include "firmware/law/law_io.hpp"
+#include "firmware/math/vfp_kernels.hpp"
 
 namespace comanip::law {
 
@@ -123,7 +124,7 @@ inline QuickJointResult quick_joint_path_reference(const QuickJointTable<n>& k, 
   return r;
 }
 
-#if defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && (__ARM_FP & 4) && !defined(COMANIP_NO_VFP_KERNELS)
+#if defined(COMANIP_VFP_KERNELS)
 #define COMANIP_QUICK_JOINT_PATH_VFP 1
 // The assembly reaches the record through one base, &t.eps[0]: τ_d, τ_e and q̇ below it, the four
 // result arrays from it on; the integrals through &channels[0]'s at a stride of two floats.

@@ -20,6 +20,8 @@
 #include <cstring>
 #include <type_traits>
 
+#include "firmware/math/vfp_kernels.hpp"
+
 namespace comanip::math {
 
 struct SinCos {
@@ -91,7 +93,7 @@ template <class S>
 // The table as the evaluation reads it: on the Cortex-M4F with one VLDM into s20–s30 (GCC loads
 // each constant from its literal pool with its own VLDR), elsewhere as it is. The same values.
 [[gnu::always_inline]] inline SinCosConstants loaded_sincos_constants() {
-#if defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && (__ARM_FP & 4) && !defined(COMANIP_NO_VFP_KERNELS)
+#if defined(COMANIP_VFP_KERNELS)
   register float k0 __asm__("s20"), k1 __asm__("s21"), k2 __asm__("s22"), k3 __asm__("s23"), k4 __asm__("s24"),
       k5 __asm__("s25"), k6 __asm__("s26"), k7 __asm__("s27"), k8 __asm__("s28"), k9 __asm__("s29"),
       k10 __asm__("s30");

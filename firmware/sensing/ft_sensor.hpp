@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "firmware/math/geometry.hpp"
+#include "firmware/math/vfp_kernels.hpp"
 
 namespace comanip::sensing {
 
@@ -154,7 +155,7 @@ inline void folded_wrench_reference(const float (&G)[6][9], const float (&x)[9],
 // 6 + 2 loads instead of 63, the same multiplies and fused multiply-adds in the same order as the
 // reference compiled for the target (tests/unit/sensing/folded_sensor_test.cpp compares the two
 // on the target). x in s16–s24, a row in s0–s8, w in s9–s14, then R_ins in s0–s8 and w_r in s16–s21.
-#if defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && (__ARM_FP & 4) && !defined(COMANIP_NO_VFP_KERNELS)
+#if defined(COMANIP_VFP_KERNELS)
 #define COMANIP_FOLDED_WRENCH_VFP 1
 [[gnu::always_inline]] inline void folded_wrench(const float (&G)[6][9], const float (&x)[9], const Mat3f& R,
                                                 float* w_r) {
