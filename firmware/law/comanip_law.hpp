@@ -308,7 +308,9 @@ class ComanipLaw {
     k.cp = cp;
     k.sp = sp;
     k.q4 = q4;
-    Arm::pitch_axes(k);  // the same products as pose(), so the same bits
+    // R2's second column and the axis formed again from the four (the same products as pose(), so
+    // the same bits): passing them as six more arguments measured the same count and 24 B more.
+    Arm::pitch_axes(k);
     const JointVector feedforward =
         c.arm.feedforward_torque(k, Eigen::Map<const JointVector>(t.qd.data()), c.arm.loaded_step_constants());
     std::array<float, static_cast<std::size_t>(n)> ff;
