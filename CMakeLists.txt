@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 include(cmake/warnings.cmake)
 include(cmake/sim_lto.cmake)
+include(cmake/layers.cmake)
 
 option(COMANIP_SANITIZE "Host build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(COMANIP_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
@@ -31,3 +32,6 @@ else()
   add_subdirectory(host_tools)
   add_subdirectory(tests)
 endif()
+
+# The layers' targets linked as cmake/layers.json says (docs/architecture.md).
+comanip_link_layers()

@@ -1,7 +1,7 @@
 # comanip_qemu_image(<name> SOURCES <src>... [LIBS <lib>...] [STACK <bytes>] [FAULT_LATCH board|semihosted])
 #
 # An image for QEMU 7.2's netduinoplus2 (STM32F405, board/qemu_netduinoplus2/README.md): the
-# board's startup and vector table (board/joint_ctrl_f405/startup.cpp), linked like the board
+# board's startup and vector table (board/stm32f405/startup.cpp), linked like the board
 # image but with linker/stm32f405xg_state_in_sram.ld (QEMU has no CCM), no system-call layer and
 # no heap (malloc fails the link), plus the emulated board's support library (semihosting,
 # USART1, SysTick, TIM2, formatting). FAULT_LATCH board (default) links the board's fault latch
@@ -22,7 +22,7 @@ function(comanip_qemu_image name)
   add_executable(${name} ${arg_SOURCES} $<TARGET_OBJECTS:comanip_qemu_startup>
                  $<TARGET_OBJECTS:${fault_objects}>)
   set_target_properties(${name} PROPERTIES SUFFIX ".elf")
-  target_link_libraries(${name} PRIVATE ${arg_LIBS} comanip_qemu_support comanip_firmware)
+  target_link_libraries(${name} PRIVATE ${arg_LIBS} comanip_qemu_support)
   comanip_warnings(${name})
   target_link_options(${name} PRIVATE
     -nostartfiles

@@ -12,9 +12,8 @@ add_library(comanip_drivers_stm32f4 STATIC
   stm32f4/watchdog.cpp
   stm32f4/flash_storage.cpp
 )
-target_include_directories(comanip_drivers_stm32f4 PUBLIC ${PROJECT_SOURCE_DIR})
-# The raw sample type of the law (firmware/law/law_io.hpp) is what the sampling driver fills.
-target_link_libraries(comanip_drivers_stm32f4 PUBLIC comanip_firmware)
+# The drivers use no other layer (cmake/layers.json): the sampling driver fills its own AdcFrame,
+# which the board maps onto the law's sample.
 comanip_warnings(comanip_drivers_stm32f4)
 # On the board, at -Os: these files are bring-up and main-loop code (clock tree, peripheral
 # set-up, CAN initialisation, flash programming); what the control interrupt touches (a DMA flag

@@ -1,4 +1,4 @@
-# The host "board" (DESIGN.md §3): the plant the firmware's law closes its loop on, the lockstep rig,
+# The host "board" (docs/architecture.md): the plant the firmware's law closes its loop on, the lockstep rig,
 # scenario files, the runner and the comanip-sim command.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -18,21 +18,22 @@ function(comanip_sim_fast target)
 endfunction()
 
 # The simulator's plant: its own rigid-body dynamics, drives, sensors, organ and surgeon.
+# Which layers each library uses is cmake/layers.json's (linked by cmake/layers.cmake); here the
+# sources and the external libraries.
 add_library(comanip_plant STATIC plant/rcm_plant.cpp plant/reference_plant.cpp)
-target_link_libraries(comanip_plant PUBLIC comanip_firmware)
 comanip_warnings(comanip_plant)
 comanip_sim_fast(comanip_plant)
 
 # Scenario files (TOML) → Scenario.
 add_library(comanip_scenario STATIC scenario/toml_fields.cpp scenario/scenario_file.cpp)
-target_link_libraries(comanip_scenario PUBLIC comanip_plant tomlplusplus::tomlplusplus fmt::fmt)
+target_link_libraries(comanip_scenario PUBLIC tomlplusplus::tomlplusplus fmt::fmt)
 comanip_warnings(comanip_scenario)
 
 # Scenario → run in lockstep → CSV, summary, plots.
 add_library(comanip_runner STATIC lockstep/board_rig.cpp runner/plant_setup.cpp runner/run_metrics.cpp runner/signal_log.cpp
             runner/passivity_gate.cpp runner/scenario_run.cpp runner/summary_output.cpp runner/plots.cpp
-            app/sweep.cpp)
-target_link_libraries(comanip_runner PUBLIC comanip_scenario nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+            runner/sweep.cpp)
+target_link_libraries(comanip_runner PUBLIC nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 comanip_warnings(comanip_runner)
 comanip_sim_fast(comanip_runner)
 

@@ -40,8 +40,8 @@ option(COMANIP_F405_PASSIVITY_GATE "Link the passivity gate into the F405 image"
 # CCM) and into the image QEMU boots (the same objects, both in SRAM: QEMU has no CCM; see the
 # boot test at the end).
 add_library(${image}_objects OBJECT
-  startup.cpp
-  fault_latch.cpp
+  ${PROJECT_SOURCE_DIR}/board/stm32f405/startup.cpp
+  ${PROJECT_SOURCE_DIR}/board/stm32f405/fault_latch.cpp
   board_io.cpp
   can_link.cpp
   param_flash_f405.cpp
@@ -53,7 +53,8 @@ target_compile_definitions(${image}_objects PRIVATE
   COMANIP_F405_PASSIVITY_GATE=$<BOOL:${COMANIP_F405_PASSIVITY_GATE}>)
 add_dependencies(${image}_objects ${image}_build_id)
 target_include_directories(${image}_objects PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(${image}_objects PRIVATE comanip_firmware comanip_drivers_stm32f4)
+# The layers it uses (the drivers, board/stm32f405, the law and the application) are linked from
+# cmake/layers.json.
 # The board's own code at -O2 like the control code (the interrupt path runs here too) ...
 target_compile_options(${image}_objects PRIVATE -O2)
 # ... except what runs only in the main loop (boot, the CAN pump, the parameter store), at -Os,
@@ -86,7 +87,7 @@ option(COMANIP_F405_LTO "Link-time optimise the F405 image" ON)
 # them next to each object; with LTO the link writes them for the code it generates, next to the
 # image (<image>.elf.ltrans0.ltrans.ci: one partition, so one file).
 set(callgraph_flags -fstack-usage -fcallgraph-info=su)
-foreach(t ${image}_objects comanip_firmware comanip_drivers_stm32f4)
+foreach(t ${image}_objects comanip_law comanip_app comanip_drivers_stm32f4)
   target_compile_options(${t} PRIVATE ${callgraph_flags})
   if(COMANIP_F405_LTO)
     target_compile_options(${t} PRIVATE -flto -ffat-lto-objects)
@@ -97,7 +98,8 @@ if(COMANIP_F405_LTO)
 else()
   set(callgraph_dirs
     ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/${image}_objects.dir
-    ${PROJECT_BINARY_DIR}/firmware/CMakeFiles/comanip_firmware.dir
+    ${PROJECT_BINARY_DIR}/firmware/CMakeFiles/comanip_law.dir
+    ${PROJECT_BINARY_DIR}/firmware/CMakeFiles/comanip_app.dir
     ${PROJECT_BINARY_DIR}/drivers/CMakeFiles/comanip_drivers_stm32f4.dir)
   string(REPLACE ";" "$<SEMICOLON>" callgraph_dirs_arg "${callgraph_dirs}")
   set(callgraph_arg "-DCALLGRAPH_DIRS=${callgraph_dirs_arg}")
@@ -114,7 +116,7 @@ comanip_warnings(${image}_objects)
 function(comanip_f405_image target script)
   add_executable(${target})
   set_target_properties(${target} PROPERTIES SUFFIX ".elf")
-  target_link_libraries(${target} PRIVATE ${image}_objects comanip_firmware comanip_drivers_stm32f4)
+  target_link_libraries(${target} PRIVATE ${image}_objects)
   target_link_options(${target} PRIVATE
     # Before the script: stm32f405xg_memory.ld takes it if DEFINED (16 KB, see the budget above).
     -Wl,--defsym=_stack_size=${COMANIP_F405_STACK_RESERVATION}

@@ -3,10 +3,10 @@
 #include <array>
 #include <atomic>
 
-#include "board/joint_ctrl_f405/control_state.hpp"
-#include "board/joint_ctrl_f405/cortex_m4.hpp"
-#include "board/joint_ctrl_f405/fault_latch.hpp"
 #include "board/joint_ctrl_f405/pin_map.hpp"
+#include "board/stm32f405/control_state.hpp"
+#include "board/stm32f405/cortex_m4.hpp"
+#include "board/stm32f405/fault_latch.hpp"
 #include "drivers/stm32f4/exti.hpp"
 #include "drivers/stm32f4/reset_cause.hpp"
 #include "drivers/stm32f4/adc_sampling.hpp"
@@ -390,9 +390,14 @@ extern "C" void DMA2_Stream0_IRQHandler() noexcept {
   const bool estop = read(pins::kEstop);
   if (estop) d::pwm_safe_state(tim8());
 
-  // The sample: both sensors and the currents from the DMA buffers, the encoders now.
+  // The sample: the drivers' frame of both sensors, the currents and the bus from the DMA
+  // buffers, mapped onto the law's raw sample; the encoders now.
+  const d::AdcFrame adc = d::unpack_frame(g_dual, g_adc3);
   comanip::app::Sample s{};
-  d::unpack_sample(g_dual, g_adc3, s);
+  s.sensor1_counts = adc.sensor1_counts;
+  s.sensor2_counts = adc.sensor2_counts;
+  s.motor_current_counts = adc.motor_current_counts;
+  s.bus_voltage_counts = adc.bus_voltage_counts;
   for (std::size_t j = 0; j < comanip::app::kJointCount; ++j) s.encoder_counts[j] = d::encoder_count(encoder_timer(j));
   // The tick counts control periods of the core clock between interrupt entries, so a missed
   // interrupt shows as a jump of two (the application's tick check) however late it comes.

@@ -2,7 +2,7 @@
 
 #include <atomic>
 
-#include "board/joint_ctrl_f405/cortex_m4.hpp"
+#include "board/stm32f405/cortex_m4.hpp"
 #include "drivers/stm32f4/clock_tree.hpp"
 #include "drivers/stm32f4/registers/memory_map.hpp"
 #include "firmware/app/frame_queue.hpp"

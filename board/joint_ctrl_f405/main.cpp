@@ -20,8 +20,8 @@
 
 #include "board/joint_ctrl_f405/board_io.hpp"
 #include "board/joint_ctrl_f405/can_link.hpp"
-#include "board/joint_ctrl_f405/control_state.hpp"
-#include "board/joint_ctrl_f405/fault_latch.hpp"
+#include "board/stm32f405/control_state.hpp"
+#include "board/stm32f405/fault_latch.hpp"
 #include "board/joint_ctrl_f405/param_flash_f405.hpp"
 #include "drivers/stm32f4/reset_cause.hpp"
 #include "firmware/app/can_node.hpp"

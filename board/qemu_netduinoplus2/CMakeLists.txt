@@ -14,14 +14,13 @@ add_library(comanip_qemu_support STATIC
   emulated_board.cpp
   text_format.cpp
 )
-target_include_directories(comanip_qemu_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(comanip_qemu_support PRIVATE -O2)
 comanip_warnings(comanip_qemu_support)
 
 # The board's startup and vector table, and the two fault latches (cmake/comanip_qemu.cmake),
 # compiled once for all the emulated images.
-add_library(comanip_qemu_startup OBJECT ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/startup.cpp)
-add_library(comanip_qemu_fault_board OBJECT ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/fault_latch.cpp)
+add_library(comanip_qemu_startup OBJECT ${PROJECT_SOURCE_DIR}/board/stm32f405/startup.cpp)
+add_library(comanip_qemu_fault_board OBJECT ${PROJECT_SOURCE_DIR}/board/stm32f405/fault_latch.cpp)
 add_library(comanip_qemu_fault_semihosted OBJECT semihosted_fault.cpp)
 foreach(objects comanip_qemu_startup comanip_qemu_fault_board comanip_qemu_fault_semihosted)
   target_include_directories(${objects} PRIVATE ${PROJECT_SOURCE_DIR})

@@ -17,8 +17,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "board/joint_ctrl_f405/control_state.hpp"
-#include "board/joint_ctrl_f405/fault_latch.hpp"
+#include "board/stm32f405/control_state.hpp"
+#include "board/stm32f405/fault_latch.hpp"
 #include "board/qemu_netduinoplus2/emulated_board.hpp"
 #include "board/qemu_netduinoplus2/output_record.hpp"
 #include "board/qemu_netduinoplus2/semihosting.hpp"
@@ -39,7 +39,7 @@ constexpr std::uint32_t kSteps = COMANIP_QEMU_STEPS;
 // time: the law counts ticks from the sample, not time, so the rate does not matter here.)
 constexpr std::uint32_t kSysTickReload = 168000000u / 10000u - 1u;
 
-// The control state (board/joint_ctrl_f405/control_state.hpp): SRAM with
+// The control state (board/stm32f405/control_state.hpp): SRAM with
 // linker/stm32f405xg_state_in_sram.ld (QEMU has no CCM), CCM with the board's script.
 COMANIP_CONTROL_STATE RcmLaw g_law;
 

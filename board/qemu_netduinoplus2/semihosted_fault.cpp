@@ -1,13 +1,13 @@
-// The fault latch of board/joint_ctrl_f405/fault_latch.hpp for the emulated test images (unit
+// The fault latch of board/stm32f405/fault_latch.hpp for the emulated test images (unit
 // tests, benchmark): the same interface, but a latched fault is printed through semihosting and
 // ends the emulation with exit status 120, instead of waiting for an independent watchdog that
 // QEMU does not model (a test would otherwise hang until its timeout). The startup code and its
-// fault entry are the board's own (board/joint_ctrl_f405/startup.cpp). The emulated product image
+// fault entry are the board's own (board/stm32f405/startup.cpp). The emulated product image
 // links the board's real fault_latch.cpp instead.
 #include <cstdint>
 
-#include "board/joint_ctrl_f405/cortex_m4.hpp"
-#include "board/joint_ctrl_f405/fault_latch.hpp"
+#include "board/stm32f405/cortex_m4.hpp"
+#include "board/stm32f405/fault_latch.hpp"
 #include "board/qemu_netduinoplus2/semihosting.hpp"
 #include "board/qemu_netduinoplus2/text_format.hpp"
 

@@ -69,8 +69,8 @@ DriverError configure_sampling(AdcCommonRegs& common, AdcRegs& adc1, AdcRegs& ad
   return DriverError::kOk;
 }
 
-void unpack_sample(const volatile std::uint32_t* dual, const volatile std::uint16_t* adc3,
-                   law::RawSample<static_cast<int>(kMotors)>& out) {
+AdcFrame unpack_frame(const volatile std::uint32_t* dual, const volatile std::uint16_t* adc3) {
+  AdcFrame out;
   for (std::size_t k = 0; k < kGaugesPerSensor; ++k) {
     const std::uint32_t w = dual[k];
     out.sensor1_counts[k] = static_cast<std::uint16_t>(w & 0xFFFFu);  // ADC1, master
@@ -78,6 +78,7 @@ void unpack_sample(const volatile std::uint32_t* dual, const volatile std::uint1
   }
   for (std::size_t j = 0; j < kMotors; ++j) out.motor_current_counts[j] = adc3[j];
   out.bus_voltage_counts = adc3[kMotors];
+  return out;
 }
 
 }  // namespace comanip::drivers::stm32f4

@@ -22,7 +22,6 @@
 #include "drivers/stm32f4/registers/adc.hpp"
 #include "drivers/stm32f4/registers/memory_map.hpp"
 #include "drivers/stm32f4/status.hpp"
-#include "firmware/law/law_io.hpp"
 
 namespace comanip::drivers::stm32f4 {
 
@@ -67,10 +66,18 @@ static_assert(sequence_ns(kAdc3Conversions, 1, 21'000'000u) < sequence_ns(kGauge
 DriverError configure_sampling(AdcCommonRegs& common, AdcRegs& adc1, AdcRegs& adc2, AdcRegs& adc3, DmaRegs& dma2,
                                const SamplingConfig& c);
 
-// Fills the sensor, current and bus fields of the law's raw sample from the DMA buffers (the
-// encoder counts and the tick come from the timers and the ISR). Called in the dual stream's
-// transfer-complete interrupt, before the next trigger.
-void unpack_sample(const volatile std::uint32_t* dual, const volatile std::uint16_t* adc3,
-                   law::RawSample<static_cast<int>(kMotors)>& out);
+// One control period's conversions, as the two DMA streams left them: the driver's own frame
+// (the board maps it onto the law's raw sample, board/joint_ctrl_f405/board_io.cpp), so that the
+// drivers know nothing of the control code. Counts, unconverted, in SamplingConfig's channel order.
+struct AdcFrame {
+  std::array<std::uint16_t, kGaugesPerSensor> sensor1_counts{};  // ADC1: sensor 1's gauges
+  std::array<std::uint16_t, kGaugesPerSensor> sensor2_counts{};  // ADC2, the same instants
+  std::array<std::uint16_t, kMotors> motor_current_counts{};     // ADC3: I0..I3
+  std::uint16_t bus_voltage_counts = 0;                          // ADC3: the bus divider
+};
+
+// The frame from the DMA buffers. Called in the dual stream's transfer-complete interrupt, before
+// the next trigger.
+AdcFrame unpack_frame(const volatile std::uint32_t* dual, const volatile std::uint16_t* adc3);
 
 }  // namespace comanip::drivers::stm32f4

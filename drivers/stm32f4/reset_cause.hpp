@@ -2,7 +2,7 @@
 // Why the chip last reset (RM0090 §7.3.21 RCC_CSR): read once at boot, reported on USART1 and kept
 // for the application, then cleared (RMVF) so that the next boot sees only its own cause. A
 // watchdog reset means the control loop stopped being healthy: the fault record kept across the
-// reset (board/joint_ctrl_f405/fault_latch.hpp, app::PersistentFaults) says what was latched.
+// reset (board/stm32f405/fault_latch.hpp, app::PersistentFaults) says what was latched.
 // Bits checked against ST's CMSIS stm32f405xx.h (RCC_CSR_*_Pos).
 #include <cstdint>
 

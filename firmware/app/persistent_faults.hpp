@@ -1,7 +1,7 @@
 #pragma once
 // The latched faults as a record that survives a watchdog (or any warm) reset: the application
 // writes it whenever its latch changes, and reads it back when it is constructed. The board backs
-// it with .noinit RAM (board/joint_ctrl_f405/fault_latch.cpp, next to the CPU-fault record); the
+// it with .noinit RAM (board/stm32f405/fault_latch.cpp, next to the CPU-fault record); the
 // simulator with an ordinary object, and a "reset" is a new controller on the same record.
 //
 // Power-on RAM holds noise: a magic word and a seal over the fields tell a record this code wrote

@@ -2,7 +2,6 @@
 # table from the codec (firmware/can/), and the tests that keep the committed copies in sync with
 # it; the transports (transport/) and the comanip-can tool (tool/).
 add_library(comanip_can_dbc_spec STATIC dbc_spec.cpp)
-target_link_libraries(comanip_can_dbc_spec PUBLIC comanip_firmware)
 comanip_warnings(comanip_can_dbc_spec)
 
 add_executable(comanip-can-dbc comanip_can_dbc.cpp)

@@ -1,6 +1,6 @@
 # comanip-passivity: the passivity gate (firmware/passivity/) on a gain set. See ../README.md.
 add_library(comanip_gains_file STATIC gains_file.cpp)
-target_link_libraries(comanip_gains_file PUBLIC comanip_firmware tomlplusplus::tomlplusplus)
+target_link_libraries(comanip_gains_file PUBLIC tomlplusplus::tomlplusplus)
 comanip_warnings(comanip_gains_file)
 
 add_executable(comanip-passivity main.cpp)
@@ -16,7 +16,7 @@ function(passivity_cli_test name expect regex)
                    -DEXPECT=${expect} "-DREGEX=${regex}" -P ${check})
   set_tests_properties(${name} PROPERTIES LABELS unit)
 endfunction()
-# The reference set passes (DESIGN.md: the board starts from it, so the gate must accept it).
+# The reference set passes (docs/passivity.md: the board starts from it, so the gate must accept it).
 passivity_cli_test(passivity_cli_reference 0 "verdict: PASSIVE")
 # Its margins, derived by hand in tests/unit/passivity/rcm_passivity_test.cpp
 # (ReferenceSetPassesWithTheHandMargins): Y_u at omega -> inf, 1 - 1.5 x 4pi x lambda_max of the
@@ -54,6 +54,6 @@ passivity_cli_test(passivity_cli_bad_option 2 "" --no-such-option)
 # Run time of one full check (board grid), float and double: not a test, run it by hand.
 if(benchmark_FOUND)
   add_executable(comanip-passivity-bench bench_passivity.cpp)
-  target_link_libraries(comanip-passivity-bench PRIVATE comanip_firmware benchmark::benchmark)
+  target_link_libraries(comanip-passivity-bench PRIVATE comanip_passivity benchmark::benchmark)
   comanip_warnings(comanip-passivity-bench)
 endif()

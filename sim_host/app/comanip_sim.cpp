@@ -4,7 +4,7 @@
 //   comanip-sim check SCENARIO.toml                 load and gate only: what is wrong, or the verdict
 //   comanip-sim serve SCENARIO.toml [--boards N] [--port P] [--realtime]   boards on a CAN bus, for
 //                                                   comanip-can (socketcand on TCP loopback)
-// Exit codes: sim_host/app/exit_codes.hpp.
+// Exit codes: sim_host/runner/exit_codes.hpp.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -15,9 +15,9 @@
 #include <fstream>
 #include <thread>
 
-#include "sim_host/app/exit_codes.hpp"
+#include "sim_host/runner/exit_codes.hpp"
 #include "sim_host/app/progress_bar.hpp"
-#include "sim_host/app/sweep.hpp"
+#include "sim_host/runner/sweep.hpp"
 #include "sim_host/bus/bus_simulation.hpp"
 #include "sim_host/runner/passivity_gate.hpp"
 #include "sim_host/runner/plots.hpp"

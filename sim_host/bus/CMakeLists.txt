@@ -1,9 +1,5 @@
-# The simulated CAN bus (DESIGN.md §3, §6; docs/can-transports.md).
-
-# The socketcand server on TCP that the simulated board's bus is reached through.
-add_library(comanip_sim_bus_server STATIC socketcand_server.cpp)
-target_link_libraries(comanip_sim_bus_server PUBLIC comanip_can_transport)
-comanip_warnings(comanip_sim_bus_server)
+# The simulated CAN bus (docs/simulation.md, docs/can-transports.md). It is reached through the
+# host transports' socketcand server (host_tools/can/transport, the library the tool uses too).
 
 # The simulated boards on the bus: the application and its CAN node on the plant (SimBoard), and
 # the lockstep loop serving them (run_bus, `comanip-sim serve`).
@@ -16,7 +12,6 @@ add_custom_target(comanip_sim_build_id
   VERBATIM)
 add_library(comanip_sim_bus STATIC sim_board.cpp bus_simulation.cpp)
 target_include_directories(comanip_sim_bus PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(comanip_sim_bus PUBLIC comanip_runner comanip_sim_bus_server comanip_can_transport)
 add_dependencies(comanip_sim_bus comanip_sim_build_id)
 comanip_warnings(comanip_sim_bus)
 comanip_sim_fast(comanip_sim_bus)

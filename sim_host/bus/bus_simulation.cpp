@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "host_tools/can/transport/socketcan_transport.hpp"
-#include "sim_host/app/exit_codes.hpp"
+#include "sim_host/runner/exit_codes.hpp"
 #include "sim_host/bus/sim_board.hpp"
-#include "sim_host/bus/socketcand_server.hpp"
+#include "host_tools/can/transport/socketcand_server.hpp"
 
 namespace comanip::sim {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <variant>
 
-#include "sim_host/app/sweep.hpp"
+#include "sim_host/runner/sweep.hpp"
 #include "sim_host/runner/passivity_gate.hpp"
 #include "sim_host/runner/scenario_run.hpp"
 #include "sim_host/scenario/scenario_file.hpp"

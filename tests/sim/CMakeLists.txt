@@ -7,8 +7,12 @@ target_link_libraries(test_scenario_file PRIVATE comanip_runner)
 target_compile_definitions(test_scenario_file PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 comanip_test(test_signal_analysis unit signal_analysis_test.cpp)
 comanip_test(test_gaussian_noise unit gaussian_noise_test.cpp)
+# The law as a whole on samples that the simulator's device models make from known wrenches (a
+# sim test: it uses sim_host/plant, which a unit test may not, cmake/layers.json).
+comanip_test(test_comanip_law unit comanip_law_test.cpp)
+target_link_libraries(test_comanip_law PRIVATE comanip_plant)
 
-# comanip-sim's command line: exit codes (sim_host/app/exit_codes.hpp) and what it says.
+# comanip-sim's command line: exit codes (sim_host/runner/exit_codes.hpp) and what it says.
 set(sim_check ${PROJECT_SOURCE_DIR}/cmake/check_exit.cmake)
 set(sim_data ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 function(sim_cli_test name expect regex)

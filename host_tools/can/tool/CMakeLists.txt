@@ -19,7 +19,7 @@ add_library(comanip_can_client STATIC
   telemetry_assembler.cpp
   telemetry_csv.cpp
 )
-target_link_libraries(comanip_can_client PUBLIC comanip_firmware fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(comanip_can_client PUBLIC fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 comanip_warnings(comanip_can_client)
 
 add_executable(comanip-can main.cpp)

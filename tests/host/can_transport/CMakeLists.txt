@@ -5,12 +5,12 @@ target_link_libraries(socketcand_protocol_test PRIVATE comanip_can_transport)
 comanip_test(socketcan_transport_test unit socketcan_transport_test.cpp)
 target_link_libraries(socketcan_transport_test PRIVATE comanip_can_transport)
 comanip_test(socketcand_loopback_test unit socketcand_loopback_test.cpp)
-target_link_libraries(socketcand_loopback_test PRIVATE comanip_can_transport comanip_sim_bus_server Threads::Threads)
+target_link_libraries(socketcand_loopback_test PRIVATE comanip_can_transport Threads::Threads)
 
 # python-can's socketcand client (Debian's python3-can for /usr/bin/python3) against the server;
 # skipped (77), with the reason, where python3-can is missing.
 add_executable(python_can_interop python_can_interop.cpp)
-target_link_libraries(python_can_interop PRIVATE comanip_sim_bus_server)
+target_link_libraries(python_can_interop PRIVATE comanip_can_transport)
 comanip_warnings(python_can_interop)
 add_test(NAME socketcand_python_can_interop
          COMMAND python_can_interop ${COMANIP_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python_can_client.py)

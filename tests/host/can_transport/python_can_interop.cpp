@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sim_host/bus/socketcand_server.hpp"
+#include "host_tools/can/transport/socketcand_server.hpp"
 
 using comanip::can::CanFrame;
 

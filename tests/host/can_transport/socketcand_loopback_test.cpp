@@ -18,7 +18,7 @@
 
 #include "host_tools/can/transport/socketcand_protocol.hpp"
 #include "host_tools/can/transport/socketcand_transport.hpp"
-#include "sim_host/bus/socketcand_server.hpp"
+#include "host_tools/can/transport/socketcand_server.hpp"
 
 namespace sc = comanip::host_can::socketcand;
 using comanip::can::CanFrame;

@@ -1,5 +1,5 @@
 // ADC1+ADC2 dual regular simultaneous with DMA mode 2, ADC3 with its own stream, TIM8 TRGO
-// trigger (RM0090 §13.9, §13.13, §10.5), and the unpacking into the law's raw sample.
+// trigger (RM0090 §13.9, §13.13, §10.5), and the unpacking into the driver's frame.
 #include <gtest/gtest.h>
 
 #include "drivers/stm32f4/adc_sampling.hpp"
@@ -115,12 +115,11 @@ TEST(AdcSampling, RefusesBadChannelOrPrescaler) {
   EXPECT_EQ(f.dma2.S[0].CR, 0u);
 }
 
-TEST(AdcSampling, UnpackIntoRawSample) {
+TEST(AdcSampling, UnpackFrame) {
   volatile std::uint32_t dual[6];
   for (std::uint32_t k = 0; k < 6; ++k) dual[k] = (0x0800u + k) | ((0x0100u + k) << 16);
   volatile std::uint16_t adc3[5] = {10, 20, 30, 40, 2708};
-  comanip::law::RawSample<4> s{};
-  unpack_sample(dual, adc3, s);
+  const AdcFrame s = unpack_frame(dual, adc3);
   for (std::size_t k = 0; k < 6; ++k) {
     EXPECT_EQ(s.sensor1_counts[k], 0x0800u + k);  // ADC1 in the low half word
     EXPECT_EQ(s.sensor2_counts[k], 0x0100u + k);  // ADC2 in the high half word
@@ -128,7 +127,6 @@ TEST(AdcSampling, UnpackIntoRawSample) {
   EXPECT_EQ(s.motor_current_counts[0], 10u);
   EXPECT_EQ(s.motor_current_counts[3], 40u);
   EXPECT_EQ(s.bus_voltage_counts, 2708u);
-  EXPECT_EQ(s.tick, 0u);  // not the sampling driver's
 }
 
 TEST(AdcSampling, DmaFlagHelpers) {

@@ -1,4 +1,4 @@
-#include "sim_host/app/sweep.hpp"
+#include "sim_host/runner/sweep.hpp"
 
 #include <fmt/format.h>
 

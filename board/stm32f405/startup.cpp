@@ -16,8 +16,8 @@
 #include <cstdint>
 #include <cstring>
 
-#include "board/joint_ctrl_f405/cortex_m4.hpp"
-#include "board/joint_ctrl_f405/fault_latch.hpp"
+#include "board/stm32f405/cortex_m4.hpp"
+#include "board/stm32f405/fault_latch.hpp"
 #include "drivers/stm32f4/registers/memory_map.hpp"
 #include "drivers/stm32f4/registers/rcc.hpp"
 

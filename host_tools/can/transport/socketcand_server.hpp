@@ -1,5 +1,5 @@
 #pragma once
-// The simulated board's bus as a socketcand server on TCP (DESIGN.md §6: this kernel has no
+// The simulated board's bus as a socketcand server on TCP (docs/can-transports.md: this kernel has no
 // AF_CAN, so the simulated bus is reached the way a remote SocketCAN bus is, through the
 // socketcand protocol in raw mode; docs/can-transports.md). comanip-can connects with
 // `--socketcand 127.0.0.1:PORT`, python-can with interface="socketcand".

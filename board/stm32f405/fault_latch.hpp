@@ -1,5 +1,5 @@
 #pragma once
-// The latched fault record (DESIGN.md §4: a latched fault survives a watchdog reset and is
+// The latched fault record (docs/board-firmware.md: a latched fault survives a watchdog reset and is
 // reported at boot). It lives in .noinit at the start of SRAM, which the reset handler never
 // clears; a check word tells a record written by latch_fault() from the noise SRAM holds after
 // power-on. The first fault latched stays until clear_latched_fault(): it is the cause, later

@@ -1,5 +1,7 @@
 // The law as a whole (law/comanip_law.hpp): parameter staging and swapping, what one step computes
 // from raw samples, its status reports and safe outputs, and the fixed-point build against float.
+// The samples come from the simulator's device models (sim_host/plant: the sensors' physics,
+// written apart from the firmware's pipeline), which is why this test lives with the simulator's.
 #include <gtest/gtest.h>
 
 #include <array>

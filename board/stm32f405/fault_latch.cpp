@@ -1,8 +1,8 @@
-#include "board/joint_ctrl_f405/fault_latch.hpp"
+#include "board/stm32f405/fault_latch.hpp"
 
 #include <initializer_list>
 
-#include "board/joint_ctrl_f405/cortex_m4.hpp"
+#include "board/stm32f405/cortex_m4.hpp"
 
 // The board's safe-state writes (board_io.cpp), if the image has any.
 extern "C" void comanip_board_safe_outputs() noexcept __attribute__((weak));
@@ -71,7 +71,7 @@ void latch_fault(FaultCode code, std::uint32_t exception, std::uint32_t pc) noex
 
 void safe_stop() noexcept {
   cortex_m4::disable_interrupts();
-  // Safe state (DESIGN.md §4): PWM off with every low side on, brake engaged. Single register
+  // Safe state (docs/board-firmware.md, "Faults"): PWM off with every low side on, brake engaged. Single register
   // writes, no stack to speak of: safe from any fault. Before the board's bring-up has clocked
   // the GPIO and timers these writes are lost, and the reset state holds: every pin an input,
   // the board's pull-downs keep the gate drivers off and the brake unpowered (engaged).

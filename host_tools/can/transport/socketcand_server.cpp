@@ -1,4 +1,4 @@
-#include "sim_host/bus/socketcand_server.hpp"
+#include "host_tools/can/transport/socketcand_server.hpp"
 
 #include <netdb.h>
 #include <netinet/in.h>
