@@ -10,7 +10,7 @@
  *   0x080C0000 - 0x080DFFFF  sector 10     128 KB  parameter set A                (PARAM_A)
  *   0x080E0000 - 0x080FFFFF  sector 11     128 KB  parameter set B                (PARAM_B)
  * The parameter sectors are their own regions so that nothing the linker places can land in
- * them: erasing one (which stalls the flash for seconds, DESIGN.md §4) must never touch code.
+ * them: erasing one (which stalls the flash for seconds, docs/board-firmware.md) must never touch code.
  *
  * RAM:
  *   0x20000000 - 0x2001FFFF  SRAM1 112 KB + SRAM2 16 KB, contiguous, reachable by the DMA

@@ -18,7 +18,7 @@
  *   .stack         main stack (MSP), 8 KB unless the board sets _stack_size, full descending,
  *                  top = _estack = _stack_ram_end
  *
- * No heap: the firmware must not allocate (DESIGN.md §3: the step allocates nothing, Eigen runs
+ * No heap: the firmware must not allocate (docs/architecture.md: the step allocates nothing, Eigen runs
  * with EIGEN_NO_MALLOC). The heap is zero bytes, the symbol `end` that newlib's and libgloss's
  * _sbrk start from is not defined and the image links no system-call layer, so any kept code
  * that calls malloc fails the link; the ASSERT on .heap_code at the end says why.
@@ -131,7 +131,7 @@ SECTIONS
     PROVIDE_HIDDEN(__fini_array_end = .);
   } > FLASH
 
-  /* Not initialised at reset: the latched fault record (DESIGN.md §4: a latched fault survives a
+  /* Not initialised at reset: the latched fault record (docs/board-firmware.md: a latched fault survives a
    * watchdog reset). At power-on it holds noise; the record carries its own check word. First in
    * SRAM so that its address does not move with the size of .data/.bss. */
   .noinit (NOLOAD) :
@@ -146,7 +146,7 @@ SECTIONS
    * owns. Which RAM it lives in is the entry script's choice (REGION_ALIAS CONTROL_STATE): CCM on
    * the board (zero wait states, no contention with the DMA's bus traffic), SRAM on QEMU. Two
    * sections, so that the usual case costs no flash:
-   *   COMANIP_CONTROL_STATE (board/joint_ctrl_f405/control_state.hpp), the input section
+   *   COMANIP_CONTROL_STATE (board/stm32f405/control_state.hpp), the input section
    *     .bss.control_state: zeroed at reset like .bss, then the constructors run; GCC gives
    *     a name starting ".bss." no contents, so a non-zero constant initialiser there is a
    *     compile error rather than a value silently lost.

@@ -5,7 +5,7 @@
 // Parallelism x32 (PSIZE = 10), valid at 2.7..3.6 V (RM0090 §3.5.2 Table 11). Erasing a 128 KB
 // sector takes about 1..2 s (datasheet t_ERASE128KB, up to 4 s), during which any fetch from
 // flash stalls the core: the F405 has a single bank. Hence the application refuses to save while
-// armed (DESIGN.md §4); these calls are for the idle state only.
+// armed (docs/board-firmware.md); these calls are for the idle state only.
 //
 // The memory window is a parameter so that the host tests can program a RAM buffer standing for
 // the sectors; on the board it is the flash itself at 0x080C0000.

@@ -8,7 +8,7 @@
 // over- or underflow every half period; RCR = N gives an update every N + 1 of them (§17.3.3).
 // 20 kHz PWM and a 10 kHz control period: ARR = 168 MHz / (2 * 20 kHz) = 4200, RCR = 3.
 //
-// Safe state (DESIGN.md §4, dynamic braking): MOE = 0 with OSSI = 1, OISx = 0, OISxN = 1. RM0090
+// Safe state (docs/board-firmware.md, dynamic braking): MOE = 0 with OSSI = 1, OISx = 0, OISxN = 1. RM0090
 // §17.4.18 and its table of output control bits for complementary channels: with MOE cleared the outputs first go to their inactive level, then, after
 // the dead time, to the idle levels: every high side off (OCx = OISx = 0), every low side on
 // (OCxN = OISxN = 1). Chosen over forcing OCxM to "force inactive" because
@@ -116,7 +116,7 @@ inline void pwm_set_compare(TimRegs& tim, unsigned channel0, std::uint32_t compa
 
 inline void pwm_enable_outputs(TimRegs& tim) { set_bits(tim.BDTR, tim::kBdtrMoe); }
 inline void pwm_start(TimRegs& tim) { set_bits(tim.CR1, tim::kCr1Cen); }
-// The safe state of DESIGN.md §4 (see above): one write, callable from any fault handler.
+// The safe state (see above): one write, callable from any fault handler.
 inline void pwm_safe_state(TimRegs& tim) { clear_bits(tim.BDTR, tim::kBdtrMoe); }
 inline bool pwm_outputs_enabled(const TimRegs& tim) { return (tim.BDTR & tim::kBdtrMoe) != 0u; }
 

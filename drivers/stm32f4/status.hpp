@@ -1,7 +1,7 @@
 #pragma once
 // What a driver call reports. Every wait on a hardware flag is a loop with an iteration bound
 // (`wait_until`): a flag that never comes (a dead crystal, a CAN bus with no recessive level, a
-// peripheral QEMU does not model, DESIGN.md §6) gives a named error, never a hang.
+// peripheral QEMU does not model, board/qemu_netduinoplus2/README.md) gives a named error, never a hang.
 #include <cstdint>
 
 namespace comanip::drivers::stm32f4 {

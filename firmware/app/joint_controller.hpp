@@ -1,5 +1,5 @@
 #pragma once
-// The application layer of DESIGN.md §3: the state machine, the supervisor and the tare around the
+// The application layer (docs/architecture.md): the state machine, the supervisor and the tare around the
 // law, the same code in the board's control interrupt and in the host simulator. It knows no
 // registers: the board (or the simulator) hands it the raw sample and a few digital inputs each
 // control period and applies what it returns.

@@ -1,5 +1,5 @@
 #pragma once
-// The host "board" (DESIGN.md §3): the firmware's application — the JointController the board's
+// The host "board" (docs/architecture.md): the firmware's application — the JointController the board's
 // control interrupt steps, with its state machine, supervisor and the law inside — run against the
 // simulator's plant in lockstep, in simulated time. Each control period, as the board does it:
 //   interrupt:  sample at tick k → JointController::step(sample, inputs) → digital outputs at

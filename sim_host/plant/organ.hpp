@@ -1,5 +1,5 @@
 #pragma once
-// The organ: a tissue surface the instrument tip presses on (DESIGN.md §5). Contact is along the
+// The organ: a tissue surface the instrument tip presses on (docs/simulation.md). Contact is along the
 // surface normal only, and only while the tip is below the surface: lifting off loses contact and
 // pressing again regains it. Two laws:
 //   Kelvin–Voigt   F = k δ + λ δ̇                      (k in N/m, λ in N·s/m)

@@ -1,5 +1,5 @@
 #pragma once
-// The simulator's plant (DESIGN.md §5): the 4-joint RCM arm as a rigid serial chain, its four
+// The simulator's plant (docs/simulation.md): the 4-joint RCM arm as a rigid serial chain, its four
 // drives (H-bridge, DC motor with inductance, gear, friction, reflected rotor inertia), mechanical
 // end stops, two 6-axis F/T sensors, encoders, the organ and the surgeon's hand. It produces the
 // raw sample the board's drivers would (RawSample) and takes the PWM duties; time is the caller's

@@ -1,5 +1,5 @@
 #pragma once
-// The surgeon's hand on the handle (DESIGN.md §5): an impedance that tracks an intended handle
+// The surgeon's hand on the handle (docs/simulation.md): an impedance that tracks an intended handle
 // motion, F = K (x_i − x_O2) + D (ẋ_i − ẋ_O2), with the hand's mass riding on the handle (the plant
 // adds it to the arm's inertia at O2), plus an optional constant push, plus physiological tremor
 // (8–12 Hz, 50–200 µm RMS) added to the intended motion. A stiff hand holds the handle where the

@@ -4,7 +4,7 @@
 // The frame handling is separate from opening: SocketCanTransport runs on any socket whose records
 // are one `struct can_frame` each (linux/can.h, 16 bytes), a bound CAN_RAW socket or one end of
 // socketpair(AF_UNIX, SOCK_SEQPACKET). That is how it is tested on kernels without AF_CAN (this
-// one, and CI: DESIGN.md §6).
+// one, and CI: docs/can-transports.md).
 //
 // What reaches the caller is exactly the comanip bus's frames: 11-bit data frames of 0..8 bytes.
 // Extended, remote and error frames, CAN FD frames and records of the wrong size are skipped and

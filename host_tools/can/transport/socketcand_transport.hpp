@@ -1,7 +1,7 @@
 #pragma once
 // The socketcand backend: a CAN bus reached over TCP through a socketcand server in raw mode
 // (linux-can/socketcand; comanip-sim's simulated bus serves the same protocol on loopback, which is
-// how the tool reaches a bus on kernels without AF_CAN, DESIGN.md §6).
+// how the tool reaches a bus on kernels without AF_CAN, docs/can-transports.md).
 //
 // open_socketcand connects (non-blocking connect bounded by the timeout), waits for `< hi >`,
 // opens the bus (`< open BUS >` → `< ok >`) and switches to raw mode (`< rawmode >` → `< ok >`),

@@ -1,5 +1,5 @@
 // The SocketCAN backend's frame handling, driven through socketpair(AF_UNIX, SOCK_SEQPACKET)
-// carrying `struct can_frame` records (this kernel has no AF_CAN, DESIGN.md §6), and open_socketcan's
+// carrying `struct can_frame` records (this kernel has no AF_CAN, docs/can-transports.md), and open_socketcan's
 // errors on whatever kernel runs the test.
 #include "host_tools/can/transport/socketcan_transport.hpp"
 
