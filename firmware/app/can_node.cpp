@@ -339,12 +339,17 @@ void CanNode::on_param_write(const can::CanFrame& f) noexcept {
   r.op = staged ? can::ParamOp::kWriteStaged : can::ParamOp::kWriteImmediate;
   r.value = std::nanf("");
   const can::ParamInfo info = can::param_info<kJoints>(m.index);
+  // No parameter at this index (param_value would be null): refused as a read is, with a NaN
+  // value, before anything is looked up or changed.
+  if (!info.valid) {
+    r.result = can::Reason::kUnknownIndex;
+    queue(can::encode(config_.node, r));
+    return;
+  }
   CanParamSet set{};
   set.gains = staged && session_.open ? session_.gains : app_.params().gains;
   set.link = link_;
-  if (!info.valid) {
-    r.result = can::Reason::kUnknownIndex;
-  } else if (staged) {
+  if (staged) {
     if (!info.law_gain) {
       r.result = can::Reason::kMalformed;  // link parameters are not staged
     } else if (!session_.open) {

@@ -218,6 +218,45 @@ TEST(CanNode, ReadsParametersInForceWithTheTableIndices) {
   EXPECT_EQ(b.read(kBeta, can::ParamSource::kStaged).result, Reason::kNoSession);
 }
 
+// A write to an index past the table (26 parameters: 0..25) is refused as a read of one is
+// (docs/can-protocol.md: unknown_index, a NaN value) and changes nothing, immediate or staged.
+TEST(CanNode, AWriteToAnIndexPastTheTableIsRefusedAndChangesNothing) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  std::vector<float> before;
+  for (std::uint8_t i = 0; i < 26; ++i) before.push_back(b.read(i).value);
+  const law::Gains<4> gains_before = b.in_force();
+  // The frame of the document's layout, byte by byte: id = node × 64 + 0x07, index 26 (0x1A),
+  // mode 0 (immediate), value 1.0f (00 00 80 3F little-endian).
+  CanFrame f;
+  f.id = static_cast<std::uint16_t>((kNode << 6) | 0x07);
+  f.len = 6;
+  f.data = {0x1A, 0x00, 0x00, 0x00, 0x80, 0x3F, 0, 0};
+  const std::size_t from = b.sent.size();
+  b.host(f);
+  const auto replies = b.of_type(can::MsgType::kParamReply, from);
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_EQ(replies[0].id, (kNode << 6) | 0x08);
+  EXPECT_EQ(replies[0].data[0], 0x1Au);                                       // the index asked
+  EXPECT_EQ(replies[0].data[1], 2u);                                          // op: write immediate
+  EXPECT_EQ(replies[0].data[2], static_cast<std::uint8_t>(Reason::kUnknownIndex));  // 1
+  const can::ParamReply r = b.last_param_reply();
+  EXPECT_TRUE(std::isnan(r.value));
+  // The last index a byte can carry, immediate and staged (with a session open).
+  EXPECT_EQ(b.write(255, 1.0f).result, Reason::kUnknownIndex);
+  ASSERT_EQ(b.stage(can::StageOp::kBegin).result, Reason::kOk);
+  const can::ParamReply rs = b.write(26, 1.0f, can::WriteMode::kStaged);
+  EXPECT_EQ(rs.result, Reason::kUnknownIndex);
+  EXPECT_EQ(rs.op, can::ParamOp::kWriteStaged);
+  EXPECT_TRUE(std::isnan(rs.value));
+  EXPECT_EQ(b.stage(can::StageOp::kCommit, 0).result, Reason::kOk);  // the refusal was not counted
+  b.step();
+  for (std::uint8_t i = 0; i < 26; ++i) EXPECT_EQ(b.read(i).value, before[i]) << int(i);
+  EXPECT_EQ(b.in_force().kp, gains_before.kp);
+  EXPECT_EQ(b.in_force().beta, gains_before.beta);
+  EXPECT_EQ(b.node->counters().malformed, 0u);  // well-formed, only unknown
+}
+
 TEST(CanNode, AnImmediateWriteIsCheckedAloneThenAsAWholeSetThenByTheGate) {
   Bench b;
   ASSERT_TRUE(b.to_idle());
