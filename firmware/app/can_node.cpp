@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "firmware/can/can_telemetry.hpp"
 #include "firmware/can/can_transfer.hpp"
 
 namespace comanip::app {
@@ -155,8 +154,8 @@ void CanNode::service(std::uint32_t now_ms) noexcept {
     // After a long stall (a flash write), resume the period from now rather than bursting.
     if (static_cast<std::int32_t>(now_ms - next_heartbeat_ms_) >= 0) next_heartbeat_ms_ = now_ms + kHeartbeatPeriod_ms;
   }
-  if (session_.open && now_ms - session_.last_ms >= config_.staged_session_timeout_ms) session_.open = false;
-  if (transfer_.open && now_ms - transfer_.last_ms >= config_.config_transfer_timeout_ms) transfer_.open = false;
+  session_.expire(now_ms, config_.staged_session_timeout_ms);
+  transfer_.expire(now_ms, config_.config_transfer_timeout_ms);
   send_telemetry();
 }
 
@@ -282,7 +281,7 @@ void CanNode::on_ramp(const can::CanFrame& f) noexcept {
     return;
   }
   can::Reason r = can::value_error(law::kBetaSpec, m.target);
-  if (r == can::Reason::kOk && session_.open) r = can::Reason::kBusy;
+  if (r == can::Reason::kOk && session_.open()) r = can::Reason::kBusy;
   if (r == can::Reason::kOk) {
     law::Gains<kJoints> g = app_.params().gains;
     g.beta = m.target;
@@ -309,16 +308,16 @@ void CanNode::on_param_read(const can::CanFrame& f) noexcept {
   const can::ParamInfo info = can::param_info<kJoints>(m.index);
   if (!info.valid) {
     r.result = can::Reason::kUnknownIndex;
-  } else if (m.source == can::ParamSource::kStaged && !session_.open) {
+  } else if (m.source == can::ParamSource::kStaged && !session_.open()) {
     r.result = can::Reason::kNoSession;
   } else {
     CanParamSet set{};
-    set.gains = m.source == can::ParamSource::kStaged ? session_.gains : app_.params().gains;
+    set.gains = m.source == can::ParamSource::kStaged ? session_.gains() : app_.params().gains;
     set.link = link_;
     r.value = *can::param_value<kJoints>(set, m.index);
     r.result = can::Reason::kOk;
   }
-  if (m.source == can::ParamSource::kStaged && session_.open) session_.last_ms = now_ms_;
+  if (m.source == can::ParamSource::kStaged && session_.open()) session_.touch(now_ms_);
   queue(can::encode(config_.node, r));
 }
 
@@ -347,28 +346,23 @@ void CanNode::on_param_write(const can::CanFrame& f) noexcept {
     return;
   }
   CanParamSet set{};
-  set.gains = staged && session_.open ? session_.gains : app_.params().gains;
+  set.gains = staged && session_.open() ? session_.gains() : app_.params().gains;
   set.link = link_;
   if (staged) {
     if (!info.law_gain) {
       r.result = can::Reason::kMalformed;  // link parameters are not staged
-    } else if (!session_.open) {
+    } else if (!session_.open()) {
       r.result = can::Reason::kNoSession;
     } else {
-      session_.last_ms = now_ms_;
-      r.result = can::value_error(*info.spec, m.value);
-      if (r.result == can::Reason::kOk) {
-        *can::param_value<kJoints>(set, m.index) = m.value;
-        session_.gains = set.gains;
-        if (session_.writes < 255u) ++session_.writes;
-      }
+      r.result = session_.write(m.index, *info.spec, m.value, now_ms_);
+      set.gains = session_.gains();
     }
     r.value = *can::param_value<kJoints>(set, m.index);
     queue(can::encode(config_.node, r));
     return;
   } else if (info.law_gain) {
     r.result = can::value_error(*info.spec, m.value);
-    if (r.result == can::Reason::kOk && session_.open) r.result = can::Reason::kBusy;
+    if (r.result == can::Reason::kOk && session_.open()) r.result = can::Reason::kBusy;
     if (r.result == can::Reason::kOk) {
       CanParamSet trial = set;
       *can::param_value<kJoints>(trial, m.index) = m.value;
@@ -402,7 +396,7 @@ void CanNode::on_stage(const can::CanFrame& f) noexcept {
     ++counters_.malformed;
     r.op = static_cast<can::StageOp>(f.len > 0 ? f.data[0] : 0);
     r.result = can::Reason::kMalformed;
-    r.writes = session_.writes;
+    r.writes = session_.writes();
     queue(can::encode(config_.node, r));
     return;
   }
@@ -414,36 +408,36 @@ void CanNode::on_stage(const can::CanFrame& f) noexcept {
       } else if (app_.law().commit_pending()) {
         r.result = can::Reason::kBusy;
       } else {
-        session_ = {true, app_.params().gains, 0, now_ms_};
+        session_.begin(app_.params().gains, now_ms_);
         r.result = can::Reason::kOk;
       }
       break;
     case can::StageOp::kCommit:
-      if (!session_.open) {
+      if (!session_.open()) {
         r.result = can::Reason::kNoSession;
-      } else if (m.writes != session_.writes) {
+      } else if (m.writes != session_.writes()) {
         r.result = can::Reason::kSequence;  // a staged write was lost on the way
-        session_.last_ms = now_ms_;
+        session_.touch(now_ms_);
       } else {
-        const bool beta_changes = !(session_.gains.beta == app_.params().gains.beta);
-        if (same_gains(session_.gains, app_.params().gains)) {
+        const bool beta_changes = !(session_.gains().beta == app_.params().gains.beta);
+        if (same_gains(session_.gains(), app_.params().gains)) {
           r.result = can::Reason::kOk;  // nothing to change: nothing to gate
         } else {
-          r.result = apply_gains(session_.gains, beta_changes ? link_.beta_ramp() : law::BetaRampSpec{}, &r.bad_index);
+          r.result = apply_gains(session_.gains(), beta_changes ? link_.beta_ramp() : law::BetaRampSpec{}, &r.bad_index);
         }
         if (r.result == can::Reason::kOk) {
-          session_.open = false;
+          session_.close();
         } else {
-          session_.last_ms = now_ms_;  // stays open, to be corrected or aborted
+          session_.touch(now_ms_);  // stays open, to be corrected or aborted
         }
       }
       break;
     case can::StageOp::kAbort:
-      r.result = session_.open ? can::Reason::kOk : can::Reason::kNoSession;
-      session_.open = false;
+      r.result = session_.open() ? can::Reason::kOk : can::Reason::kNoSession;
+      session_.close();
       break;
   }
-  r.writes = session_.writes;
+  r.writes = session_.writes();
   queue(can::encode(config_.node, r));
 }
 
@@ -454,7 +448,7 @@ void CanNode::on_config_control(const can::CanFrame& f) noexcept {
     ++counters_.malformed;
     r.op = static_cast<can::ConfigOp>(f.len > 0 ? f.data[0] : 0);
     r.result = can::Reason::kMalformed;
-    r.next_chunk = transfer_.open ? transfer_.next : 0;
+    r.next_chunk = transfer_.open() ? transfer_.next_chunk() : 0;
     queue(can::encode(config_.node, r));
     return;
   }
@@ -467,27 +461,26 @@ void CanNode::on_config_control(const can::CanFrame& f) noexcept {
         r.result = can::Reason::kOutOfRange;  // only the law's configuration, of the length BoardInfo announces
       } else {
         // A begin while a transfer is open restarts it.
-        transfer_ = {true, c.crc, 0, now_ms_};
-        blob_.fill(0);
+        transfer_.begin(c.crc, now_ms_);
         r.result = can::Reason::kOk;
       }
       r.next_chunk = 0;
       break;
     case can::ConfigOp::kCommit:
-      if (!transfer_.open) {
+      if (!transfer_.open()) {
         r.result = can::Reason::kNoSession;
       } else {
-        transfer_.last_ms = now_ms_;
+        transfer_.touch(now_ms_);
         r.result = commit_config(c, r.crc);
-        r.next_chunk = transfer_.next;
+        r.next_chunk = transfer_.next_chunk();
         // Accepted or refused, the transfer ends, but for what the host can still complete: the
         // chunks missing (sequence) and a commit the application cannot take yet (busy).
-        if (r.result != can::Reason::kSequence && r.result != can::Reason::kBusy) transfer_.open = false;
+        if (r.result != can::Reason::kSequence && r.result != can::Reason::kBusy) transfer_.close();
       }
       break;
     case can::ConfigOp::kAbort:
-      r.result = transfer_.open ? can::Reason::kOk : can::Reason::kNoSession;
-      transfer_.open = false;
+      r.result = transfer_.open() ? can::Reason::kOk : can::Reason::kNoSession;
+      transfer_.close();
       break;
     case can::ConfigOp::kData: break;  // not a ConfigControl op: decode refuses it
   }
@@ -501,40 +494,25 @@ void CanNode::on_config_data(const can::CanFrame& f) noexcept {
   if (can::decode(f, d) != can::DecodeStatus::kOk) {
     ++counters_.malformed;
     r.result = can::Reason::kMalformed;
-    r.next_chunk = transfer_.open ? transfer_.next : 0;
-  } else if (!transfer_.open) {
+    r.next_chunk = transfer_.open() ? transfer_.next_chunk() : 0;
+  } else if (!transfer_.open()) {
     r.result = can::Reason::kNoSession;
   } else {
-    transfer_.last_ms = now_ms_;
-    if (d.chunk >= kConfigChunks) {
-      r.result = can::Reason::kMalformed;  // past the end
-      ++counters_.malformed;
-    } else if (d.chunk != transfer_.next) {
-      r.result = can::Reason::kSequence;  // the host resends from the chunk expected
-    } else if (!can::store_config_chunk(d, blob_.data(), blob_.size())) {
-      r.result = can::Reason::kMalformed;  // non-zero padding in the last chunk
-      ++counters_.malformed;
-    } else {
-      ++transfer_.next;
-      r.result = can::Reason::kOk;
-    }
-    r.next_chunk = transfer_.next;
+    transfer_.touch(now_ms_);
+    r.result = transfer_.store(d);
+    if (r.result == can::Reason::kMalformed) ++counters_.malformed;  // past the end, or non-zero padding
+    r.next_chunk = transfer_.next_chunk();
   }
   queue(can::encode(config_.node, r));
 }
 
 can::Reason CanNode::commit_config(const can::ConfigControl& c, std::uint32_t& crc_computed) noexcept {
-  crc_computed = 0;
-  if (transfer_.next < kConfigChunks) return can::Reason::kSequence;  // chunks missing: next_chunk says which
-  crc_computed = can::crc32(blob_.data(), blob_.size());
-  if (crc_computed != transfer_.crc || c.crc != transfer_.crc || c.length != can::kConfigBlobLength) {
-    return can::Reason::kCrc;
-  }
+  if (const can::Reason r = transfer_.complete(c, crc_computed); r != can::Reason::kOk) return r;
   if (app_.state() == State::kArmed) return can::Reason::kArmed;
   if (app_.law().commit_pending()) return can::Reason::kBusy;
   // The whole resulting set: the gains (and the tare's biases) in force, the blob's configuration.
   candidate_ = app_.params();
-  if (const can::BlobDecode d = can::decode_config_blob(blob_.data(), blob_.size(), candidate_.config)) {
+  if (const can::BlobDecode d = can::decode_config_blob(transfer_.blob(), transfer_.blob_size(), candidate_.config)) {
     return can::reason_of(d.error);
   }
   if (const law::ParamError e = law::validate(candidate_)) return can::reason_of(e.code);
@@ -579,8 +557,8 @@ void CanNode::send_heartbeat(std::uint32_t now_ms) noexcept {
       timeout_s > 0.0f ? static_cast<std::uint32_t>(timeout_s * 1000.0f + 0.5f) : config_.host_present_ms;
   std::uint8_t flags = 0;
   if (host_heard_ && now_ms - host_last_ms_ < present_ms) flags |= can::kFlagHostPresent;
-  if (session_.open) flags |= can::kFlagStagingOpen;
-  if (transfer_.open) flags |= can::kFlagTransferOpen;
+  if (session_.open()) flags |= can::kFlagStagingOpen;
+  if (transfer_.open()) flags |= can::kFlagTransferOpen;
   if (config_loaded_ && !app_.law().commit_pending()) flags |= can::kFlagConfigured;
   if (unsaved_) flags |= can::kFlagUnsaved;
   if (link_.telemetry_rate_Hz > 0.0f) flags |= can::kFlagTelemetryOn;
@@ -599,49 +577,15 @@ void CanNode::apply_link() noexcept {
     const float n = rate_Hz / link_.telemetry_rate_Hz + 0.5f;
     steps = n < 1.0f ? 1u : static_cast<std::uint32_t>(n);
   }
-  steps_per_sample_.store(steps, std::memory_order_relaxed);
+  tap_.set_steps_per_sample(steps);
 }
 
-void CanNode::send_telemetry() noexcept {
-  if (!tap_full_.load(std::memory_order_acquire)) return;
-  const std::uint32_t frames = can::telemetry_frames_per_sample(kJoints);
-  if (tx_.free_slots() >= frames + kReplyReserve) {
-    const auto burst = can::telemetry_burst<kJoints>(tap_record_, tap_record_seq_, tap_record_step_time_us_,
-                                                      tap_record_overruns_);
-    for (const can::CanFrame& f : can::encode(config_.node, burst)) queue(f);
-  } else {
-    ++counters_.telemetry_dropped;  // the sequence counter shows the gap to the receiver
-  }
-  tap_full_.store(false, std::memory_order_release);
-  counters_.telemetry_samples = tap_samples_.load(std::memory_order_relaxed);
-  counters_.telemetry_dropped += tap_busy_.exchange(0u, std::memory_order_relaxed);
-}
+void CanNode::send_telemetry() noexcept { counters_.tx_dropped += tap_.send(config_.node, tx_, kReplyReserve); }
 
 // ---- interrupt ---------------------------------------------------------------------------------
 
 void CanNode::on_step(const BoardOutputs& out, float step_time_us, bool overrun) noexcept {
-  const std::uint32_t every = steps_per_sample_.load(std::memory_order_relaxed);
-  if (every == 0u) {
-    tap_count_ = 0;
-    return;
-  }
-  if (step_time_us > tap_step_time_us_) tap_step_time_us_ = step_time_us;
-  if (overrun) ++tap_overruns_;
-  if (++tap_count_ < every) return;
-  tap_count_ = 0;
-  const std::uint8_t seq = tap_seq_++;  // every sample taken has its number, sent or not
-  tap_samples_.store(tap_samples_.load(std::memory_order_relaxed) + 1u, std::memory_order_relaxed);
-  if (tap_full_.load(std::memory_order_acquire)) {
-    tap_busy_.store(tap_busy_.load(std::memory_order_relaxed) + 1u, std::memory_order_relaxed);
-  } else {
-    tap_record_ = out.telemetry;
-    tap_record_seq_ = seq;
-    tap_record_step_time_us_ = tap_step_time_us_;
-    tap_record_overruns_ = static_cast<std::uint8_t>(tap_overruns_ > 255u ? 255u : tap_overruns_);
-    tap_full_.store(true, std::memory_order_release);
-  }
-  tap_step_time_us_ = 0.0f;
-  tap_overruns_ = 0;
+  tap_.on_step(out.telemetry, step_time_us, overrun);
 }
 
 }  // namespace comanip::app

@@ -9,6 +9,10 @@
 //   interrupt:  on_step(outputs, step_time_us, overrun) after each control step (telemetry
 //               decimation: one copy every N steps into a one-slot handoff; constant time).
 //
+// It is the dispatcher of the host's requests; what is not a request's answer alone is a part of
+// its own: the telemetry tap (telemetry_tap.hpp: the interrupt's hand-off and the bursts), the
+// staged session (staged_session.hpp) and the configuration transfer (config_transfer.hpp).
+//
 // What it guarantees (the protocol's safety rules):
 //   - every parameter write is validated before anything changes: the value alone (finite, in
 //     range), then the whole set it would make (law::validate), then the passivity gate on that
@@ -29,9 +33,12 @@
 // gives; none → refused with `flash`), and a saved configuration (save stores gains and link).
 #include <cstdint>
 
+#include "firmware/app/config_transfer.hpp"
 #include "firmware/app/firmware_info.hpp"
 #include "firmware/app/frame_queue.hpp"
 #include "firmware/app/joint_controller.hpp"
+#include "firmware/app/staged_session.hpp"
+#include "firmware/app/telemetry_tap.hpp"
 #include "firmware/can/can_messages.hpp"
 #include "firmware/can/can_params.hpp"
 #include "firmware/can/config_blob.hpp"
@@ -91,19 +98,18 @@ class CanNode {
 
   std::uint8_t node() const noexcept { return config_.node; }
   const can::LinkParams& link() const noexcept { return link_; }
-  const CanNodeCounters& counters() const noexcept { return counters_; }
-  bool staged_open() const noexcept { return session_.open; }
-  bool transfer_open() const noexcept { return transfer_.open; }
+  CanNodeCounters counters() const noexcept {
+    CanNodeCounters c = counters_;
+    c.telemetry_samples = tap_.samples();
+    c.telemetry_dropped = tap_.dropped();
+    return c;
+  }
+  bool staged_open() const noexcept { return session_.open(); }
+  bool transfer_open() const noexcept { return transfer_.open(); }
   // A configuration loaded over CAN has been accepted (in force once the law's next step ran).
   bool config_loaded() const noexcept { return config_loaded_; }
 
  private:
-  struct Session {
-    bool open = false;
-    law::Gains<kJoints> gains{};
-    std::uint8_t writes = 0;
-    std::uint32_t last_ms = 0;
-  };
   // The last token-carrying request and its reply, for retries. It is forgotten after
   // kTokenMemory_ms: a host retries within its reply timeout (100 ms × a few), and a new session
   // whose first token happens to equal an old one must not be taken for a retry.
@@ -119,15 +125,6 @@ class CanNode {
   bool is_retry(const TokenMemory& m, std::uint8_t code, std::uint8_t token) const noexcept {
     return m.valid && m.code == code && m.token == token && now_ms_ - m.at_ms < kTokenMemory_ms;
   }
-  // A configuration transfer (docs/can-protocol.md, "Configuration load").
-  struct Transfer {
-    bool open = false;
-    std::uint32_t crc = 0;        // begin's CRC-32 of the whole blob
-    std::uint16_t next = 0;       // the chunk expected next
-    std::uint32_t last_ms = 0;    // the last frame of the transfer
-  };
-  static constexpr std::uint16_t kConfigChunks =
-      static_cast<std::uint16_t>((can::kConfigBlobLength + can::kConfigChunkBytes - 1) / can::kConfigChunkBytes);
   // A command handed to the application, waiting for its step's outcome.
   struct InFlight {
     bool active = false;
@@ -159,7 +156,7 @@ class CanNode {
   JointController& app_;
   CanNodeConfig config_;
   can::LinkParams link_;
-  Session session_{};
+  StagedSession session_{};
   TokenMemory command_memory_{};
   TokenMemory ramp_memory_{};
   InFlight in_flight_{};
@@ -172,26 +169,12 @@ class CanNode {
   std::uint32_t next_heartbeat_ms_ = 0;
   bool unsaved_ = false;
   law::RcmParams candidate_{};  // a member: a parameter set is about 1 KB (the main stack's budget)
-  Transfer transfer_{};
+  ConfigTransfer transfer_{};
   bool config_loaded_ = false;
-  std::array<std::uint8_t, can::kConfigBlobLength> blob_{};  // the transfer's bytes (692: no heap)
-  CanNodeCounters counters_{};
-  FrameQueue<64> tx_{};
-
-  // Interrupt → main loop: the telemetry handoff (one slot; the interrupt writes it while
-  // `tap_full_` is false, the main loop reads it while true).
-  std::atomic<std::uint32_t> steps_per_sample_{0};  // 0: telemetry off
-  std::uint32_t tap_count_ = 0;
-  std::uint8_t tap_seq_ = 0;
-  float tap_step_time_us_ = 0.0f;
-  std::uint32_t tap_overruns_ = 0;
-  law::Telemetry<kJoints> tap_record_{};
-  std::uint8_t tap_record_seq_ = 0;
-  float tap_record_step_time_us_ = 0.0f;
-  std::uint8_t tap_record_overruns_ = 0;
-  std::atomic<bool> tap_full_{false};
-  std::atomic<std::uint32_t> tap_samples_{0};
-  std::atomic<std::uint32_t> tap_busy_{0};
+  CanNodeCounters counters_{};  // but telemetry_samples and telemetry_dropped, the tap's
+  CanTxQueue tx_{};
+  // Interrupt → main loop.
+  TelemetryTap tap_{};
 };
 
 // CommandResult (the application's) → Reason (the wire's).
