@@ -1,5 +1,5 @@
 #pragma once
-// The linearised closed loop of DESIGN.md §2 as two joint-space admittances, and the Hermitian
+// The linearised closed loop of docs/control-law.md as two joint-space admittances, and the Hermitian
 // parts whose positive semidefiniteness is positive realness (derivation: docs/passivity.md).
 //
 //   q̇ = Y_r (τ_c − τ_u − τ_e),  Y_r = (M s + B)⁻¹,  τ_c = τ_d + C_τ(τ_d − τ_e),  τ_d = β G τ_s
