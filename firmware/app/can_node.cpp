@@ -423,7 +423,8 @@ void CanNode::on_stage(const can::CanFrame& f) noexcept {
         if (same_gains(session_.gains(), app_.params().gains)) {
           r.result = can::Reason::kOk;  // nothing to change: nothing to gate
         } else {
-          r.result = apply_gains(session_.gains(), beta_changes ? link_.beta_ramp() : law::BetaRampSpec{}, &r.bad_index);
+          const law::BetaRampSpec ramp = beta_changes ? link_.beta_ramp() : law::BetaRampSpec{};
+          r.result = apply_gains(session_.gains(), ramp, &r.bad_index);
         }
         if (r.result == can::Reason::kOk) {
           session_.close();

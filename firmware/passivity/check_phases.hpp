@@ -326,8 +326,8 @@ void sweep_continuous(const Evaluator<n, S, kFullMatrices, InertiaFn>& ev, const
       for (int b = 0; b < nb; ++b) {
         const auto ub = static_cast<std::size_t>(b);
         bool solved = false;
-        const S mu = ev.fast_point(fu, block.Ms[ub], block.cps[ub], ev.seed(residue.ok, st.sw_u, st.lf_u, st.hf_u, fu.delta),
-                                   &solved);
+        const S mu = ev.fast_point(fu, block.Ms[ub], block.cps[ub],
+                                   ev.seed(residue.ok, st.sw_u, st.lf_u, st.hf_u, fu.delta), &solved);
         if (solved) st.sw_u.offer(mu, fu.delta, w, block.first + b, k);
         if (sweep_organ) {
           const S me = ev.fast_point(fe, block.Ms[ub], block.cps[ub],
@@ -355,7 +355,8 @@ void sweep_continuous(const Evaluator<n, S, kFullMatrices, InertiaFn>& ev, const
     if (kFullMatrices && ev.opt.two_port) {
       for (int b = 0; b < nb; ++b) {
         const auto ub = static_cast<std::size_t>(b);
-        if constexpr (kFullMatrices) st.tp.offer(two_port_margin(ev.g, ev.norm, block.Ms[ub], w), S(0), w, block.first + b, k);
+        if constexpr (kFullMatrices)
+          st.tp.offer(two_port_margin(ev.g, ev.norm, block.Ms[ub], w), S(0), w, block.first + b, k);
         ++ev.work->hermitian_2n;
       }
     }
@@ -552,7 +553,8 @@ void port_verdict(const Evaluator<n, S, kFullMatrices, InertiaFn>& ev, const Res
     r.binding = Condition::kLowFrequencyLimit;
     r.omega_rad_s = S(0);
     r.q = opt.workspace.point(lf.config);
-    joint = direction(lf.config, port == Port::kSurgeon ? ev.aff_lf_u : ev.aff_e, [&](const RealMatrix<n, S>& M, int* j) {
+    const Affine<n, S>& low = port == Port::kSurgeon ? ev.aff_lf_u : ev.aff_e;
+    joint = direction(lf.config, low, [&](const RealMatrix<n, S>& M, int* j) {
       min_eigenvalue(ev.norm.apply(low_frequency_limit(port, g, M)), j);
     });
   } else {

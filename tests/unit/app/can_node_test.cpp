@@ -732,3 +732,64 @@ TEST(CanNode, TheNodeFitsTheBoardsRam) {
 
 }  // namespace
 }  // namespace comanip::app
+
+namespace comanip::app {
+namespace {
+
+// The telemetry tap alone (telemetry_tap.hpp), against docs/can-protocol.md's "Telemetry": one
+// sample in every N steps; the status frame carries the sample's number, the longest step since
+// the previous sample (0.01 µs a count) and the overruns since then; a sample taken while the
+// slot is still full, or sent to a queue without room for its 9 frames and the 8 kept for replies,
+// is dropped and its number spent.
+TEST(TelemetryTap, OneSampleInEveryNStepsThroughOneSlot) {
+  TelemetryTap tap;
+  CanTxQueue tx;
+  const law::Telemetry<4> t{};
+  // Off: no sample, whatever the steps.
+  for (int i = 0; i < 50; ++i) tap.on_step(t, 12.0f, false);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  EXPECT_EQ(tx.size(), 0u);
+  tap.set_steps_per_sample(10);
+  for (int i = 0; i < 10; ++i) tap.on_step(t, i == 3 ? 40.0f : 12.0f, i == 5 || i == 7);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  ASSERT_EQ(tx.size(), 9u);  // 1 status + 2 per joint
+  can::CanFrame f;
+  ASSERT_TRUE(tx.pop(f));
+  EXPECT_EQ(f.id, (3 << 6) | 0x20);                 // TelemetryStatus of node 3
+  EXPECT_EQ(f.data[0], 0u);                         // the first sample
+  EXPECT_EQ(f.data[5] | (f.data[6] << 8), 4000);    // 40 µs, the longest of the ten
+  EXPECT_EQ(f.data[7], 2u);                         // two overruns
+  while (tx.pop(f)) {
+  }
+  EXPECT_EQ(tap.samples(), 1u);
+  EXPECT_EQ(tap.dropped(), 0u);
+  // Twenty steps, no send in between: the second sample fills the slot, the third finds it full.
+  for (int i = 0; i < 20; ++i) tap.on_step(t, 12.0f, false);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  ASSERT_EQ(tx.size(), 9u);
+  ASSERT_TRUE(tx.pop(f));
+  EXPECT_EQ(f.data[0], 1u);
+  EXPECT_EQ(f.data[5] | (f.data[6] << 8), 1200);  // 12 µs: the longest since the previous sample
+  EXPECT_EQ(f.data[7], 0u);
+  while (tx.pop(f)) {
+  }
+  EXPECT_EQ(tap.samples(), 3u);
+  EXPECT_EQ(tap.dropped(), 1u);
+  // A queue with 16 slots free (64 − 48) cannot take 9 frames and keep 8: the sample is dropped.
+  for (int i = 0; i < 48; ++i) ASSERT_TRUE(tx.push(can::CanFrame{}));
+  for (int i = 0; i < 10; ++i) tap.on_step(t, 12.0f, false);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  EXPECT_EQ(tx.size(), 48u);
+  EXPECT_EQ(tap.samples(), 4u);
+  EXPECT_EQ(tap.dropped(), 2u);
+  // The next sample that is sent carries number 4: the receiver sees the gap (2 and 3 missing).
+  while (tx.pop(f)) {
+  }
+  for (int i = 0; i < 10; ++i) tap.on_step(t, 12.0f, false);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  ASSERT_TRUE(tx.pop(f));
+  EXPECT_EQ(f.data[0], 4u);
+}
+
+}  // namespace
+}  // namespace comanip::app
