@@ -218,6 +218,45 @@ TEST(CanNode, ReadsParametersInForceWithTheTableIndices) {
   EXPECT_EQ(b.read(kBeta, can::ParamSource::kStaged).result, Reason::kNoSession);
 }
 
+// A write to an index past the table (26 parameters: 0..25) is refused as a read of one is
+// (docs/can-protocol.md: unknown_index, a NaN value) and changes nothing, immediate or staged.
+TEST(CanNode, AWriteToAnIndexPastTheTableIsRefusedAndChangesNothing) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  std::vector<float> before;
+  for (std::uint8_t i = 0; i < 26; ++i) before.push_back(b.read(i).value);
+  const law::Gains<4> gains_before = b.in_force();
+  // The frame of the document's layout, byte by byte: id = node × 64 + 0x07, index 26 (0x1A),
+  // mode 0 (immediate), value 1.0f (00 00 80 3F little-endian).
+  CanFrame f;
+  f.id = static_cast<std::uint16_t>((kNode << 6) | 0x07);
+  f.len = 6;
+  f.data = {0x1A, 0x00, 0x00, 0x00, 0x80, 0x3F, 0, 0};
+  const std::size_t from = b.sent.size();
+  b.host(f);
+  const auto replies = b.of_type(can::MsgType::kParamReply, from);
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_EQ(replies[0].id, (kNode << 6) | 0x08);
+  EXPECT_EQ(replies[0].data[0], 0x1Au);                                       // the index asked
+  EXPECT_EQ(replies[0].data[1], 2u);                                          // op: write immediate
+  EXPECT_EQ(replies[0].data[2], static_cast<std::uint8_t>(Reason::kUnknownIndex));  // 1
+  const can::ParamReply r = b.last_param_reply();
+  EXPECT_TRUE(std::isnan(r.value));
+  // The last index a byte can carry, immediate and staged (with a session open).
+  EXPECT_EQ(b.write(255, 1.0f).result, Reason::kUnknownIndex);
+  ASSERT_EQ(b.stage(can::StageOp::kBegin).result, Reason::kOk);
+  const can::ParamReply rs = b.write(26, 1.0f, can::WriteMode::kStaged);
+  EXPECT_EQ(rs.result, Reason::kUnknownIndex);
+  EXPECT_EQ(rs.op, can::ParamOp::kWriteStaged);
+  EXPECT_TRUE(std::isnan(rs.value));
+  EXPECT_EQ(b.stage(can::StageOp::kCommit, 0).result, Reason::kOk);  // the refusal was not counted
+  b.step();
+  for (std::uint8_t i = 0; i < 26; ++i) EXPECT_EQ(b.read(i).value, before[i]) << int(i);
+  EXPECT_EQ(b.in_force().kp, gains_before.kp);
+  EXPECT_EQ(b.in_force().beta, gains_before.beta);
+  EXPECT_EQ(b.node->counters().malformed, 0u);  // well-formed, only unknown
+}
+
 TEST(CanNode, AnImmediateWriteIsCheckedAloneThenAsAWholeSetThenByTheGate) {
   Bench b;
   ASSERT_TRUE(b.to_idle());
@@ -689,6 +728,67 @@ TEST(CanNode, TheNodeFitsTheBoardsRam) {
   // (692 bytes) and a candidate parameter set (about 1 KB) are its largest members.
   std::printf("sizeof(CanNode) = %zu bytes (blob buffer %zu)\n", sizeof(CanNode), can::kConfigBlobLength);
   EXPECT_LT(sizeof(CanNode), 4096u);
+}
+
+}  // namespace
+}  // namespace comanip::app
+
+namespace comanip::app {
+namespace {
+
+// The telemetry tap alone (telemetry_tap.hpp), against docs/can-protocol.md's "Telemetry": one
+// sample in every N steps; the status frame carries the sample's number, the longest step since
+// the previous sample (0.01 µs a count) and the overruns since then; a sample taken while the
+// slot is still full, or sent to a queue without room for its 9 frames and the 8 kept for replies,
+// is dropped and its number spent.
+TEST(TelemetryTap, OneSampleInEveryNStepsThroughOneSlot) {
+  TelemetryTap tap;
+  CanTxQueue tx;
+  const law::Telemetry<4> t{};
+  // Off: no sample, whatever the steps.
+  for (int i = 0; i < 50; ++i) tap.on_step(t, 12.0f, false);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  EXPECT_EQ(tx.size(), 0u);
+  tap.set_steps_per_sample(10);
+  for (int i = 0; i < 10; ++i) tap.on_step(t, i == 3 ? 40.0f : 12.0f, i == 5 || i == 7);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  ASSERT_EQ(tx.size(), 9u);  // 1 status + 2 per joint
+  can::CanFrame f;
+  ASSERT_TRUE(tx.pop(f));
+  EXPECT_EQ(f.id, (3 << 6) | 0x20);                 // TelemetryStatus of node 3
+  EXPECT_EQ(f.data[0], 0u);                         // the first sample
+  EXPECT_EQ(f.data[5] | (f.data[6] << 8), 4000);    // 40 µs, the longest of the ten
+  EXPECT_EQ(f.data[7], 2u);                         // two overruns
+  while (tx.pop(f)) {
+  }
+  EXPECT_EQ(tap.samples(), 1u);
+  EXPECT_EQ(tap.dropped(), 0u);
+  // Twenty steps, no send in between: the second sample fills the slot, the third finds it full.
+  for (int i = 0; i < 20; ++i) tap.on_step(t, 12.0f, false);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  ASSERT_EQ(tx.size(), 9u);
+  ASSERT_TRUE(tx.pop(f));
+  EXPECT_EQ(f.data[0], 1u);
+  EXPECT_EQ(f.data[5] | (f.data[6] << 8), 1200);  // 12 µs: the longest since the previous sample
+  EXPECT_EQ(f.data[7], 0u);
+  while (tx.pop(f)) {
+  }
+  EXPECT_EQ(tap.samples(), 3u);
+  EXPECT_EQ(tap.dropped(), 1u);
+  // A queue with 16 slots free (64 − 48) cannot take 9 frames and keep 8: the sample is dropped.
+  for (int i = 0; i < 48; ++i) ASSERT_TRUE(tx.push(can::CanFrame{}));
+  for (int i = 0; i < 10; ++i) tap.on_step(t, 12.0f, false);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  EXPECT_EQ(tx.size(), 48u);
+  EXPECT_EQ(tap.samples(), 4u);
+  EXPECT_EQ(tap.dropped(), 2u);
+  // The next sample that is sent carries number 4: the receiver sees the gap (2 and 3 missing).
+  while (tx.pop(f)) {
+  }
+  for (int i = 0; i < 10; ++i) tap.on_step(t, 12.0f, false);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  ASSERT_TRUE(tx.pop(f));
+  EXPECT_EQ(f.data[0], 4u);
 }
 
 }  // namespace
