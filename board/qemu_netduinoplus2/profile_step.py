@@ -33,8 +33,7 @@ PIECES = [
     ("organ-force ceiling (closed-form |f_d|)", r"commanded_tip_force|organ_force_ceiling|computeInverseWithCheck|compute_inverse"),
     ("gravity + Coriolis (RcmArm4::feedforward_torque)", r"feedforward_torque|gravity_torque|coriolis_torque|axisymmetric_torque"),
     ("memset/memcpy (Outputs zeroed, copies)", r"^(memset|memcpy|memmove)$"),
-    ("step itself: encoders, pose, both sensor blocks, T12, J^T, G(s), the ceiling, telemetry", re.escape(STEP) + r"\("),
-    ("joint section (joint_commands): Ĝ_g + Ĉq̇, the bus, the quick path's block, currents", r"::joint_commands\("),
+    ("step itself: encoders, pose, T12, G(s), the ceiling, the joints' PI, range and duty, telemetry", re.escape(STEP) + r"\(|swap_in_committed_set"),
 ]
 
 

@@ -5,7 +5,7 @@
 // firmware runs it in float and the tests check it in double against finite differences.
 //
 // Every term is written out for this structure rather than computed by a general recursive
-// algorithm: it is what keeps one control step within the instruction budget of the board.
+// algorithm: the structure's zeros and symmetries make each closed form a few dozen operations.
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -14,7 +14,6 @@
 #include "firmware/arm/rcm_arm_params.hpp"
 #include "firmware/math/geometry.hpp"
 #include "firmware/math/sincos.hpp"
-#include "firmware/math/vfp_kernels.hpp"
 
 namespace comanip::arm {
 
@@ -165,51 +164,34 @@ class RcmArm4 {
     return c;
   }
 
-  // ---- the control step's closed forms (docs/target-benchmarks.md) --------------------------
+  // ---- the control step's closed forms (docs/control-law.md "How the step evaluates it") ----
   // The same quantities as kinematics(), Jᵀ, organ_force_ceiling() and gravity_torque() +
   // coriolis_torque(), up to float rounding (tests/unit/arm/step_forms_test.cpp), written with the
   // structure's zeros: one shared reduction per sin/cos pair, no J.
   using Pose = RcmPose<S>;
-  [[gnu::always_inline]] Pose pose(const JointVector& q) const {
+  Pose pose(const JointVector& q) const {
+    const TrigPair t1 = trig(q(0));
+    const TrigPair tp = trig(q(1) + p_.pitch_tilt_rad);
+    const TrigPair t3 = trig(q(2));
     Pose k;
-    TrigPair t1, tp, t3;
-    if constexpr (std::is_same_v<S, float>) {
-      const float angles[3] = {q(0), q(1) + p_.pitch_tilt_rad, q(2)};
-      math::SinCos sc[3];
-      math::sincos_n(angles, sc);
-      t1 = {sc[0].s, sc[0].c};
-      tp = {sc[1].s, sc[1].c};
-      t3 = {sc[2].s, sc[2].c};
-    } else {
-      t1 = trig(q(0));
-      tp = trig(q(1) + p_.pitch_tilt_rad);
-      t3 = trig(q(2));
-    }
     k.c1 = t1.c;
     k.s1 = t1.s;
     k.cp = tp.c;
     k.sp = tp.s;
     k.q4 = q(3);
-    // R2 = [u2, r2_col1, a] (see kinematics()); R_ins = R2 Rz(q3).
+    // R2 = [u2, r2_col1, a] (see kinematics()); R_ins = R2 Rz(q3), whose third column is a.
     const Vec3 u2(t1.c, t1.s, S(0));
-    pitch_axes(k);
+    k.r2_col1 = Vec3(t1.s * tp.c, -t1.c * tp.c, -tp.s);
     k.R_instrument.col(0) = t3.c * u2 + t3.s * k.r2_col1;
     k.R_instrument.col(1) = t3.c * k.r2_col1 - t3.s * u2;
+    k.R_instrument.col(2) = Vec3(-t1.s * tp.s, t1.c * tp.s, -tp.c);
     return k;
-  }
-
-  // The pose's R2 second column and axis a = R_ins e_z = R2 e_z from c1, s1, cp, sp, as pose()
-  // computes them: what joint_torques(), commanded_tip_force() and feedforward_torque() read of
-  // R_ins. (The control step forms them again after the sensor blocks: ComanipLaw::step.)
-  [[gnu::always_inline]] static void pitch_axes(Pose& k) {
-    k.r2_col1 = Vec3(k.s1 * k.cp, -k.c1 * k.cp, -k.sp);
-    k.R_instrument.col(2) = Vec3(-k.s1 * k.sp, k.c1 * k.sp, -k.cp);
   }
 
   // Jᵀ w for a wrench w = [f; m] at O1 in F_r. With O1 = q4 a, u × O1 = q4 u × a, so
   // (u × O1)·f + u·m = u·m_F with m_F = m + q4 (a × f), the moment about the fulcrum:
   // τ = (m_F,z, c1 m_F,x + s1 m_F,y, a·m, a·f).
-  [[gnu::always_inline]] JointVector joint_torques(const Pose& k, const Vec3& f, const Vec3& m) const {
+  JointVector joint_torques(const Pose& k, const Vec3& f, const Vec3& m) const {
     const Vec3 a = k.R_instrument.col(2);
     const Vec3 mf = m + k.q4 * a.cross(f);
     JointVector t;
@@ -247,25 +229,12 @@ class RcmArm4 {
   // and Ĝ_g as gravity_torque() with body 2's COM R2 p2 = p_x u2 + p_y r2_col1 + p_z a.
   // (qd: anything with qd(0)..qd(3): a JointVector, or a Map over the record's q̇ in the step.)
   template <class JointSpeeds = JointVector>
-  [[gnu::always_inline]] JointVector feedforward_torque(const Pose& k, const JointSpeeds& qd) const {
-    return feedforward_torque(k, qd, d_);
-  }
-
-  // The q-independent factors of feedforward_torque(), computed once per parameter set (with
-  // copies of the gravity and d4, so that the fourteen values it reads are consecutive).
-  struct StepConstants {
-    S m2_px, m2_py, axial_moment0, m4;  // first moment: m2 p2 + (m3 d3 + m4 (q4 + d4)) a
-    S a_s0, a_c, a_sc, m12_y, m12_z, axial;
-    S gravity_x, gravity_y, gravity_z, insertion_com_from_tip;  // p_.gravity_mps2, p_.insertion_com_from_tip_m
-  };
-  // The same with the constants given (the control step's: loaded_step_constants()).
-  template <class JointSpeeds = JointVector>
-  [[gnu::always_inline]] JointVector feedforward_torque(const Pose& k, const JointSpeeds& qd,
-                                                        const StepConstants& d) const {
-    const Vec3 g(d.gravity_x, d.gravity_y, d.gravity_z);
+  JointVector feedforward_torque(const Pose& k, const JointSpeeds& qd) const {
+    const StepConstants& d = d_;
+    const Vec3& g = p_.gravity_mps2;
     const Vec3 u2(k.c1, k.s1, S(0));
     const Vec3 a = k.R_instrument.col(2);
-    const S rho = k.q4 + d.insertion_com_from_tip;
+    const S rho = k.q4 + p_.insertion_com_from_tip_m;
     const Vec3 moment = d.m2_px * u2 + d.m2_py * k.r2_col1 + (d.axial_moment0 + d.m4 * k.q4) * a;
     const Vec3 mxg = moment.cross(g);
     const S s = k.sp, c = k.cp;
@@ -281,25 +250,6 @@ class RcmArm4 {
         ax_s * v1 * v2,
         -d.m4 * a.dot(g) - m4rho * (s * s * v1 * v1 + v2 * v2);
     return t;
-  }
-
-  // The step constants as the control step reads them: on the Cortex-M4F all fourteen with one
-  // VLDM into s16–s29 (GCC loads each with its own VLDR), elsewhere a copy. The same values.
-  [[gnu::always_inline]] StepConstants loaded_step_constants() const {
-#if defined(COMANIP_VFP_KERNELS)
-    if constexpr (std::is_same_v<S, float>) {
-      static_assert(sizeof(StepConstants) == 14 * sizeof(float), "one VLDM of fourteen registers");
-      register float c0 __asm__("s16"), c1 __asm__("s17"), c2 __asm__("s18"), c3 __asm__("s19"), c4 __asm__("s20"),
-          c5 __asm__("s21"), c6 __asm__("s22"), c7 __asm__("s23"), c8 __asm__("s24"), c9 __asm__("s25"),
-          c10 __asm__("s26"), c11 __asm__("s27"), c12 __asm__("s28"), c13 __asm__("s29");
-      __asm__("vldmia %[d], {s16-s29}"
-              : "=t"(c0), "=t"(c1), "=t"(c2), "=t"(c3), "=t"(c4), "=t"(c5), "=t"(c6), "=t"(c7), "=t"(c8), "=t"(c9),
-                "=t"(c10), "=t"(c11), "=t"(c12), "=t"(c13)
-              : [d] "r"(&d_), "m"(d_));
-      return {c0, c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12, c13};
-    }
-#endif
-    return d_;
   }
 
   // M(q) = Σ_b m_b J_vbᵀ J_vb + J_ωbᵀ I_b J_ωb, written out for this structure (not used in the
@@ -419,6 +369,11 @@ class RcmArm4 {
   using TrigPair = math::SinCosOf<S>;
   static TrigPair trig(S x) { return math::sincos_of(x); }
 
+  // The q-independent factors of feedforward_torque(), computed once per parameter set.
+  struct StepConstants {
+    S m2_px, m2_py, axial_moment0, m4;  // first moment: m2 p2 + (m3 d3 + m4 (q4 + d4)) a
+    S a_s0, a_c, a_sc, m12_y, m12_z, axial;
+  };
   static StepConstants step_constants(const Params& p) {
     const S m2 = p.pitch_mass_kg, m3 = p.roll_mass_kg, m4 = p.insertion_mass_kg;
     const math::Vec3<S>& pc = p.pitch_com_m;
@@ -437,10 +392,6 @@ class RcmArm4 {
     d.m12_y = m2 * pc(0) * pc(1);
     d.m12_z = m2 * pc(0) * pc(2);
     d.axial = axial;
-    d.gravity_x = p.gravity_mps2(0);
-    d.gravity_y = p.gravity_mps2(1);
-    d.gravity_z = p.gravity_mps2(2);
-    d.insertion_com_from_tip = d4;
     return d;
   }
 

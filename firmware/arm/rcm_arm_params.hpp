@@ -2,7 +2,7 @@
 // The controller's model of an MC²E-like remote-centre-of-motion (RCM) arm: what it believes about
 // the geometry and the inertia. The simulator's plant has its own, deliberately different, figures.
 //
-// Structure (DESIGN.md §5): the fulcrum (trocar point) is the origin of F_r, z up. Three rotations
+// Structure (docs/control-law.md "The reference arm"): the fulcrum (trocar point) is the origin of F_r, z up. Three rotations
 // about axes through the fulcrum and one insertion:
 //   q1  yaw    about u1 = z_r                                (rad)
 //   q2  pitch  about u2 = Rz(q1) x_r                        (rad)

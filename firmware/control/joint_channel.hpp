@@ -1,5 +1,5 @@
 #pragma once
-// The per-joint path of the law (DESIGN.md §2 steps 4–7), templated on the scalar: float on the
+// The per-joint path of the law (docs/control-law.md steps 4–7), templated on the scalar: float on the
 // Cortex-M4F and the host, fixed point on an FPU-less Cortex-M3. Everything here is per joint and
 // needs no trigonometry or division, which is what makes a fixed-point version cheap.
 #include "firmware/control/low_pass.hpp"
@@ -40,55 +40,32 @@ class JointChannel {
   // The same with β given apart: while β is ramped (ComanipLaw) it is not the set's.
   S desired(S tau_s, S beta, S alpha_G) { return beta * filter_.step(tau_s, alpha_G); }
 
-  // Steps 5–7: ε = τ_d − τ_e; τ_c = τ_d + K_p ε + K_i ∫ε; τ = −B q̇ + feedforward + τ_c, limited to
-  // [lo, hi]. `feedforward` is Ĝ_g(q) + Ĉ(q, q̇)q̇ of eq. 2. The same as tentative() then limit().
-  JointCommand<S> command(S tau_d, S tau_e, S qd, S feedforward, S lo, S hi,
-                          const JointCoefficients<S>& c) {
-    return limit(tentative(tau_d, tau_e, qd, feedforward, c), lo, hi, c);
-  }
-
-  // command() in two halves, so that the control step can test the unlimited command against the
-  // joint's limits before it computes them exactly (ComanipLaw::step): tentative() is the PI with
-  // this sample's error integrated (the integral bounded on its own), nothing stored yet.
-  struct Tentative {
-    S tau_d, eps, without_integral, integral, tau;
-  };
-  Tentative tentative(S tau_d, S tau_e, S qd, S feedforward, const JointCoefficients<S>& c) const {
-    return tentative(tau_d, tau_e, qd, feedforward, c.kp, c.ki_T, c.damping, c.integral_bound);
-  }
-  // The same with the four gains it reads given apart (the law's quick path keeps them packed:
-  // law/joint_quick_path.hpp).
-  Tentative tentative(S tau_d, S tau_e, S qd, S feedforward, S kp, S ki_T, S damping, S integral_bound) const {
+  // Steps 5–7 for this joint, eq. 4 and eq. 2 of the paper with the reachable range of the
+  // motor model (docs/control-law.md):
+  //   ε_τ = τ_d − τ_e                                  (step 5)
+  //   τ_c = τ_d + K_p ε_τ + I,  I ← I + K_i T ε_τ      (step 6, eq. 4, |I| ≤ integral_bound)
+  //   τ = −B q̇ + feedforward + τ_c, limited to [lo, hi]  (step 7, eq. 2)
+  // `feedforward` is Ĝ_g(q) + Ĉ(q, q̇)q̇ of eq. 2; [lo, hi] the torque the motor can reach.
+  // Anti-windup by conditional integration: when τ passes a limit and ε_τ pushes further into it,
+  // the integral keeps its previous value, then τ is clamped to [lo, hi]. A NaN τ passes as it is
+  // (the law then zeroes the duties).
+  JointCommand<S> command(S tau_d, S tau_e, S qd, S feedforward, S lo, S hi, const JointCoefficients<S>& c) {
     const S eps = tau_d - tau_e;
-    const S without_integral = feedforward - damping * qd + tau_d + kp * eps;
-    const S integral = pi_.tentative(eps, ki_T, integral_bound);
-    return {tau_d, eps, without_integral, integral, without_integral + integral};
-  }
-  // The tentative integral accepted (what accept() stores; the quick path forms the rest itself).
-  void accept_integral(const Tentative& t) { pi_.accept(t.integral); }
-  // The tentative command inside [lo, hi]: accepted as it is (what limit() does then).
-  JointCommand<S> accept(const Tentative& t, const JointCoefficients<S>& c) {
-    pi_.accept(t.integral);
-    return {t.tau, t.eps, t.tau_d + c.kp * t.eps + t.integral, false};
-  }
-  // Anti-windup: when the command would pass a limit and ε pushes further into it, the integral
-  // keeps its value; the command is then clamped to [lo, hi].
-  JointCommand<S> limit(const Tentative& t, S lo, S hi, const JointCoefficients<S>& c) {
-    if (!(hi < t.tau || t.tau < lo)) return accept(t, c);  // inside (or NaN: passed on as it is)
-    const S zero{};
-    S integral = t.integral;
-    S tau = t.tau;
-    if ((hi < tau && zero < t.eps) || (tau < lo && t.eps < zero)) {
-      integral = pi_.integral();  // do not integrate further into the limit
-      tau = t.without_integral + integral;
+    const S without_integral = feedforward - c.damping * qd + tau_d + c.kp * eps;
+    S integral = pi_.tentative(eps, c.ki_T, c.integral_bound);
+    S tau = without_integral + integral;
+    const bool limited = hi < tau || tau < lo;
+    if (limited) {
+      const S zero{};
+      if ((hi < tau && zero < eps) || (tau < lo && eps < zero)) {
+        integral = pi_.integral();  // do not integrate further into the limit
+        tau = without_integral + integral;
+      }
+      tau = math::clamp(tau, lo, hi);
     }
     pi_.accept(integral);
-    return {math::clamp(tau, lo, hi), t.eps, t.tau_d + c.kp * t.eps + integral, true};
+    return {tau, eps, tau_d + c.kp * eps + integral, limited};
   }
-
-  // The integral's storage, for the law's quick path on the Cortex-M4F, whose assembly block reads
-  // it and stores the accepted value (law/joint_quick_path.hpp).
-  S* integral_storage() { return pi_.storage(); }
 
   S filtered_tau_s() const { return filter_.value(); }
   S integral() const { return pi_.integral(); }

@@ -1,5 +1,5 @@
 #pragma once
-// G(s) = ω_c / (s + ω_c): the per-joint low-pass of τ_d = β G(s) τ_s (DESIGN.md §2 step 4), unit DC
+// G(s) = ω_c / (s + ω_c): the per-joint low-pass of τ_d = β G(s) τ_s (docs/control-law.md step 4), unit DC
 // gain, also the tremor filter (8–12 Hz).
 //
 // Discretisation: step-invariant (zero-order hold) with the current sample, i.e.

@@ -1,5 +1,5 @@
 #pragma once
-// The organ-force ceiling (DESIGN.md §2 step 7): τ_d is limited so that the force it commands on the
+// The organ-force ceiling (docs/control-law.md "Organ-force ceiling"): τ_d is limited so that the force it commands on the
 // organ never exceeds a set bound. At equilibrium τ_e = τ_d with τ_e = Jᵀ w_e, so the commanded tip
 // force is the f that best explains τ_d through the translational Jacobian:
 //   f_d = argmin |J_vᵀ f − τ_d| = (J_v J_vᵀ)⁻¹ J_v τ_d.

@@ -1,5 +1,5 @@
 #pragma once
-// C_τ(s) = K_p + K_i/s (eq. 4), per joint, with τ_d as feedforward: τ_c = τ_d + C_τ ε (DESIGN.md §2
+// C_τ(s) = K_p + K_i/s (eq. 4), per joint, with τ_d as feedforward: τ_c = τ_d + C_τ ε (docs/control-law.md
 // step 6). The integral is discretised by the rectangle rule on the current sample,
 //   I[k] = I[k−1] + (K_i T) ε[k],
 // so its coefficient is K_i·T (what is stored; it fits fixed point where K_i does not).
@@ -22,7 +22,6 @@ class PiCompensator {
     return math::clamp_abs(integral_ + ki_T * eps, bound);
   }
   void accept(S integral) { integral_ = integral; }
-  S* storage() { return &integral_; }  // JointChannel::integral_storage
 
  private:
   S integral_{};

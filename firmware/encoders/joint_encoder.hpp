@@ -62,7 +62,7 @@ class JointEncoder {
   struct Reading {
     float position, velocity;
   };
-  [[gnu::always_inline]] Reading step(std::uint32_t raw, std::uint32_t shift, float per_count, float inv_dt_s,
+  Reading step(std::uint32_t raw, std::uint32_t shift, float per_count, float inv_dt_s,
                                       float alpha) {
     const std::int32_t delta = wrapped_delta_shift(raw, last_raw_, shift);
     last_raw_ = raw;

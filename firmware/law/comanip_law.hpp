@@ -1,15 +1,17 @@
 #pragma once
-// The augmented-comanipulation law of Cagneau et al. (ICINCO 2008), as written out in DESIGN.md §2:
-// one stateful object whose step() the board's control interrupt and the simulator both call.
+// The augmented-comanipulation law of Cagneau et al. (ICINCO 2008), as docs/control-law.md writes
+// it out: one stateful object whose step() the board's control interrupt and the simulator both
+// call. One step, from the raw sample to the duties:
 //
-//   1. sensors:   counts → volts → − bias → calibration → − carried weight → F_r   (sensing/)
+//   0. encoders:  counts → q, q̇; the pose (R_ins, the axis a)                      (encoders/, arm/)
+//   1. sensors:   counts → − bias → calibration → − carried weight → F_r           (sensing/)
 //                 sensor 1 → −w_e at O1, sensor 2 → −w_s at O2
 //   2. transport: −w_u = T12 (−w_s)                                               (paper §2.1)
 //   3. torques:   τ_s = Jᵀ(q)(−w_u),  τ_e = Jᵀ(q) w_e                             (eq. 1)
-//   4. τ_d = β G(s) τ_s, then the organ-force ceiling                              (eq. 5–7)
+//   4. τ_d = β G(s) τ_s (eq. 5–7), then the organ-force ceiling
 //   5. ε_τ = τ_d − τ_e
 //   6. τ_c = τ_d + C_τ(s) ε_τ,  C_τ = K_p + K_i/s, anti-windup                       (eq. 4)
-//   7. τ = −B q̇ + Ĝ_g(q) + Ĉ(q, q̇)q̇ + τ_c, limited, → motor voltage → duty          (eq. 2)
+//   7. τ = −B q̇ + Ĝ_g(q) + Ĉ(q, q̇)q̇ + τ_c, limited to the reachable range, → duty  (eq. 2)
 //
 // Parameters change only between steps: stage() validates a whole set and compiles it into the
 // inactive half of a double buffer (outside the interrupt); commit() asks the next step() to swap
@@ -22,29 +24,26 @@
 // ramped: the passivity gate's binding condition on β, B ≥ β(1 + K_p)ω_c M, is monotone in β, so a
 // ramp between two accepted sets passes only through accepted values.
 //
-// The step evaluates these in forms prepared at stage() (docs/control-law.md "How the step
-// evaluates it", docs/target-benchmarks.md): each sensor chain folded into one 6×9 map of the
-// centred counts and R_insᵀg (sensing::fold_sensor), the arm's closed forms of Jᵀ, the tip force
-// and Ĝ_g + Ĉq̇ (RcmArm4::pose/joint_torques/commanded_tip_force/feedforward_torque), the motor
-// model's divisions taken once. The same law up to float rounding (the tests compare each form
-// with the general one).
+// stage() prepares what does not depend on the sample (docs/control-law.md "How the step
+// evaluates it"): each sensor chain folded into one 6×9 map of the centred counts and R_insᵀg
+// (sensing::fold_sensor), the arm's q-independent factors (RcmArm4), the motor model's divisions.
+// The step then uses the arm's closed forms of Jᵀ, the tip force and Ĝ_g + Ĉq̇
+// (RcmArm4::pose/joint_torques/commanded_tip_force/feedforward_torque): the same law up to float
+// rounding (the unit tests compare each form with the general one).
 //
 // JointScalar is the per-joint path's scalar (steps 4–7 but the ceiling): float, or fixed point for
 // a core without an FPU. The arm model and the sensor pipelines run in float.
 #include <Eigen/Core>
 #include <array>
 #include <atomic>
-#include <bit>
 #include <cmath>
 #include <cstdint>
-#include <type_traits>
 
 #include "firmware/control/joint_channel.hpp"
 #include "firmware/control/motor_model.hpp"
 #include "firmware/control/organ_force_ceiling.hpp"
 #include "firmware/encoders/joint_encoder.hpp"
 #include "firmware/law/beta_ramp.hpp"
-#include "firmware/law/joint_quick_path.hpp"
 #include "firmware/law/law_io.hpp"
 #include "firmware/law/law_params.hpp"
 #include "firmware/math/scalar.hpp"
@@ -99,17 +98,11 @@ class ComanipLaw {
                      math::from_float<S>(g.damping[j]),
                      math::from_float<S>(g.torque_limit[j])},
                     control::motor_coefficients(m),
-                    g.torque_limit[j]};
-      const JointPath& jp = c.joint[j];
-      c.quick.joint[j] = {math::to_float(jp.gains.kp), math::to_float(jp.gains.ki_T), math::to_float(jp.gains.damping),
-                          math::to_float(jp.gains.integral_bound), jp.motor.volts_per_torque,
-                          jp.motor.back_emf_per_speed, jp.torque_limit};
-      c.quick.current[j] = {m.current_zero_counts, m.amps_per_count, m.current_limit_A};
+                    g.torque_limit[j],
+                    m.current_zero_counts,
+                    m.amps_per_count,
+                    m.current_limit_A};
     }
-    bool duty_test_applies = true;
-    for (const JointPath& jp : c.joint) duty_test_applies = duty_test_applies && control::duty_test_applies(jp.motor);
-    c.duty_test_bound = control::duty_test_bound(p.config.duty_limit, p.config.bus_undervoltage_V,
-                                                 65535.0f * p.config.bus_volts_per_count, duty_test_applies);
     staged_ = true;
     return {};
   }
@@ -136,7 +129,6 @@ class ComanipLaw {
     beta_ramp_.reset_statistics();
     last_tick_ = s.tick;
     referenced_ = true;
-    ready_ = configured_;
   }
 
   // β as the step uses it (the ramped value while a ramp runs), and whether a ramp runs.
@@ -149,32 +141,21 @@ class ComanipLaw {
   // or copied after; the control interrupt passes its own). `out` must not alias the law.
   void step(const Sample& s, Out& __restrict out) {
     Telemetry<n>& t = out.telemetry;
-    if (pending_.load(std::memory_order_acquire)) {
-      active_.store(1u - active_.load(std::memory_order_relaxed), std::memory_order_relaxed);
-      const Compiled& next = sets_[active_.load(std::memory_order_relaxed)];
-      in_force_ = &next;
-      beta_ramp_.start(next.params.gains.beta, next.beta_ramp, !configured_);
-      beta_S_ = math::from_float<S>(beta_ramp_.beta());
-      configured_ = true;
-      ready_ = referenced_;
-      pending_.store(false, std::memory_order_release);
-    }
-    if (beta_ramp_.running()) {
-      beta_ramp_.advance();
-      beta_S_ = math::from_float<S>(beta_ramp_.beta());
-    }
-    if (!ready_) {  // configured_ && referenced_, kept as one flag (one load and test)
+    swap_in_committed_set();
+    beta_ramp_.advance();
+    if (!(configured_ && referenced_)) {
       out = Out{};
       t.tick = s.tick;
       t.status = configured_ ? kNotReset : kNotConfigured;
       return;
     }
-    const Compiled& c = *in_force_;
+    const Compiled& c = sets_[active_.load(std::memory_order_relaxed)];
+    const auto N = static_cast<std::size_t>(n);
     std::uint32_t status = 0;
-    t.tick = s.tick;  // written here: the tick is not kept in a register (or on the stack) to the end
 
-    // Time since the previous sample, from the tick (wraps safely as unsigned arithmetic); its
-    // reciprocal, precomputed for the regular interval.
+    // Step 0: joint positions and velocities from the encoder counts, over the time since the
+    // previous sample (from the tick: wraps safely as unsigned arithmetic; the regular interval's
+    // reciprocal is taken at stage()); then the pose.
     const std::uint32_t dticks = s.tick - last_tick_;
     last_tick_ = s.tick;
     float inv_dt_s = c.inv_step_s;
@@ -182,86 +163,107 @@ class ComanipLaw {
       status |= kTickIrregular;
       inv_dt_s = dticks == 0 ? c.inv_period_s : 1.0f / (static_cast<float>(dticks) * c.tick_period_s);
     }
-
-    // Joint positions and velocities (α read once: the encoders' stores could alias it).
     JointVector q, qd;
-    const float velocity_alpha = c.velocity_alpha;
-#pragma GCC unroll 6
-    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+    for (std::size_t j = 0; j < N; ++j) {
       const auto i = static_cast<Eigen::Index>(j);
       const encoders::JointEncoder::Reading e =
-          encoders_[j].step(s.encoder_counts[j], c.encoder[j].shift, c.encoder[j].per_count, inv_dt_s, velocity_alpha);
+          encoders_[j].step(s.encoder_counts[j], c.encoder[j].shift, c.encoder[j].per_count, inv_dt_s, c.velocity_alpha);
       q(i) = e.position;
       qd(i) = e.velocity;
       t.q[j] = e.position;
       t.qd[j] = e.velocity;
     }
-    const auto pose = c.arm.pose(q);
+    const typename Arm::Pose pose = c.arm.pose(q);
     const sensing::Mat3f& R = pose.R_instrument;
+    const sensing::Vec3f a = R.col(2);  // the instrument's axis, fulcrum → tip
 
-    // Steps 1–3, with the constant parts of the sensor chains folded in at stage().
-    const sensing::Vec3f& g = c.arm.params().gravity_mps2;
-    const sensing::Vec3f gravity_ins(R(0, 0) * g(0) + R(1, 0) * g(1) + R(2, 0) * g(2),
-                                     R(0, 1) * g(0) + R(1, 1) * g(1) + R(2, 1) * g(2),
-                                     R(0, 2) * g(0) + R(1, 2) * g(1) + R(2, 2) * g(2));
-    // Both readings go straight into the record (−w_e, and −w_s at O2 whose moment T12 then
-    // replaces with that of −w_u at O1: the one field written twice, cheaper than a copy).
-    float* const organ = t.organ_on_instrument.data();
-    float* const surgeon = t.surgeon_on_instrument.data();
-    const sensing::FoldedPairSaturation saturated =
-        sensing::read_folded_pair(c.sensor1, s.sensor1_counts, c.sensor2, s.sensor2_counts, R, gravity_ins, organ, surgeon);
-    if ((saturated.sensor1 | saturated.sensor2) != 0u) {  // rare: one test on the way
-      if (saturated.sensor1 != 0u) status |= kSensor1Saturated;
-      if (saturated.sensor2 != 0u) status |= kSensor2Saturated;
-    }
-    // The rest of the step reads of the pose only c1, s1, cφ, sφ, q4, R2's second column and the
-    // axis a: those two formed again from the four (RcmArm4::pitch_axes, the same products, so
-    // the same bits), hidden behind math::opaque so that the compiler does not keep the first ones.
-    // R_ins and g_ins then die with the sensor blocks, and five values instead of about ten stay
-    // live across them (fewer stored to the stack and reloaded: docs/target-benchmarks.md).
-    auto k = pose;
-    math::opaque(k.c1, k.s1, k.cp, k.sp, k.q4);
-    Arm::pitch_axes(k);
-    const sensing::Vec3f a = k.R_instrument.col(2);
-    // T12: −w_u = [f; m − O2O1 × f] with O2O1 = |O2O1| a.
-    const sensing::Vec3f f_u(surgeon[0], surgeon[1], surgeon[2]);
+    // Step 1: both sensors' readings in F_r, the carried weights removed with g in the instrument
+    // frame, g_ins = R_insᵀ g: sensor 1 gives −w_e at O1, sensor 2 −w_s at O2.
+    const sensing::Vec3f g_ins = R.transpose() * c.arm.params().gravity_mps2;
+    const sensing::FtReading organ = sensing::read_folded(c.sensor1, s.sensor1_counts, R, g_ins);
+    const sensing::FtReading surgeon = sensing::read_folded(c.sensor2, s.sensor2_counts, R, g_ins);
+    if (organ.saturated) status |= kSensor1Saturated;
+    if (surgeon.saturated) status |= kSensor2Saturated;
+
+    // Step 2, T12 (paper §2.1): −w_u = [f; m − O2O1 × f], the surgeon's wrench moved to O1,
+    // O2O1 = |O2O1| a.
+    const sensing::Vec3f f_u = surgeon.wrench_r.template head<3>();
     const sensing::Vec3f m_u =
-        sensing::Vec3f(surgeon[3], surgeon[4], surgeon[5]) - (c.arm.params().handle_to_tip_m * a).cross(f_u);
-    const JointVector tau_s = c.arm.joint_torques(k, f_u, m_u);
-    // τ_e = Jᵀ w_e of w_e = −(−w_e): Jᵀ is linear and a negation exact, so the same bits as
-    // −Jᵀ(−w_e), with the negations where the compiler folds them into the products.
-    const JointVector tau_e = c.arm.joint_torques(k, sensing::Vec3f(-organ[0], -organ[1], -organ[2]),
-                                                  sensing::Vec3f(-organ[3], -organ[4], -organ[5]));
-    for (std::size_t r = 0; r < 3; ++r) t.surgeon_on_instrument[3 + r] = m_u(static_cast<Eigen::Index>(r));
+        surgeon.wrench_r.template tail<3>() - (c.arm.params().handle_to_tip_m * a).cross(f_u);
 
-    // Step 4: τ_d = β G τ_s per joint, then the organ-force ceiling on the vector.
-    JointVector tau_d;
-    const S beta = beta_S_;  // read once (the filters' stores could alias it)
-#pragma GCC unroll 6
-    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
-      const auto i = static_cast<Eigen::Index>(j);
-      tau_d(i) = math::to_float(
-          channels_[j].desired(math::from_float<S>(tau_s(i)), beta, c.joint[j].gains.alpha_G));
-      t.tau_s[j] = tau_s(i);
-      t.tau_e[j] = tau_e(i);
+    // Step 3, eq. 1: τ_s = Jᵀ(−w_u), τ_e = Jᵀ w_e (w_e = −(−w_e)).
+    const JointVector tau_s = c.arm.joint_torques(pose, f_u, m_u);
+    const JointVector tau_e =
+        c.arm.joint_torques(pose, -organ.wrench_r.template head<3>(), -organ.wrench_r.template tail<3>());
+    for (std::size_t r = 0; r < 3; ++r) {
+      const auto i = static_cast<Eigen::Index>(r);
+      t.organ_on_instrument[r] = organ.wrench_r(i);
+      t.organ_on_instrument[3 + r] = organ.wrench_r(3 + i);
+      t.surgeon_on_instrument[r] = f_u(i);
+      t.surgeon_on_instrument[3 + r] = m_u(i);
     }
-    const auto tip = c.arm.commanded_tip_force(k, tau_d);
-    const float force_limit = c.organ_force_limit_N;
-    // The scale limit/|f_d| (0 where singular) is below 1 exactly when |f_d| > limit: the limit is a
-    // validated 0.1–40 N, the nearest float above it lies at least 2^-24 of it away, so the quotient
-    // rounds to 1 − 2^-24 at most (and an infinite |f_d| gives 0). The comparison decides alone.
-    if (tip.singular || tip.norm > force_limit) {
+
+    // Step 4, eq. 5–6: τ_d = β G(s) τ_s per joint (β as the ramp has it this step) ...
+    const S beta = math::from_float<S>(beta_ramp_.beta());
+    JointVector tau_d;
+    for (std::size_t j = 0; j < N; ++j) {
+      const auto i = static_cast<Eigen::Index>(j);
+      tau_d(i) = math::to_float(channels_[j].desired(math::from_float<S>(tau_s(i)), beta, c.joint[j].gains.alpha_G));
+    }
+    // ... then the organ-force ceiling (docs/control-law.md "Organ-force ceiling"): τ_d scaled so
+    // that the tip force it commands, f_d = (J_v J_vᵀ)⁻¹ J_v τ_d, stays within the limit; zero
+    // where J_v is singular.
+    const auto tip = c.arm.commanded_tip_force(pose, tau_d);
+    if (tip.singular || tip.norm > c.organ_force_limit_N) {
       if (tip.singular) status |= kKinematicSingular;
       status |= kForceCeiling;
-      tau_d *= tip.singular ? 0.0f : force_limit / tip.norm;
+      tau_d *= tip.singular ? 0.0f : c.organ_force_limit_N / tip.norm;
     }
-    // The record's copy is what the joint path reads (law/joint_quick_path.hpp).
-#pragma GCC unroll 6
-    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) t.tau_d[j] = tau_d(static_cast<Eigen::Index>(j));
-
-    // Steps 5–7 (out of line: joint_commands()).
     t.tip_force_command_N = tip.norm;
-    status |= joint_commands(s, out, k.c1, k.s1, k.cp, k.sp, k.q4);
+
+    // Steps 5–7 per joint (control::JointChannel::command: eq. 4 and eq. 2), with the
+    // feedforward Ĝ_g(q) + Ĉ(q, q̇)q̇ of eq. 2 and the torque range the motor reaches at this
+    // speed and bus voltage with |duty| ≤ D (control::reachable_torque), which the anti-windup
+    // takes as the limit. Under undervoltage the range is formed with V_bus = 0 and the duties are
+    // zeroed below.
+    const JointVector feedforward = c.arm.feedforward_torque(pose, qd);
+    const float bus_V = static_cast<float>(s.bus_voltage_counts) * c.bus_volts_per_count;
+    t.bus_V = bus_V;
+    const bool undervoltage = !(bus_V >= c.bus_undervoltage_V);
+    if (undervoltage) status |= kBusUndervoltage;
+    const float bus_for_range_V = undervoltage ? 0.0f : bus_V;
+    const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
+    bool nonfinite = false;
+    for (std::size_t j = 0; j < N; ++j) {
+      const auto i = static_cast<Eigen::Index>(j);
+      const JointPath& jp = c.joint[j];
+      const control::TorqueRange range =
+          control::reachable_torque(jp.motor, qd(i), bus_for_range_V, c.duty_limit, jp.torque_limit);
+      const control::JointCommand<S> cmd = channels_[j].command(
+          math::from_float<S>(tau_d(i)), math::from_float<S>(tau_e(i)), math::from_float<S>(qd(i)),
+          math::from_float<S>(feedforward(i)), math::from_float<S>(range.lo), math::from_float<S>(range.hi), jp.gains);
+      if (cmd.limited) status |= kTorqueLimited;
+      const float tau = math::to_float(cmd.tau);
+      // A NaN τ reaches the duty (q̇ and 1/V_bus are finite); the clamp bounds everything else.
+      nonfinite |= !(tau == tau);
+      const float duty = math::clamp_abs(control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V), c.duty_limit);
+      // The motor's measured current, against its limit.
+      const float current_A = (static_cast<float>(s.motor_current_counts[j]) - jp.current_zero_counts) * jp.amps_per_count;
+      if (std::fabs(current_A) > jp.current_limit_A) status |= kOverCurrent;
+      t.tau_s[j] = tau_s(i);
+      t.tau_e[j] = tau_e(i);
+      t.tau_d[j] = tau_d(i);
+      t.eps[j] = math::to_float(cmd.eps);
+      t.tau[j] = tau;
+      t.current_A[j] = current_A;
+      t.duty[j] = duty;
+      out.duty[j] = duty;
+    }
+    if (nonfinite) status |= kNonFinite;
+    if (nonfinite || undervoltage) {
+      out.duty.fill(0.0f);
+      t.duty.fill(0.0f);
+    }
     t.status = status;
     t.beta = beta_ramp_.beta();
     beta_ramp_.observe(t.eps, c.beta_ramp);  // ε_τ's statistics, or the ramp's rate for the next step
@@ -278,179 +280,56 @@ class ComanipLaw {
   const Arm& arm() const { return sets_[active_.load(std::memory_order_relaxed)].arm; }
 
  private:
-  // Steps 5–7 of the step for every joint, from the record's q̇, τ_d and τ_e and the pose's five
-  // scalars: the feedforward Ĝ_g + Ĉq̇, the bus voltage, the commands and duties into the record
-  // and `out`, the currents; returns the status bits it finds (kBusUndervoltage, kTorqueLimited,
-  // kOverCurrent, kNonFinite). A function of its own (out of line, rcm_law.cpp) so that GCC
-  // allocates its registers apart from the first half's: the quick path's assembly block uses 25
-  // of the FPU's 32 registers, and inline in step() it spoils the allocation of the whole step
-  // (values spilled to the stack around the sensor blocks, the joint vectors kept in memory:
-  // docs/target-benchmarks.md has the counts). The call costs ≈10 instructions.
-  //
-  // The quick path first, for every joint (law/joint_quick_path.hpp: one assembly block on the
-  // Cortex-M4F): the PI's tentative command and its duty, accepted as they are where the command
-  // lies inside the joint's reachable torque (its limit, and what the bus gives at this speed) —
-  // the duty tells, with a margin of a few millionths (control::duty_certainly_reachable) — and the
-  // motor currents. A joint it does not accept (rare: a limit near, undervoltage, a NaN; and every
-  // joint of the fixed-point path) comes back in `slow`, its state untouched; the exact path then
-  // forms the range and lets the anti-windup decide, and only it can limit, so the flag is set
-  // there. The same command and duty bit for bit as forming the range every step (the quick test
-  // never passes a command outside it, and inside it limit() accepts it as it is and the duty
-  // clamp is idle).
-  [[gnu::noinline]] std::uint32_t joint_commands(const Sample& s, Out& __restrict out, float c1, float s1, float cp,
-                                                 float sp, float q4) {
-    const Compiled& c = *in_force_;
-    Telemetry<n>& t = out.telemetry;
-    std::uint32_t status = 0;
-    typename Arm::Pose k;
-    k.c1 = c1;
-    k.s1 = s1;
-    k.cp = cp;
-    k.sp = sp;
-    k.q4 = q4;
-    // R2's second column and the axis formed again from the four (the same products as pose(), so
-    // the same bits): passing them as six more arguments measured the same count and 24 B more.
-    Arm::pitch_axes(k);
-    const JointVector feedforward =
-        c.arm.feedforward_torque(k, Eigen::Map<const JointVector>(t.qd.data()), c.arm.loaded_step_constants());
-    std::array<float, static_cast<std::size_t>(n)> ff;
-#pragma GCC unroll 6
-    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) ff[j] = feedforward(static_cast<Eigen::Index>(j));
-    const float bus_V = static_cast<float>(s.bus_voltage_counts) * c.bus_volts_per_count;
-    t.bus_V = bus_V;
-    const bool undervoltage = !(bus_V >= c.bus_undervoltage_V);
-    if (undervoltage) status |= kBusUndervoltage;
-    const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
-    // The quick test's bound (0 in undervoltage: never passes) and its back-EMF weight 2^-18/V_bus.
-    const QuickJointScalars scalars{inv_bus_V, control::kDutyTestMargin * inv_bus_V,
-                                    undervoltage ? 0.0f : c.duty_test_bound};
-    std::uint32_t slow = (1u << n) - 1u;
-    // The over-current test as one sign test: limit − |i| is negative exactly where |i| > limit
-    // (|i| = limit gives +0, not over), and i is finite (a count times finite validated
-    // coefficients), so the sign bits OR-ed over the joints say whether any joint is over.
-    std::uint32_t current_excess_bits = 0;
-    if constexpr (std::is_same_v<S, float>) {
-      QuickJointResult r;
-      if constexpr (n == 4) {
-        r = quick_joint_path(c.quick, scalars, ff, channels_, s.motor_current_counts, t, out.duty, slow_ff_);
-      } else {
-        r = quick_joint_path_reference<n>(c.quick, scalars, ff, channels_, s.motor_current_counts, t, out.duty,
-                                          slow_ff_);
-      }
-      slow = r.slow;
-      current_excess_bits = r.current_excess_bits;
-    } else {
-      slow_ff_ = ff;
-      current_excess_bits = motor_currents<n>(c.quick, s.motor_current_counts, t);
-    }
-    // The undervoltage flag again, through math::opaque: GCC would otherwise duplicate everything
-    // from its first test to the ones below (the quick path's block, which it counts as one
-    // statement, included) to know it along each path: 700 B of flash for nothing.
-    std::uint32_t undervoltage_again = undervoltage ? 1u : 0u;
-    math::opaque(undervoltage_again);
-    // The exact path's commands, summed: τ is finite and within the joint's range, or NaN (the
-    // limits pass a NaN on and clamp anything else, ±Inf included), so the sum is NaN exactly where
-    // a τ is; then x − x is +0 for a finite x and NaN otherwise: one comparison for all joints. The
-    // quick path's need no term (it accepts only a finite τ and d), nor do the duties: d is NaN
-    // exactly where τ is (q̇ and 1/V_bus are finite) and never infinite (clamped).
-    float nonfinite_probe = 0.0f;
-    // The exact path reads its inputs from the record and slow_ff_ (where the quick path left
-    // them), not from values kept in registers across the block.
-    if (slow != 0u) {
-      const float bus_for_range = undervoltage_again != 0u ? 0.0f : bus_V;
-      // One copy of the exact path for all joints (rare; unrolled it would be four).
-#pragma GCC unroll 1
-      for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
-        if ((slow & (1u << j)) == 0u) continue;
-        const JointPath& jp = c.joint[j];
-        const float qd_j = t.qd[j];
-        const typename control::JointChannel<S>::Tentative tent = channels_[j].tentative(
-            math::from_float<S>(t.tau_d[j]), math::from_float<S>(t.tau_e[j]), math::from_float<S>(qd_j),
-            math::from_float<S>(slow_ff_[j]), jp.gains);
-        const control::TorqueRange range =
-            control::reachable_torque(jp.motor, qd_j, bus_for_range, c.duty_limit, jp.torque_limit);
-        const control::JointCommand<S> cmd =
-            channels_[j].limit(tent, math::from_float<S>(range.lo), math::from_float<S>(range.hi), jp.gains);
-        if (cmd.limited) status |= kTorqueLimited;
-        const float tau = math::to_float(cmd.tau);
-        const float emf_V = jp.motor.back_emf_per_speed * qd_j;
-        // Under undervoltage inv_bus_V = 0 makes d ±0 (q̇ is finite, so NaN only where τ is not,
-        // which the probe catches): the duties are then written +0 below.
-        const float d =
-            math::clamp_abs(control::duty_for_torque_emf(jp.motor, tau, emf_V, scalars.inv_bus_V), c.duty_limit);
-        nonfinite_probe += tau;
-        out.duty[j] = d;
-        t.duty[j] = d;
-        t.tau[j] = tau;
-        t.eps[j] = math::to_float(cmd.eps);
-      }
-    }
-    if ((current_excess_bits >> 31) != 0u) status |= kOverCurrent;
-    const bool nonfinite = !(nonfinite_probe - nonfinite_probe == 0.0f);
-    if (nonfinite) status |= kNonFinite;
-    if (nonfinite || undervoltage_again != 0u) {
-      out.duty.fill(0.0f);
-      t.duty.fill(0.0f);
-    }
-    return status;
+  // The committed set in force from this step on, and β's ramp (or step) towards its β.
+  void swap_in_committed_set() {
+    if (!pending_.load(std::memory_order_acquire)) return;
+    active_.store(1u - active_.load(std::memory_order_relaxed), std::memory_order_relaxed);
+    const Compiled& next = sets_[active_.load(std::memory_order_relaxed)];
+    beta_ramp_.start(next.params.gains.beta, next.beta_ramp, !configured_);
+    configured_ = true;
+    pending_.store(false, std::memory_order_release);
   }
 
-  // Everything the exact per-joint path of a step reads, in one record a joint (the quick path's
-  // share is packed again in Compiled::quick).
+  // One joint's share of a compiled set: the gains in the per-joint path's scalar, the motor
+  // model's coefficients, the torque limit L, and the current sense (amps = (count − zero) ·
+  // amps_per_count, over when |amps| > limit).
   struct JointPath {
     control::JointCoefficients<S> gains;
     control::MotorCoefficients motor;
     float torque_limit;
+    float current_zero_counts, amps_per_count, current_limit_A;
   };
   // A joint's encoder as the step reads it: the wrap shift 32 − counter_bits, and position_per_count.
   struct EncoderPath {
     std::uint32_t shift;
     float per_count;
   };
-  // The step's fields first: VLDR reaches 1,020 bytes from a base, so what the step reads sits
-  // within that of the set's start (the arm's step constants, the per-joint records, the scalars),
-  // the folded sensors (read through their own base) after, the full parameter set last.
+  // A parameter set as stage() prepares it for the step.
   struct Compiled {
     Arm arm{};
     std::array<EncoderPath, static_cast<std::size_t>(n)> encoder{};
     std::array<JointPath, static_cast<std::size_t>(n)> joint{};
-    QuickJointTable<n> quick{};  // the quick path's coefficients and the current sense, packed
     float inv_period_s = 0.0f;  // 1/period_s
     float inv_step_s = 0.0f;    // 1/(ticks_per_step · tick_period_s): the regular interval's
     float period_s = 0.0f;
     float tick_period_s = 0.0f;
     float velocity_alpha = 0.0f;
     std::uint32_t ticks_per_step = 1;
-    // Copies of params' bus and ceiling fields, for the same reason.
     float bus_volts_per_count = 0.0f, bus_undervoltage_V = 0.0f, duty_limit = 0.0f, organ_force_limit_N = 0.0f;
-    float duty_test_bound = 0.0f;  // control::duty_test_bound: D (1 − 2^-18), or 0 outside its envelope
     sensing::FoldedSensor sensor1{}, sensor2{};
     BetaRampPlan<n> beta_ramp{};  // how β reaches this set's at the swap
     Params params{};
   };
 
-  // The interrupt's state first, the two parameter sets (≈2.4 KB each) last: the step's loads and
-  // stores of its state then reach it from `this` with an immediate offset (below 4 KB).
   std::atomic<std::uint32_t> active_{0};
-  // &sets_[active_], the step's own copy: one load where GCC otherwise re-forms this + active_ ×
-  // sizeof(Compiled) (four instructions) after each register spill. (The law is neither copied
-  // nor moved: its atomics forbid both, so the pointer stays into this object.)
-  const Compiled* in_force_ = &sets_[0];
   std::atomic<bool> pending_{false};
   bool staged_ = false;
   bool configured_ = false;
   bool referenced_ = false;
-  // configured_ && referenced_, for the step's one test: set where either is (the swap in step(),
-  // and reset(), which runs in the step's context as it rewrites the encoders and channels).
-  bool ready_ = false;
   std::uint32_t last_tick_ = 0;
   BetaRamp<n> beta_ramp_;                    // β in force and its ramp (interrupt-owned)
-  S beta_S_ = math::from_float<S>(1.0f);     // beta_ramp_.beta() in the joint path's scalar
   std::array<encoders::JointEncoder, static_cast<std::size_t>(n)> encoders_{};
   std::array<control::JointChannel<S>, static_cast<std::size_t>(n)> channels_{};
-  // The feedforward of the joints the quick path leaves to the exact path (it stores them only for
-  // those, out of its way: joint_commands() keeps the feedforward in registers).
-  std::array<float, static_cast<std::size_t>(n)> slow_ff_{};
   std::array<Compiled, 2> sets_{};
 };
 

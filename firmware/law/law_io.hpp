@@ -1,5 +1,5 @@
 #pragma once
-// What the law takes and gives each control period (DESIGN.md §3): raw samples in, PWM duties and a
+// What the law takes and gives each control period (docs/control-law.md): raw samples in, PWM duties and a
 // telemetry record out. The raw sample is what the board's drivers (ADC1/2 DMA, TIM2–5, ADC3) and
 // the simulator's devices deliver; nothing in it is converted yet.
 #include <array>

@@ -16,7 +16,7 @@ using RcmParams = RcmLaw::Params;
 extern template class ComanipLaw<RcmArm, float>;
 extern template class ComanipLaw<RcmArm, math::Q7_24>;
 
-// A complete, consistent parameter set for the reference MC²E-like arm of DESIGN.md §5 (the one
+// A complete, consistent parameter set for the reference MC²E-like arm of docs/control-law.md "The reference arm" (the one
 // the simulator models): what a fresh board starts from before its configuration file is loaded.
 // The figures are plausible assumptions (MC²E's are unpublished) and are listed in
 // docs/control-law.md.

@@ -1,7 +1,7 @@
 #pragma once
 // Geometry shared by the arm model and the sensor pipelines.
 //
-// Ordering, fixed for the whole product (DESIGN.md §2): a wrench is w = [f; m] (force in N, then
+// Ordering, fixed for the whole product (docs/control-law.md "Conventions"): a wrench is w = [f; m] (force in N, then
 // moment in N·m about the point it is given at) and it pairs with the twist X = [v; ω] (linear
 // velocity of that point in m/s, then angular velocity in rad/s), so the power is wᵀX = f·v + m·ω.
 // J(q) maps q̇ to X at O1 in this order: J = [J_v; J_ω].

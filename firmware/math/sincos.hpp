@@ -1,8 +1,8 @@
 #pragma once
 // sin and cos of one float angle with one shared argument reduction, inline (the control step's
-// kinematics: docs/target-benchmarks.md). Replaces newlib's sinf + cosf pair (two calls, two
-// reductions through __ieee754_rem_pio2f, ≈100 instructions a pair on the Cortex-M4F) by ≈30
-// instructions, and computes the same bits on the host and the target up to FMA contraction.
+// pose: docs/control-law.md "How the step evaluates it"). One reduction for the pair instead of
+// the library's two (sinf + cosf), and the same bits on the host and the target up to FMA
+// contraction; a float build that uses it links no sinf/cosf.
 //
 // Method (Cephes sinf/cosf): k = nearest integer to x·2/π, r = x − k·π/2 by a three-part
 // Cody–Waite reduction (k·P1 and k·P2 exact for |k| < 2^15), so |r| ≤ π/4 (+ rounding); on
@@ -14,13 +14,10 @@
 // |x| ≤ 100 (≈ 2 ulp of 1; newlib's sinf is within 1 ulp). Beyond |x| ≈ 5·10^4 the reduction loses
 // accuracy, beyond 2^22 it is meaningless; the step's angles are joint positions (|q| ≤ π in every
 // range the parameters allow, plus the pitch tilt). NaN or ±Inf give NaN (as sinf/cosf do).
-#include <cstddef>
 #include <cstdint>
 #include <cmath>
 #include <cstring>
 #include <type_traits>
-
-#include "firmware/math/vfp_kernels.hpp"
 
 namespace comanip::math {
 
@@ -29,15 +26,11 @@ struct SinCos {
 };
 
 // sin(r + kπ/2) = a sin r + b cos r and cos(r + kπ/2) = a cos r − b sin r with
-// {a, b} = {cos kπ/2, sin kπ/2} for k mod 4 = 0..3. Each result is one exact product plus an
-// exact zero: the quadrant's swap and signs as two table loads and two multiply(-add)s, where the
-// selects took ≈14 instructions a pair in IT blocks on the Cortex-M4F. (A zero result is +0 where
-// the selects gave −0: sin(−0). The pair {a, b} replaced a row {a, b, −b, a} of four: the same
-// products, so the same bits, two loads fewer an angle.)
+// {a, b} = {cos kπ/2, sin kπ/2} for k mod 4 = 0..3: each result is one exact product plus an exact
+// zero (a zero result is +0, where sin(−0) is −0).
 inline constexpr float kSinCosQuadrant[4][2] = {{1.0f, 0.0f}, {0.0f, 1.0f}, {-1.0f, 0.0f}, {0.0f, -1.0f}};
 
-// The eleven constants of sincos() and sincos_n() in one table, in the order sincos_n() loads them
-// (one VLDM on the Cortex-M4F: loaded_sincos_constants() below).
+// The reduction's and the polynomials' constants.
 struct SinCosConstants {
   float two_over_pi, shift, p1, p2, p3;
   float s3, s2, s1;  // sin r = r + r z ((s3 z + s2) z + s1)
@@ -48,7 +41,7 @@ inline constexpr SinCosConstants kSinCosConstants = {
     -1.9515295891e-4f, 8.3321608736e-3f, -1.6666654611e-1f,
     2.443315711809948e-5f, -1.388731625493765e-3f, 4.166664568298827e-2f};
 
-[[gnu::always_inline]] inline SinCos sincos(float x) {
+inline SinCos sincos(float x) {
   constexpr SinCosConstants kc = kSinCosConstants;
   constexpr float kTwoOverPi = kc.two_over_pi;
   // π/2 = P1 + P2 + P3; P1 and P2 have few significant bits, so k·P1 and k·P2 are exact.
@@ -81,63 +74,12 @@ struct SinCosOf {
   S s, c;
 };
 template <class S>
-[[gnu::always_inline]] inline SinCosOf<S> sincos_of(S x) {
+inline SinCosOf<S> sincos_of(S x) {
   if constexpr (std::is_same_v<S, float>) {
     const SinCos t = sincos(x);
     return {t.s, t.c};
   } else {
     return {std::sin(x), std::cos(x)};
-  }
-}
-
-// The table as the evaluation reads it: on the Cortex-M4F with one VLDM into s20–s30 (GCC loads
-// each constant from its literal pool with its own VLDR), elsewhere as it is. The same values.
-[[gnu::always_inline]] inline SinCosConstants loaded_sincos_constants() {
-#if defined(COMANIP_VFP_KERNELS)
-  register float k0 __asm__("s20"), k1 __asm__("s21"), k2 __asm__("s22"), k3 __asm__("s23"), k4 __asm__("s24"),
-      k5 __asm__("s25"), k6 __asm__("s26"), k7 __asm__("s27"), k8 __asm__("s28"), k9 __asm__("s29"),
-      k10 __asm__("s30");
-  __asm__("vldmia %[t], {s20-s30}"
-          : "=t"(k0), "=t"(k1), "=t"(k2), "=t"(k3), "=t"(k4), "=t"(k5), "=t"(k6), "=t"(k7), "=t"(k8), "=t"(k9),
-            "=t"(k10)
-          : [t] "r"(&kSinCosConstants), "m"(kSinCosConstants));
-  return {k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10};
-#else
-  return kSinCosConstants;
-#endif
-}
-
-// sincos() of N angles at once, the same bits: the N evaluations interleaved so that the
-// reduction and polynomial constants are loaded once for all (the control step's pose takes 3).
-template <std::size_t N>
-[[gnu::always_inline]] inline void sincos_n(const float (&x)[N], SinCos (&out)[N]) {
-  const SinCosConstants kc = loaded_sincos_constants();
-  const float kTwoOverPi = kc.two_over_pi;
-  const float kP1 = kc.p1;
-  const float kP2 = kc.p2;
-  const float kP3 = kc.p3;
-  const float kShift = kc.shift;
-  float r[N], z[N];
-  std::uint32_t quadrant[N];
-#pragma GCC unroll 6
-  for (std::size_t i = 0; i < N; ++i) {
-    const float shifted = x[i] * kTwoOverPi + kShift;
-    std::uint32_t bits;
-    std::memcpy(&bits, &shifted, sizeof bits);
-    quadrant[i] = bits & 3u;
-    const float k = shifted - kShift;
-    float ri = x[i] - k * kP1;
-    ri = ri - k * kP2;
-    r[i] = ri - k * kP3;
-    z[i] = r[i] * r[i];
-  }
-#pragma GCC unroll 6
-  for (std::size_t i = 0; i < N; ++i) {
-    const float zi = z[i];
-    const float sin_r = r[i] + r[i] * zi * ((kc.s3 * zi + kc.s2) * zi + kc.s1);
-    const float cos_r = 1.0f - 0.5f * zi + zi * zi * ((kc.c3 * zi + kc.c2) * zi + kc.c1);
-    const float* q = kSinCosQuadrant[quadrant[i]];
-    out[i] = {q[0] * sin_r + q[1] * cos_r, q[0] * cos_r - q[1] * sin_r};
   }
 }
 

@@ -28,7 +28,6 @@ set(COMANIP_TARGET_UNIT_TESTS
   encoders/joint_encoder_test
   law/law_params_test
   law/beta_ramp_test
-  law/joint_quick_path_test
 )
 # Main stack of the test images: the arm tests run Eigen in double (JacobiSVD, LLT) on the stack.
 set(COMANIP_TARGET_TEST_STACK 32768)

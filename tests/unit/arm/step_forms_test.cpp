@@ -66,31 +66,6 @@ TEST(RcmArmStepForms, AgreeWithTheGeneralFormsInFloat) {
   check_arm(ArmF(generic_params<float>()), 2e-6);
 }
 
-// The control step forms R2's second column and the axis a again after its sensor blocks, from the
-// pose's c1, s1, cφ, sφ hidden behind math::opaque (ComanipLaw::step): the values pose() gives, bit
-// for bit, and the opaque values are the values (on the target, where opaque is an empty asm, too).
-TEST(RcmArmStepForms, PitchAxesAgainArePosesBitForBit) {
-  for (const ArmF& arm : {ArmF(), ArmF(generic_params<float>())}) {
-    for (const Vec4d& qd_ : poses()) {
-      const auto p = arm.pose(qd_.cast<float>());
-      auto k = p;
-      k.r2_col1.setZero();
-      k.R_instrument.col(2).setZero();
-      comanip::math::opaque(k.c1, k.s1, k.cp, k.sp, k.q4);
-      EXPECT_EQ(k.c1, p.c1);
-      EXPECT_EQ(k.s1, p.s1);
-      EXPECT_EQ(k.cp, p.cp);
-      EXPECT_EQ(k.sp, p.sp);
-      EXPECT_EQ(k.q4, p.q4);
-      ArmF::pitch_axes(k);
-      for (int r = 0; r < 3; ++r) {
-        EXPECT_EQ(k.r2_col1(r), p.r2_col1(r)) << r;
-        EXPECT_EQ(k.R_instrument(r, 2), p.R_instrument(r, 2)) << r;
-      }
-    }
-  }
-}
-
 // |f_d| in closed form against (J_v J_vᵀ)⁻¹ J_v τ evaluated in double (the float 3×3 inverse of
 // organ_force_ceiling() is itself off by up to ~0.5 % at the short insertions, where J_v J_vᵀ has
 // a condition number of ~10⁴: the closed form is the more accurate of the two), on torques of mixed

@@ -1,4 +1,4 @@
-// The per-joint path (control/joint_channel.hpp): PI with τ_d feedforward (eq. 4, DESIGN.md §2
+// The per-joint path (control/joint_channel.hpp): PI with τ_d feedforward (eq. 4, docs/control-law.md
 // step 6), −B q̇ and feedforward (eq. 2), limits and anti-windup; and the fixed-point build against
 // the float one.
 #include <gtest/gtest.h>
@@ -73,6 +73,56 @@ TEST(JointChannel, AntiWindupFreezesTheIntegralAtTheLimit) {
   float later = back.tau;
   for (int k = 1; k < 100; ++k) later = ch.command(0.5f, 1.0f, 0.0f, 0.0f, -1.0f, 1.0f, c).tau;
   EXPECT_NEAR(later, tau - 0.5f, 2.0f * increment);
+}
+
+// Steps 5–7 against the equations evaluated independently in double, on 4 s of inputs that drive
+// the command into both limits and out again (a limit range that moves, as the reachable range does
+// with q̇): ε = τ_d − τ_e; I_new = clamp(I + K_i T ε, ±bound); τ = ff − B q̇ + τ_d + K_p ε + I_new;
+// outside [lo, hi] with ε pushing outwards the integral keeps its old value and τ is formed with
+// it; τ is then clamped to [lo, hi] (eq. 4 and eq. 2, docs/control-law.md).
+TEST(JointChannel, CommandFollowsTheEquationsInDoubleThroughBothLimits) {
+  constexpr double kPi = 3.14159265358979323846;
+  const auto c = coefficients(1.0f, 0.8f, 40.0f, 0.3f);
+  JointChannel<float> ch;
+  double integral = 0.0;
+  int upper = 0, lower = 0, frozen = 0;
+  for (int k = 0; k < 40000; ++k) {
+    const double t = k * 1e-4;
+    const float tau_d = static_cast<float>(2.5 * std::sin(2 * kPi * 0.5 * t));
+    const float tau_e = static_cast<float>(0.4 * std::sin(2 * kPi * 3.0 * t));
+    const float qd = static_cast<float>(0.5 * std::cos(2 * kPi * 1.0 * t));
+    const float ff = 0.1f;
+    const float hi = static_cast<float>(1.5 + 0.5 * std::sin(2 * kPi * 2.0 * t));
+    const float lo = -static_cast<float>(1.2 + 0.3 * std::cos(2 * kPi * 1.5 * t));
+    const auto cmd = ch.command(tau_d, tau_e, qd, ff, lo, hi, c);
+    // The reference, in double.
+    const double eps = static_cast<double>(tau_d) - static_cast<double>(tau_e);
+    const double bound = static_cast<double>(c.integral_bound);
+    const double tentative = std::fmax(-bound, std::fmin(bound, integral + static_cast<double>(c.ki_T) * eps));
+    const double without = static_cast<double>(ff) - static_cast<double>(c.damping) * static_cast<double>(qd) +
+                           static_cast<double>(tau_d) + static_cast<double>(c.kp) * eps;
+    double tau = without + tentative;
+    double next = tentative;
+    const bool above = tau > static_cast<double>(hi), below = tau < static_cast<double>(lo);
+    if ((above && eps > 0.0) || (below && eps < 0.0)) {
+      next = integral;
+      tau = without + integral;
+      ++frozen;
+    }
+    tau = std::fmax(static_cast<double>(lo), std::fmin(static_cast<double>(hi), tau));
+    integral = next;
+    upper += above ? 1 : 0;
+    lower += below ? 1 : 0;
+    ASSERT_NEAR(static_cast<double>(cmd.tau), tau, 1e-4) << "step " << k;
+    ASSERT_NEAR(static_cast<double>(ch.integral()), integral, 1e-4) << "step " << k;
+    ASSERT_EQ(cmd.limited, above || below) << "step " << k;
+    ASSERT_GE(cmd.tau, lo);
+    ASSERT_LE(cmd.tau, hi);
+  }
+  // Both limits were reached, and the integral was held there.
+  EXPECT_GT(upper, 1000);
+  EXPECT_GT(lower, 1000);
+  EXPECT_GT(frozen, 1000);
 }
 
 // The integral is bounded on its own as well (integral_bound), whatever the limits.

@@ -1,8 +1,9 @@
-// The motor model of DESIGN.md §2 step 7: V = R τ/(N k_t) + k_e N q̇, duty = V / V_bus, against the
+// The motor model of docs/control-law.md step 7: V = R τ/(N k_t) + k_e N q̇, duty = V / V_bus, against the
 // DC motor's equations solved the other way (torque from voltage), and the reachable-torque range.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "firmware/control/motor_model.hpp"
 
@@ -93,90 +94,40 @@ TEST(MotorModel, PrecomputedCoefficientsGiveTheSameCommands) {
   }
 }
 
-// The step's quick test in duty space (duty_certainly_reachable, the step's expressions for e_V and
-// d): it never passes a torque outside the range reachable_torque() forms (the step then takes the
-// exact path), across both gear signs, two motors, two duty limits, three buses, speeds up to
-// beyond what the bus holds, on a grid of torques across both ends and on the 300 floats on either
-// side of each end; and it passes every torque of the grid inside a non-degenerate range but those
-// within 1e-4 of an end (its margin is 64u ≈ 4e-6 of V_d + |e q̇|, in volts).
-TEST(MotorModel, DutyTestNeverAcceptsOutsideTheRange) {
-  using comanip::control::duty_certainly_reachable;
-  const float L = 3.0f;
-  int inside_accepted = 0, near_end_checked = 0;
-  struct Winding {
-    float R, kt;
-  };
-  for (const float N : {100.0f, -100.0f, 500.0f, -0.7f}) {
-    for (const Winding w : {Winding{4.0f, 0.02f}, Winding{0.37f, 0.11f}}) {
-      comanip::control::MotorConfig m;
-      m.resistance_ohm = w.R;
-      m.torque_constant_NmA = w.kt;
-      m.gear_ratio = N;
-      const auto k = comanip::control::motor_coefficients(m);
-      ASSERT_TRUE(comanip::control::duty_test_applies(k)) << N << " " << w.R;
-      for (const float D : {0.95f, 1.0f}) {
-        const float bound = comanip::control::duty_test_bound(D, 10.0f, 60.0f, true);
-        ASSERT_GT(bound, 0.0f);
-        ASSERT_LT(bound, D);
-        for (const float bus : {10.0f, 24.0f, 48.3f}) {
-          const float inv_bus = 1.0f / bus;
-          const float emf_weight = comanip::control::kDutyTestMargin * inv_bus;
-          for (const float qd : {-30.0f, -3.0f, -0.2f, 0.0f, 0.7f, 5.0f, 30.0f}) {
-            const auto r = comanip::control::reachable_torque(k, qd, bus, D, L);
-            const float emf = k.back_emf_per_speed * qd;
-            // the margin in torque: 1e-4 of (V_d + |e q̇|) through |p|
-            const float band = 1e-4f * k.abs_per_volt * (D * bus + std::fabs(emf));
-            const auto quick = [&](float tau) {
-              const float d = comanip::control::duty_for_torque_emf(k, tau, emf, inv_bus);
-              return !(L < std::fabs(tau)) && duty_certainly_reachable(d, emf, emf_weight, bound);
-            };
-            const auto inside = [&](float tau) { return !(r.hi < tau || tau < r.lo); };
-            for (int i = -400; i <= 400; ++i) {
-              const float tau = 0.01f * static_cast<float>(i);
-              const bool q = quick(tau);
-              EXPECT_TRUE(!q || inside(tau)) << N << " " << w.R << " " << D << " " << bus << " " << qd << " " << tau;
-              if (r.lo < r.hi && tau > r.lo + band && tau < r.hi - band) {
-                EXPECT_TRUE(q) << N << " " << w.R << " " << D << " " << bus << " " << qd << " " << tau;
-                ++inside_accepted;
-              }
-            }
-            for (const float end : {r.lo, r.hi}) {
-              float up = end, down = end;
-              for (int i = 0; i < 300; ++i) {
-                EXPECT_TRUE(!quick(up) || inside(up)) << N << " " << D << " " << bus << " " << qd << " " << up;
-                EXPECT_TRUE(!quick(down) || inside(down)) << N << " " << D << " " << bus << " " << qd << " " << down;
-                up = std::nextafter(up, 1e30f);
-                down = std::nextafter(down, -1e30f);
-                near_end_checked += 2;
-              }
-            }
+// The reachable range against its definition in double: the torques whose duty
+// d = (R τ/(N k_t) + k_t N q̇)/V_bus lies within ±D, intersected with ±L; where the two do not meet
+// (the joint driven faster than the bus holds), the reachable torque nearest zero. At each end of
+// the float range that is not ±L the duty is ±D to float rounding; both gear signs, speeds on both
+// sides of the one the bus holds.
+TEST(MotorModel, ReachableRangeIsTheDutyLimitInDouble) {
+  for (const float gear : {100.0f, -100.0f, 2500.0f}) {
+    comanip::control::MotorConfig m;
+    m.gear_ratio = gear;
+    const auto k = comanip::control::motor_coefficients(m);
+    const double R = m.resistance_ohm, kt = m.torque_constant_NmA, N = gear;
+    for (const float bus : {12.0f, 24.0f}) {
+      for (const float D : {0.95f, 0.5f}) {
+        const double v_d = static_cast<double>(D) * static_cast<double>(bus);
+        const double qd_hold = v_d / std::fabs(kt * N);
+        for (const double f : {-2.0, -1.01, -0.5, 0.0, 0.3, 0.99, 1.5}) {
+          const float qd = static_cast<float>(f * qd_hold);
+          const float L = 3.0f;
+          const double e = kt * N * static_cast<double>(qd);
+          double a = (-v_d - e) * N * kt / R, b = (v_d - e) * N * kt / R;
+          if (b < a) std::swap(a, b);
+          double lo = std::fmax(a, -static_cast<double>(L)), hi = std::fmin(b, static_cast<double>(L));
+          if (hi < lo) lo = hi = lo > 0.0 ? lo : hi;
+          const auto r = comanip::control::reachable_torque(k, qd, bus, D, L);
+          const double tol = 1e-5 * (std::fabs(a) + std::fabs(b) + static_cast<double>(L));
+          EXPECT_NEAR(static_cast<double>(r.lo), lo, tol) << gear << " " << bus << " " << D << " " << f;
+          EXPECT_NEAR(static_cast<double>(r.hi), hi, tol) << gear << " " << bus << " " << D << " " << f;
+          for (const float end : {r.lo, r.hi}) {
+            if (std::fabs(end) == L) continue;
+            const double duty = (R * static_cast<double>(end) / (N * kt) + e) / static_cast<double>(bus);
+            EXPECT_NEAR(std::fabs(duty), static_cast<double>(D), 1e-5) << gear << " " << f;
           }
         }
       }
     }
   }
-  EXPECT_GT(inside_accepted, 10000);
-  EXPECT_EQ(near_end_checked, 4 * 2 * 2 * 3 * 7 * 2 * 600);
-}
-
-// Where the test's bound is not proven it never passes: the bound is 0 in undervoltage (the step
-// passes 0) and outside the envelope; coefficients not from motor_coefficients() are refused.
-TEST(MotorModel, DutyTestOutsideItsEnvelopeNeverPasses) {
-  using comanip::control::duty_test_bound;
-  EXPECT_FALSE(comanip::control::duty_certainly_reachable(0.0f, 0.0f, 0.0f, 0.0f));
-  EXPECT_FALSE(comanip::control::duty_certainly_reachable(std::nanf(""), 0.0f, 0.0f, 0.9f));
-  EXPECT_FALSE(comanip::control::duty_certainly_reachable(0.0f, INFINITY, 1e-6f, 0.9f));
-  EXPECT_EQ(duty_test_bound(0.95f, 10.0f, 60.0f, false), 0.0f);
-  EXPECT_EQ(duty_test_bound(1e-7f, 10.0f, 60.0f, true), 0.0f);
-  EXPECT_EQ(duty_test_bound(0.95f, 1e-7f, 60.0f, true), 0.0f);
-  EXPECT_EQ(duty_test_bound(0.95f, 10.0f, 1e13f, true), 0.0f);
-  EXPECT_FLOAT_EQ(duty_test_bound(0.95f, 10.0f, 60.0f, true), 0.95f * (1.0f - 0x1p-18f));
-  comanip::control::MotorConfig m;
-  auto k = comanip::control::motor_coefficients(m);
-  EXPECT_TRUE(comanip::control::duty_test_applies(k));
-  k.volts_per_torque *= 1.00001f;  // not the reciprocal of per_volt within 4u
-  EXPECT_FALSE(comanip::control::duty_test_applies(k));
-  k = comanip::control::motor_coefficients(m);
-  k.signed_back_emf = -k.signed_back_emf;
-  EXPECT_FALSE(comanip::control::duty_test_applies(k));
 }

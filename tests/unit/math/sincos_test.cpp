@@ -78,17 +78,3 @@ TEST(SinCos, NonFiniteGivesNaN) {
     EXPECT_TRUE(std::isnan(sc.c));
   }
 }
-
-// sincos_n (the pose's three pairs at once) computes sincos' bits for each angle.
-TEST(SinCos, SeveralAtOnceAreTheSameBits) {
-  for (float x0 = -7.0f; x0 < 7.0f; x0 += 0.0137f) {
-    const float x[3] = {x0, 0.5f * x0 + 0.3f, -x0 * 1.7f};
-    comanip::math::SinCos got[3];
-    comanip::math::sincos_n(x, got);
-    for (std::size_t i = 0; i < 3; ++i) {
-      const comanip::math::SinCos one = comanip::math::sincos(x[i]);
-      EXPECT_EQ(got[i].s, one.s) << x[i];
-      EXPECT_EQ(got[i].c, one.c) << x[i];
-    }
-  }
-}

@@ -70,60 +70,15 @@ TEST(FoldedSensor, SaturationAtBothRails) {
   }
 }
 
-// The step's kernel (on the Cortex-M4F a VLDM-per-row assembly routine, elsewhere the reference
-// itself) against the reference form: the same products in the same order, so equal up to the
-// target compiler's own contraction of the reference (a few ulp at most).
-TEST(FoldedSensor, KernelAgreesWithReference) {
-  float G[6][9];
-  for (int r = 0; r < 6; ++r)
-    for (int j = 0; j < 9; ++j) G[r][j] = 0.01f * static_cast<float>((r * 9 + j) % 13) - 0.05f + (r == j ? 1.0f : 0.0f);
-  const Mat3f R = comanip::math::rot_z(0.7f) * comanip::math::rot_x(-1.1f);
-  for (const float scale : {1.0f, -37.5f, 1e-3f}) {
-    float x[9];
-    for (int j = 0; j < 9; ++j) x[j] = scale * (static_cast<float>(j) - 3.7f);
-    float got[6], expected[6];
-    folded_wrench(G, x, R, got);
-    folded_wrench_reference(G, x, R, expected);
-    for (int i = 0; i < 6; ++i) {
-      // a few ulp of the sum of |terms| (≤ 150 |scale| here)
-      EXPECT_NEAR(static_cast<double>(got[i]), static_cast<double>(expected[i]),
-                  1.5e-4 * std::fabs(static_cast<double>(scale)))
-          << i;
-    }
-  }
-}
-
-// The control step's two-sensor form (on the Cortex-M4F one assembly block a sensor that also
-// converts the counts and tests the rails two gauges at a time) against read_folded on each sensor:
-// the same bits, and the saturation flag for every gauge position at and around both rails,
-// on either sensor alone.
-TEST(FoldedSensor, PairAgreesWithReadFoldedBitForBit) {
-  FtSensorConfig c1 = dense_sensor();
-  FtSensorConfig c2 = dense_sensor();
-  c2.calibration(0, 1) = -0.9f;
-  c2.bias_V(3) = 1.62f;
-  c2.carried_mass_kg = 0.08f;
-  c2.rail_margin_counts = 300;  // first_ok = 301: a low byte of 45 and a high byte of 1
-  const FoldedSensor f1 = fold_sensor(c1, comanip::math::rot_x(0.3f) * comanip::math::rot_z(-0.8f));
-  const FoldedSensor f2 = fold_sensor(c2, comanip::math::rot_z(1.2f) * comanip::math::rot_x(-0.5f));
-  const Vec3f g(0.5f, -0.3f, -9.79f);
+// The saturation flag of read_folded against gauge_saturated (the general form's test) for every
+// gauge position, at and around both rails, with a margin whose first_ok (301) is not a byte.
+TEST(FoldedSensor, SaturationOfEveryGaugeAgreesWithGaugeSaturated) {
+  FtSensorConfig c = dense_sensor();
+  c.rail_margin_counts = 300;
+  const FoldedSensor f = fold_sensor(c, comanip::math::rot_z(1.2f) * comanip::math::rot_x(-0.5f));
   const Mat3f R_ins = comanip::math::rot_z(0.4f) * comanip::math::rot_x(1.3f);
-  const Vec3f g_ins = R_ins.transpose() * g;
-  const auto check = [&](const GaugeCounts& n1, const GaugeCounts& n2) {
-    float w1[6], w2[6];
-    const FoldedPairSaturation sat = read_folded_pair(f1, n1, f2, n2, R_ins, g_ins, w1, w2);
-    const FtReading r1 = read_folded(f1, n1, R_ins, g_ins);
-    const FtReading r2 = read_folded(f2, n2, R_ins, g_ins);
-    EXPECT_EQ(sat.sensor1 != 0u, r1.saturated);
-    EXPECT_EQ(sat.sensor2 != 0u, r2.saturated);
-    for (int i = 0; i < 6; ++i) {
-      EXPECT_EQ(w1[i], r1.wrench_r(i)) << i;
-      EXPECT_EQ(w2[i], r2.wrench_r(i)) << i;
-    }
-  };
-  check(GaugeCounts{2048, 2047, 2050, 2040, 2060, 2049}, GaugeCounts{100, 3900, 2500, 1500, 3000, 2048});
-  check(GaugeCounts{3000, 1000, 2100, 2300, 1800, 2600}, GaugeCounts{2048, 2048, 2048, 2048, 2048, 2048});
-  check(GaugeCounts{0, 65535, 4095, 1, 65000, 9}, GaugeCounts{65535, 0, 301, 300, 3794, 3795});
+  const Vec3f g_ins = R_ins.transpose() * Vec3f(0.5f, -0.3f, -9.79f);
+  int saturated_seen = 0;
   for (const std::uint16_t v : {std::uint16_t{0}, std::uint16_t{7}, std::uint16_t{8}, std::uint16_t{9},
                                 std::uint16_t{300}, std::uint16_t{301}, std::uint16_t{2048},
                                 std::uint16_t{3794}, std::uint16_t{3795}, std::uint16_t{4086},
@@ -132,8 +87,11 @@ TEST(FoldedSensor, PairAgreesWithReadFoldedBitForBit) {
     for (std::size_t i = 0; i < 6; ++i) {
       GaugeCounts n{2048, 2048, 2048, 2048, 2048, 2048};
       n[i] = v;
-      check(n, GaugeCounts{2048, 2048, 2048, 2048, 2048, 2048});
-      check(GaugeCounts{2048, 2048, 2048, 2048, 2048, 2048}, n);
+      const bool expected = gauge_saturated(c, n);
+      EXPECT_EQ(read_folded(f, n, R_ins, g_ins).saturated, expected) << v << " at gauge " << i;
+      saturated_seen += expected ? 1 : 0;
     }
   }
+  // 0..300 and 3795.. are saturated: 12 of the 15 values, at each of the 6 gauges.
+  EXPECT_EQ(saturated_seen, 6 * 12);
 }
