@@ -16,10 +16,3 @@ target_include_directories(comanip_drivers_stm32f4 PUBLIC ${PROJECT_SOURCE_DIR})
 # The raw sample type of the law (firmware/law/law_io.hpp) is what the sampling driver fills.
 target_link_libraries(comanip_drivers_stm32f4 PUBLIC comanip_firmware)
 comanip_warnings(comanip_drivers_stm32f4)
-# On the board, at -Os: these files are bring-up and main-loop code (clock tree, peripheral
-# set-up, CAN initialisation, flash programming); what the control interrupt touches (a DMA flag
-# clear, a compare register) is inline in the headers and takes its caller's -O2. -528 B of the
-# board image (board/joint_ctrl_f405/README.md, "Budgets").
-if(CMAKE_CROSSCOMPILING)
-  target_compile_options(comanip_drivers_stm32f4 PRIVATE -Os)
-endif()

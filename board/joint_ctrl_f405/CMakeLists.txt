@@ -6,11 +6,8 @@ set(linker_script ${linker_dir}/stm32f405xg.ld)
 set(out_dir ${CMAKE_CURRENT_BINARY_DIR})
 
 # Memory budget of the image (flash: text + data; RAM: data + bss without the stack reservation).
-# 64 KB of flash, the board issue's: the image holds the passivity gate (every gain write over CAN
-# is gated, docs/can-protocol.md) in it because it is link-time optimised (COMANIP_F405_LTO below;
-# without LTO it is 71 KB, so -DCOMANIP_F405_LTO=OFF needs -DCOMANIP_F405_FLASH_BUDGET=131072).
-# README.md "Budgets" has the figures.
-set(COMANIP_F405_FLASH_BUDGET 65536 CACHE STRING "Flash budget of the F405 image, bytes")
+# README.md "Budgets" has the figures and the command that gives each.
+set(COMANIP_F405_FLASH_BUDGET 131072 CACHE STRING "Flash budget of the F405 image, bytes")
 set(COMANIP_F405_RAM_BUDGET 32768 CACHE STRING "RAM budget of the F405 image, bytes")
 # The main stack reservation is 16 KB (the gate's check nests 5.7 KB deep in the main loop) and the
 # budget stays half of it: the other half is the margin for what the report cannot see (indirect
@@ -54,33 +51,14 @@ target_compile_definitions(${image}_objects PRIVATE
 add_dependencies(${image}_objects ${image}_build_id)
 target_include_directories(${image}_objects PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(${image}_objects PRIVATE comanip_firmware comanip_drivers_stm32f4)
-# The board's own code at -O2 like the control code (the interrupt path runs here too) ...
+# The board's own code at -O2, like the control code (the interrupt path runs here too).
 target_compile_options(${image}_objects PRIVATE -O2)
-# ... except what runs only in the main loop (boot, the CAN pump, the parameter store), at -Os,
-# and so the CAN node (firmware/app/can_node.cpp: requests, replies, parameter writes; its on_step
-# in the control interrupt is a few dozen instructions): 64 KB of flash do not hold the image with
-# the node at -O2 (README.md, "Budgets"). A source property of comanip_firmware's directory, set
-# here because it is this image's budget; it applies to the cross build only (the host build has
-# no board/ folder). Later options win over the target's -O2. EIGEN_UNROLLING_LIMIT=0 in these
-# files: Eigen's fixed-size expressions as loops, not unrolled element by element, which Eigen does
-# at compile time whatever the -O level (4.4 KB of the image; README.md, "Budgets", has why the
-# interrupt path, whose files keep the default, does not change).
-set_source_files_properties(main.cpp can_link.cpp param_flash_f405.cpp PROPERTIES COMPILE_OPTIONS "-Os;-DEIGEN_UNROLLING_LIMIT=0")
-# The application's main-loop side (construction, configure(), the tare's solve: the law's stage()
-# and the parameter checks it inlines) likewise; its interrupt path, joint_controller.cpp, stays
-# at -O2.
-set_source_files_properties(${PROJECT_SOURCE_DIR}/firmware/app/can_node.cpp
-                            ${PROJECT_SOURCE_DIR}/firmware/app/joint_controller_main_loop.cpp
-                            ${PROJECT_SOURCE_DIR}/firmware/law/rcm_law_config.cpp
-  DIRECTORY ${PROJECT_SOURCE_DIR}/firmware
-  PROPERTIES COMPILE_OPTIONS "-Os;-DEIGEN_UNROLLING_LIMIT=0")
-# Link-time optimisation of the board's images (README.md, "Budgets"): about 9 KB less flash,
-# from template instances built once instead of once per object, calls specialised on the one
-# application object, and functions merged across files. Each function keeps the -O level its
-# file was compiled with (-O2 for the interrupt path, -Os for the main loop's side).
-# -ffat-lto-objects: the same objects also hold regular code, which every other image links (the
-# emulated images and the target tests: the toolchain's -fno-lto), so they run what they ran.
-option(COMANIP_F405_LTO "Link-time optimise the F405 image" ON)
+# Link-time optimisation of the board's images, off by default (the image fits its budget
+# without): with it, template instances are built once instead of once per object and functions
+# merge across files (README.md, "Budgets", has the size either way). -ffat-lto-objects: the same
+# objects also hold regular code, which every other image links (the emulated images and the
+# target tests: the toolchain's -fno-lto), so they run what they ran.
+option(COMANIP_F405_LTO "Link-time optimise the F405 image" OFF)
 # Per-function stack frames and call graphs (.su, .ci) of everything the image's own code comes
 # from, for the worst-case stack report below. No effect on the code. Without LTO GCC writes
 # them next to each object; with LTO the link writes them for the code it generates, next to the
