@@ -15,10 +15,3 @@ add_library(comanip_drivers_stm32f4 STATIC
 # The drivers use no other layer (cmake/layers.json): the sampling driver fills its own AdcFrame,
 # which the board maps onto the law's sample.
 comanip_warnings(comanip_drivers_stm32f4)
-# On the board, at -Os: these files are bring-up and main-loop code (clock tree, peripheral
-# set-up, CAN initialisation, flash programming); what the control interrupt touches (a DMA flag
-# clear, a compare register) is inline in the headers and takes its caller's -O2. -528 B of the
-# board image (board/joint_ctrl_f405/README.md, "Budgets").
-if(CMAKE_CROSSCOMPILING)
-  target_compile_options(comanip_drivers_stm32f4 PRIVATE -Os)
-endif()
