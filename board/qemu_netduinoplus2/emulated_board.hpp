@@ -1,6 +1,6 @@
 #pragma once
 // The few peripherals the emulated board uses, on an STM32F405 as QEMU 7.2's `netduinoplus2`
-// models it (DESIGN.md §6): USART1 (QEMU's serial0) for output, SysTick for the control
+// models it (board/qemu_netduinoplus2/README.md): USART1 (QEMU's serial0) for output, SysTick for the control
 // period, TIM2's counter as an instruction counter. Register addresses: RM0090 §2.3 (memory
 // map), §7.3 (RCC), §18.4 (TIM2), §30.6 (USART); SysTick: ARMv7-M ARM B3.3.
 //

@@ -1,7 +1,7 @@
 #pragma once
 // The emulated board's sensors: a deterministic sequence of raw samples, in integer arithmetic
 // only, so that the emulated image and the host build (tests/target/host_vs_target.cpp) feed the
-// law bit-identical inputs. QEMU models no ADC, DMA or encoder timer (DESIGN.md §6); this stands
+// law bit-identical inputs. QEMU models no ADC, DMA or encoder timer (README.md beside this file); this stands
 // for the sample the drivers would deliver each control period.
 //
 // Step k = 1, 2, … of the sequence (k = 0 is the sample the encoders are referenced on):

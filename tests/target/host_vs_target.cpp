@@ -15,7 +15,7 @@
 //   q, q̇                           abs 1e-6, rel 1e-5
 //   torques, tip force             abs 2e-5, rel 1e-4
 //   wrenches, bus V, currents, β   abs 1e-6, rel 1e-5
-// Host and target are not expected to agree bit for bit (DESIGN.md §6): the Cortex-M4F build
+// Host and target are not expected to agree bit for bit (docs/target-benchmarks.md): the Cortex-M4F build
 // contracts a·b + c into VFMA (-ffp-contract=fast, GCC's default), newlib's sinf/cosf/expf are not
 // glibc's, and Eigen vectorises the host's small products (SSE) in a different summation order.
 // The program prints how many words agree exactly and the largest differences per kind, and

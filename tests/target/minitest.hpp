@@ -1,8 +1,8 @@
 #pragma once
-// minitest: the subset of GoogleTest that tests/unit uses, for the emulated Cortex-M4F (DESIGN.md
-// §6: GoogleTest needs the full C++ runtime; the same test sources run under GoogleTest on the
-// host and under this runner on QEMU's netduinoplus2). Reached through tests/target/include/
-// gtest/gtest.h, so a test source needs no change.
+// minitest: the subset of GoogleTest that tests/unit uses, for the emulated Cortex-M4F
+// (docs/target-benchmarks.md: GoogleTest needs the full C++ runtime; the same test sources run
+// under GoogleTest on the host and under this runner on QEMU's netduinoplus2). Reached through
+// tests/target/include/gtest/gtest.h, so a test source needs no change.
 //
 // Provided: TEST(Suite, Name); EXPECT_/ASSERT_ TRUE FALSE EQ NE LT LE GT GE NEAR FLOAT_EQ
 // DOUBLE_EQ STREQ STRNE; FAIL, ADD_FAILURE, SUCCEED; `<<` messages of strings, characters,

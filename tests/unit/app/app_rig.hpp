@@ -94,7 +94,7 @@ struct Rig {
   bool to_armed() { return to_idle() && command(Command::kArm) == CommandResult::kAccepted; }
 };
 
-// The safe state of DESIGN.md §4 as the outputs express it.
+// The safe state (docs/board-firmware.md) as the outputs express it.
 inline bool is_safe(const BoardOutputs& o) {
   for (float d : o.duty) {
     if (d != 0.0f) return false;

@@ -60,7 +60,7 @@ TEST(RcmArmKinematics, JacobianMatchesFiniteDifferencesGenericParams) {
   }
 }
 
-// Power balance (DESIGN.md §2, w = [f; m] paired with X = [v; ω]): for any wrench w at O1 and any
+// Power balance (docs/control-law.md, w = [f; m] paired with X = [v; ω]): for any wrench w at O1 and any
 // q̇, wᵀX = τᵀq̇ with τ = Jᵀw, where the twist X is obtained from finite differences of the forward
 // kinematics along q̇ (not from J q̇).
 TEST(RcmArmKinematics, PowerMatchesInJointAndTaskSpace) {

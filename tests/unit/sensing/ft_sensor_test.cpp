@@ -1,4 +1,4 @@
-// The F/T sensor pipeline (DESIGN.md §2 step 1) against hand-computed wrenches: calibration,
+// The F/T sensor pipeline (docs/control-law.md, step 1) against hand-computed wrenches: calibration,
 // weight compensation with a tare that stays valid when the pose changes, rotation into F_r, and
 // rail detection.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// T12 (DESIGN.md §2 step 2): the surgeon's wrench at O2 moved to O1, against hand-computed moments,
+// T12 (docs/control-law.md, step 2): the surgeon's wrench at O2 moved to O1, against hand-computed moments,
 // the moment about an arbitrary third point, and the power with a rigid-body twist.
 #include <gtest/gtest.h>
 
