@@ -1,10 +1,9 @@
 #pragma once
-// The protocol's parameter table: index → name, unit, range, joint. It is not written down here:
-// indices 0.. follow law::for_each_gain (the law's GainSpec table, in its walk order), then the
-// link's own parameters (telemetry rate, host timeout, β ramp time) from for_each_link_param below. Adding a
-// gain to the law adds it to the protocol, the DBC's value tables and the docs' table; the
-// table's CRC-32 (BoardInfo::param_table_crc) lets the tool see that a board's table differs from
-// its own.
+// The protocol's parameter table: index → name, unit, range, default, joint. It is not written
+// down here: indices 0.. follow law::for_each_gain (the law's COMANIP_LAW_GAINS, in its walk
+// order), then the link's own parameters (COMANIP_LINK_PARAMS below). Adding a gain to the law
+// adds it to the protocol, the DBC's value tables and the docs' table; the table's CRC-32
+// (BoardInfo::param_table_crc) lets the tool see that a board's table differs from its own.
 //
 // Gains<n> cannot be built at compile time (its defaults are not constexpr), so the table is
 // walked at run time: a lookup costs one walk of 2 + 5n + 2 entries, no storage.
@@ -20,36 +19,47 @@
 namespace comanip::can {
 
 // ---- the link's parameters (the application's, reached through the protocol) -----------------
-// Defined once here; the handler applies them (telemetry decimation, host-silence timeout).
-inline constexpr law::GainSpec kTelemetryRateSpec{"telemetry_rate", "Hz", 0.0f, 1000.0f, false};  // 0: off
-inline constexpr law::GainSpec kHostTimeoutSpec{"host_timeout", "s", 0.0f, 10.0f, false};  // 0: off
-// The ramp a β written over CAN (ParamWrite, a committed set) is moved along; RampBeta gives its
-// own. 0: a step, as in the paper. docs/can-protocol.md has what the default buys.
-// With beta_ramp_bound > 0 the ramp is error-bounded (law/beta_ramp.hpp): beta_ramp_time is then
-// its shortest time, and the torque error ε_τ is held within beta_ramp_bound × its noise RMS, the
-// ramp taking as long as the force loop needs (at most beta_ramp_time / 0.02). 0: linear.
-inline constexpr law::GainSpec kBetaRampTimeSpec{"beta_ramp_time", "s", 0.0f, 60.0f, false};
-inline constexpr float kDefaultBetaRampTime_s = 2.0f;
-inline constexpr law::GainSpec kBetaRampBoundSpec{"beta_ramp_bound", "rms", 0.0f, 20.0f, false};
-inline constexpr float kDefaultBetaRampBound = 2.5f;
+// One line each, as the law's gains (COMANIP_LAW_GAINS):
+//   X(spec constant, member of LinkParams, name, unit, min, max, default, meaning)
+// The handler applies them (telemetry decimation, host-silence timeout, the β ramp).
+// beta_ramp_time: the ramp a β written over CAN (ParamWrite, a committed set) is moved along;
+// RampBeta gives its own; 0: a step, as in the paper (docs/can-protocol.md has what the default
+// buys). With beta_ramp_bound > 0 the ramp is error-bounded (law/beta_ramp.hpp): beta_ramp_time
+// is then its shortest time, and the torque error ε_τ is held within beta_ramp_bound × its noise
+// RMS, the ramp taking as long as the force loop needs (at most beta_ramp_time / 0.02). 0: linear.
+// clang-format off
+#define COMANIP_LINK_PARAMS(X)                                                                              \
+  X(kTelemetryRateSpec, telemetry_rate_Hz, "telemetry_rate",  "Hz",  0.0f, 1000.0f, 0.0f,                  \
+    "telemetry samples per second; 0: off")                                                                 \
+  X(kHostTimeoutSpec,   host_timeout_s,    "host_timeout",    "s",   0.0f, 10.0f,   0.5f,                  \
+    "host silence before the safe state; 0: off")                                                           \
+  X(kBetaRampTimeSpec,  beta_ramp_time_s,  "beta_ramp_time",  "s",   0.0f, 60.0f,   2.0f,                  \
+    "the ramp of a beta written over CAN; 0: a step")                                                       \
+  X(kBetaRampBoundSpec, beta_ramp_bound,   "beta_ramp_bound", "rms", 0.0f, 20.0f,   2.5f,                  \
+    "the ramp's bound on the torque error, in its noise RMS; 0: linear")
+// clang-format on
+
+#define COMANIP_LINK_SPEC(spec, member, name, unit, lo, hi, def, meaning) \
+  inline constexpr law::GainSpec spec{name, unit, lo, hi, false, def, meaning};
+COMANIP_LINK_PARAMS(COMANIP_LINK_SPEC)
+#undef COMANIP_LINK_SPEC
+
 // A host heartbeat every 100 ms: a timeout shorter than 2.5 periods would trip on two lost frames.
 inline constexpr float kMinHostTimeout_s = 0.25f;
 
 struct LinkParams {
-  float telemetry_rate_Hz = 0.0f;
-  float host_timeout_s = 0.5f;
-  float beta_ramp_time_s = kDefaultBetaRampTime_s;
-  float beta_ramp_bound = kDefaultBetaRampBound;
+#define COMANIP_LINK_MEMBER(spec, member, name, unit, lo, hi, def, meaning) float member = def;
+  COMANIP_LINK_PARAMS(COMANIP_LINK_MEMBER)
+#undef COMANIP_LINK_MEMBER
   // How a β written over CAN is ramped (RampBeta gives a linear ramp of its own time).
   law::BetaRampSpec beta_ramp() const { return {beta_ramp_time_s, beta_ramp_bound}; }
 };
 
 template <class L, class F>
 void for_each_link_param(L& p, F&& f) {
-  f(kTelemetryRateSpec, p.telemetry_rate_Hz, -1);
-  f(kHostTimeoutSpec, p.host_timeout_s, -1);
-  f(kBetaRampTimeSpec, p.beta_ramp_time_s, -1);
-  f(kBetaRampBoundSpec, p.beta_ramp_bound, -1);
+#define COMANIP_LINK_VISIT(spec, member, name, unit, lo, hi, def, meaning) f(spec, p.member, -1);
+  COMANIP_LINK_PARAMS(COMANIP_LINK_VISIT)
+#undef COMANIP_LINK_VISIT
 }
 
 // Everything the protocol's parameter indices address.

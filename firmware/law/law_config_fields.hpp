@@ -2,10 +2,11 @@
 // The one list of the law's configuration fields (LawConfig for the 4-joint RCM arm): every scalar
 // of LawConfig, its sub-structs (RcmArmParams, FtSensorConfig, EncoderConfig, MotorConfig) and
 // their matrices, with a stable dotted name ("sensor1.calibration[2][5]", "arm.handle_to_tip_m",
-// "motors[3].torque_constant_NmA"), a unit and its type, in a fixed order: the declaration order
-// of the structs, matrices row by row. The configuration blob (firmware/can/config_blob.hpp), the
-// tool's TOML file (host_tools/can/tool/config_file.*) and the docs follow from this walk; a field
-// added to one of the structs without a line here fails tests/unit/can/law_config_fields_test.cpp.
+// "motors[3].torque_constant_NmA"), a unit, its range and its type, in a fixed order: the
+// declaration order of the structs, matrices row by row. validate() (its range checks and the
+// names its errors give), the configuration blob (firmware/can/config_blob.hpp), the tool's TOML
+// file (host_tools/can/tool/config_file.*) and the docs follow from this walk; a field added to
+// one of the structs without a line here fails tests/unit/can/law_config_fields_test.cpp.
 //
 //   for_each_config_field(config, f):  f(const ConfigField&, float& | std::uint16_t& | std::uint8_t&)
 //   walk_config_fields(w):             w(const ConfigField&, accessor), accessor(config) -> the field
@@ -18,6 +19,8 @@
 #include <cstdint>
 #include <type_traits>
 #include <utility>
+
+#include <limits>
 
 #include "firmware/arm/rcm_arm_params.hpp"
 #include "firmware/law/law_params.hpp"
@@ -32,6 +35,46 @@ enum class FieldRole : std::uint8_t {
   kTare = 1,    // set by the board's tare (the sensors' biases): in neither
 };
 
+// What a field may hold on its own. Checks across fields (tick rate against control rate, G's
+// cutoff against the control rate, the ADC margins, an invertible calibration, the arm model's
+// geometry) are validate_config's, after the walk.
+enum class RangeKind : std::uint8_t {
+  kUnchecked,   // by a check across fields (the arm's params_error, the tick rate)
+  kFinite,      // any finite value
+  kClosed,      // [min, max]
+  kAboveMin,    // (min, max]
+  kNonZero,     // finite, ≠ 0 and |v| ≥ min
+};
+struct FieldRange {
+  RangeKind kind = RangeKind::kUnchecked;
+  float min = 0.0f;
+  float max = std::numeric_limits<float>::infinity();
+};
+namespace range {
+inline constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr FieldRange unchecked() { return {}; }
+constexpr FieldRange finite() { return {RangeKind::kFinite, -kInf, kInf}; }
+constexpr FieldRange closed(float lo, float hi) { return {RangeKind::kClosed, lo, hi}; }
+constexpr FieldRange at_least(float lo) { return {RangeKind::kClosed, lo, kInf}; }
+constexpr FieldRange positive(float hi = kInf) { return {RangeKind::kAboveMin, 0.0f, hi}; }
+constexpr FieldRange nonzero(float min_magnitude = 0.0f) { return {RangeKind::kNonZero, min_magnitude, kInf}; }
+}  // namespace range
+
+// A value against its range: kOk, kNotFinite or kOutOfRange.
+constexpr ParamErrorCode range_error(const FieldRange& r, float v) {
+  if (r.kind == RangeKind::kUnchecked) return ParamErrorCode::kOk;
+  if (!(v - v == 0.0f)) return ParamErrorCode::kNotFinite;  // NaN or ±Inf (constexpr std::isfinite)
+  switch (r.kind) {
+    case RangeKind::kUnchecked:
+    case RangeKind::kFinite: return ParamErrorCode::kOk;
+    case RangeKind::kClosed: return v >= r.min && v <= r.max ? ParamErrorCode::kOk : ParamErrorCode::kOutOfRange;
+    case RangeKind::kAboveMin: return v > r.min && v <= r.max ? ParamErrorCode::kOk : ParamErrorCode::kOutOfRange;
+    case RangeKind::kNonZero:
+      return v != 0.0f && (v >= r.min || v <= -r.min) ? ParamErrorCode::kOk : ParamErrorCode::kOutOfRange;
+  }
+  return ParamErrorCode::kOutOfRange;
+}
+
 struct ConfigField {
   const char* group = "";   // "", "arm", "sensor1", "sensor2", "encoders", "motors"
   int group_index = -1;     // encoders[j], motors[j]; −1 for a struct member
@@ -40,6 +83,7 @@ struct ConfigField {
   int j = -1;               // matrix column; −1 unless a matrix
   const char* unit = "";
   FieldRole role = FieldRole::kLoaded;
+  FieldRange range{};
 };
 
 template <class T>
@@ -61,42 +105,20 @@ constexpr const char* field_type_name(FieldType t) {
 // The dotted name into `out` (NUL-terminated, truncated to N − 1): its length.
 template <std::size_t N>
 constexpr std::size_t format_field_name(const ConfigField& f, char (&out)[N]) {
-  static_assert(N >= 2);
-  std::size_t n = 0;
-  const auto put = [&](char c) {
-    if (n + 1 < N) out[n++] = c;
-  };
-  const auto puts = [&](const char* s) {
-    for (; *s != '\0'; ++s) put(*s);
-  };
-  const auto index = [&](int v) {
-    put('[');
-    char digits[12]{};
-    int k = 0;
-    unsigned u = v < 0 ? 0u : static_cast<unsigned>(v);
-    do {
-      digits[k++] = static_cast<char>('0' + u % 10u);
-      u /= 10u;
-    } while (u != 0u);
-    while (k > 0) put(digits[--k]);
-    put(']');
-  };
-  if (f.group[0] != '\0') {
-    puts(f.group);
-    if (f.group_index >= 0) index(f.group_index);
-    put('.');
-  }
-  puts(f.name);
-  if (f.i >= 0) index(f.i);
-  if (f.j >= 0) index(f.j);
-  out[n] = '\0';
-  return n;
+  return format_dotted_name(f.group, f.group_index, f.name, f.i, f.j, out);
+}
+
+// The error validate() gives for a field.
+constexpr ParamError field_error(ParamErrorCode code, const ConfigField& f) {
+  return {code, f.name, f.group_index, f.group, f.i, f.j};
 }
 
 namespace detail {
 
 // Each helper calls w(field, accessor) with accessor(config) -> the field's lvalue; `sel(config)`
 // selects the sub-struct.
+// The arm's fields are checked by the arm model's own params_error (firmware/arm/rcm_arm_params.hpp),
+// which knows its geometry (rotations, the joint ranges against the singularities): unchecked here.
 template <class W, class Sel>
 constexpr void walk_arm(W& w, Sel sel) {
   const char* g = "arm";
@@ -146,17 +168,19 @@ template <class W, class Sel>
 constexpr void walk_sensor(W& w, const char* g, Sel sel) {
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j)
-      w(ConfigField{g, -1, "calibration", i, j, i < 3 ? "N/V" : "N.m/V", FieldRole::kLoaded},
+      w(ConfigField{g, -1, "calibration", i, j, i < 3 ? "N/V" : "N.m/V", FieldRole::kLoaded, range::finite()},
         [sel, i, j](auto& c) -> auto& { return sel(c).calibration(i, j); });
-  w(ConfigField{g, -1, "volts_per_count", -1, -1, "V/count", FieldRole::kLoaded},
+  w(ConfigField{g, -1, "volts_per_count", -1, -1, "V/count", FieldRole::kLoaded, range::positive()},
     [sel](auto& c) -> auto& { return sel(c).volts_per_count; });
   for (int i = 0; i < 6; ++i)
-    w(ConfigField{g, -1, "bias_V", i, -1, "V", FieldRole::kTare}, [sel, i](auto& c) -> auto& { return sel(c).bias_V(i); });
-  w(ConfigField{g, -1, "carried_mass_kg", -1, -1, "kg", FieldRole::kLoaded},
+    w(ConfigField{g, -1, "bias_V", i, -1, "V", FieldRole::kTare, range::finite()},
+      [sel, i](auto& c) -> auto& { return sel(c).bias_V(i); });
+  w(ConfigField{g, -1, "carried_mass_kg", -1, -1, "kg", FieldRole::kLoaded, range::at_least(0.0f)},
     [sel](auto& c) -> auto& { return sel(c).carried_mass_kg; });
   for (int i = 0; i < 3; ++i)
-    w(ConfigField{g, -1, "carried_com_m", i, -1, "m", FieldRole::kLoaded},
+    w(ConfigField{g, -1, "carried_com_m", i, -1, "m", FieldRole::kLoaded, range::finite()},
       [sel, i](auto& c) -> auto& { return sel(c).carried_com_m(i); });
+  // The two counts are checked together: twice the margin below the full scale (validate_config).
   w(ConfigField{g, -1, "adc_full_scale_counts", -1, -1, "count", FieldRole::kLoaded},
     [sel](auto& c) -> auto& { return sel(c).adc_full_scale_counts; });
   w(ConfigField{g, -1, "rail_margin_counts", -1, -1, "count", FieldRole::kLoaded},
@@ -168,40 +192,43 @@ constexpr void walk_sensor(W& w, const char* g, Sel sel) {
 // The walk itself: w(const ConfigField&, accessor) for every field, in the fixed order.
 template <class W>
 constexpr void walk_config_fields(W&& w) {
-  const auto top = [&](const char* name, const char* unit, auto member) {
-    w(ConfigField{"", -1, name, -1, -1, unit, FieldRole::kLoaded}, [member](auto& c) -> auto& { return c.*member; });
+  const auto top = [&](const char* name, const char* unit, FieldRange r, auto member) {
+    w(ConfigField{"", -1, name, -1, -1, unit, FieldRole::kLoaded, r}, [member](auto& c) -> auto& { return c.*member; });
   };
-  top("control_rate_Hz", "Hz", &RcmConfig::control_rate_Hz);
-  top("tick_rate_Hz", "Hz", &RcmConfig::tick_rate_Hz);
+  top("control_rate_Hz", "Hz", range::closed(500.0f, 40000.0f), &RcmConfig::control_rate_Hz);
+  // A whole multiple of the control rate (validate_config).
+  top("tick_rate_Hz", "Hz", range::unchecked(), &RcmConfig::tick_rate_Hz);
   detail::walk_arm(w, [](auto& c) -> auto& { return c.arm; });
   detail::walk_sensor(w, "sensor1", [](auto& c) -> auto& { return c.sensor1; });
   detail::walk_sensor(w, "sensor2", [](auto& c) -> auto& { return c.sensor2; });
   for (std::size_t k = 0; k < 4; ++k) {
     const int j = static_cast<int>(k);
-    w(ConfigField{"encoders", j, "counter_bits", -1, -1, "bit", FieldRole::kLoaded},
+    w(ConfigField{"encoders", j, "counter_bits", -1, -1, "bit", FieldRole::kLoaded, range::closed(2.0f, 32.0f)},
       [k](auto& c) -> auto& { return c.encoders[k].counter_bits; });
-    w(ConfigField{"encoders", j, "position_per_count", -1, -1, j < 3 ? "rad/count" : "m/count", FieldRole::kLoaded},
+    w(ConfigField{"encoders", j, "position_per_count", -1, -1, j < 3 ? "rad/count" : "m/count", FieldRole::kLoaded,
+                  range::nonzero()},
       [k](auto& c) -> auto& { return c.encoders[k].position_per_count; });
   }
   for (std::size_t k = 0; k < 4; ++k) {
     const int j = static_cast<int>(k);
-    const auto motor = [&](const char* name, const char* unit, auto member) {
-      w(ConfigField{"motors", j, name, -1, -1, unit, FieldRole::kLoaded},
+    const auto motor = [&](const char* name, const char* unit, FieldRange r, auto member) {
+      w(ConfigField{"motors", j, name, -1, -1, unit, FieldRole::kLoaded, r},
         [k, member](auto& c) -> auto& { return c.motors[k].*member; });
     };
     using M = control::MotorConfig;
-    motor("resistance_ohm", "ohm", &M::resistance_ohm);
-    motor("torque_constant_NmA", "N.m/A", &M::torque_constant_NmA);
-    motor("gear_ratio", j < 3 ? "rad/rad" : "rad/m", &M::gear_ratio);
-    motor("current_limit_A", "A", &M::current_limit_A);
-    motor("amps_per_count", "A/count", &M::amps_per_count);
-    motor("current_zero_counts", "count", &M::current_zero_counts);
-    motor("rotor_inertia_kgm2", "kg.m2", &M::rotor_inertia_kgm2);
+    motor("resistance_ohm", "ohm", range::positive(), &M::resistance_ohm);
+    motor("torque_constant_NmA", "N.m/A", range::positive(), &M::torque_constant_NmA);
+    motor("gear_ratio", j < 3 ? "rad/rad" : "rad/m", range::nonzero(1e-3f), &M::gear_ratio);  // signed
+    motor("current_limit_A", "A", range::positive(), &M::current_limit_A);
+    motor("amps_per_count", "A/count", range::nonzero(), &M::amps_per_count);
+    motor("current_zero_counts", "count", range::finite(), &M::current_zero_counts);
+    motor("rotor_inertia_kgm2", "kg.m2", range::at_least(0.0f), &M::rotor_inertia_kgm2);
   }
-  top("velocity_cutoff_Hz", "Hz", &RcmConfig::velocity_cutoff_Hz);
-  top("bus_volts_per_count", "V/count", &RcmConfig::bus_volts_per_count);
-  top("bus_undervoltage_V", "V", &RcmConfig::bus_undervoltage_V);
-  top("duty_limit", "1", &RcmConfig::duty_limit);
+  // At most a quarter of the control rate (validate_config).
+  top("velocity_cutoff_Hz", "Hz", range::positive(), &RcmConfig::velocity_cutoff_Hz);
+  top("bus_volts_per_count", "V/count", range::positive(), &RcmConfig::bus_volts_per_count);
+  top("bus_undervoltage_V", "V", range::positive(), &RcmConfig::bus_undervoltage_V);
+  top("duty_limit", "1", range::positive(1.0f), &RcmConfig::duty_limit);  // bootstrap headroom
 }
 
 // The type of the field an accessor reaches.
@@ -234,6 +261,51 @@ constexpr ConfigFieldCounts config_field_counts() {
     n.loaded_bytes += field_size(field_type_of<config_field_t<decltype(access)>>());
   });
   return n;
+}
+
+namespace detail {
+// Out of line: one call per field of the walk rather than the checks inlined at each.
+[[gnu::noinline]] inline ParamError check_field(const ConfigField& f, float v) {
+  if (const ParamErrorCode c = range_error(f.range, v); c != ParamErrorCode::kOk) return field_error(c, f);
+  return {};
+}
+inline ParamError check_sensor(const sensing::FtSensorConfig& s, const char* group) {
+  // The rails' margins must leave a span between them.
+  if (2u * s.rail_margin_counts >= s.adc_full_scale_counts)
+    return {ParamErrorCode::kOutOfRange, "rail_margin_counts", -1, group};
+  // A calibration matrix that cannot be inverted cannot be tared against.
+  if (!sensing::calibration_invertible(s.calibration))
+    return {ParamErrorCode::kInconsistent, "calibration", -1, group};
+  return {};
+}
+}  // namespace detail
+
+// The configuration: every field against its range, in the walk's order, then the checks across
+// fields. The errors name a field as the walk does (field_error, format_error_name). The gains
+// are for G's cutoff against the control rate.
+inline ParamError validate_config(const RcmConfig& c, const Gains<4>& g) {
+  ParamError err{};
+  walk_config_fields([&](const ConfigField& f, auto access) {
+    if (!err) err = detail::check_field(f, static_cast<float>(access(c)));
+  });
+  if (err) return err;
+  const float ticks_per_step = c.tick_rate_Hz / c.control_rate_Hz;
+  if (!std::isfinite(ticks_per_step) || ticks_per_step < 1.0f || ticks_per_step > 1.0e6f ||
+      !math::near_whole(ticks_per_step, 1e-3f)) {
+    return {ParamErrorCode::kInconsistent, "tick_rate_Hz", -1};
+  }
+  for (int j = 0; j < 4; ++j) {
+    // G must stay well below the control rate, so that the discrete filter matches the
+    // continuous G(s) the passivity analysis is done with.
+    if (g.filter_cutoff_Hz[static_cast<std::size_t>(j)] > c.control_rate_Hz / 20.0f)
+      return {ParamErrorCode::kInconsistent, kCutoffSpec.name, j};
+  }
+  if (c.velocity_cutoff_Hz > c.control_rate_Hz / 4.0f) return {ParamErrorCode::kOutOfRange, "velocity_cutoff_Hz", -1};
+  if (const ParamError e = detail::check_sensor(c.sensor1, "sensor1")) return e;
+  if (const ParamError e = detail::check_sensor(c.sensor2, "sensor2")) return e;
+  // The arm model's own check, found by argument-dependent lookup in the arm's namespace.
+  if (const char* bad = params_error(c.arm)) return {ParamErrorCode::kOutOfRange, bad, -1};
+  return {};
 }
 
 }  // namespace comanip::law

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <toml++/toml.h>
+#include <type_traits>
 
 namespace comanip::host {
 
@@ -108,15 +109,26 @@ std::string load_gains_file(const std::string& path, PassivityInput& in) {
         const std::string name = k + "." + s;
         std::string err;
         if (k == "gains") {
-          if (s == law::kBetaSpec.name) err = scalar_value(path, name, value, g.beta);
-          else if (s == law::kKpSpec.name) err = joint_value(path, name, value, g.kp, &in.kp_full);
-          else if (s == law::kKiSpec.name) err = joint_value(path, name, value, g.ki_per_s, &in.ki_full);
-          else if (s == law::kDampingSpec.name) err = joint_value(path, name, value, g.damping, &in.damping_full);
-          else if (s == law::kCutoffSpec.name) err = joint_value(path, name, value, g.filter_cutoff_Hz, nullptr);
-          else if (s == law::kTorqueLimitSpec.name) err = joint_value(path, name, value, g.torque_limit, nullptr);
-          else if (s == law::kOrganForceSpec.name) err = scalar_value(path, name, value, g.organ_force_limit_N);
-          else
-            err = where(path, sub.source().begin.line ? sub.source() : value.source()) + ": unknown key '" + name + "' (known: beta, kp, ki, damping, filter_cutoff, torque_limit, organ_force_limit)";
+          // The law's gains (COMANIP_LAW_GAINS), by name; K_p, K_i and B may also be full matrices.
+          bool known = false;
+          std::string names;
+          law::for_each_gain_member<4>(g, [&](const law::GainSpec& spec, auto& member) {
+            names += std::string(names.empty() ? "" : ", ") + spec.name;
+            if (known || s != spec.name) return;
+            known = true;
+            if constexpr (std::is_same_v<std::remove_cvref_t<decltype(member)>, float>) {
+              err = scalar_value(path, name, value, member);
+            } else {
+              std::optional<Eigen::Matrix4d>* full = &spec == &law::kKpSpec        ? &in.kp_full
+                                                    : &spec == &law::kKiSpec      ? &in.ki_full
+                                                    : &spec == &law::kDampingSpec ? &in.damping_full
+                                                                                  : nullptr;
+              err = joint_value(path, name, value, member, full);
+            }
+          });
+          if (!known)
+            err = where(path, sub.source().begin.line ? sub.source() : value.source()) + ": unknown key '" + name +
+                  "' (known: " + names + ")";
         } else {
           if (s == "control_rate_Hz") err = scalar_value(path, name, value, c.control_rate_Hz);
           else if (s == "velocity_cutoff_Hz") err = scalar_value(path, name, value, c.velocity_cutoff_Hz);
@@ -165,13 +177,13 @@ std::string parse_joint_list(const std::string& text, const char* what, Joint& o
 std::string check_ranges(const PassivityInput& in) {
   const law::ParamError e = law::validate(in.params);
   if (!e) return {};
+  char name[96];
+  law::format_error_name(e, name);
   std::ostringstream s;
-  s << e.name;
-  if (e.joint >= 0) s << "[" << e.joint + 1 << "]";
-  s << ": " << law::describe(e.code);
+  s << name << ": " << law::describe(e.code);
   bool spec_found = false;
   law::for_each_gain<4>(in.params.gains, [&](const law::GainSpec& spec, const auto& value, int joint) {
-    if (spec_found || std::string(spec.name) != e.name || joint != e.joint) return;
+    if (spec_found || e.group[0] != '\0' || std::string(spec.name) != e.name || joint != e.joint) return;
     spec_found = true;
     const std::string unit = std::string(spec.unit) == "1" ? "" : std::string(" ") + spec.unit;
     s << " (" << value << unit << "; range [" << spec.min << ", " << spec.max << "])";

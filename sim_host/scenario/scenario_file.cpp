@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <string_view>
+#include <type_traits>
 #include <limits>
 #include <sstream>
 
@@ -15,27 +17,18 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// [gains]: every gain of the law's table, under its GainSpec name and range (law_params.hpp), so
-// the file takes exactly what the board takes.
+// [gains]: every gain of the law's list (COMANIP_LAW_GAINS, law_params.hpp) under its name and
+// range, a per-joint one as one number or a list of four, so the file takes exactly what the
+// board takes.
 void read_gains(TomlFields& f, law::Gains<4>& g) {
-  const auto range = [](const law::GainSpec& s) {
-    return std::pair{static_cast<double>(s.min), static_cast<double>(s.max)};
-  };
-  auto [bmin, bmax] = range(law::kBetaSpec);
-  f.number(law::kBetaSpec.name, g.beta, bmin, bmax);
-  const std::pair<const law::GainSpec*, std::array<float, 4>*> per_joint[] = {
-      {&law::kKpSpec, &g.kp},
-      {&law::kKiSpec, &g.ki_per_s},
-      {&law::kDampingSpec, &g.damping},
-      {&law::kCutoffSpec, &g.filter_cutoff_Hz},
-      {&law::kTorqueLimitSpec, &g.torque_limit},
-  };
-  for (const auto& [spec, value] : per_joint) {
-    auto [lo, hi] = range(*spec);
-    f.joint4(spec->name, *value, lo, hi);
-  }
-  auto [olo, ohi] = range(law::kOrganForceSpec);
-  f.number(law::kOrganForceSpec.name, g.organ_force_limit_N, olo, ohi);
+  law::for_each_gain_member<4>(g, [&f](const law::GainSpec& s, auto& value) {
+    const auto lo = static_cast<double>(s.min), hi = static_cast<double>(s.max);
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(value)>, float>) {
+      f.number(s.name, value, lo, hi);
+    } else {
+      f.joint4(s.name, value, lo, hi);
+    }
+  });
   f.finish();
 }
 
@@ -180,6 +173,33 @@ void read_surgeon(const std::string& file, TomlFields& f, Scenario& s, std::opti
   f.finish();
 }
 
+// The law refuses the set: the key of the file that set the offending parameter (a gain in
+// [gains], a rate in [controller]) at its line, its joint as the file counts them (from 1), and
+// the parameter's name as the board gives it (format_error_name: "filter_cutoff[0]").
+ScenarioError refused(const std::string& file, const toml::table& doc, int gains_line, const law::ParamError& e) {
+  char name[96];
+  law::format_error_name(e, name);
+  std::string key = name;
+  int line = 0;
+  bool gain = false;
+  const law::Gains<4> gains{};
+  law::for_each_gain_member<4>(gains, [&](const law::GainSpec& s, const auto&) {
+    gain = gain || (e.group[0] == '\0' && std::string_view(s.name) == e.name);
+  });
+  const char* table = gain ? "gains" : e.group[0] == '\0' ? "controller" : "";
+  if (table[0] != '\0') {
+    if (const toml::node* n = doc.at_path(fmt::format("{}.{}", table, e.name)).node()) {
+      key = fmt::format("{}.{}", table, e.name);
+      line = static_cast<int>(n->source().begin.line);
+    } else if (gain) {
+      line = gains_line;
+    }
+  }
+  const std::string joint = gain && e.joint >= 0 ? fmt::format("joint {}: ", e.joint + 1) : std::string();
+  return ScenarioError{file, line, key,
+                       fmt::format("{}the law refuses the set: {} ({})", joint, law::describe(e.code), name)};
+}
+
 ScenarioOrError parse(const toml::table& doc, const std::string& file) {
   std::optional<ScenarioError> error;
   Scenario s;
@@ -237,9 +257,7 @@ ScenarioOrError parse(const toml::table& doc, const std::string& file) {
   if (s.output_rate_Hz > rate || std::fabs(per_row - std::round(per_row)) > 1e-9)
     return ScenarioError{file, 0, "scenario.output_rate_Hz",
                          fmt::format("{:g} Hz must divide the control rate ({:g} Hz)", s.output_rate_Hz, rate)};
-  if (const law::ParamError e = law::validate(s.law))
-    return ScenarioError{file, gains_line, e.joint >= 0 ? fmt::format("{}[{}]", e.name, e.joint + 1) : e.name,
-                         fmt::format("the law refuses the set: {}", law::describe(e.code))};
+  if (const law::ParamError e = law::validate(s.law)) return refused(file, doc, gains_line, e);
   s.beta = BetaSchedule(static_cast<double>(s.law.gains.beta), std::move(changes));
   return s;
 }

@@ -2,7 +2,11 @@
 // and the key; and the shipped scenarios all load and pass the passivity gate.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <type_traits>
 #include <string>
 #include <variant>
 
@@ -115,11 +119,49 @@ TEST(ScenarioFile, ScheduleOrderAndSpan) {
                "increasing time order");
 }
 
+// docs/scenarios.md's [gains] table is the law's gain list (COMANIP_LAW_GAINS): a row per gain with
+// its name, unit, range and meaning, and the reference set's value as the default.
+TEST(ScenarioFile, DocsGainsTableIsTheLawsList) {
+  std::ifstream in(std::string(COMANIP_SCENARIO_DIR) + "/../docs/scenarios.md");
+  ASSERT_TRUE(in);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  const auto num = [](float v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", static_cast<double>(v));
+    return std::string(b);
+  };
+  const auto cell = [](const char* t) {
+    std::string o;
+    for (; *t != '\0'; ++t) o += *t == '|' ? std::string("\\|") : std::string(1, *t);
+    return o;
+  };
+  const comanip::law::Gains<4> reference = comanip::law::reference_rcm_params().gains;
+  int rows = 0;
+  comanip::law::for_each_gain_member<4>(reference, [&](const comanip::law::GainSpec& s, const auto& v) {
+    std::string range = "[" + num(s.min) + ", " + num(s.max) + "]", def;
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, float>) {
+      def = num(v);
+    } else {
+      range += " per joint";
+      const bool same = v[1] == v[0] && v[2] == v[0] && v[3] == v[0];
+      def = same ? num(v[0]) : "[" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + ", " + num(v[3]) + "]";
+    }
+    const std::string row = "| `" + std::string(s.name) + "` | " + cell(s.unit) + " | " + range + " | " + def + " | " +
+                            cell(s.meaning) + " |\n";
+    EXPECT_NE(doc.find(row), std::string::npos) << "docs/scenarios.md lacks the row\n" << row;
+    ++rows;
+  });
+  EXPECT_EQ(rows, 7);
+}
+
 TEST(ScenarioFile, SetsTheLawRefusesAsAWhole) {
   // Each value in range alone, but G's cutoff above a twentieth of the control rate (the law's
   // rule: the discrete filter would no longer be a filter).
-  expect_error("[controller]\ncontrol_rate_Hz = 1000\n[gains]\nfilter_cutoff = 100\n", 3, "filter_cutoff[1]",
-               "the law refuses the set");
+  // The key and its line, the joint as the file counts them, the board's name of the value.
+  expect_error("[controller]\ncontrol_rate_Hz = 1000\n[gains]\nfilter_cutoff = 100\n", 4, "gains.filter_cutoff",
+               "joint 1: the law refuses the set: inconsistent with the rest of the set (filter_cutoff[0])");
   expect_error("[scenario]\noutput_rate_Hz = 3000\n", 0, "scenario.output_rate_Hz", "must divide the control rate");
 }
 

@@ -188,10 +188,10 @@ ConfigFileResult parse_doc(const toml::table& doc, const std::string& name) {
     v = static_cast<std::remove_cvref_t<decltype(v)>>(r.values[k++]);
   });
   if (const law::ParamError e = law::validate(p)) {
-    const std::string key = config_key_of(e.name, e.joint);
-    return {std::nullopt,
-            fmt::format("{}:{}: key '{}': {} (law::validate: {}{})", name, line_of(doc, key), key,
-                        law::describe(e.code), e.name, e.joint >= 0 ? fmt::format(", joint {}", e.joint) : ""),
+    // The error names the field as the walk and this file do ("motors[1].resistance_ohm").
+    char key[96];
+    law::format_error_name(e, key);
+    return {std::nullopt, fmt::format("{}:{}: key '{}': {}", name, line_of(doc, key), key, law::describe(e.code)),
             false};
   }
   return {p.config, {}, false};
@@ -238,16 +238,6 @@ const char* section_note(const std::string& group) {
 }
 
 }  // namespace
-
-std::string config_key_of(const char* name, int joint) {
-  const std::string n = name;
-  const std::string j = fmt::format("[{}]", joint < 0 ? 0 : joint);
-  if (n.rfind("motor_", 0) == 0) return "motors" + j + "." + n.substr(6);
-  for (const char* m : {"gear_ratio", "current_limit_A", "rotor_inertia_kgm2", "amps_per_count", "current_zero_counts"})
-    if (n == m) return "motors" + j + "." + n;
-  if (n.rfind("encoder_", 0) == 0) return "encoders" + j + "." + n.substr(8);
-  return n;
-}
 
 ConfigFileResult parse_config_toml(const std::string& text, const std::string& name) {
   toml::table doc;

@@ -29,8 +29,4 @@ ConfigFileResult read_config_file(const std::string& path);
 // tare's biases left out): what `comanip-can config-template` prints.
 std::string config_template(const law::RcmConfig& c);
 
-// The file key of a law::validate error (name and joint as law::ParamError gives them), e.g.
-// ("motor_torque_constant_NmA", 2) → "motors[2].torque_constant_NmA".
-std::string config_key_of(const char* name, int joint);
-
 }  // namespace comanip::can_tool

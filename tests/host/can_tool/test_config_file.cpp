@@ -138,8 +138,7 @@ TEST(CanToolConfigFile, RefusalsNameTheFileTheLineAndTheKey) {
   EXPECT_NE(error_of(t).find("arm42.toml:2: not valid TOML"), std::string::npos) << error_of(t);
   // Valid alone, refused by law::validate: the key and its line.
   t = edited("torque_constant_NmA", "torque_constant_NmA = -0.02", 2);
-  EXPECT_EQ(error_of(t), fmt::format("arm42.toml:{}: key 'motors[2].torque_constant_NmA': out of range (law::validate: "
-                                     "motor_torque_constant_NmA, joint 2)",
+  EXPECT_EQ(error_of(t), fmt::format("arm42.toml:{}: key 'motors[2].torque_constant_NmA': out of range",
                                      line_of(t, "torque_constant_NmA", 2)));
   t = edited("tick_rate_Hz", "tick_rate_Hz = 15000.0");
   EXPECT_NE(error_of(t).find(fmt::format("arm42.toml:{}: key 'tick_rate_Hz': inconsistent", line_of(t, "tick_rate_Hz"))),
@@ -149,9 +148,10 @@ TEST(CanToolConfigFile, RefusalsNameTheFileTheLineAndTheKey) {
   EXPECT_NE(error_of(t).find(fmt::format("arm42.toml:{}: key 'arm.handle_to_tip_m': out of range",
                                          line_of(t, "handle_to_tip_m"))),
             std::string::npos);
-  EXPECT_EQ(config_key_of("encoder_counter_bits", 1), "encoders[1].counter_bits");
-  EXPECT_EQ(config_key_of("current_limit_A", 3), "motors[3].current_limit_A");
-  EXPECT_EQ(config_key_of("sensor2", -1), "sensor2");
+  // A field that only a check across fields refuses: the key validate() names, at its line.
+  t = edited("rail_margin_counts", "rail_margin_counts = 2048", 1);
+  EXPECT_EQ(error_of(t), fmt::format("arm42.toml:{}: key 'sensor2.rail_margin_counts': out of range",
+                                     line_of(t, "rail_margin_counts", 1)));
 }
 
 TEST(CanToolConfigFile, LoadConfigSendsTheFilesBlob) {

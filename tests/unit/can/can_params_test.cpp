@@ -22,23 +22,24 @@ struct Expected {
   const char* unit;
   float min, max;
   int joint;
+  float default_value;  // what a board holds before any write (the firmware's defaults)
 };
 // The table by hand for the 4-joint arm: β, then per joint K_p, K_i, B, f_c, torque limit, then the
-// organ-force ceiling (law_params.hpp's walk), then the link's two.
+// organ-force ceiling (law_params.hpp's walk), then the link's four.
 std::vector<Expected> expected_table() {
-  std::vector<Expected> t{{"beta", "1", 0.01f, 1.0f, -1}};
+  std::vector<Expected> t{{"beta", "1", 0.01f, 1.0f, -1, 1.0f}};
   for (int j = 0; j < 4; ++j) {
-    t.push_back({"kp", "1", 0.0f, 50.0f, j});
-    t.push_back({"ki", "1/s", 0.0f, 2000.0f, j});
-    t.push_back({"damping", "N.m.s/rad | N.s/m", 0.001f, 100.0f, j});
-    t.push_back({"filter_cutoff", "Hz", 0.1f, 200.0f, j});
-    t.push_back({"torque_limit", "N.m | N", 0.0f, 100.0f, j});
+    t.push_back({"kp", "1", 0.0f, 50.0f, j, 1.0f});
+    t.push_back({"ki", "1/s", 0.0f, 2000.0f, j, 20.0f});
+    t.push_back({"damping", "N.m.s/rad | N.s/m", 0.001f, 100.0f, j, 0.5f});
+    t.push_back({"filter_cutoff", "Hz", 0.1f, 200.0f, j, 5.0f});
+    t.push_back({"torque_limit", "N.m | N", 0.0f, 100.0f, j, 3.0f});
   }
-  t.push_back({"organ_force_limit", "N", 0.1f, 40.0f, -1});
-  t.push_back({"telemetry_rate", "Hz", 0.0f, 1000.0f, -1});
-  t.push_back({"host_timeout", "s", 0.0f, 10.0f, -1});
-  t.push_back({"beta_ramp_time", "s", 0.0f, 60.0f, -1});
-  t.push_back({"beta_ramp_bound", "rms", 0.0f, 20.0f, -1});
+  t.push_back({"organ_force_limit", "N", 0.1f, 40.0f, -1, 10.0f});
+  t.push_back({"telemetry_rate", "Hz", 0.0f, 1000.0f, -1, 0.0f});
+  t.push_back({"host_timeout", "s", 0.0f, 10.0f, -1, 0.5f});
+  t.push_back({"beta_ramp_time", "s", 0.0f, 60.0f, -1, 2.0f});
+  t.push_back({"beta_ramp_bound", "rms", 0.0f, 20.0f, -1, 2.5f});
   return t;
 }
 }  // namespace
@@ -96,6 +97,23 @@ TEST(CanParams, AnIndexAddressesTheLawsField) {
   const law::ParamError e = law::validate_gains<4>(g);
   EXPECT_EQ(reason_of(e.code), Reason::kOutOfRange);
   EXPECT_EQ(param_index<4>(e.name, e.joint), 10);  // 1 + 5·1 + 4
+}
+
+// The defaults come from the same lines as the ranges: a default-built set holds, at every index,
+// the descriptor's default, which is the value written out above.
+TEST(CanParams, DefaultsAreTheDescriptorsAndInRange) {
+  const auto want = expected_table();
+  const ParamSet<4> set{};
+  int seen = 0;
+  for_each_param<4>(set, [&](std::uint8_t i, const law::GainSpec& s, const float& v, int) {
+    ASSERT_LT(i, want.size());
+    EXPECT_EQ(v, want[i].default_value) << s.name;
+    EXPECT_EQ(s.default_value, want[i].default_value) << s.name;
+    EXPECT_LE(s.min, v) << s.name;
+    EXPECT_LE(v, s.max) << s.name;
+    ++seen;
+  });
+  EXPECT_EQ(seen, static_cast<int>(want.size()));
 }
 
 TEST(CanParams, ValueAloneAgainstItsSpec) {

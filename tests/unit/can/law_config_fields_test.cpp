@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <limits>
+#include <type_traits>
 #include <set>
 #include <string>
 #include <vector>
@@ -212,6 +214,79 @@ TEST(LawConfigFields, TheVisitorWritesWhereItNames) {
   EXPECT_EQ(format_field_name(ConfigField{"motors", 3, "torque_constant_NmA", -1, -1, "", FieldRole::kLoaded}, small),
             7u);
   EXPECT_EQ(std::string(small), "motors[");
+}
+
+// validate() checks each field against the range the walk gives it and names it as the walk does:
+// in the reference set, every field the walk gives a float range is refused, under its own dotted
+// name, when made NaN, and when set just outside its range (the bounds read from the walk, the
+// values off them by hand).
+TEST(LawConfigFields, ValidateRefusesEachFieldUnderTheWalksName) {
+  int checked = 0;
+  walk_config_fields([&](const ConfigField& f, auto access) {
+    using T = config_field_t<decltype(access)>;
+    if (f.range.kind == RangeKind::kUnchecked) return;
+    char want[96];
+    format_field_name(f, want);
+    const auto refused = [&](T bad, ParamErrorCode code) {
+      RcmParams p = reference_rcm_params();
+      access(p.config) = bad;
+      const ParamError e = validate(p);
+      char got[96];
+      format_error_name(e, got);
+      EXPECT_EQ(e.code, code) << want << " = " << +bad;
+      EXPECT_STREQ(got, want);
+    };
+    if constexpr (std::is_same_v<T, float>) refused(std::numeric_limits<float>::quiet_NaN(), ParamErrorCode::kNotFinite);
+    switch (f.range.kind) {
+      case RangeKind::kClosed:
+        if (f.range.min > -range::kInf) refused(static_cast<T>(f.range.min - 1.0f), ParamErrorCode::kOutOfRange);
+        if (f.range.max < range::kInf) refused(static_cast<T>(f.range.max + 1.0f), ParamErrorCode::kOutOfRange);
+        break;
+      case RangeKind::kAboveMin:
+        refused(static_cast<T>(f.range.min), ParamErrorCode::kOutOfRange);
+        if (f.range.max < range::kInf) refused(static_cast<T>(f.range.max * 1.5f), ParamErrorCode::kOutOfRange);
+        break;
+      case RangeKind::kNonZero:
+        refused(static_cast<T>(0), ParamErrorCode::kOutOfRange);
+        if (f.range.min > 0.0f) refused(static_cast<T>(-0.5f * f.range.min), ParamErrorCode::kOutOfRange);
+        break;
+      default: break;
+    }
+    ++checked;
+  });
+  // Ranged: control rate, 2 × (36 + 1 + 6 + 1 + 3) sensor fields, 4 × (2 + 7) joint fields, the
+  // velocity cutoff, the bus's two, the duty limit.
+  EXPECT_EQ(checked, 1 + 2 * 47 + 4 * 9 + 4);
+}
+
+// What validate() checks across fields also names a field of the walk.
+TEST(LawConfigFields, ChecksAcrossFieldsNameAFieldOfTheWalk) {
+  std::set<std::string> names;
+  walk_config_fields([&](const ConfigField& f, auto) {
+    char n[96];
+    format_field_name(f, n);
+    names.insert(n);
+  });
+  const auto name_of = [](const RcmParams& p) {
+    char n[96];
+    format_error_name(validate(p), n);
+    return std::string(n);
+  };
+  RcmParams p = reference_rcm_params();
+  p.config.tick_rate_Hz = 15000.0f;
+  EXPECT_EQ(name_of(p), "tick_rate_Hz");
+  p = reference_rcm_params();
+  p.config.sensor2.rail_margin_counts = 2048;  // 2 × 2048 ≥ 4095: no span left
+  EXPECT_EQ(name_of(p), "sensor2.rail_margin_counts");
+  p = reference_rcm_params();
+  p.config.velocity_cutoff_Hz = p.config.control_rate_Hz / 3.0f;
+  EXPECT_EQ(name_of(p), "velocity_cutoff_Hz");
+  p = reference_rcm_params();
+  p.config.sensor1.calibration.setZero();
+  EXPECT_EQ(name_of(p), "sensor1.calibration");
+  for (const char* n : {"tick_rate_Hz", "sensor2.rail_margin_counts", "velocity_cutoff_Hz"})
+    EXPECT_EQ(names.count(n), 1u) << n;
+  EXPECT_EQ(names.count("sensor1.calibration[0][0]"), 1u);
 }
 
 }  // namespace

@@ -14,11 +14,13 @@ using comanip::law::reference_rcm_params;
 using comanip::law::validate;
 
 namespace {
-void expect_refused(const RcmParams& p, ParamErrorCode code, const char* name, int joint = -1) {
+// `name`: the dotted name of the CAN table and the configuration walk ("kp[2]", "motors[1].x").
+void expect_refused(const RcmParams& p, ParamErrorCode code, const char* name) {
   const auto e = validate(p);
-  EXPECT_EQ(e.code, code) << "expected " << name << ", got '" << e.name << "'";
-  EXPECT_STREQ(e.name, name);
-  EXPECT_EQ(e.joint, joint);
+  char got[96];
+  comanip::law::format_error_name(e, got);
+  EXPECT_EQ(e.code, code) << "expected " << name << ", got '" << got << "'";
+  EXPECT_STREQ(got, name);
 }
 }  // namespace
 
@@ -42,13 +44,13 @@ TEST(LawParams, BetaMustBeInItsRange) {
 TEST(LawParams, PerJointGainsNameTheirJoint) {
   auto p = reference_rcm_params();
   p.gains.ki_per_s[2] = -1.0f;
-  expect_refused(p, ParamErrorCode::kOutOfRange, "ki", 2);
+  expect_refused(p, ParamErrorCode::kOutOfRange, "ki[2]");
   p = reference_rcm_params();
   p.gains.damping[3] = std::numeric_limits<float>::infinity();
-  expect_refused(p, ParamErrorCode::kNotFinite, "damping", 3);
+  expect_refused(p, ParamErrorCode::kNotFinite, "damping[3]");
   p = reference_rcm_params();
   p.gains.damping[0] = 0.0f;  // B must be positive definite
-  expect_refused(p, ParamErrorCode::kOutOfRange, "damping", 0);
+  expect_refused(p, ParamErrorCode::kOutOfRange, "damping[0]");
 }
 
 TEST(LawParams, FilterCutoffMustStayFarBelowTheControlRate) {
@@ -56,7 +58,7 @@ TEST(LawParams, FilterCutoffMustStayFarBelowTheControlRate) {
   p.config.control_rate_Hz = 1000.0f;
   p.config.tick_rate_Hz = 1000.0f;
   p.gains.filter_cutoff_Hz[1] = 60.0f;  // in the spec's range, but above 1000/20
-  expect_refused(p, ParamErrorCode::kInconsistent, "filter_cutoff", 1);
+  expect_refused(p, ParamErrorCode::kInconsistent, "filter_cutoff[1]");
 }
 
 TEST(LawParams, TickRateMustBeAWholeMultiple) {
@@ -70,16 +72,16 @@ TEST(LawParams, TickRateMustBeAWholeMultiple) {
 TEST(LawParams, HardwareDescriptionIsChecked) {
   auto p = reference_rcm_params();
   p.config.motors[1].resistance_ohm = 0.0f;
-  expect_refused(p, ParamErrorCode::kOutOfRange, "motor_resistance_ohm", 1);
+  expect_refused(p, ParamErrorCode::kOutOfRange, "motors[1].resistance_ohm");
   p = reference_rcm_params();
   p.config.encoders[2].counter_bits = 40;
-  expect_refused(p, ParamErrorCode::kOutOfRange, "encoder_counter_bits", 2);
+  expect_refused(p, ParamErrorCode::kOutOfRange, "encoders[2].counter_bits");
   p = reference_rcm_params();
   p.config.sensor2.calibration.row(4).setZero();  // singular: cannot be tared against
-  expect_refused(p, ParamErrorCode::kInconsistent, "sensor2");
+  expect_refused(p, ParamErrorCode::kInconsistent, "sensor2.calibration");
   p = reference_rcm_params();
   p.config.sensor1.carried_mass_kg = -0.1f;
-  expect_refused(p, ParamErrorCode::kOutOfRange, "sensor1");
+  expect_refused(p, ParamErrorCode::kOutOfRange, "sensor1.carried_mass_kg");
   p = reference_rcm_params();
   p.config.arm.pitch_tilt_rad = 0.0f;  // the yaw singularity at the home pose
   expect_refused(p, ParamErrorCode::kOutOfRange, "arm.pitch_tilt_rad");
