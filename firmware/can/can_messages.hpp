@@ -1,9 +1,10 @@
 #pragma once
 // Every message of the comanip CAN protocol (docs/can-protocol.md): its type, fixed length and
-// byte layout, with encode(node, message) → CanFrame and decode(frame, message) → DecodeStatus.
-// The layout of each message is written out here and nowhere else in C++; the DBC
-// (host_tools/can/comanip.dbc) describes the same bytes and a test decodes this codec's frames
-// with it (host_tools/can/check_dbc.py).
+// fields, with encode(node, message) → CanFrame and decode(frame, message) → DecodeStatus.
+// The layout of each message (signals, bits, scales, units, value tables) is described once, in
+// can_message_specs.hpp, from which the DBC (host_tools/can/comanip.dbc) and the docs' layout
+// table are generated; the codec below is written out by hand for the interrupt path, and
+// tests/unit/can/can_message_specs_test.cpp checks it against the descriptors bit for bit.
 //
 // decode() checks the type, the length and that every enumerated field holds a known code; it
 // does not judge values (a NaN parameter is a well-formed frame; refusing it is the handler's job,
@@ -157,13 +158,13 @@ inline constexpr float kStepTimeCounts = 100.0f;    // uint16, 0.01 µs: 0..655.
 // ---- the messages -----------------------------------------------------------------------------
 enum class DecodeStatus : std::uint8_t { kOk = 0, kWrongType, kWrongLength, kBadField };
 
-struct Command {  // 0x01, 2 bytes: [0] code, [1] token
+struct Command {
   static constexpr MsgType kType = MsgType::kCommand;
   static constexpr std::uint8_t kLen = 2;
   CommandCode code = CommandCode::kDisarm;
   std::uint8_t token = 0;  // echoed in the reply
 };
-struct CommandReply {  // 0x02, 4 bytes: [0] code, [1] token, [2] result, [3] state after
+struct CommandReply {
   static constexpr MsgType kType = MsgType::kCommandReply;
   static constexpr std::uint8_t kLen = 4;
   CommandCode code = CommandCode::kDisarm;
@@ -171,14 +172,14 @@ struct CommandReply {  // 0x02, 4 bytes: [0] code, [1] token, [2] result, [3] st
   Reason result = Reason::kOk;
   BoardState state = BoardState::kBoot;
 };
-struct RampBeta {  // 0x03, 7 bytes: [0..3] target f32, [4..5] duration ms u16, [6] token
+struct RampBeta {
   static constexpr MsgType kType = MsgType::kRampBeta;
   static constexpr std::uint8_t kLen = 7;
   float target = 1.0f;
   std::uint16_t duration_ms = 0;  // 0: a step, as in the paper
   std::uint8_t token = 0;
 };
-struct Heartbeat {  // 0x04, 8 bytes: [0] state, [1] flags, [2..3] faults u16, [4..7] uptime ms u32
+struct Heartbeat {
   static constexpr MsgType kType = MsgType::kHeartbeat;
   static constexpr std::uint8_t kLen = 8;
   BoardState state = BoardState::kBoot;
@@ -186,25 +187,25 @@ struct Heartbeat {  // 0x04, 8 bytes: [0] state, [1] flags, [2..3] faults u16, [
   std::uint16_t faults = 0;      // latched app::FaultBit word (bits 0..15)
   std::uint32_t uptime_ms = 0;   // since boot; wraps after 49.7 days
 };
-struct HostHeartbeat {  // 0x05, 1 byte: [0] counter
+struct HostHeartbeat {
   static constexpr MsgType kType = MsgType::kHostHeartbeat;
   static constexpr std::uint8_t kLen = 1;
   std::uint8_t counter = 0;
 };
-struct ParamRead {  // 0x06, 2 bytes: [0] index, [1] source
+struct ParamRead {
   static constexpr MsgType kType = MsgType::kParamRead;
   static constexpr std::uint8_t kLen = 2;
   std::uint8_t index = 0;
   ParamSource source = ParamSource::kInForce;
 };
-struct ParamWrite {  // 0x07, 6 bytes: [0] index, [1] mode, [2..5] value f32
+struct ParamWrite {
   static constexpr MsgType kType = MsgType::kParamWrite;
   static constexpr std::uint8_t kLen = 6;
   std::uint8_t index = 0;
   WriteMode mode = WriteMode::kImmediate;
   float value = 0.0f;
 };
-struct ParamReply {  // 0x08, 8 bytes: [0] index, [1] op, [2] result, [3] 0, [4..7] value f32
+struct ParamReply {
   static constexpr MsgType kType = MsgType::kParamReply;
   static constexpr std::uint8_t kLen = 8;
   std::uint8_t index = 0;
@@ -212,13 +213,13 @@ struct ParamReply {  // 0x08, 8 bytes: [0] index, [1] op, [2] result, [3] 0, [4.
   Reason result = Reason::kOk;
   float value = 0.0f;  // after the operation: on a refused write, the value still in force (or staged)
 };
-struct Stage {  // 0x09, 2 bytes: [0] op, [1] writes (commit: staged writes the host sent)
+struct Stage {
   static constexpr MsgType kType = MsgType::kStage;
   static constexpr std::uint8_t kLen = 2;
   StageOp op = StageOp::kBegin;
   std::uint8_t writes = 0;
 };
-struct StageReply {  // 0x0A, 4 bytes: [0] op, [1] result, [2] bad index, [3] writes counted
+struct StageReply {
   static constexpr MsgType kType = MsgType::kStageReply;
   static constexpr std::uint8_t kLen = 4;
   StageOp op = StageOp::kBegin;
@@ -226,7 +227,7 @@ struct StageReply {  // 0x0A, 4 bytes: [0] op, [1] result, [2] bad index, [3] wr
   std::uint8_t bad_index = kNoIndex;  // the parameter a refused commit names
   std::uint8_t writes = 0;            // accepted staged writes since begin
 };
-struct ConfigControl {  // 0x0B, 8 bytes: [0] op, [1] section, [2..3] length u16, [4..7] crc32
+struct ConfigControl {
   static constexpr MsgType kType = MsgType::kConfigControl;
   static constexpr std::uint8_t kLen = 8;
   ConfigOp op = ConfigOp::kBegin;
@@ -235,13 +236,13 @@ struct ConfigControl {  // 0x0B, 8 bytes: [0] op, [1] section, [2..3] length u16
   std::uint32_t crc = 0;      // CRC-32 of the blob (begin)
 };
 inline constexpr std::size_t kConfigChunkBytes = 6;
-struct ConfigData {  // 0x0C, 8 bytes: [0..1] chunk u16, [2..7] bytes chunk·6 .. chunk·6 + 5
+struct ConfigData {
   static constexpr MsgType kType = MsgType::kConfigData;
   static constexpr std::uint8_t kLen = 8;
   std::uint16_t chunk = 0;
   std::array<std::uint8_t, kConfigChunkBytes> bytes{};  // the last chunk padded with zeros
 };
-struct ConfigReply {  // 0x0D, 8 bytes: [0] op, [1] result, [2..3] next chunk u16, [4..7] crc32
+struct ConfigReply {
   static constexpr MsgType kType = MsgType::kConfigReply;
   static constexpr std::uint8_t kLen = 8;
   ConfigOp op = ConfigOp::kBegin;
@@ -249,18 +250,18 @@ struct ConfigReply {  // 0x0D, 8 bytes: [0] op, [1] result, [2..3] next chunk u1
   std::uint16_t next_chunk = 0;  // the chunk the board expects next
   std::uint32_t crc = 0;         // commit: the CRC-32 the board computed over what it received
 };
-struct VersionRequest {  // 0x0E, 0 bytes
+struct VersionRequest {
   static constexpr MsgType kType = MsgType::kVersionRequest;
   static constexpr std::uint8_t kLen = 0;
 };
-struct Version {  // 0x0F, 8 bytes: [0] protocol, [1] major, [2] minor, [3] patch, [4..7] build id
+struct Version {
   static constexpr MsgType kType = MsgType::kVersion;
   static constexpr std::uint8_t kLen = 8;
   std::uint8_t protocol = kProtocolVersion;
   std::uint8_t major = 0, minor = 0, patch = 0;
   std::uint32_t build_id = 0;  // the first 8 hex digits of the source's git commit
 };
-struct BoardInfo {  // 0x10, 8 bytes: [0] joints, [1] parameters, [2..3] config bytes, [4..7] table crc
+struct BoardInfo {
   static constexpr MsgType kType = MsgType::kBoardInfo;
   static constexpr std::uint8_t kLen = 8;
   std::uint8_t joints = 0;
@@ -268,7 +269,6 @@ struct BoardInfo {  // 0x10, 8 bytes: [0] joints, [1] parameters, [2..3] config 
   std::uint16_t config_length = 0;   // bytes of the configuration blob the board expects
   std::uint32_t param_table_crc = 0; // param_table_crc(): host and board agree on every index
 };
-// 0x20, 8 bytes: [0] seq, [1..2] law status u16, [3..4] β u16, [5..6] step time u16, [7] overruns
 struct TelemetryStatus {
   static constexpr MsgType kType = MsgType::kTelemetryStatus;
   static constexpr std::uint8_t kLen = 8;
@@ -278,14 +278,12 @@ struct TelemetryStatus {
   float step_time_us = 0.0f;     // longest control step since the previous sample, 0.01 µs a count
   std::uint8_t overruns = 0;     // control steps that overran since the previous sample (saturating)
 };
-// 0x21 + 2j, 8 bytes: [0] seq, [1..2] τ_s, [3..4] τ_e, [5..6] τ_d (int16, 1e-3), [7] duty (int8, 0.01)
 struct TelemetryTorques {
   std::uint8_t joint = 0;  // from the type
   std::uint8_t seq = 0;
   float tau_s = 0.0f, tau_e = 0.0f, tau_d = 0.0f;  // N·m or N
   float duty = 0.0f;
 };
-// 0x22 + 2j, 8 bytes: [0] seq, [1..2] ε_τ (int16, 1e-3), [3..5] q (int24, 1e-6), [6..7] q̇ (int16, 1e-3)
 struct TelemetryMotion {
   std::uint8_t joint = 0;
   std::uint8_t seq = 0;

@@ -30,7 +30,13 @@ add_test(NAME can_doc_param_table_in_sync
          COMMAND ${CMAKE_COMMAND} -DGEN=$<TARGET_FILE:comanip-can-dbc> -DARGS=--params
                  -DDOC=${PROJECT_SOURCE_DIR}/docs/can-protocol.md -DOUT=${CMAKE_CURRENT_BINARY_DIR}/params.md
                  -P ${in_sync})
-set_tests_properties(can_dbc_in_sync can_dbc_decodes_the_codec can_doc_param_table_in_sync PROPERTIES LABELS unit)
+# 4. docs/can-protocol.md carries the messages' layout table generated from their descriptors.
+add_test(NAME can_doc_layout_table_in_sync
+         COMMAND ${CMAKE_COMMAND} -DGEN=$<TARGET_FILE:comanip-can-dbc> -DARGS=--layouts
+                 -DDOC=${PROJECT_SOURCE_DIR}/docs/can-protocol.md -DOUT=${CMAKE_CURRENT_BINARY_DIR}/layouts.md
+                 -P ${in_sync})
+set_tests_properties(can_dbc_in_sync can_dbc_decodes_the_codec can_doc_param_table_in_sync can_doc_layout_table_in_sync
+                     PROPERTIES LABELS unit)
 
 # Transports (SocketCAN, socketcand over TCP) and the comanip-can tool.
 add_subdirectory(transport)

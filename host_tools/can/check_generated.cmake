@@ -16,8 +16,8 @@ else()
   file(READ ${DOC} doc)
   string(FIND "${doc}" "${generated}" at)
   if(at EQUAL -1)
-    message(FATAL_ERROR "${DOC} does not contain the table the codec generates; replace its table with ${OUT}\n"
+    message(FATAL_ERROR "${DOC} does not contain the table generated; replace its table with ${OUT}\n"
                         "  (${GEN} ${ARGS})")
   endif()
-  message("${DOC}: the parameter table is in sync with the codec")
+  message("${DOC}: the generated table is in sync")
 endif()

@@ -1,6 +1,7 @@
 // comanip-can-dbc: the protocol's descriptions, generated from the codec (firmware/can/).
 //   comanip-can-dbc [--node N] [-o FILE]   the DBC (host_tools/can/comanip.dbc is node 1's)
 //   comanip-can-dbc --params               the parameter table of docs/can-protocol.md (Markdown)
+//   comanip-can-dbc --layouts              the messages' layout table of docs/can-protocol.md
 //   comanip-can-dbc --samples              sample frames encoded by the codec, one JSON object a
 //                                          line: {"id", "data" (hex), "signals": {name: value}}
 //                                          with the values the codec decodes; check_dbc.py decodes
@@ -132,10 +133,11 @@ int main(int argc, char** argv) {
   CLI::App app{"comanip-can-dbc: the CAN protocol's DBC, parameter table and sample frames, from the codec"};
   int node = 1;
   std::string out;
-  bool params = false, sample_mode = false;
+  bool params = false, layouts = false, sample_mode = false;
   app.add_option("--node", node, "the board's node id, 1..31")->check(CLI::Range(1, 31));
   app.add_option("-o,--output", out, "write to this file instead of stdout");
   app.add_flag("--params", params, "the parameter table (Markdown)");
+  app.add_flag("--layouts", layouts, "the messages' layouts (Markdown)");
   app.add_flag("--samples", sample_mode, "sample frames with the codec's values (JSON lines)");
   CLI11_PARSE(app, argc, argv);
   const auto id = static_cast<std::uint8_t>(node);
@@ -143,7 +145,9 @@ int main(int argc, char** argv) {
     print_samples(samples(id));
     return 0;
   }
-  const std::string text = params ? comanip::can::dbc::params_markdown() : comanip::can::dbc::dbc_text(id);
+  const std::string text = params    ? comanip::can::dbc::params_markdown()
+                           : layouts ? comanip::can::dbc::layouts_markdown()
+                                     : comanip::can::dbc::dbc_text(id);
   if (out.empty()) {
     std::cout << text;
     return 0;

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "firmware/can/can_message_specs.hpp"
 #include "firmware/can/can_messages.hpp"
 #include "firmware/can/can_params.hpp"
 #include "firmware/can/can_telemetry.hpp"
@@ -33,132 +34,70 @@ std::string num_f(float v) {
   return buf;
 }
 
-Signal u(std::string name, unsigned byte, unsigned bits, std::string table = "", std::string comment = "") {
+// A signal of the DBC from its line in firmware/can/can_message_specs.hpp: the factor is the
+// inverse of the codec's counts per unit, the range the whole raw span (a signed one excluding
+// the codec's NaN code −2^(bits−1)), a float32's the parameter's range or none ([0|0]).
+Signal from_spec(const SignalSpec& spec, bool prismatic) {
   Signal s;
-  s.name = std::move(name);
-  s.start = byte * 8;
-  s.bits = bits;
-  s.max = static_cast<double>((1ull << bits) - 1);
-  s.value_table = std::move(table);
-  s.comment = std::move(comment);
+  s.name = spec.name;
+  s.start = spec.start_bit;
+  s.bits = spec.bits;
+  char unit[32];
+  signal_unit(spec, prismatic, unit);
+  s.unit = unit;
+  s.value_table = spec.values;
+  s.comment = spec.comment;
+  switch (spec.kind) {
+    case SignalKind::kUnsigned:
+      s.factor = 1.0 / static_cast<double>(spec.counts_per_unit);
+      s.max = static_cast<double>((1ull << spec.bits) - 1) * s.factor;
+      break;
+    case SignalKind::kSigned:
+      s.is_signed = true;
+      s.factor = 1.0 / static_cast<double>(spec.counts_per_unit);
+      s.max = static_cast<double>((1ll << (spec.bits - 1)) - 1) * s.factor;
+      s.min = -s.max;
+      break;
+    case SignalKind::kFloat32:
+      s.is_float = true;
+      if (spec.range != nullptr) {
+        s.min = std::stod(num_f(spec.range->min));
+        s.max = std::stod(num_f(spec.range->max));
+      }
+      break;
+  }
   return s;
-}
-// Unsigned with a scale: counts per unit from the codec.
-Signal scaled_u(std::string name, unsigned byte, unsigned bits, float counts, std::string unit, std::string comment) {
-  Signal s = u(std::move(name), byte, bits, "", std::move(comment));
-  s.factor = 1.0 / static_cast<double>(counts);
-  s.max = static_cast<double>((1ull << bits) - 1) * s.factor;
-  s.unit = std::move(unit);
-  return s;
-}
-// Signed with a scale; the range excludes the NaN code −2^(bits−1).
-Signal scaled_i(std::string name, unsigned byte, unsigned bits, float counts, std::string unit, std::string comment) {
-  Signal s = scaled_u(std::move(name), byte, bits, counts, std::move(unit), std::move(comment));
-  s.is_signed = true;
-  s.max = static_cast<double>((1ll << (bits - 1)) - 1) * s.factor;
-  s.min = -s.max;
-  return s;
-}
-// [0|0]: no range (any binary32).
-Signal f32(std::string name, unsigned byte, std::string unit, std::string comment, double lo = 0.0, double hi = 0.0) {
-  Signal s;
-  s.name = std::move(name);
-  s.start = byte * 8;
-  s.bits = 32;
-  s.is_float = true;
-  s.min = lo;
-  s.max = hi;
-  s.unit = std::move(unit);
-  s.comment = std::move(comment);
-  return s;
-}
-
-Message msg(std::string name, MsgType t, std::uint8_t len, bool from_board, std::string comment,
-            std::vector<Signal> signals, bool broadcast = false) {
-  return {std::move(name), static_cast<std::uint8_t>(t), len, from_board, broadcast, std::move(comment), std::move(signals)};
 }
 
 }  // namespace
 
 std::vector<Message> messages() {
-  constexpr bool kBoard = true, kHost = false;
   std::vector<Message> m;
-  m.push_back(msg("Command", MsgType::kCommand, Command::kLen, kHost,
-                  "arm, disarm, tare, clear fault, save (refused while armed); node 0: every board",
-                  {u("code", 0, 8, "CommandCode"), u("token", 1, 8, "", "echoed in CommandReply")}, true));
-  m.push_back(msg("CommandReply", MsgType::kCommandReply, CommandReply::kLen, kBoard, "the outcome of a Command or a RampBeta",
-                  {u("code", 0, 8, "CommandCode"), u("token", 1, 8), u("result", 2, 8, "Reason"),
-                   u("state", 3, 8, "BoardState", "the board's state after the command")}));
-  m.push_back(msg("RampBeta", MsgType::kRampBeta, RampBeta::kLen, kHost, "beta to target over duration (0: a step)",
-                  {f32("target", 0, "1", "the new beta", std::stod(num_f(law::kBetaSpec.min)), std::stod(num_f(law::kBetaSpec.max))),
-                   scaled_u("duration", 4, 16, 1000.0f, "s", "ramp time, 1 ms a count"), u("token", 6, 8)}));
-  m.push_back(msg("Heartbeat", MsgType::kHeartbeat, Heartbeat::kLen, kBoard, "every 100 ms from boot",
-                  {u("state", 0, 8, "BoardState"), u("flags", 1, 8, "", "bit 0 host present, 1 staging open, 2 transfer open, 3 unsaved, 4 telemetry on, 5 beta ramping, 6 configured"),
-                   u("faults", 2, 16, "", "latched fault word, app::FaultBit bits 0..15"),
-                   scaled_u("uptime", 4, 32, 1000.0f, "s", "time since boot, 1 ms a count")}));
-  m.push_back(msg("HostHeartbeat", MsgType::kHostHeartbeat, HostHeartbeat::kLen, kHost,
-                  "every 100 ms while a host is connected; node 0: every board",
-                  {u("counter", 0, 8)}, true));
-  m.push_back(msg("ParamRead", MsgType::kParamRead, ParamRead::kLen, kHost, "read one parameter",
-                  {u("index", 0, 8, "ParamIndex"), u("source", 1, 8, "ParamSource")}));
-  m.push_back(msg("ParamWrite", MsgType::kParamWrite, ParamWrite::kLen, kHost,
-                  "write one parameter, at once (validated with the whole set) or into the staged set",
-                  {u("index", 0, 8, "ParamIndex"), u("mode", 1, 8, "WriteMode"), f32("value", 2, "", "in the parameter's unit")}));
-  m.push_back(msg("ParamReply", MsgType::kParamReply, ParamReply::kLen, kBoard,
-                  "ack (result ok) or nack of a read or a write, with the value after it",
-                  {u("index", 0, 8, "ParamIndex"), u("op", 1, 8, "ParamOp"), u("result", 2, 8, "Reason"),
-                   f32("value", 4, "", "in force (or staged) after the operation")}));
-  m.push_back(msg("Stage", MsgType::kStage, Stage::kLen, kHost, "begin, commit or abort a staged gain set",
-                  {u("op", 0, 8, "StageOp"), u("writes", 1, 8, "", "commit: staged writes the host sent")}));
-  m.push_back(msg("StageReply", MsgType::kStageReply, StageReply::kLen, kBoard, "the outcome of a Stage",
-                  {u("op", 0, 8, "StageOp"), u("result", 1, 8, "Reason"),
-                   u("bad_index", 2, 8, "ParamIndex", "the parameter a refused commit names (255: none)"),
-                   u("writes", 3, 8, "", "staged writes the board accepted")}));
-  m.push_back(msg("ConfigControl", MsgType::kConfigControl, ConfigControl::kLen, kHost,
-                  "begin, commit or abort a configuration transfer",
-                  {u("op", 0, 8, "ConfigOp"), u("section", 1, 8), u("length", 2, 16, "", "bytes"),
-                   u("crc", 4, 32, "", "CRC-32 of the blob")}));
-  {
-    std::vector<Signal> s{u("chunk", 0, 16, "", "bytes chunk*6 .. chunk*6+5")};
-    for (unsigned i = 0; i < kConfigChunkBytes; ++i) s.push_back(u("byte" + std::to_string(i), 2 + i, 8));
-    m.push_back(msg("ConfigData", MsgType::kConfigData, ConfigData::kLen, kHost, "one chunk of the configuration blob", s));
-  }
-  m.push_back(msg("ConfigReply", MsgType::kConfigReply, ConfigReply::kLen, kBoard, "the outcome of a ConfigControl or a ConfigData",
-                  {u("op", 0, 8, "ConfigOp"), u("result", 1, 8, "Reason"), u("next_chunk", 2, 16),
-                   u("crc", 4, 32, "", "commit: CRC-32 of what the board received")}));
-  m.push_back(msg("VersionRequest", MsgType::kVersionRequest, VersionRequest::kLen, kHost,
-                  "the board answers Version and BoardInfo; node 0: every board", {}, true));
-  m.push_back(msg("Version", MsgType::kVersion, Version::kLen, kBoard, "protocol and firmware version, build id",
-                  {u("protocol", 0, 8), u("major", 1, 8), u("minor", 2, 8), u("patch", 3, 8),
-                   u("build_id", 4, 32, "", "first 8 hex digits of the git commit")}));
-  m.push_back(msg("BoardInfo", MsgType::kBoardInfo, BoardInfo::kLen, kBoard, "joints, parameter table and configuration size",
-                  {u("joints", 0, 8), u("param_count", 1, 8), u("config_length", 2, 16, "", "bytes"),
-                   u("param_table_crc", 4, 32, "", "CRC-32 of the parameter table")}));
-  m.push_back(msg("TelemetryStatus", MsgType::kTelemetryStatus, TelemetryStatus::kLen, kBoard,
-                  "first frame of a telemetry sample",
-                  {u("seq", 0, 8, "", "sample sequence number, shared by the sample's frames"),
-                   u("law_status", 1, 16, "", "law::StatusBit word"),
-                   scaled_u("beta", 3, 16, kBetaCounts, "1", "beta in force"),
-                   scaled_u("step_time", 5, 16, kStepTimeCounts, "us", "longest control step since the previous sample"),
-                   u("overruns", 7, 8, "", "overrun steps since the previous sample, saturating")}));
-  // The RCM arm's joints (arm/rcm_arm.hpp): three rotations about axes through the fulcrum, then the
-  // insertion along the instrument.
-  constexpr bool kPrismatic[kJoints] = {false, false, false, true};
-  for (int j = 0; j < kJoints; ++j) {
+  const auto add = [&m](const MessageSpec& spec, int j) {
+    Message msg;
     const std::string js = std::to_string(j);
-    const bool lin = kPrismatic[j];
-    const std::string force = lin ? "N" : "N.m", pos = lin ? "m" : "rad", vel = lin ? "m/s" : "rad/s";
-    m.push_back({"TelemetryTorques" + js, telemetry_torques_type(j), kTelemetryJointLen, kBoard, false,
-                 "joint " + js + ": surgeon, organ and desired generalised forces, duty",
-                 {u("seq", 0, 8), scaled_i("tau_s", 1, 16, kTorqueCounts, force, "surgeon's torque"),
-                  scaled_i("tau_e", 3, 16, kTorqueCounts, force, "instrument on organ"),
-                  scaled_i("tau_d", 5, 16, kTorqueCounts, force, "beta G tau_s after the ceiling"),
-                  scaled_i("duty", 7, 8, kDutyCounts, "1", "PWM duty")}});
-    m.push_back({"TelemetryMotion" + js, telemetry_motion_type(j), kTelemetryJointLen, kBoard, false,
-                 "joint " + js + ": force error, position and velocity",
-                 {u("seq", 0, 8), scaled_i("eps", 1, 16, kTorqueCounts, force, "tau_d - tau_e"),
-                  scaled_i("q", 3, 24, kPositionCounts, pos, "position"),
-                  scaled_i("qd", 6, 16, kVelocityCounts, vel, "velocity")}});
+    msg.name = spec.per_joint ? spec.name + js : spec.name;
+    msg.type = spec.per_joint ? static_cast<std::uint8_t>(spec.type + 2 * j) : spec.type;
+    msg.len = spec.len;
+    msg.from_board = spec.from_board;
+    msg.broadcast = spec.broadcast;
+    msg.comment = spec.per_joint ? "joint " + js + ": " + spec.comment : spec.comment;
+    // The RCM arm's joints (arm/rcm_arm.hpp): three rotations about axes through the fulcrum, then
+    // the insertion along the instrument.
+    for (const SignalSpec& sig : spec.signals) msg.signals.push_back(from_spec(sig, j == kJoints - 1));
+    m.push_back(std::move(msg));
+  };
+  // In identifier order: a run of per-joint messages joint by joint (Torques 0, Motion 0, Torques 1, …).
+  for (std::size_t k = 0; k < kMessageSpecs.size();) {
+    if (!kMessageSpecs[k].per_joint) {
+      add(kMessageSpecs[k++], 0);
+      continue;
+    }
+    std::size_t end = k;
+    while (end < kMessageSpecs.size() && kMessageSpecs[end].per_joint) ++end;
+    for (int j = 0; j < kJoints; ++j)
+      for (std::size_t r = k; r < end; ++r) add(kMessageSpecs[r], j);
+    k = end;
   }
   return m;
 }
@@ -256,18 +195,54 @@ std::string dbc_text(std::uint8_t node) {
 }
 
 std::string params_markdown() {
-  std::string o = "| index | name | unit | min | max | group |\n| --- | --- | --- | --- | --- | --- |\n";
+  const auto cell = [](const char* text) {
+    std::string o;
+    for (const char* c = text; *c != '\0'; ++c) {
+      if (*c == '|') o += '\\';  // a table cell
+      o += *c;
+    }
+    return o;
+  };
+  std::string o =
+      "| index | name | unit | min | max | default | group | meaning |\n"
+      "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (int i = 0; i < param_count<kJoints>(); ++i) {
     const ParamInfo p = param_info<kJoints>(i);
     char name[48];
     param_display_name(p, name, sizeof name);
-    std::string unit;
-    for (const char* c = p.spec->unit; *c != '\0'; ++c) {
-      if (*c == '|') unit += '\\';  // a table cell
-      unit += *c;
+    o += "| " + std::to_string(i) + " | `" + name + "` | " + cell(p.spec->unit) + " | " + num_f(p.spec->min) + " | " +
+         num_f(p.spec->max) + " | " + num_f(p.spec->default_value) + " | " + (p.law_gain ? "law gain" : "link") + " | " +
+         cell(p.spec->meaning) + " |\n";
+  }
+  return o;
+}
+
+std::string layouts_markdown() {
+  std::string o =
+      "| type | message | dir | DLC | signals: [bytes] name type × scale unit (value table) |\n"
+      "| --- | --- | --- | --- | --- |\n";
+  for (const MessageSpec& m : kMessageSpecs) {
+    char type[16];
+    std::snprintf(type, sizeof type, m.per_joint ? "0x%02X + 2j" : "0x%02X", m.type);
+    o += std::string("| ") + type + " | " + m.name + (m.per_joint ? " j" : "") + " | " +
+         (m.from_board ? "B→H" : m.broadcast ? "H→B, broadcast" : "H→B") + " | " + std::to_string(m.len) + " | ";
+    if (m.signals.empty()) o += "—";
+    for (std::size_t k = 0; k < m.signals.size(); ++k) {
+      const SignalSpec& sig = m.signals[k];
+      const unsigned first = sig.start_bit / 8u, last = (sig.start_bit + sig.bits - 1u) / 8u;
+      o += k == 0 ? "" : ", ";
+      o += "[" + std::to_string(first) + (last != first ? ".." + std::to_string(last) : std::string()) + "] " +
+           sig.name + " ";
+      o += sig.kind == SignalKind::kFloat32 ? "f32" : (sig.kind == SignalKind::kSigned ? "i" : "u") + std::to_string(sig.bits);
+      if (sig.counts_per_unit != 1.0f) o += " × " + num(1.0 / static_cast<double>(sig.counts_per_unit));
+      if (sig.unit[0] != '\0' && std::string(sig.unit) != "1") {
+        std::string unit;
+        for (const char* c = sig.unit; *c != '\0'; ++c) unit += *c == '|' ? std::string("\\|") : std::string(1, *c);
+        o += " " + unit;
+      }
+      if (sig.values[0] != '\0') o += std::string(" (`") + sig.values + "`)";
     }
-    o += "| " + std::to_string(i) + " | `" + name + "` | " + unit + " | " + num_f(p.spec->min) + " | " +
-         num_f(p.spec->max) + " | " + (p.law_gain ? "law gain" : "link") + " |\n";
+    o += " |\n";
   }
   return o;
 }

@@ -1,9 +1,9 @@
 #pragma once
-// The DBC's description of every message of firmware/can/can_messages.hpp: signal by signal, the
-// start bit, width, signedness, scale and unit. The scales and value tables are taken from the
-// codec (its count constants, reason and state names, the parameter table), the bit positions are
-// written here a second time on purpose: check_dbc.py decodes the codec's own frames with the DBC
-// generated from this table and compares every signal, so a layout that differs is caught.
+// The DBC of the protocol, generated from the messages' descriptors
+// (firmware/can/can_message_specs.hpp: start bit, width, kind, scale, unit, value table) and the
+// codec's names (reasons, states, the parameter table). check_dbc.py decodes the codec's own frames
+// with the committed DBC and compares every signal; tests/unit/can/can_message_specs_test.cpp
+// checks the codec against the descriptors bit for bit.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -48,5 +48,8 @@ std::vector<ValueTable> value_tables();
 std::string dbc_text(std::uint8_t node);
 // The parameter table as the Markdown block of docs/can-protocol.md.
 std::string params_markdown();
+// The messages' layouts (firmware/can/can_message_specs.hpp) as the Markdown block of
+// docs/can-protocol.md.
+std::string layouts_markdown();
 
 }  // namespace comanip::can::dbc
