@@ -264,11 +264,8 @@ constexpr ConfigFieldCounts config_field_counts() {
 }
 
 namespace detail {
-// Out of line: one call per field of the walk rather than the checks inlined at each.
-[[gnu::noinline]] inline ParamError check_field(const ConfigField& f, float v) {
-  if (const ParamErrorCode c = range_error(f.range, v); c != ParamErrorCode::kOk) return field_error(c, f);
-  return {};
-}
+// Out of line: one call per ranged field of the walk rather than the checks inlined at each.
+[[gnu::noinline]] inline ParamErrorCode check_range(FieldRange r, float v) { return range_error(r, v); }
 inline ParamError check_sensor(const sensing::FtSensorConfig& s, const char* group) {
   // The rails' margins must leave a span between them.
   if (2u * s.rail_margin_counts >= s.adc_full_scale_counts)
@@ -286,7 +283,10 @@ inline ParamError check_sensor(const sensing::FtSensorConfig& s, const char* gro
 inline ParamError validate_config(const RcmConfig& c, const Gains<4>& g) {
   ParamError err{};
   walk_config_fields([&](const ConfigField& f, auto access) {
-    if (!err) err = detail::check_field(f, static_cast<float>(access(c)));
+    // An unchecked field (the arm's, checked below) costs no code: its range is a constant here.
+    if (err || f.range.kind == RangeKind::kUnchecked) return;
+    const ParamErrorCode code = detail::check_range(f.range, static_cast<float>(access(c)));
+    if (code != ParamErrorCode::kOk) err = field_error(code, f);
   });
   if (err) return err;
   const float ticks_per_step = c.tick_rate_Hz / c.control_rate_Hz;
