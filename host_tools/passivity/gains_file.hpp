@@ -21,16 +21,17 @@ struct PassivityInput {
 
 // Reads `path` into `in` (keys present override what `in` holds). Empty on success, else the
 // message. Schema (docs in host_tools/README.md):
-//   [gains]  beta, kp, ki, damping, filter_cutoff, torque_limit, organ_force_limit
-//            (the firmware's GainSpec names; per-joint values: one number for all joints, a list
-//            of 4, or for kp, ki, damping a 4×4 list of lists)
+//   [gains]  every gain of the law's list (COMANIP_LAW_GAINS, firmware/law/law_params.hpp) by
+//            its name; per-joint values: one number for all joints, a list of 4, or for kp, ki,
+//            damping a 4×4 list of lists
 //   [config] control_rate_Hz, velocity_cutoff_Hz
 std::string load_gains_file(const std::string& path, PassivityInput& in);
 
 // "1,1,0.1,10" or "5": one value for all joints or one per joint. Empty on success.
 std::string parse_joint_list(const std::string& text, const char* what, std::array<float, 4>& out);
 
-// The firmware's range checks (GainSpec, validate_gains) plus the loop rates'. Empty if in range.
+// The firmware's checks (law::validate): empty if the set is valid, else the parameter (a gain's
+// joint counted from 1), the reason and, for a gain, its value and range.
 std::string check_ranges(const PassivityInput& in);
 
 }  // namespace comanip::host
