@@ -255,10 +255,13 @@ int main() {
                                      static_cast<unsigned long>(swap_n), static_cast<unsigned long>(swap_status));
   print(line);
   const std::uint32_t limit = COMANIP_STEP_INSTRUCTION_LIMIT;
+  // The product's budget on the worst step (docs/target-benchmarks.md), said beside the limit the
+  // bench enforces, which guards against regressions until the step is within the budget.
+  constexpr std::uint32_t kBudget = 1100;
   (void)comanip::board::text::format(
-      line, sizeof line, "BENCH step_instructions worst=%lu (%s) nominal_mean=%lu limit=%lu\n",
+      line, sizeof line, "BENCH step_instructions worst=%lu (%s) nominal_mean=%lu limit=%lu budget=%lu (%s)\n",
       static_cast<unsigned long>(worst), worst_name, static_cast<unsigned long>(ceiling_on.mean()),
-      static_cast<unsigned long>(limit));
+      static_cast<unsigned long>(limit), static_cast<unsigned long>(kBudget), worst <= kBudget ? "met" : "NOT met");
   print(line);
   if (!all_taken) comanip::board::semihosting::exit(2);
   if (limit > 0 && worst > limit) {

@@ -155,7 +155,9 @@ int main() {
   // encoders on the sample of step 0.
   if (const comanip::law::ParamError e = g_law.stage(comanip::law::reference_rcm_params());
       e || !g_law.commit()) {
-    Line().str("parameter set refused: ").str(e.name).str("\n").send();
+    char name[64];
+    comanip::law::format_error_name(e, name);
+    Line().str("parameter set refused: ").str(name).str("\n").send();
     finish(3, 0, 0);
   }
   const auto& q0 = em::kReferencePose;

@@ -147,10 +147,6 @@ struct LawConfig {
 
 template <int n, class ArmParams>
 struct LawParams {
-  // Out of line: a set's defaults are a few hundred stores, and the board default-constructs
-  // four sets before main (the law's two, the application's in-force and staged ones), which GCC
-  // otherwise inlines each time (1.9 KB of the board's flash).
-  [[gnu::noinline]] LawParams() noexcept {}
   Gains<n> gains{};
   LawConfig<n, ArmParams> config{};
 };

@@ -70,8 +70,10 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
       staged.gains.beta = static_cast<float>(c.beta);
       const law::BetaRampSpec ramp{static_cast<float>(c.ramp_s), static_cast<float>(c.ramp_bound)};
       if (const law::ParamError e = rig.configure(staged, ramp)) {
+        char name[64];
+        law::format_error_name(e, name);
         result.error = fmt::format("the board refused beta = {:g} at t = {:g} s: {} ({})", c.beta, t,
-                                   law::describe(e.code), e.name);
+                                   law::describe(e.code), name);
         break;
       }
       ramping_change = static_cast<long>(next_change++);

@@ -38,8 +38,10 @@ std::vector<SweepPoint> sweep_points(const Scenario& base, const SweepGrid& grid
         if (!std::isnan(kp)) s.law.gains.kp.fill(static_cast<float>(kp));
         if (!std::isnan(fc)) s.law.gains.filter_cutoff_Hz.fill(static_cast<float>(fc));
         if (const law::ParamError e = law::validate(s.law)) {
+          char name[64];
+          law::format_error_name(e, name);
           *error = fmt::format("stiffness {:g}, beta {:g}, kp {:g}, cutoff {:g} Hz: the law refuses the set: {} ({})", k, b,
-                               kp, fc, law::describe(e.code), e.name);
+                               kp, fc, law::describe(e.code), name);
           return {};
         }
         pt.stiffness = s.plant.organ.stiffness;

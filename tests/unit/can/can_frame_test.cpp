@@ -145,6 +145,6 @@ TEST(CanFrameBits, WorstCaseStuffingByHand) {
   EXPECT_EQ(frame_bits_worst_case(1), 65u);
   // 2 bytes: 50 + ⌊49/4⌋ = 12 + 13 = 75.
   EXPECT_EQ(frame_bits_worst_case(2), 75u);
-  // At 1 Mbit/s, 8-byte frames back to back: 10^6 / 135 = 7407 a second (DESIGN.md §6: 7–8 k).
+  // At 1 Mbit/s, 8-byte frames back to back: 10^6 / 135 = 7407 a second (docs/can-protocol.md budgets the telemetry on 7–8 k).
   EXPECT_EQ(kBitRate / frame_bits_worst_case(8), 7407u);
 }
