@@ -264,8 +264,7 @@ constexpr ConfigFieldCounts config_field_counts() {
 }
 
 namespace detail {
-// Out of line: one call per ranged field of the walk rather than the checks inlined at each.
-[[gnu::noinline]] inline ParamErrorCode check_range(FieldRange r, float v) { return range_error(r, v); }
+inline ParamErrorCode check_range(FieldRange r, float v) { return range_error(r, v); }
 inline ParamError check_sensor(const sensing::FtSensorConfig& s, const char* group) {
   // The rails' margins must leave a span between them.
   if (2u * s.rail_margin_counts >= s.adc_full_scale_counts)

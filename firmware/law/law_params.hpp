@@ -75,8 +75,7 @@ struct GainValue {
 template <int n>
 struct GainValue<n, GainShape::kPerJoint> {
   using type = std::array<float, static_cast<std::size_t>(n)>;
-  // Out of line, as Gains<n>::all was: the board builds several default sets.
-  [[gnu::noinline]] static constexpr type make(float v) {
+  static constexpr type make(float v) {
     type j{};
     j.fill(v);
     return j;
