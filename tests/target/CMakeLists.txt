@@ -9,9 +9,9 @@
 #     qemu-system-arm fails the test (it does not skip): build both presets first
 #     (scripts/build.sh does).
 
-# The unit tests that also run on the target (tests/unit/<dir>/<name>.cpp). Left out: passivity/
-# (the gate's check runs on the target in comanip_qemu_passivity_bench instead). The law test that
-# uses the simulator's device models is tests/sim/comanip_law_test.cpp, host only.
+# The unit tests that also run on the target (tests/unit/<dir>/<name>.cpp). Not in the list yet:
+# passivity/ (the check itself runs on the target in comanip_qemu_passivity_bench). The law test
+# that uses the simulator's device models is tests/sim/comanip_law_test.cpp, host only.
 set(COMANIP_TARGET_UNIT_TESTS
   math/fixed_point_test
   math/sincos_test
