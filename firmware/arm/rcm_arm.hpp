@@ -40,6 +40,7 @@ template <class S>
 struct RcmPose {
   S c1, s1;           // cos, sin of q1
   S cp, sp;           // cos, sin of φ = q2 + θ0 (sp > 0 inside the joint ranges)
+  S c3, s3;           // cos, sin of q3
   S q4;               // insertion
   math::Mat3<S> R_instrument;
   math::Vec3<S> r2_col1;  // R_pitch's second column (its first is u2, its third a)
@@ -178,6 +179,8 @@ class RcmArm4 {
     k.s1 = t1.s;
     k.cp = tp.c;
     k.sp = tp.s;
+    k.c3 = t3.c;
+    k.s3 = t3.s;
     k.q4 = q(3);
     // R2 = [u2, r2_col1, a] (see kinematics()); R_ins = R2 Rz(q3), whose third column is a.
     const Vec3 u2(t1.c, t1.s, S(0));
@@ -188,14 +191,18 @@ class RcmArm4 {
     return k;
   }
 
-  // Jᵀ w for a wrench w = [f; m] at O1 in F_r. With O1 = q4 a, u × O1 = q4 u × a, so
-  // (u × O1)·f + u·m = u·m_F with m_F = m + q4 (a × f), the moment about the fulcrum:
-  // τ = (m_F,z, c1 m_F,x + s1 m_F,y, a·m, a·f).
+  // Jᵀ w for a wrench w = [f; m] at O1 given in the instrument frame F_ins (the sensors' frame up
+  // to their fixed mounting: the step never rotates a wrench into F_r). With O1 = q4 a,
+  // (u × O1)·f + u·m = u·m_F, m_F = m + q4 (a × f) the moment about the fulcrum, so
+  //   τ = (u1·m_F, u2·m_F, a·m, a·f).
+  // In F_ins, a = (0, 0, 1), so a × f = (−f_y, f_x, 0), a·m = m_z, a·f = f_z, and the joint axes
+  // are R_insᵀ u: u1 = z gives R_ins's last row (−s3 sin φ, −c3 sin φ, −cos φ) (see pose()), u2 ⊥ a
+  // gives (c3, −s3, 0).
   JointVector joint_torques(const Pose& k, const Vec3& f, const Vec3& m) const {
-    const Vec3 a = k.R_instrument.col(2);
-    const Vec3 mf = m + k.q4 * a.cross(f);
+    const S mf_x = m(0) - k.q4 * f(1);
+    const S mf_y = m(1) + k.q4 * f(0);
     JointVector t;
-    t << mf(2), k.c1 * mf(0) + k.s1 * mf(1), a.dot(m), a.dot(f);
+    t << -k.sp * (k.s3 * mf_x + k.c3 * mf_y) - k.cp * m(2), k.c3 * mf_x - k.s3 * mf_y, m(2), f(2);
     return t;
   }
 

@@ -4,7 +4,7 @@
 // call. One step, from the raw sample to the duties:
 //
 //   0. encoders:  counts → q, q̇; the pose (R_ins, the axis a)                      (encoders/, arm/)
-//   1. sensors:   counts → − bias → calibration → − carried weight → F_r           (sensing/)
+//   1. sensors:   counts → − bias → calibration → − carried weight, in F_ins      (sensing/)
 //                 sensor 1 → −w_e at O1, sensor 2 → −w_s at O2
 //   2. transport: −w_u = T12 (−w_s)                                               (paper §2.1)
 //   3. torques:   τ_s = Jᵀ(q)(−w_u),  τ_e = Jᵀ(q) w_e                             (eq. 1)
@@ -27,7 +27,8 @@
 // stage() prepares what does not depend on the sample (docs/control-law.md "How the step
 // evaluates it"): each sensor chain folded into one 6×9 map of the centred counts and R_insᵀg
 // (sensing::fold_sensor), the arm's q-independent factors (RcmArm4), the motor model's divisions.
-// The step then uses the arm's closed forms of Jᵀ, the tip force and Ĝ_g + Ĉq̇
+// The step then uses the arm's closed forms of Jᵀ (on wrenches in the instrument frame F_ins, where
+// the sensors read them), the tip force and Ĝ_g + Ĉq̇
 // (RcmArm4::pose/joint_torques/commanded_tip_force/feedforward_torque): the same law up to float
 // rounding (the unit tests compare each form with the general one).
 //
@@ -48,7 +49,6 @@
 #include "firmware/law/law_params.hpp"
 #include "firmware/math/scalar.hpp"
 #include "firmware/sensing/ft_sensor.hpp"
-#include "firmware/sensing/wrench_transport.hpp"
 
 namespace comanip::law {
 
@@ -175,30 +175,32 @@ class ComanipLaw {
     }
     const typename Arm::Pose pose = c.arm.pose(q);
     const sensing::Mat3f& R = pose.R_instrument;
-    const sensing::Vec3f a = R.col(2);  // the instrument's axis, fulcrum → tip
 
-    // Step 1: both sensors' readings in F_r, the carried weights removed with g in the instrument
-    // frame, g_ins = R_insᵀ g: sensor 1 gives −w_e at O1, sensor 2 −w_s at O2.
+    // Steps 1–3 run in the instrument frame F_ins (the sensors are fixed in it): the wrenches are
+    // never rotated into F_r, T12 and Jᵀ are a few products there (RcmArm4::joint_torques).
+    // Step 1: both sensors' readings, the carried weights removed with g in the instrument frame,
+    // g_ins = R_insᵀ g: sensor 1 gives −w_e at O1, sensor 2 −w_s at O2.
     const sensing::Vec3f g_ins = R.transpose() * c.arm.params().gravity_mps2;
-    const sensing::FtReading organ = sensing::read_folded(c.sensor1, s.sensor1_counts, R, g_ins);
-    const sensing::FtReading surgeon = sensing::read_folded(c.sensor2, s.sensor2_counts, R, g_ins);
+    const sensing::FoldedReading organ = sensing::read_folded(c.sensor1, s.sensor1_counts, g_ins);
+    const sensing::FoldedReading surgeon = sensing::read_folded(c.sensor2, s.sensor2_counts, g_ins);
     if (organ.saturated) status |= kSensor1Saturated;
     if (surgeon.saturated) status |= kSensor2Saturated;
 
-    // Step 2, T12 (paper §2.1): −w_u = [f; m − O2O1 × f], the surgeon's wrench moved to O1,
-    // O2O1 = |O2O1| a.
-    const sensing::Vec3f f_u = surgeon.wrench_r.template head<3>();
-    const sensing::Vec3f m_u =
-        surgeon.wrench_r.template tail<3>() - (c.arm.params().handle_to_tip_m * a).cross(f_u);
+    // Step 2, T12 (paper §2.1): −w_u = [f; m − O2O1 × f], the surgeon's wrench moved to O1; in F_ins
+    // O2O1 = |O2O1| (0, 0, 1), so O2O1 × f = |O2O1| (−f_y, f_x, 0).
+    const float o2o1_m = c.arm.params().handle_to_tip_m;
+    const sensing::Vec3f f_u = surgeon.wrench_ins.template head<3>();
+    const sensing::Vec3f m_u(surgeon.wrench_ins(3) + o2o1_m * f_u(1), surgeon.wrench_ins(4) - o2o1_m * f_u(0),
+                             surgeon.wrench_ins(5));
 
     // Step 3, eq. 1: τ_s = Jᵀ(−w_u), τ_e = Jᵀ w_e (w_e = −(−w_e)).
     const JointVector tau_s = c.arm.joint_torques(pose, f_u, m_u);
     const JointVector tau_e =
-        c.arm.joint_torques(pose, -organ.wrench_r.template head<3>(), -organ.wrench_r.template tail<3>());
+        c.arm.joint_torques(pose, -organ.wrench_ins.template head<3>(), -organ.wrench_ins.template tail<3>());
     for (std::size_t r = 0; r < 3; ++r) {
       const auto i = static_cast<Eigen::Index>(r);
-      t.organ_on_instrument[r] = organ.wrench_r(i);
-      t.organ_on_instrument[3 + r] = organ.wrench_r(3 + i);
+      t.organ_on_instrument[r] = organ.wrench_ins(i);
+      t.organ_on_instrument[3 + r] = organ.wrench_ins(3 + i);
       t.surgeon_on_instrument[r] = f_u(i);
       t.surgeon_on_instrument[3 + r] = m_u(i);
     }

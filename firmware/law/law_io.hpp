@@ -52,7 +52,8 @@ struct Telemetry {
   Joint tau{};    // command after the limits
   Joint current_A{};
   Joint duty{};
-  // Wrenches in F_r, [f; m] (N, N·m), both at O1.
+  // Wrenches in the instrument frame F_ins (x, y across the instrument, z along its axis from the
+  // fulcrum to the tip; R_ins of the pose at q takes them to F_r), [f; m] (N, N·m), both at O1.
   std::array<float, 6> organ_on_instrument{};    // −w_e
   std::array<float, 6> surgeon_on_instrument{};  // −w_u (after T12)
 };

@@ -77,19 +77,23 @@ inline FtReading read_wrench(const FtSensorConfig& c, const GaugeCounts& counts,
 
 // ---- the control step's form of read_wrench (docs/control-law.md "How the step evaluates it") --
 // read_wrench() with everything that does not depend on the sample folded in when a parameter set
-// is staged. For sensor i with F_i = R_ins S (S: the sensor in the instrument frame) and
-// k = volts_per_count, the wrench in the instrument frame is
+// is staged, and the result left in the instrument frame F_ins (the step takes T12 and Jᵀ there,
+// where both are a few products; RcmArm4::joint_torques). For sensor i with F_i = R_ins S (S: the
+// sensor in the instrument frame) and k = volts_per_count, the wrench in the instrument frame is
 //   w_ins = diag(S, S) [C (k n − b) − W_i(Sᵀ g_ins)],   g_ins = R_insᵀ g,
-// where W_i(g_i) = [m g_i; c × m g_i] is linear in g_i. So
-//   w_ins = A (n − b/k) − B g_ins,  A = diag(S, S) C k (6×6),  B = diag(S, S) [m Sᵀ; m [c]× Sᵀ] (6×3),
-// one 6×9 multiply-accumulate on the centred counts (n − b/k: no cancellation of large terms, the
-// same accuracy as the volts form) and g_ins, shared by both sensors, then R_ins on the two
-// 3-vectors. The saturation test is one unsigned comparison a gauge.
+// where W_i(g_i) = [m g_i; c × m g_i]. S is a rotation (RcmArmParams' validation: SᵀS = 1 and
+// det S = +1, to 1e-4), so diag(S, S) W_i(Sᵀ g_ins) = [m g_ins; (m S c) × g_ins], and
+//   w_ins = A (n − b/k) − [m g_ins; (m S c) × g_ins],   A = diag(S, S) C k (6×6):
+// one 6×6 multiply-accumulate on the centred counts (n − b/k: no cancellation of large terms, the
+// same accuracy as the volts form), the carried weight from g_ins with m and m S c. read_wrench's
+// result in F_r is diag(R_ins, R_ins) w_ins. The saturation test is one unsigned comparison a gauge.
 struct FoldedSensor {
-  Eigen::Matrix<float, 6, 9> gain;  // [A | −B]
-  Vec6f bias_counts;                // b / k
-  std::uint32_t first_ok;    // rail_margin + 1: counts − first_ok wraps below the lower rail band
-  std::uint32_t ok_width;    // full_scale − 2 rail_margin − 1: the gauge is fine iff counts − first_ok < ok_width
+  Mat6f gain;                  // A
+  Vec6f bias_counts;           // b / k
+  float carried_mass_kg;       // m
+  Vec3f carried_moment_kgm;    // m S c: the carried body's first moment about O_i, in F_ins
+  std::uint32_t first_ok;      // rail_margin + 1: counts − first_ok wraps below the lower rail band
+  std::uint32_t ok_width;      // full_scale − 2 rail_margin − 1: the gauge is fine iff counts − first_ok < ok_width
 };
 
 inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_instrument) {
@@ -97,35 +101,34 @@ inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_
   Mat6f rot = Mat6f::Zero();
   rot.topLeftCorner<3, 3>() = sensor_in_instrument;
   rot.bottomRightCorner<3, 3>() = sensor_in_instrument;
-  const Mat6f A = rot * c.calibration * c.volts_per_count;
-  Eigen::Matrix<float, 6, 3> W;
-  W.topRows<3>() = c.carried_mass_kg * sensor_in_instrument.transpose();
-  W.bottomRows<3>() = c.carried_mass_kg * (math::skew(c.carried_com_m) * sensor_in_instrument.transpose());
-  const Eigen::Matrix<float, 6, 3> B = rot * W;
-  f.gain << A, -B;
+  f.gain = rot * c.calibration * c.volts_per_count;
   f.bias_counts = c.bias_V / c.volts_per_count;
+  f.carried_mass_kg = c.carried_mass_kg;
+  f.carried_moment_kgm = c.carried_mass_kg * (sensor_in_instrument * c.carried_com_m);
   f.first_ok = static_cast<std::uint32_t>(c.rail_margin_counts) + 1u;
   f.ok_width = static_cast<std::uint32_t>(c.adc_full_scale_counts) - 2u * c.rail_margin_counts - 1u;
   return f;
 }
 
-// The external wrench at O_i in F_r and the saturation flag, as read_wrench(c, counts,
-// R_ins S, g) gives them up to float rounding; gravity_ins = R_insᵀ g.
-inline FtReading read_folded(const FoldedSensor& f, const GaugeCounts& counts, const Mat3f& R_ins,
-                             const Vec3f& gravity_ins) {
-  // w_ins = G [n − b/k; g_ins], column by column: −B g_ins, then each gauge's centred count.
-  Vec6f w_ins = f.gain.col(6) * gravity_ins(0) + f.gain.col(7) * gravity_ins(1) + f.gain.col(8) * gravity_ins(2);
+struct FoldedReading {
+  Vec6f wrench_ins;  // external wrench on the instrument at O_i, in the instrument frame F_ins
+  bool saturated;    // a gauge at a rail: the wrench is not to be trusted
+};
+
+// The external wrench at O_i in F_ins and the saturation flag: read_wrench(c, counts, R_ins S, g)
+// is [R_ins f; R_ins m] of it, up to float rounding; gravity_ins = R_insᵀ g.
+inline FoldedReading read_folded(const FoldedSensor& f, const GaugeCounts& counts, const Vec3f& gravity_ins) {
+  // −[m g_ins; (m S c) × g_ins], then A's columns times each gauge's centred count.
+  const Vec3f weight_N = f.carried_mass_kg * gravity_ins;
+  const Vec3f weight_moment_Nm = f.carried_moment_kgm.cross(gravity_ins);
+  Vec6f w_ins(-weight_N(0), -weight_N(1), -weight_N(2), -weight_moment_Nm(0), -weight_moment_Nm(1), -weight_moment_Nm(2));
   bool saturated = false;
   for (int i = 0; i < 6; ++i) {
     const std::uint32_t n = counts[static_cast<std::size_t>(i)];
     saturated |= n - f.first_ok >= f.ok_width;
     w_ins += f.gain.col(i) * (static_cast<float>(n) - f.bias_counts(i));
   }
-  const Vec3f f_ins = w_ins.head<3>(), m_ins = w_ins.tail<3>();
-  FtReading out;
-  out.wrench_r << R_ins * f_ins, R_ins * m_ins;
-  out.saturated = saturated;
-  return out;
+  return {w_ins, saturated};
 }
 
 }  // namespace comanip::sensing

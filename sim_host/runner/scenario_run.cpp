@@ -98,7 +98,12 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
     if (out.faults != 0u && first_fault_s < 0.0) first_fault_s = t;
     if (row) {
       metrics.on_sample(t, out.telemetry, truth, qd, energy.stored);
-      if (log.is_open()) log.write({t, &out.telemetry, &truth, &energy, q, qd, applied});
+      if (log.is_open()) {
+        const auto& tq = out.telemetry.q;
+        const Eigen::Vector4f q_measured(tq[0], tq[1], tq[2], tq[3]);
+        log.write({t, &out.telemetry, &truth, &energy, q, qd, applied,
+                   rig.app().law().arm().pose(q_measured).R_instrument});
+      }
     }
     const Eigen::Vector4d& qd_next = rig.plant().qd();
     if (!qd_next.allFinite() || qd_next.cwiseAbs().maxCoeff() > kDivergedSpeed) {

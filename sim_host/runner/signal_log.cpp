@@ -78,8 +78,12 @@ void SignalLog::write(const SignalRow& r) {
     for (const float v : *a) fmt::format_to(out, ",{:.6g}", v);
   for (const float v : r.applied_duty) fmt::format_to(out, ",{:.6g}", v);
   for (const float v : t.current_A) fmt::format_to(out, ",{:.6g}", v);
-  for (const float v : t.organ_on_instrument) fmt::format_to(out, ",{:.6g}", v);
-  for (const float v : t.surgeon_on_instrument) fmt::format_to(out, ",{:.6g}", v);
+  for (const auto* w : {&t.organ_on_instrument, &t.surgeon_on_instrument}) {
+    const Eigen::Vector3f f = r.R_instrument * Eigen::Vector3f((*w)[0], (*w)[1], (*w)[2]);
+    const Eigen::Vector3f m = r.R_instrument * Eigen::Vector3f((*w)[3], (*w)[4], (*w)[5]);
+    for (int k = 0; k < 3; ++k) fmt::format_to(out, ",{:.6g}", f(k));
+    for (int k = 0; k < 3; ++k) fmt::format_to(out, ",{:.6g}", m(k));
+  }
   for (int j = 0; j < 4; ++j) fmt::format_to(out, ",{:.6g}", r.truth->tau_s(j));
   for (int j = 0; j < 4; ++j) fmt::format_to(out, ",{:.6g}", r.truth->tau_e(j));
   for (int k = 0; k < 3; ++k) fmt::format_to(out, ",{:.6g}", r.truth->organ_force_N(k));

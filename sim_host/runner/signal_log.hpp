@@ -18,6 +18,9 @@ struct SignalRow {
   const PlantEnergy* energy = nullptr;
   Eigen::Vector4d q = Eigen::Vector4d::Zero(), qd = Eigen::Vector4d::Zero();  // true
   std::array<float, 4> applied_duty{};  // what the bridges apply over this period
+  // The law's instrument frame at its measured q: its wrenches (in the instrument frame) are
+  // written in F_r, the frame of the true forces.
+  Eigen::Matrix3f R_instrument = Eigen::Matrix3f::Identity();
 };
 
 class SignalLog {

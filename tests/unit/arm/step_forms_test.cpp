@@ -30,15 +30,18 @@ void check_arm(const Arm& arm, double tol) {
         EXPECT_NEAR(static_cast<double>(p.R_instrument(r, c)), static_cast<double>(k.R_instrument(r, c)), tol);
     EXPECT_NEAR(static_cast<double>(p.c1), static_cast<double>(k.u2(0)), tol);
     EXPECT_NEAR(static_cast<double>(p.s1), static_cast<double>(k.u2(1)), tol);
+    EXPECT_NEAR(static_cast<double>(p.c3), std::cos(static_cast<double>(q(2))), tol);
+    EXPECT_NEAR(static_cast<double>(p.s3), std::sin(static_cast<double>(q(2))), tol);
     for (int r = 0; r < 3; ++r)
       EXPECT_NEAR(static_cast<double>(p.r2_col1(r)), static_cast<double>(k.R_pitch(r, 1)), tol);
 
-    // Jᵀ w against the Jacobian, for a wrench with every component.
+    // Jᵀ w against the Jacobian (in F_r), for a wrench with every component given to
+    // joint_torques in the instrument frame, R_insᵀ [f; m].
     const V3 f(S(3.0), S(-4.5), S(7.0)), m(S(0.2), S(-0.35), S(0.15));
     Eigen::Matrix<S, 6, 1> w;
     w << f, m;
     const V4 expected = k.jacobian.transpose() * w;
-    const V4 got = arm.joint_torques(p, f, m);
+    const V4 got = arm.joint_torques(p, k.R_instrument.transpose() * f, k.R_instrument.transpose() * m);
     for (int j = 0; j < 4; ++j) EXPECT_NEAR(static_cast<double>(got(j)), static_cast<double>(expected(j)), 10 * tol) << j;
 
     // Gravity + Coriolis, at every test velocity.

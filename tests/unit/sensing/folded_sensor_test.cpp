@@ -1,4 +1,5 @@
-// read_folded (the control step's sensor chain, folded at stage time) against read_wrench, with a
+// read_folded (the control step's sensor chain, folded at stage time, in the instrument frame)
+// against read_wrench (in F_r) rotated back by R_ins, with a
 // dense calibration, a turned sensor, an off-centre carried mass, a tilted gravity and counts
 // across the range; the saturation flag against gauge_saturated at and around both rails.
 #include <gtest/gtest.h>
@@ -42,12 +43,14 @@ TEST(FoldedSensor, AgreesWithReadWrench) {
                                  GaugeCounts{100, 3900, 2500, 1500, 3000, 2048},
                                  GaugeCounts{3000, 1000, 2100, 2300, 1800, 2600}}) {
       const FtReading expected = read_wrench(c, n, R_ins * S, g);
-      const FtReading got = read_folded(f, n, R_ins, g_ins);
-      EXPECT_EQ(got.saturated, expected.saturated);
+      const FoldedReading folded = read_folded(f, n, g_ins);
+      EXPECT_EQ(folded.saturated, expected.saturated);
+      Vec6f got;
+      got << R_ins * folded.wrench_ins.head<3>(), R_ins * folded.wrench_ins.tail<3>();
       for (int i = 0; i < 6; ++i) {
         // float rounding of a sum of terms of up to ~20 N (forces) and ~0.12 N·m (moments)
         const double tol = i < 3 ? 2e-5 : 2e-7;
-        EXPECT_NEAR(static_cast<double>(got.wrench_r(i)), static_cast<double>(expected.wrench_r(i)),
+        EXPECT_NEAR(static_cast<double>(got(i)), static_cast<double>(expected.wrench_r(i)),
                     tol + 1e-5 * std::fabs(static_cast<double>(expected.wrench_r(i))))
             << i;
       }
@@ -65,7 +68,7 @@ TEST(FoldedSensor, SaturationAtBothRails) {
     for (std::size_t i = 0; i < 6; ++i) {
       GaugeCounts n{2048, 2048, 2048, 2048, 2048, 2048};
       n[i] = v;
-      EXPECT_EQ(read_folded(f, n, Mat3f::Identity(), g_ins).saturated, gauge_saturated(c, n)) << v;
+      EXPECT_EQ(read_folded(f, n, g_ins).saturated, gauge_saturated(c, n)) << v;
     }
   }
 }
@@ -88,7 +91,7 @@ TEST(FoldedSensor, SaturationOfEveryGaugeAgreesWithGaugeSaturated) {
       GaugeCounts n{2048, 2048, 2048, 2048, 2048, 2048};
       n[i] = v;
       const bool expected = gauge_saturated(c, n);
-      EXPECT_EQ(read_folded(f, n, R_ins, g_ins).saturated, expected) << v << " at gauge " << i;
+      EXPECT_EQ(read_folded(f, n, g_ins).saturated, expected) << v << " at gauge " << i;
       saturated_seen += expected ? 1 : 0;
     }
   }
