@@ -40,15 +40,18 @@ const char* state_name(can::BoardState s) { return can::kBoardStateNames[static_
 class RateScope {
  public:
   RateScope(BoardClient& c, float rate) : client_(c), rate_(rate) {}
-  Status begin(float& in_force) {
+  // `if_off` > 0: the rate to set when none was asked for and telemetry is off on the board.
+  Status begin(float& in_force, float if_off = 0.0f) {
     const ParamEntry& p = *find_param("telemetry_rate");
     if (Status s = client_.read_param(p, previous_); !s.ok()) return s;
     in_force = previous_;
+    if (rate_ <= 0.0f && previous_ <= 0.0f) rate_ = if_off;
     if (rate_ <= 0.0f || rate_ == previous_) return Status::success();
     if (Status s = client_.write_param(p, rate_, in_force); !s.ok()) return s;
     changed_ = true;
     return Status::success();
   }
+  bool changed() const { return changed_; }
   // Returns a message if the old rate could not be put back.
   std::string end() {
     if (!changed_) return {};
@@ -125,17 +128,19 @@ int run_get(const Connect& connect, const std::vector<std::string>& names, Comma
 }
 
 int run_set(const Connect& connect, const std::vector<std::string>& assignments, CommandIo io) {
-  if (assignments.empty()) return usage("set: give NAME=VALUE pairs (e.g. `set kp[0]=2.5 ki[0]=100`)", io);
+  if (assignments.empty()) {
+    return usage("set: give NAME VALUE or NAME=VALUE (e.g. `set beta 0.5`, `set kp[0]=2.5 ki[0]=100`)", io);
+  }
+  const AssignmentsParse parsed = parse_assignments(assignments);
+  if (!parsed.error.empty()) return usage(parsed.error, io);
   std::vector<Assignment> gains, link;
-  for (const std::string& a : assignments) {
-    const AssignmentParse p = parse_assignment(a);
-    if (!p.assignment) return usage(p.error, io);
+  for (const Assignment& a : parsed.assignments) {
     for (const auto* list : {&gains, &link}) {
       for (const Assignment& o : *list) {
-        if (o.param == p.assignment->param) return usage(fmt::format("set: {} given twice", o.param->name), io);
+        if (o.param == a.param) return usage(fmt::format("set: {} given twice", o.param->name), io);
       }
     }
-    (p.assignment->param->law_gain ? gains : link).push_back(*p.assignment);
+    (a.param->law_gain ? gains : link).push_back(a);
   }
   BoardClient* c = nullptr;
   if (Status s = connect(c); !s.ok()) return report(s, io);
@@ -204,15 +209,17 @@ int run_monitor(const Connect& connect, const TelemetryOptions& o, CommandIo io)
   c->set_stop(o.stop);
   RateScope scope(*c, o.rate_Hz);
   float rate = 0.0f;
-  if (Status s = scope.begin(rate); !s.ok()) return report(s, io);
-  if (rate <= 0.0f) {
-    return usage("telemetry is off on the board (telemetry_rate = 0): give --rate HZ (e.g. --rate 50) or "
-                 "`comanip-can set telemetry_rate=50`",
-                 io);
-  }
+  if (Status s = scope.begin(rate, kMonitorRate_Hz); !s.ok()) return report(s, io);
   MonitorState m;
   m.where = c->where();
   m.rate_Hz = rate;
+  if (o.rate_Hz <= 0.0f && scope.changed()) {
+    // Telemetry was off and no rate was asked for: the monitor turns it on rather than show nothing.
+    m.rate_note = "(was off: on for this monitor, off again when it ends)";
+    io.err << fmt::format("comanip-can: {}: telemetry was off; telemetry_rate = {} Hz while this monitor runs, "
+                          "0 again when it ends (--rate HZ chooses the rate)\n",
+                          c->where(), format_number(rate));
+  }
   TelemetryAssembler assembler(rate, [&m](const TelemetrySample& s) {
     m.latest = s;
     m.overruns += s.status.overruns;

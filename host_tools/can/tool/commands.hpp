@@ -28,9 +28,15 @@ int run_command(const Connect& connect, can::CommandCode code, CommandIo io);
 int run_ramp(const Connect& connect, const std::string& what, const std::string& value, const std::string& over,
              CommandIo io);
 
+// `monitor` without --rate on a board whose telemetry is off: 10 samples per refresh of the view
+// (5 a second), 6.2 % of the 1 Mbit/s bus at worst (docs/can-protocol.md, "Bus load and the rates
+// refused"), a rate that divides the 10 kHz control rate.
+inline constexpr float kMonitorRate_Hz = 50.0f;
+
 struct TelemetryOptions {
   std::string duration;  // "" : until Ctrl-C (monitor only)
-  float rate_Hz = 0.0f;  // > 0: set telemetry_rate for the run, then put the old rate back
+  float rate_Hz = 0.0f;  // > 0: set telemetry_rate for the run, then put the old rate back (monitor: 0 and
+                         // telemetry off on the board: kMonitorRate_Hz, put back to 0 at the end)
   std::string file;      // record
   std::function<bool()> stop;  // Ctrl-C
   bool ansi = true;            // monitor: clear the screen between views (off when not a terminal)

@@ -81,9 +81,10 @@ int main(int argc, char** argv) {
   auto* get = app.add_subcommand("get", "read parameters: `get beta kp[0]` or `get all` (with units and ranges)");
   get->add_option("names", names, "parameter names, or `all`")->required();
   std::vector<std::string> assignments;
-  auto* set = app.add_subcommand("set", "write parameters: `set kp[0]=2.5 ki[0]=100`; several law gains are "
-                                        "applied together through the staged set, whole or not at all");
-  set->add_option("assignments", assignments, "NAME=VALUE, VALUE in the parameter's SI unit")->required();
+  auto* set = app.add_subcommand("set", "write parameters: `set beta 0.5`, `set kp[0]=2.5 ki[0]=100`; several "
+                                        "law gains are applied together through the staged set, whole or not at all");
+  set->add_option("assignments", assignments, "NAME VALUE or NAME=VALUE, VALUE in the parameter's SI unit")
+      ->required();
   auto* arm = app.add_subcommand("arm", "idle -> armed: the law drives the motors");
   auto* disarm = app.add_subcommand("disarm", "-> idle (safe state, brake); accepted in every state");
   auto* tare = app.add_subcommand("tare", "idle -> tare: both sensors averaged at rest");
@@ -95,8 +96,10 @@ int main(int argc, char** argv) {
   ramp->add_option("value", ramp_value, "the target")->required();
   ramp->add_option("--over", ramp_over, "duration: 2s, 500ms (at most 65.535 s)")->capture_default_str();
   can_tool::TelemetryOptions tm, tr;
-  auto* monitor = app.add_subcommand("monitor", "live view of the telemetry (Ctrl-C quits)");
-  monitor->add_option("--rate", tm.rate_Hz, "set telemetry_rate (Hz) for the run, then put the old one back");
+  auto* monitor = app.add_subcommand("monitor", "live view of the telemetry; keeps the host heartbeat going (Ctrl-C "
+                                                "or kill quits)");
+  monitor->add_option("--rate", tm.rate_Hz, "set telemetry_rate (Hz) for the run, then put the old one back "
+                                            "(default: the board's, or 50 Hz while it is off)");
   monitor->add_option("--duration", tm.duration, "quit after this long (e.g. 30s)");
   auto* record = app.add_subcommand("record", "record the telemetry to CSV (units in the column names); exit 8 if a "
                                               "sample was lost");
@@ -145,6 +148,8 @@ int main(int argc, char** argv) {
   sa.sa_handler = on_sigint;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
+  // `kill %1` of a monitor left in the background ends it as Ctrl-C does: telemetry_rate put back.
+  sigaction(SIGTERM, &sa, nullptr);
   tm.stop = tr.stop = [] { return g_stop.load(); };
   tm.ansi = isatty(STDOUT_FILENO) != 0;
 

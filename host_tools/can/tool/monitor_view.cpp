@@ -17,8 +17,8 @@ std::string render_monitor(const MonitorState& m, bool ansi) {
   } else {
     s += "board: no heartbeat yet\n";
   }
-  s += fmt::format("telemetry: {} Hz   samples {}   lost {}   overruns {}   longest step {:.2f} us\n", m.rate_Hz,
-                   m.complete, m.lost, m.overruns, m.step_max_us);
+  s += fmt::format("telemetry: {} Hz{}{}   samples {}   lost {}   overruns {}   longest step {:.2f} us\n", m.rate_Hz,
+                   m.rate_note.empty() ? "" : " ", m.rate_note, m.complete, m.lost, m.overruns, m.step_max_us);
   if (!m.latest) {
     s += "no telemetry sample yet\n";
     return s;

@@ -16,6 +16,7 @@ struct MonitorState {
   std::optional<can::Heartbeat> heartbeat;
   bool board_present = false;
   float rate_Hz = 0.0f;
+  std::string rate_note;  // after the rate: "(was off: on for this monitor, ...)"
   double elapsed_s = 0.0;
   std::optional<TelemetrySample> latest;
   std::uint64_t complete = 0, lost = 0;

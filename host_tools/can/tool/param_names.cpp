@@ -104,4 +104,29 @@ AssignmentParse parse_assignment(std::string_view text) {
   return r;
 }
 
+AssignmentsParse parse_assignments(const std::vector<std::string>& words) {
+  AssignmentsParse r;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    const std::string& w = words[i];
+    if (w.find('=') != std::string::npos) {
+      AssignmentParse a = parse_assignment(w);
+      if (!a.assignment) return {{}, a.error};
+      r.assignments.push_back(*a.assignment);
+      continue;
+    }
+    // NAME VALUE [UNIT]: the name must be known, the value a word of its own.
+    const ParamEntry* p = find_param(w);
+    if (p == nullptr) return {{}, unknown_param_message(w)};
+    if (i + 1 >= words.size() || words[i + 1].find('=') != std::string::npos) {
+      return {{}, fmt::format("{}: no value given (write `set {} VALUE` or `set {}=VALUE`)", p->name, p->name, p->name)};
+    }
+    std::string text = w + "=" + words[++i];
+    if (i + 1 < words.size() && p->unit != "1" && words[i + 1] == p->unit) text += words[++i];
+    AssignmentParse a = parse_assignment(text);
+    if (!a.assignment) return {{}, a.error};
+    r.assignments.push_back(*a.assignment);
+  }
+  return r;
+}
+
 }  // namespace comanip::can_tool

@@ -42,6 +42,14 @@ struct AssignmentParse {
 // "NAME=VALUE", VALUE a finite number, optionally followed by the parameter's own unit
 // ("telemetry_rate=100Hz", "host_timeout=0.5 s").
 AssignmentParse parse_assignment(std::string_view text);
+// The words of `set`, as a user types them: NAME=VALUE, or NAME VALUE in two words (`set beta
+// 0.5`), optionally followed by the parameter's unit as a word of its own (`set telemetry_rate 100
+// Hz`), in any mix. The assignments in the order given, or the first error.
+struct AssignmentsParse {
+  std::vector<Assignment> assignments;
+  std::string error;  // empty when every word was understood
+};
+AssignmentsParse parse_assignments(const std::vector<std::string>& words);
 // The error for an unknown name, with a hint ("kp needs a joint: kp[0] .. kp[3]").
 std::string unknown_param_message(std::string_view name);
 

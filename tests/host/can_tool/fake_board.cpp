@@ -57,6 +57,7 @@ void FakeBoard::reply(const CanFrame& f) {
 
 TransportStatus FakeBoard::send(const CanFrame& frame) {
   from_host.push_back(frame);
+  from_host_t.push_back(clock_.t);
   const std::uint8_t n = can::node_of(frame.id);
   if (n == node_ || n == can::kBroadcastNode) handle(frame);
   return TransportStatus::kOk;

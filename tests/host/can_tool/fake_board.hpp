@@ -57,6 +57,7 @@ class FakeBoard final : public host_can::CanTransport {
   std::vector<float> ramps;                 // targets of the RampBeta that acted
   std::vector<std::uint8_t> loaded;         // the last configuration committed
   std::vector<can::CanFrame> from_host;     // every frame the host sent, in order
+  std::vector<double> from_host_t;          // the simulated time at which each was sent
   int telemetry_samples = 0;                // bursts generated so far
 
   // ---- CanTransport ----

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -74,6 +75,19 @@ TEST(CanToolCommands, SetOneGainIsAnImmediateWrite) {
   }
   EXPECT_TRUE(seen);
   EXPECT_EQ(r.out.str(), "beta = 0.5\n");
+}
+
+TEST(CanToolCommands, SetTakesNameAndValueAsTwoWords) {
+  // The README's `comanip-can set beta 0.5`: the same immediate write as beta=0.5.
+  Rig r;
+  EXPECT_EQ(run_set(r.connect, {"beta", "0.5"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.board.params[0], 0.5f);
+  EXPECT_EQ(r.out.str(), "beta = 0.5\n");
+  EXPECT_EQ(r.board.count_from_host(can::MsgType::kStage), 0u);
+  Rig r2;
+  EXPECT_EQ(run_set(r2.connect, {"beta"}, r2.io), 2);
+  EXPECT_FALSE(r2.connected);
+  EXPECT_NE(r2.err.str().find("beta: no value given"), std::string::npos) << r2.err.str();
 }
 
 TEST(CanToolCommands, SetSeveralGainsGoesThroughTheStagedSet) {
@@ -242,6 +256,78 @@ TEST(CanToolCommands, RecordWithoutLossExitsZeroAndNeedsARate) {
   o.file = "/nonexistent-dir/x.csv";
   EXPECT_EQ(run_record(r.connect, o, r.io), 9);
   std::remove(temp_path("record0.csv").c_str());
+}
+
+// Frames of `type` the host sent in [from_s, to_s) of simulated time.
+std::size_t count_sent(const FakeBoard& b, can::MsgType type, double from_s, double to_s) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < b.from_host.size(); ++i) {
+    const bool in = b.from_host_t[i] >= from_s && b.from_host_t[i] < to_s;
+    n += can::type_of(b.from_host[i].id) == static_cast<std::uint8_t>(type) && in ? 1u : 0u;
+  }
+  return n;
+}
+
+// The README's `comanip-can monitor &` on a board whose telemetry is off (the default): the
+// monitor turns telemetry on at 50 Hz by itself, says so, shows the samples, sends the host
+// heartbeat every 100 ms all along (what keeps an armed board out of host_silent), and puts the
+// rate back to 0 at the end. All in simulated time: 2 s of monitor take milliseconds.
+TEST(CanToolCommands, MonitorTurnsTelemetryOnAndKeepsTheHeartbeatGoing) {
+  Rig r;
+  ASSERT_EQ(r.board.params[22], 0.0f);  // telemetry_rate off
+  TelemetryOptions o;
+  o.duration = "2s";
+  o.ansi = false;
+  const double t0 = r.clock.t;
+  EXPECT_EQ(run_monitor(r.connect, o, r.io), 0) << r.err.str();
+  const double t1 = r.clock.t;
+  EXPECT_NE(r.err.str().find("telemetry was off; telemetry_rate = 50 Hz while this monitor runs"), std::string::npos)
+      << r.err.str();
+  EXPECT_NE(r.out.str().find("telemetry: 50 Hz (was off: on for this monitor, off again when it ends)"),
+            std::string::npos);
+  // 50 Hz for the 2 s of the run: 100 bursts, 99..101 by where the ends fall; none lost.
+  EXPECT_GE(r.board.telemetry_samples, 99);
+  EXPECT_LE(r.board.telemetry_samples, 101);
+  EXPECT_NE(r.out.str().find(" samples, 0 lost\n"), std::string::npos);
+  // Two writes of telemetry_rate (index 22): 50, then 0 again.
+  std::vector<float> written;
+  for (const auto& f : r.board.from_host) {
+    if (can::type_of(f.id) != static_cast<std::uint8_t>(can::MsgType::kParamWrite) || f.data[0] != 22) continue;
+    float v = 0.0f;
+    std::memcpy(&v, &f.data[2], 4);
+    written.push_back(v);
+  }
+  EXPECT_EQ(written, (std::vector<float>{50.0f, 0.0f}));
+  EXPECT_EQ(r.board.params[22], 0.0f);
+  // Heartbeats: in every 0.5 s window of the run (the default host_timeout), 5 of them at the
+  // 100 ms period (4..6 by where the window falls); never a gap of host_timeout.
+  ASSERT_GE(t1 - t0, 2.0);
+  for (double w = t0; w + 0.5 <= t1; w += 0.25) {
+    const std::size_t n = count_sent(r.board, can::MsgType::kHostHeartbeat, w, w + 0.5);
+    EXPECT_GE(n, 4u) << "window from " << w;
+    EXPECT_LE(n, 6u) << "window from " << w;
+  }
+}
+
+TEST(CanToolCommands, MonitorKeepsARateInForceOrTheOneGiven) {
+  // Telemetry already on: the board's rate is used and nothing is written.
+  Rig r;
+  r.board.params[22] = 100.0f;
+  TelemetryOptions o;
+  o.duration = "1s";
+  o.ansi = false;
+  EXPECT_EQ(run_monitor(r.connect, o, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.board.count_from_host(can::MsgType::kParamWrite), 0u);
+  EXPECT_EQ(r.err.str(), "");
+  EXPECT_NE(r.out.str().find("telemetry: 100 Hz   samples"), std::string::npos);
+  // --rate 20 on a board that is off: 20 Hz for the run, 0 after; no "was off" notice (asked for).
+  Rig r2;
+  o.rate_Hz = 20.0f;
+  EXPECT_EQ(run_monitor(r2.connect, o, r2.io), 0) << r2.err.str();
+  EXPECT_EQ(r2.err.str(), "");
+  EXPECT_GE(r2.board.telemetry_samples, 19);
+  EXPECT_LE(r2.board.telemetry_samples, 21);
+  EXPECT_EQ(r2.board.params[22], 0.0f);
 }
 
 }  // namespace

@@ -70,6 +70,38 @@ TEST(CanToolNames, AssignmentsAreSiWithNoConversion) {
   EXPECT_NE(a.error.find("unknown parameter 'gain'"), std::string::npos) << a.error;
 }
 
+TEST(CanToolNames, SetWordsTakeNameValueAsWellAsNameEqualsValue) {
+  // `set beta 0.5` as typed, `set kp[0]=0.6 kp[2] 0.6` mixed, the unit as a word of its own.
+  auto a = parse_assignments({"beta", "0.5"});
+  ASSERT_TRUE(a.error.empty()) << a.error;
+  ASSERT_EQ(a.assignments.size(), 1u);
+  EXPECT_EQ(a.assignments[0].param->index, 0);
+  EXPECT_EQ(a.assignments[0].value, 0.5f);
+  a = parse_assignments({"kp[0]=0.6", "kp[2]", "0.7", "telemetry_rate", "100", "Hz", "host_timeout", "0.5"});
+  ASSERT_TRUE(a.error.empty()) << a.error;
+  ASSERT_EQ(a.assignments.size(), 4u);
+  EXPECT_EQ(a.assignments[0].param->name, "kp[0]");
+  EXPECT_EQ(a.assignments[0].value, 0.6f);
+  EXPECT_EQ(a.assignments[1].param->name, "kp[2]");
+  EXPECT_EQ(a.assignments[1].value, 0.7f);
+  EXPECT_EQ(a.assignments[2].param->name, "telemetry_rate");
+  EXPECT_EQ(a.assignments[2].value, 100.0f);
+  EXPECT_EQ(a.assignments[3].param->name, "host_timeout");
+  EXPECT_EQ(a.assignments[3].value, 0.5f);
+  // A name without its value, before another assignment or at the end.
+  a = parse_assignments({"beta"});
+  EXPECT_NE(a.error.find("beta: no value given"), std::string::npos) << a.error;
+  a = parse_assignments({"beta", "kp[0]=1"});
+  EXPECT_NE(a.error.find("beta: no value given"), std::string::npos) << a.error;
+  // The value word is checked as NAME=VALUE's is; another unit is still refused.
+  a = parse_assignments({"beta", "half"});
+  EXPECT_NE(a.error.find("'half' is not a finite number"), std::string::npos) << a.error;
+  a = parse_assignments({"host_timeout", "500", "ms"});
+  EXPECT_NE(a.error.find("unknown parameter 'ms'"), std::string::npos) << a.error;
+  a = parse_assignments({"kp", "1"});
+  EXPECT_NE(a.error.find("kp[0] .. kp[3]"), std::string::npos) << a.error;
+}
+
 TEST(CanToolNames, ValuesPrintWithTheirUnit) {
   EXPECT_EQ(format_value(*find_param("damping[3]"), 0.25f), "0.25 N.s/m");
   EXPECT_EQ(format_value(*find_param("beta"), 0.5f), "0.5");
