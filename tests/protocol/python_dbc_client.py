@@ -1,11 +1,15 @@
 #!/usr/bin/env python3
 """An independent client of the simulated board: python-can's socketcand interface (Debian's
 python3-can) for the bus and python3-canmatrix for the messages, from the committed DBC only; no
-code of this repository. It reads the board's Version, reads beta, ramps it, and reads the
-telemetry's beta settling at the new value.
+code of this repository. It reads the board's Version, reads beta, ramps it from 1 to 0.4 over
+0.5 s, and checks in the telemetry that the board ran that ramp: beta passes through values
+strictly between 1 and 0.4 for about 0.5 s of the board's time (counted by the telemetry's own
+sequence number, not the wall clock) before it settles at 0.4. A step (a ramp sent with duration
+0) fails it.
 
 usage: python_dbc_client.py DBC PORT_FILE      (exit 77: python3-can or python3-canmatrix missing)
 """
+import decimal
 import sys
 import time
 
@@ -32,9 +36,20 @@ def main():
     by_name = {f.name: f for f in db.frames}
     by_id = {f.arbitration_id.id: f for f in db.frames}
 
-    def encode(name, **signals):
+    def encode(name, **physical):
+        # canmatrix's Frame.encode packs RAW values: each physical value goes through the DBC's
+        # factor and offset first (RampBeta's duration 0.5 s is 500 counts of 1 ms), rounded to
+        # the nearest count and checked against the DBC's range.
         f = by_name[name]
-        return can.Message(arbitration_id=f.arbitration_id.id, data=bytes(f.encode(signals)) if signals else b"", is_extended_id=False)
+        raw = {}
+        for k, v in physical.items():
+            sig = f.signal_by_name(k)
+            phys = decimal.Decimal(str(v))
+            if sig.max > sig.min and not (sig.min <= phys <= sig.max):
+                raise ValueError(f"{name}.{k} = {v} outside the DBC's [{sig.min}|{sig.max}]")
+            counts = (phys - decimal.Decimal(sig.offset)) / decimal.Decimal(sig.factor)
+            raw[k] = float(counts) if sig.is_float else int(counts.to_integral_value(decimal.ROUND_HALF_EVEN))
+        return can.Message(arbitration_id=f.arbitration_id.id, data=bytes(f.encode(raw)) if raw else b"", is_extended_id=False)
 
     def decode(msg):
         # python-can 4.1's socketcand client marks every id extended: compare the id only.
@@ -76,20 +91,49 @@ def main():
         print("FAIL: beta in force is not 1")
         return 1
 
-    # Telemetry at 50 Hz, then beta to 0.4 over 0.5 s; the telemetry's beta must reach 0.4.
-    bus.send(encode("ParamWrite", index=22, mode=0, value=50.0))
+    # Telemetry at 50 Hz, then beta from 1 to 0.4 over 0.5 s.
+    rate_Hz, target, duration_s = 50, 0.4, 0.5
+    bus.send(encode("ParamWrite", index=22, mode=0, value=float(rate_Hz)))
     r = wait_for("ParamReply", pred=lambda v: int(v["index"]) == 22)
     if int(r["result"]) != 0:
         print("FAIL: telemetry_rate 50 Hz refused:", r)
         return 1
-    bus.send(encode("RampBeta", target=0.4, duration=0.5, token=42))
+    # The frame as sent: duration 0.5 s must be 500 counts of 1 ms (bytes 4-5, little-endian).
+    ramp = encode("RampBeta", target=target, duration=duration_s, token=42)
+    counts = ramp.data[4] | ramp.data[5] << 8
+    print(f"RampBeta frame {ramp.data.hex()}: duration {counts} counts of 1 ms")
+    if counts != 500:
+        print("FAIL: RampBeta's duration is not 500 ms on the wire")
+        return 1
+    bus.send(ramp)
     r = wait_for("CommandReply", pred=lambda v: int(v["token"]) == 42)
     print("CommandReply:", r)
     if int(r["result"]) != 0:
         print("FAIL: the ramp was refused")
         return 1
-    t = wait_for("TelemetryStatus", seconds=5.0, pred=lambda v: abs(float(v["beta"]) - 0.4) < 1e-4)
-    print("TelemetryStatus after the ramp:", t)
+    # The telemetry from the reply on: the samples whose beta is strictly between the two values
+    # (margin 0.005, 250 counts of the signal's 2e-5) are the ramp; the sequence numbers (one per
+    # 1/50 s of board time, mod 256) say how long it lasted. Expected: 0.5 s x 50 Hz = 25 samples,
+    # of which about 23 strictly inside; a step has none.
+    inside, seqs, last = [], [], None
+    while True:
+        t = wait_for("TelemetryStatus", seconds=5.0)
+        beta, seq = float(t["beta"]), int(t["seq"])
+        if last is not None and beta > last + 1e-4:
+            print(f"FAIL: beta went up during the ramp down ({last} -> {beta})")
+            return 1
+        last = beta
+        if target + 0.005 < beta < 1.0 - 0.005:
+            inside.append(beta)
+            seqs.append(seq)
+        if abs(beta - target) < 1e-4:
+            break
+    span = (seqs[-1] - seqs[0]) % 256 + 1 if seqs else 0
+    print(f"ramp seen in telemetry: {len(inside)} samples strictly between {target} and 1, over {span} sample "
+          f"periods = {span / rate_Hz:.2f} s of board time; then beta = {last}")
+    if span < 15 or span > 30:
+        print(f"FAIL: the ramp did not last {duration_s} s (expected about 23 of the 25 sample periods inside)")
+        return 1
     bus.shutdown()
     print("PASS")
     return 0
