@@ -15,6 +15,11 @@ add_test(NAME protocol_python_can_dbc_client
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/with_sim_board.sh $<TARGET_FILE:comanip-sim> ${serve_scenario}
                  ${CMAKE_CURRENT_BINARY_DIR}/python ${COMANIP_DEBIAN_PYTHON}
                  ${CMAKE_CURRENT_SOURCE_DIR}/python_dbc_client.py ${PROJECT_SOURCE_DIR}/host_tools/can/comanip.dbc)
-set_tests_properties(protocol_comanip_can_end_to_end protocol_python_can_dbc_client PROPERTIES
+# README.md's live-tuning block run as written (the monitor turning telemetry on, its heartbeat
+# keeping the board armed, `set beta 0.5`, record and plot). Skipped (77) without gnuplot.
+add_test(NAME protocol_readme_live_tuning
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_live_tuning.sh ${PROJECT_SOURCE_DIR}/README.md
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/readme)
+set_tests_properties(protocol_comanip_can_end_to_end protocol_python_can_dbc_client protocol_readme_live_tuning PROPERTIES
                      LABELS protocol TIMEOUT 300 SKIP_RETURN_CODE 77)
 # Each starts its own simulated board on its own port: they may run in parallel.

@@ -9,11 +9,13 @@ comanip_test(can_tool_tests unit
   test_config_file.cpp
   test_config_transfer.cpp
   test_decode.cpp
+  test_docs.cpp
   test_names_and_durations.cpp
   test_telemetry.cpp
 )
 target_link_libraries(can_tool_tests PRIVATE comanip_can_client)
-target_compile_definitions(can_tool_tests PRIVATE CAN_TOOL_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
+target_compile_definitions(can_tool_tests PRIVATE CAN_TOOL_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata"
+                                                  CAN_TOOL_DOC="${PROJECT_SOURCE_DIR}/docs/can-tool.md")
 
 # The executable's exit codes for what needs no board (usage, files) and for a bus that cannot be
 # opened (no AF_CAN here; nothing listens on port 1).

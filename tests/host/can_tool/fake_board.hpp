@@ -49,7 +49,7 @@ class FakeBoard final : public host_can::CanTransport {
   can::BoardState state = can::BoardState::kIdle;
   std::uint16_t faults = 0;
   std::uint8_t flags = 0;
-  std::vector<float> params;  // the codec's table: 24 entries in docs/can-protocol.md, more as it grows
+  std::vector<float> params;  // the codec's table, can::param_count<4>() entries
   std::vector<float> staged;
   bool session = false;
   std::uint8_t staged_writes = 0;
