@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
-# Configures and builds both presets: the host (tests, simulation, tools) and the STM32F405 image.
-# COMANIP_WERROR=ON makes warnings errors (CI sets it).
+# Configures (scripts/configure.sh) and builds both presets: the host (tests, simulation, tools)
+# and the STM32F405 image. COMANIP_WERROR=ON makes warnings errors (CI sets it); unset, the build
+# directories keep what they were configured with.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-werror="${COMANIP_WERROR:-OFF}"
 jobs="$(nproc)"
-cmake --preset host -DCOMANIP_WERROR="$werror" >/dev/null
+bash scripts/configure.sh
 cmake --build --preset host -j "$jobs"
-cmake --preset stm32f405 -DCOMANIP_WERROR="$werror" >/dev/null
 cmake --build --preset stm32f405 -j "$jobs"
