@@ -129,6 +129,20 @@ std::vector<ValueTable> value_tables() {
   return t;
 }
 
+namespace {
+// Whether message `m` can carry value `v` of signal `s`, by the board's decoder. One table,
+// CommandCode, serves Command and CommandReply; ramp_beta (6) is only ever a CommandReply's code
+// (the answer to a RampBeta, which has its own message): a Command carrying 6 fails to decode and
+// the board answers it `malformed`, so the DBC does not offer it there.
+bool carried(const Message& m, const Signal& s, int v) {
+  if (m.type == static_cast<std::uint8_t>(MsgType::kCommand) && s.name == "code") {
+    Command c{};
+    return decode(encode(1, Command{static_cast<CommandCode>(v), 0}), c) == DecodeStatus::kOk;
+  }
+  return true;
+}
+}  // namespace
+
 std::string dbc_text(std::uint8_t node) {
   const auto msgs = messages();
   const auto tables = value_tables();
@@ -180,7 +194,9 @@ std::string dbc_text(std::uint8_t node) {
       for (const ValueTable& t : tables) {
         if (t.name != s.value_table) continue;
         o += "VAL_ " + std::to_string(p.id) + " " + s.name;
-        for (const auto& [v, name] : t.values) o += " " + std::to_string(v) + " \"" + name + "\"";
+        for (const auto& [v, name] : t.values) {
+          if (carried(*p.m, s, v)) o += " " + std::to_string(v) + " \"" + name + "\"";
+        }
         o += " ;\n";
       }
     }

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """An independent client of the simulated board: python-can's socketcand interface (Debian's
 python3-can) for the bus and python3-canmatrix for the messages, from the committed DBC only; no
-code of this repository. It reads the board's Version, reads beta, ramps it from 1 to 0.4 over
+code of this repository. It reads the board's Version, reads beta, checks that the DBC's
+Command.code offers no code the board refuses (6, answered malformed), ramps beta from 1 to 0.4 over
 0.5 s, and checks in the telemetry that the board ran that ramp: beta passes through values
 strictly between 1 and 0.4 for about 0.5 s of the board's time (counted by the telemetry's own
 sequence number, not the wall clock) before it settles at 0.4. A step (a ramp sent with duration
@@ -89,6 +90,19 @@ def main():
     print("ParamReply beta:", r)
     if int(r["result"]) != 0 or abs(float(r["value"]) - 1.0) > 1e-6:
         print("FAIL: beta in force is not 1")
+        return 1
+
+    # The DBC's Command.code agrees with the board: code 6 (ramp_beta, a CommandReply's code only)
+    # is not offered, and a Command carrying it is answered malformed (Reason 14 in the DBC).
+    if 6 in {int(k) for k in by_name["Command"].signal_by_name("code").values}:
+        print("FAIL: the DBC offers Command.code 6")
+        return 1
+    bus.send(encode("Command", code=6, token=43))
+    r = wait_for("CommandReply", pred=lambda v: int(v["token"]) == 43)
+    reasons = {int(k): v for k, v in by_name["CommandReply"].signal_by_name("result").values.items()}
+    print("CommandReply to a Command with code 6:", r, reasons.get(int(r["result"])))
+    if reasons.get(int(r["result"])) != "malformed":
+        print("FAIL: a Command with code 6 is not answered malformed")
         return 1
 
     # Telemetry at 50 Hz, then beta from 1 to 0.4 over 0.5 s.
