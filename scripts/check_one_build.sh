@@ -11,14 +11,16 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
-start=$(date +%s.%N)
+start_ms=$(($(date +%s%N) / 1000000))
 env -u COMANIP_WERROR bash scripts/build.sh >"$log" 2>&1 || { cat "$log"; echo "check_one_build: FAIL: the build failed"; exit 1; }
-seconds=$(echo "$(date +%s.%N) - $start" | bc)
+elapsed_ms=$(($(date +%s%N) / 1000000 - start_ms))
 work=$(grep -E '^\[[0-9]+/[0-9]+\] (Building|Linking) ' "$log" || true)
 if [ -n "$work" ]; then
   echo "check_one_build: FAIL: scripts/build.sh as run.sh runs it compiled or linked $(wc -l <<<"$work") things, e.g.:"
   head -5 <<<"$work"
-  echo "(a cache value that differs from the previous configure? compare build/*/CMakeCache.txt)"
+  echo "(only sim_board.cpp / firmware_info.cpp and their links: the git state changed since the previous"
+  echo " build, which the build id records; anything more: a cache value differs, see build/*/CMakeCache.txt)"
   exit 1
 fi
-printf 'check_one_build: run.sh after this build compiles and links nothing (its build step took %.1f s)\n' "$seconds"
+printf 'check_one_build: run.sh after this build compiles and links nothing (its build step took %d.%03d s)\n' \
+  $((elapsed_ms / 1000)) $((elapsed_ms % 1000))
