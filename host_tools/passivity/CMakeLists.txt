@@ -18,6 +18,10 @@ function(passivity_cli_test name expect regex)
 endfunction()
 # The reference set passes (docs/passivity.md: the board starts from it, so the gate must accept it).
 passivity_cli_test(passivity_cli_reference 0 "verdict: PASSIVE")
+# The verdict comes first, right after the gain set; the 2-port and sampled-data lines are labelled
+# information and say "not passive", never "NOT PASSIVE" or "warning", on a set the gate accepts.
+passivity_cli_test(passivity_cli_verdict_first 0
+                   "^gain set: [^\n]*\nverdict: PASSIVE.*\ninformation \\(not part of the gate's verdict\\):\n  2-port [^\n]*not passive")
 # Its margins, derived by hand in tests/unit/passivity/rcm_passivity_test.cpp
 # (ReferenceSetPassesWithTheHandMargins): Y_u at omega -> inf, 1 - 1.5 x 4pi x lambda_max of the
 # yaw-roll block of B^-1/2 M B^-1/2 at q2 = 0.9, q4 = 0.02 (0.039505) = 0.2554; certified over the

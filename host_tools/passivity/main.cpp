@@ -81,7 +81,7 @@ void print_port(const char* title, Port port, const R& r) {
 template <class R>
 void print_sampled(const char* title, const R& r, bool continuous_passive, double lowest_rad_s) {
   const bool ok = r.margin >= 0;
-  std::printf("%s %-14s margin %s at %s, %s", ok ? "note:   " : "warning:", title,
+  std::printf("  %-21s %s, margin %s at %s, %s", title, ok ? "passive" : "not passive",
               margin_str(static_cast<double>(r.margin)).c_str(), omega_str(static_cast<double>(r.omega_rad_s)).c_str(),
               qstr(r.q).c_str());
   if (r.joint >= 0) std::printf(", joint %d (%s)", r.joint + 1, kJointNames[r.joint]);
@@ -126,6 +126,11 @@ int run(const host::PassivityInput& in, passivity::GridPreset preset, bool two_p
                  passivity::describe(rep.error.code));
     return 2;
   }
+  // The verdict first: it is the gate's (Y_u and Y_e); what follows explains it, then the
+  // information that is not part of it.
+  const bool passive = rep.passive();
+  std::printf("verdict: %s\n", passive ? "PASSIVE (Y_u and Y_e positive real with G(s)): the gate accepts this set"
+                                       : "NOT PASSIVE: the gate refuses this set");
   const auto& w = opt.workspace;
   std::printf("grid: %d configurations (q1 %d, q2 %d, q3 %d, q4 %d points) x %d frequencies %.3g..%.3g rad/s; "
               "M(q) + N^2 J_rotor\n",
@@ -135,16 +140,18 @@ int run(const host::PassivityInput& in, passivity::GridPreset preset, bool two_p
               "1 = the damped robot alone, 0 = lossless, < 0 = generates energy\n");
   print_port("Y_u (surgeon port):", Port::kSurgeon, rep.surgeon);
   print_port("Y_e (organ port):", Port::kOrgan, rep.organ);
+  if (rep.two_port.evaluated || rep.sampled_surgeon.evaluated)
+    std::printf("information (not part of the gate's verdict):\n");
   if (rep.two_port.evaluated) {
-    std::printf("%-22s %s  margin %s at %s, %s\n", "2-port [Yu Ye; Yu Ye]:",
-                rep.two_port.margin >= -opt.tolerance ? "PASSIVE    " : "NOT PASSIVE",
+    std::printf("  %-21s %s, margin %s at %s, %s\n", "2-port [Yu Ye; Yu Ye]:",
+                rep.two_port.margin >= -opt.tolerance ? "passive" : "not passive",
                 margin_str(static_cast<double>(rep.two_port.margin)).c_str(),
                 omega_str(static_cast<double>(rep.two_port.omega_rad_s)).c_str(), qstr(rep.two_port.q).c_str());
-    std::printf("%-22s (information, not the gate: both ports share q-dot; for beta > 0 this 2n-port is passive at\n"
-                "%-22s  no omega > 0, and with Kp > 0 unbounded below as omega -> inf; docs/passivity.md §4)\n", "", "");
+    std::printf("  %-21s (both ports share q-dot; for beta > 0 this 2n-port is passive at no omega > 0, and\n"
+                "  %-21s  with Kp > 0 unbounded below as omega -> inf; docs/passivity.md §4)\n", "", "");
   }
   if (rep.sampled_surgeon.evaluated) {
-    std::printf("sampled data: T = %.4g us, %d period delay, zero-order hold, q-dot filter %.4g Hz, back-EMF "
+    std::printf("  sampled data: T = %.4g us, %d period delay, zero-order hold, q-dot filter %.4g Hz, back-EMF "
                 "b_e = [%.3g %.3g %.3g %.3g]\n",
                 static_cast<double>(sd.period_s) * 1e6, sd.delay_periods,
                 static_cast<double>(in.params.config.velocity_cutoff_Hz),
@@ -161,9 +168,6 @@ int run(const host::PassivityInput& in, passivity::GridPreset preset, bool two_p
                 rep.work.real_symmetric,
                 std::chrono::duration<double, std::milli>(t1 - t0).count(), sizeof(S) == 4 ? "float" : "double");
   }
-  const bool passive = rep.passive();
-  std::printf("verdict: %s\n", passive ? "PASSIVE (Y_u and Y_e positive real with G(s)): the gate accepts this set"
-                                       : "NOT PASSIVE: the gate refuses this set");
   return passive ? 0 : 1;
 }
 
@@ -190,8 +194,8 @@ int main(int argc, char** argv) {
   app.add_option("--scalar", scalar, "double (host) or float (as on the board)")->check(CLI::IsMember({"double", "float"}));
   app.add_option("--delay", delay, "sampled-data model: periods from sample to applied duty (board: 1)")
       ->check(CLI::Range(0, 4));
-  app.add_flag("--no-two-port", no_two_port, "skip the 2n-port information line");
-  app.add_flag("--no-sampled", no_sampled, "skip the sampled-data warning");
+  app.add_flag("--no-two-port", no_two_port, "skip the 2n-port information lines");
+  app.add_flag("--no-sampled", no_sampled, "skip the sampled-data information lines");
   app.add_flag("-v,--verbose", verbose, "print the work done and the run time");
   try {
     app.parse(argc, argv);

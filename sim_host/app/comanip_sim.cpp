@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -125,12 +126,14 @@ int check_command(const Common& c) {
   r.passivity = v;
   std::printf("%s: loads (%g s, %g Hz control, %zu beta changes)\n", c.scenario.c_str(), s.duration_s,
               static_cast<double>(s.law.config.control_rate_Hz), s.beta.changes().size());
-  if (!v.passive) {
+  if (!v.passive && !c.allow_non_passive) {
     print_gate_refusal(v);
     return exit_code::kNotPassive;
   }
-  std::printf("gains: PASSIVE (Y_u margin %.3f at beta %g, Y_e margin %.3f at beta %g)\n", v.surgeon_margin,
-              v.surgeon_beta, v.organ_margin, v.organ_beta);
+  // With --allow-non-passive a refused set is reported, not an error: `run` would run it.
+  std::printf("gains: %s (Y_u margin %.3f at beta %g, Y_e margin %.3f at beta %g)%s\n",
+              v.passive ? "PASSIVE" : "NOT PASSIVE", v.surgeon_margin, v.surgeon_beta, v.organ_margin, v.organ_beta,
+              v.passive ? "" : "; the gate refuses them, --allow-non-passive runs them anyway");
   return exit_code::kOk;
 }
 
@@ -230,11 +233,32 @@ int serve_command(const Common& c, const BusOptions& options, const std::string&
   return r.exit_code;
 }
 
+// A list element that must be a number in [lo, hi]: says which, where CLI::Range alone calls a
+// word "not in range".
+CLI::Validator number_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v)) return "'" + text + "' is not a number";
+        if (v < lo || v > hi) return fmt::format("{} is outside [{:g}, {:g}]", text, lo, hi);
+        return {};
+      },
+      fmt::format("NUMBER in [{:g}, {:g}]", lo, hi));
+}
+
+constexpr const char* kExitCodes =
+    "Exit codes: 0 ran, the loop stayed bounded (check: the gains pass, or are reported with\n"
+    "--allow-non-passive); 1 the plant diverged or went non-finite; 2 bad scenario file or command\n"
+    "line (the message says where); 3 the passivity gate refused the gains; 4 an output could not\n"
+    "be written; 5 the board's supervisor latched a fault; 6 serve: cannot listen, or no such CAN\n"
+    "interface.";
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"comanip-sim: the firmware's control law on the simulated arm, in simulated time"};
   app.require_subcommand(1);
+  app.footer(kExitCodes);
   Common c;
   bool plots = true;
   int plot_joint = 2;
@@ -259,14 +283,14 @@ int main(int argc, char** argv) {
   sweep->add_option("--out", c.out_dir, "output directory (default out/<scenario name>_sweep)");
   sweep->add_option("--stiffness", grid.stiffness, "organ stiffness values (N/m), comma-separated")
       ->delimiter(',')
-      ->check(CLI::Range(0.0, 1e7));
+      ->check(number_in(0.0, 1e7));
   sweep->add_option("--beta", grid.beta, "constant beta values, comma-separated (replaces the schedule)")
       ->delimiter(',')
-      ->check(CLI::Range(0.01, 1.0));
-  sweep->add_option("--kp", grid.kp, "K_p values (all joints), comma-separated")->delimiter(',')->check(CLI::Range(0.0, 50.0));
+      ->check(number_in(0.01, 1.0));
+  sweep->add_option("--kp", grid.kp, "K_p values (all joints), comma-separated")->delimiter(',')->check(number_in(0.0, 50.0));
   sweep->add_option("--cutoff", grid.cutoff_Hz, "G's cutoff values (Hz, all joints), comma-separated")
       ->delimiter(',')
-      ->check(CLI::Range(0.1, 200.0));
+      ->check(number_in(0.1, 200.0));
   sweep->add_option("-j,--jobs", threads, "threads (default: all cores)")->check(CLI::Range(1, 1024));
   CLI::App* check = app.add_subcommand("check", "load a scenario and ask the passivity gate, without running it");
   add_common(check);

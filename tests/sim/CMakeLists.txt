@@ -33,6 +33,11 @@ sim_cli_test(sim_cli_run 0 "beta changes.*signals: .*signals.csv\nsummary: .*sum
 sim_cli_test(sim_cli_sweep 0 "4 points on 2 threads.*bounded.*refused \\(not passive\\).*sweep.csv"
              sweep ${sim_data}/short.toml --stiffness 100,1e4 --cutoff 2,20 -j 2 --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_sweep)
 sim_cli_test(sim_cli_bad_option 2 "" run ${sim_data}/short.toml --no-such-option)
-sim_cli_test(sim_cli_bad_beta 2 "beta" sweep ${sim_data}/short.toml --beta 1.5)
+sim_cli_test(sim_cli_bad_beta 2 "--beta: 1.5 is outside \\[0.01, 1\\]" sweep ${sim_data}/short.toml --beta 1.5)
+sim_cli_test(sim_cli_sweep_word 2 "--stiffness: 'abc' is not a number" sweep ${sim_data}/short.toml --stiffness 1e3,abc)
+sim_cli_test(sim_cli_check_allow 0 "gains: NOT PASSIVE .*--allow-non-passive runs them anyway"
+             check ${sim_data}/not_passive.toml --allow-non-passive)
+sim_cli_test(sim_cli_check_refuses 3 "passivity gate refuses these gains" check ${sim_data}/not_passive.toml)
+sim_cli_test(sim_cli_help_exit_codes 0 "Exit codes: 0 ran.*3 the passivity gate refused" --help)
 comanip_test(test_run_metrics unit run_metrics_test.cpp)
 target_link_libraries(test_run_metrics PRIVATE comanip_runner)
