@@ -12,6 +12,7 @@ RcmPlant::RcmPlant(const RcmPlantParams& p, const Eigen::Vector4d& q0)
       rng_(p.seed), t_(p.start_time_s) {
   update_kinematics();
   handle_start_ = kin_.handle;
+  grasped_ = hand_on();
   // Counters start near their wrap, so a run crosses it.
   for (std::size_t j = 0; j < 4; ++j) {
     const std::uint8_t bits = p_.drives[j].counter_bits;
@@ -103,6 +104,13 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
   t_ += dt;
   update_kinematics();
   organ_.advance(kin_.tip);
+  if (!grasped_ && hand_on()) {
+    // The hand takes the handle where it is (the arm has moved since the start, e.g. settled
+    // under gravity during the board's bring-up): its intended motion starts there, so the grasp
+    // itself pulls on nothing.
+    handle_start_ = kin_.handle;
+    grasped_ = true;
+  }
 }
 
 void RcmPlant::step(const std::array<float, 4>& duty, double dt_s) {

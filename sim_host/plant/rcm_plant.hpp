@@ -80,7 +80,8 @@ class RcmPlant {
   PlantTruth truth() const;
   PlantEnergy energy() const;
   const Eigen::Vector4d& current_A() const { return current_A_; }
-  // The handle's start point (the surgeon's waypoints are offsets from it) and the tip's.
+  // Where the hand took the handle (the surgeon's waypoints are offsets from it; before the grasp,
+  // where the handle was at the start) and the tip's position.
   const Eigen::Vector3d& handle_start_m() const { return handle_start_; }
   Eigen::Vector3d tip_m() const;
   const RcmPlantParams& params() const { return p_; }
@@ -130,6 +131,7 @@ class RcmPlant {
   Kinematics kin_;
   Eigen::Vector4d current_A_ = Eigen::Vector4d::Zero();
   Eigen::Vector3d handle_start_;
+  bool grasped_ = false;  // handle_start_ is where the hand took the handle
   Eigen::Vector3d handle_accel_ = Eigen::Vector3d::Zero();  // last step's, for the hand's inertia
   std::array<std::int64_t, 4> encoder_origin_{};
   GaussianNoise rng_;

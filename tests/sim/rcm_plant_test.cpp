@@ -231,6 +231,35 @@ TEST(RcmPlant, ForcesFollowTheOrganAndTheState) {
   EXPECT_NEAR(after.organ_force_N.z(), 1.2, 0.1);
 }
 
+// The hand takes the handle where it is at the grasp, not where it was at the start: an arm that
+// has fallen under gravity before the grasp feels no pull at the grasp. With the hand's damping
+// and mass at zero its force is K (x_i − x_O2) alone, x_i the grasp point (no waypoints, no
+// tremor, no push): exactly zero at the grasp, where an anchor at the start would pull with K times
+// the fall; after it, K times the handle's motion since the grasp.
+TEST(RcmPlant, HandTakesTheHandleWhereItIs) {
+  RcmPlantParams p;
+  p.surgeon.grasp_time_s = 0.02;
+  p.surgeon.stiffness_N_per_m = 3000.0;
+  p.surgeon.damping_Ns_per_m = 0.0;
+  p.surgeon.mass_kg = 0.0;
+  RcmPlant plant(p, Eigen::Vector4d(0.1, 0.2, 0.0, 0.08));
+  const Eigen::Vector3d tip_at_start = plant.tip_m();
+  EXPECT_EQ(plant.truth().surgeon_force_N, Eigen::Vector3d::Zero());  // no hand yet
+  // Unpowered until the grasp: the arm falls under gravity.
+  for (int k = 0; k < 1000 && !(plant.time_s() >= p.surgeon.grasp_time_s); ++k) plant.step({0.0f, 0.0f, 0.0f, 0.0f}, 1e-4);
+  const Eigen::Vector3d grasp_point = plant.handle_start_m();
+  const double fall_m = (plant.tip_m() - tip_at_start).norm();
+  ASSERT_GT(fall_m, 1e-4) << "the test needs the arm to have moved before the grasp";
+  EXPECT_LT(plant.truth().surgeon_force_N.norm(), 1e-9) << "fall " << fall_m * 1e3 << " mm";
+  // Taken once: the next steps pull the handle back towards the grasp point, with K times the way
+  // it has gone since (a step of 0.1 ms at the fall's speed is well under the fall itself).
+  plant.step({0.0f, 0.0f, 0.0f, 0.0f}, 1e-4);
+  EXPECT_EQ(plant.handle_start_m(), grasp_point);
+  const double f = plant.truth().surgeon_force_N.norm();
+  EXPECT_GT(f, 0.0);
+  EXPECT_LT(f, 0.2 * p.surgeon.stiffness_N_per_m * fall_m);
+}
+
 TEST(RcmPlant, SameSeedSameSamples) {
   RcmPlantParams p = quiet_params();
   p.sensor1.noise_V_rms = p.sensor2.noise_V_rms = 2e-3;
