@@ -261,7 +261,7 @@ int main(int argc, char** argv) {
   app.footer(kExitCodes);
   Common c;
   bool plots = true;
-  int plot_joint = 2;
+  int plot_joint = 0;
   SweepGrid grid;
   int threads = 0;
 
@@ -275,8 +275,9 @@ int main(int argc, char** argv) {
   add_common(run);
   run->add_option("--out", c.out_dir, "output directory (default out/<scenario name>)");
   run->add_flag("!--no-plots", plots, "do not run gnuplot");
-  run->add_option("--plot-joint", plot_joint, "joint of Figure 6 (1 yaw, 2 pitch, 3 roll, 4 insertion)")
-      ->check(CLI::Range(1, 4))
+  run->add_option("--plot-joint", plot_joint,
+                  "one joint in Figures 6 and 7 (1 yaw, 2 pitch, 3 roll, 4 insertion; 0: a panel for each)")
+      ->check(CLI::Range(0, 4))
       ->capture_default_str();
   CLI::App* sweep = app.add_subcommand("sweep", "run a scenario over a grid of stiffness x beta x kp x cutoff on all cores");
   add_common(sweep);

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "sim_host/runner/signal_log.hpp"
 
@@ -27,32 +28,69 @@ std::string write_plots(const std::string& dir, const std::string& csv, const st
   const char* joint_name[] = {"yaw", "pitch", "roll", "insertion"};
   const PlotFiles f{(fs::path(dir) / "fig5_beta.png").string(), (fs::path(dir) / "fig6_torques.png").string(),
                     (fs::path(dir) / "fig7_error.png").string(), (fs::path(dir) / "plots.gp").string()};
-  const int j = joint - 1;
   const auto col = [](const std::string& name) { return SignalLog::column(name); };
-  const std::string ju = fmt::format("{}_{}", joint, unit[j] == std::string("N") ? "N" : "Nm");
+  const auto suffix = [&unit](int j) { return fmt::format("{}_{}", j + 1, unit[j] == std::string("N") ? "N" : "Nm"); };
+  // The joints of Figures 6 and 7: every joint in its own panel with its own unit (a joint with no
+  // load is a flat line in its own scale, not lost beside the insertion's newtons), or one.
+  std::vector<int> joints;
+  if (joint >= 1 && joint <= 4) {
+    joints.push_back(joint - 1);
+  } else {
+    joints = {0, 1, 2, 3};
+  }
+  const bool panels = joints.size() > 1;
+  // Each panel's y range from the run after its first 0.2 s, where the hand and the loop settle
+  // from the grasp: the effect, not the start-up, sets the scale (the start is drawn clipped).
+  const auto y_range_after_start = [&gp_csv = csv, &col](std::ofstream& gp, const std::vector<std::string>& cols,
+                                                         int top_pads) {
+    gp << "set autoscale y\nymin = 1e300; ymax = -1e300\n";  // stats keeps to the y range in force
+    for (const std::string& c : cols) {
+      gp << "stats [0.2:*] " << quoted(gp_csv) << " using 1:" << col(c) << " nooutput\n"
+         << "ymin = STATS_min_y < ymin ? STATS_min_y : ymin; ymax = STATS_max_y > ymax ? STATS_max_y : ymax\n";
+    }
+    // Room above the data for the key.
+    gp << "pad = (ymax - ymin) > 0 ? 0.1 * (ymax - ymin) : 1e-3\n"
+       << "set yrange [ymin - pad : ymax + " << top_pads << " * pad]\n";
+  };
   std::ofstream gp(f.script);
   gp << "# comanip-sim: the paper's Figures 5-7 from " << csv << "\n"
      << "set datafile separator ','\n"
+     << "set key autotitle columnhead\n"
      << "set terminal pngcairo size 1000,420 font ',10' noenhanced\n"
      << "set grid\nset key outside right\nset xlabel 't (s)'\n"
      << "set output " << quoted(f.beta) << "\n"
      << "set title " << quoted(fmt::format("{}: Figure 5, force-feedback gain beta", title)) << "\n"
      << "set ylabel 'beta'\nset yrange [0:1.1]\n"
-     << "plot " << quoted(csv) << " using 1:" << col("beta") << " with lines lw 2 title 'beta'\n"
-     << "set autoscale y\n"
+     << "plot " << quoted(csv) << " using 1:" << col("beta") << " with lines lw 2 title 'beta (the law, as it ramps)'\n";
+  // Figure 6: the surgeon's and the organ's torques as the plant has them, and the law's desired
+  // torque τ_d = β G τ_s from the measured τ_s.
+  gp << "set terminal pngcairo size 1000," << (panels ? 760 : 420) << " font ',10' noenhanced\n"
      << "set output " << quoted(f.torques) << "\n"
-     << "set title " << quoted(fmt::format("{}: Figure 6, torques on joint {} ({})", title, joint, joint_name[j])) << "\n"
-     << "set ylabel '" << unit[j] << "'\n"
-     << "plot " << quoted(csv) << " using 1:" << col("true_tau_s" + ju) << " with lines title 'tau_s (surgeon)', "
-     << "'' using 1:" << col("true_tau_e" + ju) << " with lines title 'tau_e (organ)', "
-     << "'' using 1:" << col("tau_d" + ju) << " with lines title 'tau_d (desired, controller)'\n"
-     << "set output " << quoted(f.error) << "\n"
-     << "set title " << quoted(fmt::format("{}: Figure 7, torque error eps = tau_d - tau_e", title)) << "\n"
-     << "set ylabel 'N.m (joint 4: N)'\n"
-     << "plot " << quoted(csv) << " using 1:" << col("eps1_Nm") << " with lines title 'joint 1', "
-     << "'' using 1:" << col("eps2_Nm") << " with lines title 'joint 2', "
-     << "'' using 1:" << col("eps3_Nm") << " with lines title 'joint 3', "
-     << "'' using 1:" << col("eps4_N") << " with lines title 'joint 4 (N)'\n";
+     << "set key inside top right\n";
+  if (panels) gp << "set multiplot layout 2,2 title " << quoted(fmt::format("{}: Figure 6, joint torques", title)) << "\n";
+  for (const int j : joints) {
+    const std::string ju = suffix(j);
+    gp << "set title " << quoted(panels ? fmt::format("joint {} ({})", j + 1, joint_name[j])
+                                        : fmt::format("{}: Figure 6, torques on joint {} ({})", title, j + 1, joint_name[j]))
+       << "\nset ylabel '" << unit[j] << "'\n";
+    y_range_after_start(gp, {"true_tau_s" + ju, "true_tau_e" + ju, "tau_d" + ju}, 5);
+    gp << "plot " << quoted(csv) << " using 1:" << col("true_tau_s" + ju) << " with lines title 'tau_s, surgeon (true)', "
+       << "'' using 1:" << col("true_tau_e" + ju) << " with lines title 'tau_e, organ (true)', "
+       << "'' using 1:" << col("tau_d" + ju) << " with lines title 'tau_d, desired (the law, from the measured tau_s)'\n";
+  }
+  if (panels) gp << "unset multiplot\n";
+  // Figure 7: ε_τ as the law has it (measured), per joint in its unit.
+  gp << "set output " << quoted(f.error) << "\n";
+  if (panels) gp << "set multiplot layout 2,2 title " << quoted(fmt::format("{}: Figure 7, torque error eps = tau_d - tau_e (the law's, measured)", title)) << "\n";
+  for (const int j : joints) {
+    const std::string ju = suffix(j);
+    gp << "set title " << quoted(panels ? fmt::format("joint {} ({})", j + 1, joint_name[j])
+                                        : fmt::format("{}: Figure 7, torque error eps = tau_d - tau_e on joint {} ({})", title, j + 1, joint_name[j]))
+       << "\nset ylabel '" << unit[j] << "'\n";
+    y_range_after_start(gp, {"eps" + ju}, 3);
+    gp << "plot " << quoted(csv) << " using 1:" << col("eps" + ju) << " with lines title 'eps (measured)'\n";
+  }
+  if (panels) gp << "unset multiplot\n";
   gp.close();
   if (!gp) return fmt::format("cannot write {}", f.script);
   // The shell's single quotes escape a quote as '\''.

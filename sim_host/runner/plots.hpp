@@ -1,8 +1,9 @@
 #pragma once
 // The paper's three figures from a run's CSV, through gnuplot (Debian's gnuplot-nox):
 //   fig5_beta.png     β against t
-//   fig6_torques.png  the surgeon's, the organ's and the desired torque on one joint against t
-//   fig7_error.png    the torque error ε_τ of every joint against t
+//   fig6_torques.png  the surgeon's, the organ's and the desired torque against t, a panel a joint
+//   fig7_error.png    the torque error ε_τ against t, a panel a joint
+// (joint 1..4: that joint alone in both; 0: all four).
 // The gnuplot script is kept next to them (plots.gp) so a figure can be restyled by hand.
 #include <string>
 
