@@ -110,33 +110,38 @@ void CanNode::receive(const can::CanFrame& f, std::uint32_t now_ms) noexcept {
       return;
   }
   ++counters_.received;
-  // Every host frame to this node or to all refreshes "host last heard" (a malformed one too: it
-  // shows a host is there) and feeds the supervisor's host-silence timer.
-  host_heard_ = true;
-  host_last_ms_ = now_ms;
-  app_.host_alive();
-
+  // Each handler answers whether the frame was well-formed (it decoded, and names a parameter that
+  // exists). Only such a frame refreshes "host last heard" and feeds the supervisor's host-silence
+  // timer: a babbling node or a corrupted stream of heartbeats is not a live host.
+  bool well_formed = false;
   switch (type) {
-    case can::MsgType::kCommand: on_command(f); break;
-    case can::MsgType::kRampBeta: on_ramp(f); break;
+    case can::MsgType::kCommand: well_formed = on_command(f, broadcast); break;
+    case can::MsgType::kRampBeta: well_formed = on_ramp(f); break;
     case can::MsgType::kHostHeartbeat: {
       can::HostHeartbeat m;
-      if (can::decode(f, m) != can::DecodeStatus::kOk) ++counters_.malformed;
+      well_formed = can::decode(f, m) == can::DecodeStatus::kOk;
+      if (!well_formed) ++counters_.malformed;
       break;
     }
-    case can::MsgType::kParamRead: on_param_read(f); break;
-    case can::MsgType::kParamWrite: on_param_write(f); break;
-    case can::MsgType::kStage: on_stage(f); break;
-    case can::MsgType::kConfigControl: on_config_control(f); break;
-    case can::MsgType::kConfigData: on_config_data(f); break;
+    case can::MsgType::kParamRead: well_formed = on_param_read(f); break;
+    case can::MsgType::kParamWrite: well_formed = on_param_write(f); break;
+    case can::MsgType::kStage: well_formed = on_stage(f); break;
+    case can::MsgType::kConfigControl: well_formed = on_config_control(f); break;
+    case can::MsgType::kConfigData: well_formed = on_config_data(f); break;
     case can::MsgType::kVersionRequest:
-      if (f.len != can::VersionRequest::kLen) {
+      well_formed = f.len == can::VersionRequest::kLen;
+      if (!well_formed) {
         ++counters_.malformed;
         break;
       }
       send_version();
       break;
     default: break;
+  }
+  if (well_formed) {
+    host_heard_ = true;
+    host_last_ms_ = now_ms;
+    app_.host_alive();
   }
 }
 
@@ -170,7 +175,7 @@ void CanNode::reply_command(std::uint8_t code, std::uint8_t token, can::Reason r
   queue(can::encode(config_.node, r));
 }
 
-void CanNode::on_command(const can::CanFrame& f) noexcept {
+bool CanNode::on_command(const can::CanFrame& f, bool broadcast) noexcept {
   can::Command m;
   if (can::decode(f, m) != can::DecodeStatus::kOk) {
     ++counters_.malformed;
@@ -180,13 +185,25 @@ void CanNode::on_command(const can::CanFrame& f) noexcept {
     r.result = can::Reason::kMalformed;
     r.state = wire_state(app_.state());
     queue(can::encode(config_.node, r));
-    return;
+    return false;
   }
   const auto code = static_cast<std::uint8_t>(m.code);
+  // Arming drives the motors: it must name this board. A broadcast Arm (node 0) would arm every
+  // board on the bus at once; it is refused, outside the token memory (an addressed Arm with the
+  // same token is a new request, not a retry of this one). Disarm stays broadcast: stopping all.
+  if (broadcast && m.code == can::CommandCode::kArm) {
+    can::CommandReply r;
+    r.code = m.code;
+    r.token = m.token;
+    r.result = can::Reason::kBroadcast;
+    r.state = wire_state(app_.state());
+    queue(can::encode(config_.node, r));
+    return true;
+  }
   // A retry of the last command: the same reply, not a second action.
   if (is_retry(command_memory_, code, m.token)) {
     if (command_memory_.replied) queue(can::encode(config_.node, command_memory_.reply));
-    return;
+    return true;
   }
   if (m.code == can::CommandCode::kSave) {
     can::Reason r = can::Reason::kOk;
@@ -202,7 +219,7 @@ void CanNode::on_command(const can::CanFrame& f) noexcept {
       if (r == can::Reason::kOk) unsaved_ = false;
     }
     reply_command(code, m.token, r);
-    return;
+    return true;
   }
   Command c = Command::kNone;
   switch (m.code) {
@@ -223,10 +240,11 @@ void CanNode::on_command(const can::CanFrame& f) noexcept {
     } else {
       reply_command(code, m.token, can::Reason::kBusy);
     }
-    return;
+    return true;
   }
   in_flight_ = {true, seq, code, m.token};
   command_memory_ = {true, code, m.token, false, {}, now_ms_};
+  return true;
 }
 
 void CanNode::finish_command() noexcept {
@@ -267,18 +285,18 @@ can::Reason CanNode::apply_gains(const law::Gains<kJoints>& gains, const law::Be
   return can::Reason::kOk;
 }
 
-void CanNode::on_ramp(const can::CanFrame& f) noexcept {
+bool CanNode::on_ramp(const can::CanFrame& f) noexcept {
   constexpr auto kCode = static_cast<std::uint8_t>(can::CommandCode::kRampBeta);
   can::RampBeta m;
   if (can::decode(f, m) != can::DecodeStatus::kOk) {
     ++counters_.malformed;
     reply_command(kCode, f.len == can::RampBeta::kLen ? f.data[6] : 0, can::Reason::kMalformed);
     ramp_memory_.valid = false;
-    return;
+    return false;
   }
   if (is_retry(ramp_memory_, kCode, m.token)) {
     if (ramp_memory_.replied) queue(can::encode(config_.node, ramp_memory_.reply));
-    return;
+    return true;
   }
   can::Reason r = can::value_error(law::kBetaSpec, m.target);
   if (r == can::Reason::kOk && session_.open()) r = can::Reason::kBusy;
@@ -288,9 +306,10 @@ void CanNode::on_ramp(const can::CanFrame& f) noexcept {
     r = apply_gains(g, law::BetaRampSpec{static_cast<float>(m.duration_ms) * 1e-3f, 0.0f}, nullptr);
   }
   reply_command(kCode, m.token, r);
+  return true;
 }
 
-void CanNode::on_param_read(const can::CanFrame& f) noexcept {
+bool CanNode::on_param_read(const can::CanFrame& f) noexcept {
   can::ParamRead m;
   can::ParamReply r;
   if (can::decode(f, m) != can::DecodeStatus::kOk) {
@@ -300,7 +319,7 @@ void CanNode::on_param_read(const can::CanFrame& f) noexcept {
     r.result = can::Reason::kMalformed;
     r.value = std::nanf("");
     queue(can::encode(config_.node, r));
-    return;
+    return false;
   }
   r.index = m.index;
   r.op = m.source == can::ParamSource::kStaged ? can::ParamOp::kReadStaged : can::ParamOp::kReadInForce;
@@ -319,9 +338,10 @@ void CanNode::on_param_read(const can::CanFrame& f) noexcept {
   }
   if (m.source == can::ParamSource::kStaged && session_.open()) session_.touch(now_ms_);
   queue(can::encode(config_.node, r));
+  return info.valid;
 }
 
-void CanNode::on_param_write(const can::CanFrame& f) noexcept {
+bool CanNode::on_param_write(const can::CanFrame& f) noexcept {
   can::ParamWrite m;
   can::ParamReply r;
   if (can::decode(f, m) != can::DecodeStatus::kOk) {
@@ -331,7 +351,7 @@ void CanNode::on_param_write(const can::CanFrame& f) noexcept {
     r.result = can::Reason::kMalformed;
     r.value = std::nanf("");
     queue(can::encode(config_.node, r));
-    return;
+    return false;
   }
   r.index = m.index;
   const bool staged = m.mode == can::WriteMode::kStaged;
@@ -343,7 +363,7 @@ void CanNode::on_param_write(const can::CanFrame& f) noexcept {
   if (!info.valid) {
     r.result = can::Reason::kUnknownIndex;
     queue(can::encode(config_.node, r));
-    return;
+    return false;
   }
   CanParamSet set{};
   set.gains = staged && session_.open() ? session_.gains() : app_.params().gains;
@@ -359,7 +379,7 @@ void CanNode::on_param_write(const can::CanFrame& f) noexcept {
     }
     r.value = *can::param_value<kJoints>(set, m.index);
     queue(can::encode(config_.node, r));
-    return;
+    return true;
   } else if (info.law_gain) {
     r.result = can::value_error(*info.spec, m.value);
     if (r.result == can::Reason::kOk && session_.open()) r.result = can::Reason::kBusy;
@@ -386,9 +406,10 @@ void CanNode::on_param_write(const can::CanFrame& f) noexcept {
   }
   r.value = *can::param_value<kJoints>(set, m.index);
   queue(can::encode(config_.node, r));
+  return true;
 }
 
-void CanNode::on_stage(const can::CanFrame& f) noexcept {
+bool CanNode::on_stage(const can::CanFrame& f) noexcept {
   can::Stage m;
   can::StageReply r;
   r.bad_index = can::kNoIndex;
@@ -398,7 +419,7 @@ void CanNode::on_stage(const can::CanFrame& f) noexcept {
     r.result = can::Reason::kMalformed;
     r.writes = session_.writes();
     queue(can::encode(config_.node, r));
-    return;
+    return false;
   }
   r.op = m.op;
   switch (m.op) {
@@ -440,9 +461,10 @@ void CanNode::on_stage(const can::CanFrame& f) noexcept {
   }
   r.writes = session_.writes();
   queue(can::encode(config_.node, r));
+  return true;
 }
 
-void CanNode::on_config_control(const can::CanFrame& f) noexcept {
+bool CanNode::on_config_control(const can::CanFrame& f) noexcept {
   can::ConfigReply r;
   can::ConfigControl c;
   if (can::decode(f, c) != can::DecodeStatus::kOk) {
@@ -451,7 +473,7 @@ void CanNode::on_config_control(const can::CanFrame& f) noexcept {
     r.result = can::Reason::kMalformed;
     r.next_chunk = transfer_.open() ? transfer_.next_chunk() : 0;
     queue(can::encode(config_.node, r));
-    return;
+    return false;
   }
   r.op = c.op;
   switch (c.op) {
@@ -486,13 +508,15 @@ void CanNode::on_config_control(const can::CanFrame& f) noexcept {
     case can::ConfigOp::kData: break;  // not a ConfigControl op: decode refuses it
   }
   queue(can::encode(config_.node, r));
+  return true;
 }
 
-void CanNode::on_config_data(const can::CanFrame& f) noexcept {
+bool CanNode::on_config_data(const can::CanFrame& f) noexcept {
   can::ConfigReply r;
   r.op = can::ConfigOp::kData;
   can::ConfigData d;
-  if (can::decode(f, d) != can::DecodeStatus::kOk) {
+  const bool decoded = can::decode(f, d) == can::DecodeStatus::kOk;
+  if (!decoded) {
     ++counters_.malformed;
     r.result = can::Reason::kMalformed;
     r.next_chunk = transfer_.open() ? transfer_.next_chunk() : 0;
@@ -505,6 +529,7 @@ void CanNode::on_config_data(const can::CanFrame& f) noexcept {
     r.next_chunk = transfer_.next_chunk();
   }
   queue(can::encode(config_.node, r));
+  return decoded;
 }
 
 can::Reason CanNode::commit_config(const can::ConfigControl& c, std::uint32_t& crc_computed) noexcept {
@@ -517,6 +542,8 @@ can::Reason CanNode::commit_config(const can::ConfigControl& c, std::uint32_t& c
     return can::reason_of(d.error);
   }
   if (const law::ParamError e = law::validate(candidate_)) return can::reason_of(e.code);
+  // The protection limits against the board's ratings (before the gate: it takes tens of ms).
+  if (const law::ParamError e = protection_error(candidate_.config, app_.config())) return can::reason_of(e.code);
   // The link's rates must still fit the new control rate (telemetry in whole steps).
   if (const can::Reason r = can::link_error<kJoints>(link_, candidate_.config.control_rate_Hz); r != can::Reason::kOk) {
     return r;
@@ -575,8 +602,15 @@ void CanNode::apply_link() noexcept {
   const float rate_Hz = app_.configured() ? app_.params().config.control_rate_Hz : 10000.0f;
   std::uint32_t steps = 0;
   if (link_.telemetry_rate_Hz > 0.0f) {
+    // link_error has held the rate to [1, 1000] Hz and the control rate to [500, 40000] Hz: n is
+    // at most 40 000. Checked again before the conversion (a float past 2^32 has no uint32: UB);
+    // out of range, telemetry stays off rather than sampling at a made-up rate.
     const float n = rate_Hz / link_.telemetry_rate_Hz + 0.5f;
-    steps = n < 1.0f ? 1u : static_cast<std::uint32_t>(n);
+    if (n < 1.0f) {
+      steps = 1u;
+    } else if (n < 4.0e9f) {
+      steps = static_cast<std::uint32_t>(n);
+    }
   }
   tap_.set_steps_per_sample(steps);
 }

@@ -22,8 +22,12 @@
 //     default error-bounded, at least 2 s; RampBeta gives a linear ramp of its own time, 0 a
 //     step), inside the law's step (law/beta_ramp.hpp), never stepped by surprise;
 //   - host silence while armed → the supervisor's host_silent fault and the safe state
-//     (JointController; the node calls host_alive() for every well-formed host frame and keeps the
-//     timeout the link's host_timeout parameter says);
+//     (JointController; the node calls host_alive() for every well-formed host frame — decoded,
+//     naming a parameter that exists — and none other, and keeps the timeout the link's
+//     host_timeout parameter says, which cannot be 0);
+//   - arming needs a Command addressed to this node: a broadcast Arm is refused (`broadcast`);
+//   - a configuration blob whose protection limits exceed the board's ratings is refused
+//     (protection_error, joint_controller.hpp);
 //   - a repeated Command or RampBeta with the token of the last one gets the same reply and is
 //     not acted on twice (a host may retry after a lost reply).
 //   - a configuration blob (firmware/can/config_blob.hpp) is taken whole at commit (length, CRC,
@@ -133,13 +137,15 @@ class CanNode {
     std::uint8_t token = 0;
   };
 
-  void on_command(const can::CanFrame& f) noexcept;
-  void on_ramp(const can::CanFrame& f) noexcept;
-  void on_param_read(const can::CanFrame& f) noexcept;
-  void on_param_write(const can::CanFrame& f) noexcept;
-  void on_stage(const can::CanFrame& f) noexcept;
-  void on_config_control(const can::CanFrame& f) noexcept;
-  void on_config_data(const can::CanFrame& f) noexcept;
+  // Each answers (or refuses) the request; true if the frame was well-formed (decoded, and a
+  // parameter index that exists): only those count as the host being alive.
+  bool on_command(const can::CanFrame& f, bool broadcast) noexcept;
+  bool on_ramp(const can::CanFrame& f) noexcept;
+  bool on_param_read(const can::CanFrame& f) noexcept;
+  bool on_param_write(const can::CanFrame& f) noexcept;
+  bool on_stage(const can::CanFrame& f) noexcept;
+  bool on_config_control(const can::CanFrame& f) noexcept;
+  bool on_config_data(const can::CanFrame& f) noexcept;
   can::Reason commit_config(const can::ConfigControl& c, std::uint32_t& crc_computed) noexcept;
   void send_version() noexcept;
   void send_heartbeat(std::uint32_t now_ms) noexcept;

@@ -109,9 +109,32 @@ struct AppConfig {
   JointArray index_position{0.0f, 0.2f, 0.0f, 0.08f};  // joint position at each index mark
   bool homing_brake_released = true;   // homing by hand: brake released, bridges coasting
   float host_timeout_s = 0.0f;         // host silence timeout while armed; 0: off
+  // The lowest bus undervoltage threshold a configuration may set (protection_error): the board's
+  // rating, fixed at build like the motors' (i2t), never taken from the bus. The reference bus is
+  // 24 V with its threshold at 10 V (docs/control-law.md); 8 V is an assumption of the same kind as
+  // the motors' figures: under it the bridges are taken as not rated to drive.
+  float bus_undervoltage_floor_V = 8.0f;
 };
 // The name of the first invalid field, or nullptr.
 const char* config_error(const AppConfig& c);
+
+// The board's ADCs (sensors' gauges, motor currents, bus voltage) are 12-bit: 0..4095.
+inline constexpr std::uint16_t kAdcMaxCounts = 4095;
+
+// The protection limits of a law configuration against the board's own ratings (AppConfig), the
+// checks law::validate cannot make (it knows no board): a limit that is finite and positive but
+// outside them leaves a protection in name only. Refused (kOutOfRange, naming the field):
+//   motors[j].current_limit_A  above the motor's peak rating (i2t[j].peak_A), or at or beyond what
+//                              the current sense can read (its counts at 0 or 4095: a reading
+//                              that saturates first never trips over-current); this also bounds
+//                              amps_per_count and current_zero_counts, which make the reading;
+//   motors[j].current_zero_counts  outside the ADC's 0..4095;
+//   sensorN.adc_full_scale_counts  above the ADC's 4095 (a rail the gauge can never reach never
+//                              flags saturation);
+//   bus_undervoltage_V         under bus_undervoltage_floor_V, or at or above the bus measurement's
+//                              full scale (4095 counts: arming would always be refused).
+// JointController::configure applies it to every set; CanNode also asks before the passivity gate.
+law::ParamError protection_error(const law::RcmConfig& c, const AppConfig& a) noexcept;
 
 class JointController {
  public:

@@ -57,7 +57,29 @@ const char* config_error(const AppConfig& c) {
     if (!std::isfinite(c.index_position[j])) return "index_position";
   }
   if (!finite_in(c.host_timeout_s, 0.0f, 3600.0f)) return "host_timeout_s";
+  if (!finite_in(c.bus_undervoltage_floor_V, 1.0f, 100.0f)) return "bus_undervoltage_floor_V";
   return nullptr;
+}
+
+law::ParamError protection_error(const law::RcmConfig& c, const AppConfig& a) noexcept {
+  constexpr auto kOutOfRange = law::ParamErrorCode::kOutOfRange;
+  const auto adc_max = static_cast<float>(kAdcMaxCounts);
+  for (std::size_t k = 0; k < kJointCount; ++k) {
+    const int j = static_cast<int>(k);
+    const control::MotorConfig& m = c.motors[k];
+    if (!finite_in(m.current_zero_counts, 0.0f, adc_max)) return {kOutOfRange, "current_zero_counts", j, "motors"};
+    // The currents the sense reads at its two rails; the limit must be strictly inside both.
+    const float at_low = std::fabs((0.0f - m.current_zero_counts) * m.amps_per_count);
+    const float at_high = std::fabs((adc_max - m.current_zero_counts) * m.amps_per_count);
+    const float readable = at_low < at_high ? at_low : at_high;
+    if (!(m.current_limit_A <= a.i2t[k].peak_A && m.current_limit_A < readable))
+      return {kOutOfRange, "current_limit_A", j, "motors"};
+  }
+  if (c.sensor1.adc_full_scale_counts > kAdcMaxCounts) return {kOutOfRange, "adc_full_scale_counts", -1, "sensor1"};
+  if (c.sensor2.adc_full_scale_counts > kAdcMaxCounts) return {kOutOfRange, "adc_full_scale_counts", -1, "sensor2"};
+  if (!(c.bus_undervoltage_V >= a.bus_undervoltage_floor_V && c.bus_undervoltage_V < adc_max * c.bus_volts_per_count))
+    return {kOutOfRange, "bus_undervoltage_V", -1};
+  return {};
 }
 
 JointController::JointController(const AppConfig& config, volatile PersistentFaults* record) noexcept
@@ -80,6 +102,7 @@ law::ParamError JointController::configure(const Params& p, const law::BetaRampS
   if (tare_ready_.load(std::memory_order_acquire) || state() == State::kTare) {
     return {law::ParamErrorCode::kBusy, "tare", -1};
   }
+  if (const law::ParamError e = protection_error(p.config, config_)) return e;
   next_ = p;
   if (tare_applied_) {
     next_.config.sensor1.bias_V = params_.config.sensor1.bias_V;

@@ -67,13 +67,14 @@ enum class Reason : std::uint8_t {
   kSequence = 15,        // a chunk out of order, or a commit whose count differs from the board's
   kCrc = 16,             // a transfer whose CRC-32 does not match
   kFlash = 17,           // the parameter sectors could not be written
+  kBroadcast = 18,       // a request that must name the board (arm) sent to every board (node 0)
 };
 struct ReasonInfo {
   Reason reason;
   const char* name;  // as in the DBC's value tables and the tool's messages
   const char* text;
 };
-inline constexpr std::array<ReasonInfo, 18> kReasonTable{{
+inline constexpr std::array<ReasonInfo, 19> kReasonTable{{
     {Reason::kOk, "ok", "ok"},
     {Reason::kUnknownIndex, "unknown_index", "no such parameter"},
     {Reason::kNotFinite, "not_finite", "not a finite number"},
@@ -92,6 +93,7 @@ inline constexpr std::array<ReasonInfo, 18> kReasonTable{{
     {Reason::kSequence, "sequence", "out of sequence"},
     {Reason::kCrc, "crc", "CRC mismatch"},
     {Reason::kFlash, "flash", "the parameters could not be saved"},
+    {Reason::kBroadcast, "broadcast", "refused when broadcast: send it to the board's node"},
 }};
 constexpr bool known_reason(std::uint8_t v) { return v < kReasonTable.size(); }
 constexpr const char* reason_name(Reason r) {

@@ -27,13 +27,18 @@ namespace comanip::can {
 // buys). With beta_ramp_bound > 0 the ramp is error-bounded (law/beta_ramp.hpp): beta_ramp_time
 // is then its shortest time, and the torque error ε_τ is held within beta_ramp_bound × its noise
 // RMS, the ramp taking as long as the force loop needs (at most beta_ramp_time / 0.02). 0: linear.
+// host_timeout is never 0 (off): the host-silence protection cannot be switched off over the bus
+// (docs/can-protocol.md, "Host silence", says why: refused always, not only while armed). Its
+// minimum: a host heartbeat every 100 ms, and a timeout shorter than 2.5 periods would trip on two
+// lost frames.
+inline constexpr float kMinHostTimeout_s = 0.25f;
 // clang-format off
 #define COMANIP_LINK_PARAMS(X)                                                                              \
-  X(kTelemetryRateSpec, telemetry_rate_Hz, "telemetry_rate",  "Hz",  0.0f, 1000.0f, 0.0f,                  \
-    "telemetry samples per second; 0: off")                                                                 \
-  X(kHostTimeoutSpec,   host_timeout_s,    "host_timeout",    "s",   0.0f, 10.0f,   0.5f,                  \
-    "host silence before the safe state; 0: off")                                                           \
-  X(kBetaRampTimeSpec,  beta_ramp_time_s,  "beta_ramp_time",  "s",   0.0f, 60.0f,   2.0f,                  \
+  X(kTelemetryRateSpec, telemetry_rate_Hz, "telemetry_rate",  "Hz",  0.0f, 1000.0f, 0.0f,                   \
+    "telemetry samples per second (0: off, else >= 1)")                                                     \
+  X(kHostTimeoutSpec,   host_timeout_s,    "host_timeout",    "s",   kMinHostTimeout_s, 10.0f, 0.5f,        \
+    "host silence before the safe state (never off)")                                                       \
+  X(kBetaRampTimeSpec,  beta_ramp_time_s,  "beta_ramp_time",  "s",   0.0f, 60.0f,   2.0f,                   \
     "the ramp of a beta written over CAN; 0: a step")                                                       \
   X(kBetaRampBoundSpec, beta_ramp_bound,   "beta_ramp_bound", "rms", 0.0f, 20.0f,   2.5f,                  \
     "the ramp's bound on the torque error, in its noise RMS; 0: linear")
@@ -43,9 +48,6 @@ namespace comanip::can {
   inline constexpr law::GainSpec spec{name, unit, lo, hi, false, def, meaning};
 COMANIP_LINK_PARAMS(COMANIP_LINK_SPEC)
 #undef COMANIP_LINK_SPEC
-
-// A host heartbeat every 100 ms: a timeout shorter than 2.5 periods would trip on two lost frames.
-inline constexpr float kMinHostTimeout_s = 0.25f;
 
 struct LinkParams {
 #define COMANIP_LINK_MEMBER(spec, member, name, unit, lo, hi, def, meaning) float member = def;
@@ -174,9 +176,7 @@ Reason link_error(const LinkParams& p, float control_rate_Hz, std::uint8_t* bad 
       r = value_error(s, p.telemetry_rate_Hz);
       if (r == Reason::kOk) r = telemetry_rate_error(p.telemetry_rate_Hz, control_rate_Hz, n);
     } else if (&s == &kHostTimeoutSpec) {
-      r = value_error(s, p.host_timeout_s);
-      if (r == Reason::kOk && p.host_timeout_s > 0.0f && p.host_timeout_s < kMinHostTimeout_s)
-        r = Reason::kInconsistent;
+      r = value_error(s, p.host_timeout_s);  // [kMinHostTimeout_s, 10]: 0 (off) is out of range
     } else if (&s == &kBetaRampTimeSpec) {
       r = value_error(s, p.beta_ramp_time_s);
     } else if (&s == &kBetaRampBoundSpec) {

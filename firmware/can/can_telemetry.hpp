@@ -39,12 +39,18 @@ constexpr float max_telemetry_rate_Hz(int joints) {
          static_cast<float>(telemetry_bits_per_sample(joints));
 }
 
-// Why a telemetry rate is refused (kOk: it is not). 0 turns telemetry off. A rate must fit the
-// budget and divide the control rate into a whole number of steps (evenly spaced samples).
+// The lowest rate but 0 (off). The decimation is a whole number of control steps held in 32 bits:
+// without a floor, 10 kHz / 1e-9 Hz = 1e13 is a "whole" float that no uint32 holds. From 1 Hz the
+// steps are at most 40 000 (the highest control rate), exact in float.
+inline constexpr float kMinTelemetryRate_Hz = 1.0f;
+
+// Why a telemetry rate is refused (kOk: it is not). 0 turns telemetry off. A rate must be at least
+// kMinTelemetryRate_Hz, fit the budget and divide the control rate into a whole number of steps
+// (evenly spaced samples).
 inline Reason telemetry_rate_error(float rate_Hz, float control_rate_Hz, int joints) {
   if (!std::isfinite(rate_Hz)) return Reason::kNotFinite;
-  if (rate_Hz < 0.0f) return Reason::kOutOfRange;
   if (rate_Hz == 0.0f) return Reason::kOk;
+  if (rate_Hz < kMinTelemetryRate_Hz) return Reason::kOutOfRange;  // also < 0
   if (board_bus_load(rate_Hz, joints) > kBusLoadBudget) return Reason::kBusLoad;
   const float steps = control_rate_Hz / rate_Hz;
   if (!std::isfinite(steps) || steps < 1.0f || !math::near_whole(steps, 1e-3f))

@@ -336,7 +336,7 @@ TEST(CanNode, TelemetryRatesTheBusCannotCarryAreRefusedAndBurstsCarryASequence) 
   // The document's table: 500 Hz is over the 50 % budget, 300 Hz is not a whole number of steps.
   EXPECT_EQ(b.write(kTelemetryRate, 500.0f).result, Reason::kBusLoad);
   EXPECT_EQ(b.write(kTelemetryRate, 300.0f).result, Reason::kInconsistent);
-  EXPECT_EQ(b.write(kHostTimeout, 0.1f).result, Reason::kInconsistent);  // under 0.25 s
+  EXPECT_EQ(b.write(kHostTimeout, 0.1f).result, Reason::kOutOfRange);  // under 0.25 s
   auto r = b.write(kTelemetryRate, 400.0f);
   EXPECT_EQ(r.result, Reason::kOk);
   const std::size_t from = b.sent.size();
@@ -354,6 +354,124 @@ TEST(CanNode, TelemetryRatesTheBusCannotCarryAreRefusedAndBurstsCarryASequence) 
   // The step time the board measured: 12.5 µs at 0.01 µs a count.
   EXPECT_EQ(can::get_u16(status.back(), 5), 1250u);
   EXPECT_EQ(b.node->counters().telemetry_dropped, 0u);
+}
+
+// 10 kHz / 1e-9 Hz = 1e13 steps is a whole float, but no uint32 holds it (converting it is
+// undefined). docs/can-protocol.md: a rate is 0 (off) or at least 1 Hz; a refused write keeps the
+// rate in force and the reply carries it.
+TEST(CanNode, ATelemetryRateBelowOneHertzIsRefusedAndTheRateInForceStays) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  ASSERT_EQ(b.write(kTelemetryRate, 100.0f).result, Reason::kOk);
+  for (const float rate : {1e-9f, 0.5f, -1.0f}) {
+    const can::ParamReply r = b.write(kTelemetryRate, rate);
+    EXPECT_EQ(r.result, Reason::kOutOfRange) << rate;
+    EXPECT_EQ(r.value, 100.0f) << rate;
+  }
+  EXPECT_EQ(b.node->link().telemetry_rate_Hz, 100.0f);
+  // Still one sample every 100 steps (10 kHz / 100 Hz): 10 in 1000 steps.
+  const std::size_t from = b.sent.size();
+  b.steps(1000);
+  EXPECT_EQ(b.of_type(can::MsgType::kTelemetryStatus, from).size(), 10u);
+  // 1 Hz is the lowest: 10 000 steps a sample.
+  EXPECT_EQ(b.write(kTelemetryRate, 1.0f).result, Reason::kOk);
+}
+
+// A link set saved with such a rate (or with the host timeout off) is refused at boot as a whole:
+// the node starts on the protocol's defaults (telemetry off, 0.5 s host timeout).
+TEST(CanNode, ALinkSetTheChecksRefuseIsNotTakenAtBoot) {
+  for (const can::LinkParams bad : {can::LinkParams{1e-9f, 0.5f}, can::LinkParams{100.0f, 0.0f}}) {
+    test::Rig rig;
+    CanNodeConfig cfg;
+    cfg.node = kNode;
+    cfg.link = bad;
+    CanNode node(*rig.app, cfg);
+    EXPECT_EQ(node.link().telemetry_rate_Hz, 0.0f);
+    EXPECT_EQ(node.link().host_timeout_s, 0.5f);
+    EXPECT_EQ(rig.app->host_timeout(), 0.5f);
+  }
+}
+
+// host_timeout cannot be 0 (off), armed or not (docs/can-protocol.md says why it is refused
+// always): the reply says out_of_range with the timeout still in force, and silence still trips.
+TEST(CanNode, TheHostTimeoutCannotBeSwitchedOff) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  can::ParamReply r = b.write(kHostTimeout, 0.0f);
+  EXPECT_EQ(r.result, Reason::kOutOfRange);
+  EXPECT_EQ(r.value, 0.5f);
+  ASSERT_EQ(b.command(can::CommandCode::kArm, 1).result, Reason::kOk);
+  r = b.write(kHostTimeout, 0.0f);
+  EXPECT_EQ(r.result, Reason::kOutOfRange);
+  EXPECT_EQ(r.value, 0.5f);
+  EXPECT_EQ(b.rig.app->host_timeout(), 0.5f);
+  // The last frame was the refused write (well-formed: it counts): 0.5 s = 5000 steps later, fault.
+  b.steps(4990);
+  EXPECT_EQ(b.rig.last.state, State::kArmed);
+  b.steps(20);
+  EXPECT_EQ(b.rig.last.state, State::kFault);
+  EXPECT_NE(b.rig.last.faults & kFaultHostSilent, 0u);
+}
+
+// Only well-formed host frames are a live host: heartbeats of the wrong length (1 byte:
+// docs/can-protocol.md), a command cut short, a write to no parameter, every 100 ms, do not keep
+// an armed board armed past its 0.5 s timeout.
+TEST(CanNode, MalformedHostFramesDoNotKeepAnArmedBoardArmed) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  ASSERT_EQ(b.command(can::CommandCode::kArm, 1).result, Reason::kOk);
+  b.host(can::encode(kNode, can::HostHeartbeat{1}));
+  const std::uint32_t malformed_before = b.node->counters().malformed;
+  int sent = 0;
+  for (int t = 0; t < 10 && b.rig.last.state == State::kArmed; ++t) {
+    CanFrame hb = can::encode(kNode, can::HostHeartbeat{static_cast<std::uint8_t>(t)});
+    hb.len = 2;
+    b.host(hb);
+    CanFrame bcast = can::encode(can::kBroadcastNode, can::HostHeartbeat{0});
+    bcast.len = 0;
+    b.host(bcast);
+    CanFrame cmd = can::encode(kNode, can::Command{can::CommandCode::kTare, 9});
+    cmd.len = 1;
+    b.host(cmd);
+    b.host(can::encode(kNode, can::ParamRead{200, can::ParamSource::kInForce}));  // no such index
+    sent += 4;
+    b.steps(1000);
+  }
+  EXPECT_EQ(b.rig.last.state, State::kFault);
+  EXPECT_NE(b.rig.last.faults & kFaultHostSilent, 0u);
+  EXPECT_TRUE(test::is_safe(b.rig.last));
+  // Tripped at 0.5 s: after the sixth 100 ms round, with 24 frames sent, 18 of them malformed.
+  EXPECT_EQ(sent, 24);
+  EXPECT_EQ(b.node->counters().malformed - malformed_before, 18u);
+  // The host is not shown present either, 1 s after its last well-formed frame.
+  b.steps(5000);
+  EXPECT_EQ(b.heartbeat_flags() & can::kFlagHostPresent, 0u);
+}
+
+// Arming needs a frame addressed to the board: a broadcast Arm (node 0) is refused with the
+// reason `broadcast` and arms nothing; the same token addressed is a new request, not a retry.
+// A broadcast Disarm still disarms (stopping every board is what a broadcast is for).
+TEST(CanNode, ABroadcastArmIsRefusedAndArmsNoBoard) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  const std::size_t from = b.sent.size();
+  b.host(can::encode(can::kBroadcastNode, can::Command{can::CommandCode::kArm, 7}));
+  b.steps(10);
+  const auto replies = b.of_type(can::MsgType::kCommandReply, from);
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_EQ(replies[0].id, (kNode << 6) | 0x02);  // from this board
+  EXPECT_EQ(replies[0].data[0], 1u);              // arm
+  EXPECT_EQ(replies[0].data[1], 7u);              // its token
+  EXPECT_EQ(replies[0].data[2], 18u);             // broadcast
+  EXPECT_EQ(replies[0].data[3], static_cast<std::uint8_t>(can::BoardState::kIdle));
+  EXPECT_EQ(b.rig.last.state, State::kIdle);
+  EXPECT_EQ(b.command(can::CommandCode::kArm, 7).result, Reason::kOk);
+  b.step();
+  EXPECT_EQ(b.rig.last.state, State::kArmed);
+  b.host(can::encode(can::kBroadcastNode, can::Command{can::CommandCode::kDisarm, 8}));
+  b.steps(3);
+  EXPECT_EQ(b.rig.last.state, State::kIdle);
+  EXPECT_EQ(b.last_command_reply().result, Reason::kOk);
 }
 
 TEST(CanNode, CommandsAreAnsweredAfterTheStepAndARetriedTokenIsNotActedTwice) {
@@ -680,6 +798,49 @@ TEST(CanNode, AConfigurationTheLawRefusesLeavesTheOldOneInForce) {
   EXPECT_EQ(b.config_in_force().arm.insertion_mass_kg, ref.arm.insertion_mass_kg);
   EXPECT_FALSE(b.node->config_loaded());
   EXPECT_EQ(b.rig.last.state, State::kIdle);
+}
+
+// Every protection limit of the blob against the board's ratings (docs/can-protocol.md,
+// "Configuration load"; app::protection_error): finite and positive is not enough. The motors'
+// peak rating is AppConfig's i2t peak_A (3 A); their current sense reads ±5 A (2048 counts of
+// 10/4096 A either side of zero); the ADCs are 12-bit; the bus floor is 8 V.
+TEST(CanNode, AConfigurationThatWeakensAProtectionIsRefusedAndTheOldOneStays) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  const law::RcmConfig ref = law::reference_rcm_params().config;
+  struct Case {
+    const char* what;
+    void (*change)(law::RcmConfig&);
+  };
+  const Case cases[] = {
+      {"current limit 1e30 A", [](law::RcmConfig& c) { c.motors[1].current_limit_A = 1e30f; }},
+      {"current limit 5 A on a 3 A motor", [](law::RcmConfig& c) { c.motors[0].current_limit_A = 5.0f; }},
+      {"a sense that cannot read 3 A", [](law::RcmConfig& c) { c.motors[2].amps_per_count = 1e-9f; }},
+      {"a current zero outside the ADC", [](law::RcmConfig& c) { c.motors[3].current_zero_counts = 1e6f; }},
+      {"ADC full scale 65535", [](law::RcmConfig& c) { c.sensor1.adc_full_scale_counts = 65535; }},
+      {"ADC full scale 4096", [](law::RcmConfig& c) { c.sensor2.adc_full_scale_counts = 4096; }},
+      {"undervoltage 1e-6 V", [](law::RcmConfig& c) { c.bus_undervoltage_V = 1e-6f; }},
+      {"undervoltage 7.9 V", [](law::RcmConfig& c) { c.bus_undervoltage_V = 7.9f; }},
+      {"undervoltage above the bus scale", [](law::RcmConfig& c) { c.bus_undervoltage_V = 40.0f; }},
+  };
+  for (const Case& k : cases) {
+    law::RcmConfig c = ref;
+    k.change(c);
+    EXPECT_EQ(b.load(blob_of(c)).result, Reason::kOutOfRange) << k.what;
+  }
+  b.step();
+  EXPECT_EQ(b.config_in_force().motors[0].current_limit_A, ref.motors[0].current_limit_A);
+  EXPECT_EQ(b.config_in_force().motors[2].amps_per_count, ref.motors[2].amps_per_count);
+  EXPECT_EQ(b.config_in_force().sensor1.adc_full_scale_counts, ref.sensor1.adc_full_scale_counts);
+  EXPECT_EQ(b.config_in_force().bus_undervoltage_V, ref.bus_undervoltage_V);
+  EXPECT_FALSE(b.node->config_loaded());
+  // At the ratings themselves: taken (3 A = the peak rating, 8 V = the floor).
+  law::RcmConfig edge = ref;
+  edge.motors[0].current_limit_A = 3.0f;
+  edge.bus_undervoltage_V = 8.0f;
+  EXPECT_EQ(b.load(blob_of(edge)).result, Reason::kOk);
+  b.step();
+  EXPECT_EQ(b.config_in_force().bus_undervoltage_V, 8.0f);
 }
 
 TEST(CanNode, ConfigurationBeginIsRefusedArmedOrOfAnotherLengthAndAnIdleTransferIsAborted) {

@@ -307,7 +307,7 @@ TEST(CanMessages, RefusesWrongTypeLengthAndUnknownCodes) {
   EXPECT_EQ(decode(frame(0x047, {0x00, 0x02, 0, 0, 0, 0}), w), DecodeStatus::kBadField);
   ParamReply p{};
   EXPECT_EQ(decode(frame(0x048, {0x00, 0x04, 0, 0, 0, 0, 0, 0}), p), DecodeStatus::kBadField);   // op 4
-  EXPECT_EQ(decode(frame(0x048, {0x00, 0x00, 18, 0, 0, 0, 0, 0}), p), DecodeStatus::kBadField);  // reason 18
+  EXPECT_EQ(decode(frame(0x048, {0x00, 0x00, 19, 0, 0, 0, 0, 0}), p), DecodeStatus::kBadField);  // reason 19
   Stage s{};
   EXPECT_EQ(decode(frame(0x049, {0x00, 0x00}), s), DecodeStatus::kBadField);
   EXPECT_EQ(decode(frame(0x049, {0x04, 0x00}), s), DecodeStatus::kBadField);

@@ -37,7 +37,7 @@ std::vector<Expected> expected_table() {
   }
   t.push_back({"organ_force_limit", "N", 0.1f, 40.0f, -1, 10.0f});
   t.push_back({"telemetry_rate", "Hz", 0.0f, 1000.0f, -1, 0.0f});
-  t.push_back({"host_timeout", "s", 0.0f, 10.0f, -1, 0.5f});
+  t.push_back({"host_timeout", "s", 0.25f, 10.0f, -1, 0.5f});  // never 0 (off): docs/can-protocol.md
   t.push_back({"beta_ramp_time", "s", 0.0f, 60.0f, -1, 2.0f});
   t.push_back({"beta_ramp_bound", "rms", 0.0f, 20.0f, -1, 2.5f});
   return t;
@@ -197,9 +197,11 @@ TEST(CanParams, LinkParametersAsAWhole) {
   EXPECT_EQ(link_error<4>(LinkParams{500.0f, 0.5f}, 10000.0f, &bad), Reason::kBusLoad);
   EXPECT_EQ(bad, 22);
   EXPECT_EQ(link_error<4>(LinkParams{2000.0f, 0.5f}, 10000.0f, &bad), Reason::kOutOfRange);  // above its spec
-  EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.1f}, 10000.0f, &bad), Reason::kInconsistent);  // < 2.5 periods
+  EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.1f}, 10000.0f, &bad), Reason::kOutOfRange);  // < 2.5 periods
   EXPECT_EQ(bad, 23);
-  EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.0f}, 10000.0f), Reason::kOk);    // off
+  // 0 would switch the host-silence protection off: refused always (docs/can-protocol.md).
+  EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.0f}, 10000.0f, &bad), Reason::kOutOfRange);
+  EXPECT_EQ(bad, 23);
   EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.25f}, 10000.0f), Reason::kOk);
   EXPECT_EQ(link_error<4>(LinkParams{200.0f, 11.0f}, 10000.0f), Reason::kOutOfRange);
   // The β ramp time: 0 (a step) to 60 s.
@@ -208,4 +210,11 @@ TEST(CanParams, LinkParametersAsAWhole) {
   EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.5f, -1.0f}, 10000.0f, &bad), Reason::kOutOfRange);
   EXPECT_EQ(bad, 24);
   EXPECT_EQ(link_error<4>(LinkParams{200.0f, 0.5f, 61.0f}, 10000.0f), Reason::kOutOfRange);
+  // A telemetry rate whose decimation no uint32 holds: 10 kHz / 1e-9 Hz = 1e13 steps, a whole
+  // float. Below 1 Hz (but 0, off) is out of range; 1 Hz is 10 000 steps.
+  EXPECT_EQ(link_error<4>(LinkParams{1e-9f, 0.5f}, 10000.0f, &bad), Reason::kOutOfRange);
+  EXPECT_EQ(bad, 22);
+  EXPECT_EQ(link_error<4>(LinkParams{0.5f, 0.5f}, 10000.0f, &bad), Reason::kOutOfRange);
+  EXPECT_EQ(link_error<4>(LinkParams{1.0f, 0.5f}, 10000.0f), Reason::kOk);
+  EXPECT_EQ(link_error<4>(LinkParams{0.0f, 0.5f}, 10000.0f), Reason::kOk);  // off
 }
