@@ -108,12 +108,9 @@ void read_organ(const std::string& file, TomlFields& f, Scenario& s, std::option
   f.number("damping", o.damping, 0.0, 1e5);
   f.number("exponent", o.exponent, 1.0, 3.0);
   f.number("initial_indentation_m", s.organ_placement.initial_indentation_m, -0.2, 0.05);
-  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  f.vec3("normal", normal, -kInf, kInf);
-  if (!f.failed() && normal != Eigen::Vector3d::Zero()) {
-    if (normal.norm() < 1e-9) return f.fail("normal", "must not be the zero vector");
+  if (Eigen::Vector3d normal; f.direction3("normal", normal)) {
     s.organ_placement.normal_along_instrument = false;
-    s.organ_placement.normal = normal.normalized();
+    s.organ_placement.normal = normal;
   }
   f.number("tangential_stiffness", o.tangential_stiffness, 0.0, 1e7);
   f.number("friction_coefficient", o.friction_coefficient, 0.0, 100.0);
@@ -147,12 +144,7 @@ void read_surgeon(const std::string& file, TomlFields& f, Scenario& s, std::opti
   f.number("tremor_rms_m", h.tremor_rms_m, 0.0, 0.005);
   f.number("tremor_frequency_Hz", h.tremor_frequency_Hz, 0.1, 100.0);
   f.boolean("tremor_along_instrument", s.tremor_along_instrument);
-  Eigen::Vector3d direction = h.tremor_direction;
-  f.vec3("tremor_direction", direction, -kInf, kInf);
-  if (!f.failed()) {
-    if (direction.norm() < 1e-9) return f.fail("tremor_direction", "must not be the zero vector");
-    h.tremor_direction = direction.normalized();
-  }
+  if (Eigen::Vector3d direction; f.direction3("tremor_direction", direction)) h.tremor_direction = direction;
   if (const toml::array* waypoints = f.table_array("waypoints")) {
     double previous = -1.0;
     for (std::size_t i = 0; i < waypoints->size() && !error; ++i) {

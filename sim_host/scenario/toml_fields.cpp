@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace comanip::sim {
 
@@ -130,6 +131,30 @@ void TomlFields::vec3(std::string_view key, Eigen::Vector3d& out, double min, do
     if (!read_number((*a)[k], key, v(static_cast<Eigen::Index>(k)), min, max, element.c_str())) return;
   }
   out = v;
+}
+
+bool TomlFields::direction3(std::string_view key, Eigen::Vector3d& out) {
+  const toml::node* n = find(key);
+  if (!n) return false;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  const bool before = failed();
+  vec3(key, v, -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
+  if (before || failed()) return false;
+  const double length = v.norm();
+  const std::string given = fmt::format("[{:g}, {:g}, {:g}]", v(0), v(1), v(2));
+  if (v == Eigen::Vector3d::Zero()) {
+    fail_at(*n, key, "must not be the zero vector: a direction has a length");
+    return false;
+  }
+  if (!std::isfinite(length) || length < 1e-9) {
+    fail_at(*n, key,
+            fmt::format("{} cannot be normalised: its length {:g} is {}; give a direction of moderate length, "
+                        "such as [0, 0, 1]",
+                        given, length, std::isfinite(length) ? "below 1e-9" : "beyond what a double holds"));
+    return false;
+  }
+  out = v / length;
+  return true;
 }
 
 void TomlFields::joint4(std::string_view key, Eigen::Vector4d& out, double min, double max) {

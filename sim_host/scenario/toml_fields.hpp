@@ -37,6 +37,11 @@ class TomlFields {
   void text(std::string_view key, std::string& out);
   void choice(std::string_view key, std::string& out, std::initializer_list<const char*> options);
   void vec3(std::string_view key, Eigen::Vector3d& out, double min, double max);
+  // A direction: a list of 3 finite numbers, normalised into `out`. Refused at its line when it
+  // cannot be normalised: the zero vector, or a length below 1e-9 or beyond what a double holds
+  // (1e200 squared overflows: normalising would silently give the zero vector). True if present
+  // and taken.
+  bool direction3(std::string_view key, Eigen::Vector3d& out);
   // A per-joint value: one number for all four joints, or a list of four.
   void joint4(std::string_view key, std::array<float, 4>& out, double min, double max);
   void joint4(std::string_view key, Eigen::Vector4d& out, double min, double max);

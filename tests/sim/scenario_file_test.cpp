@@ -109,6 +109,25 @@ TEST(ScenarioFile, WrongTypesAndRanges) {
   expect_error("[plant]\nsensor_noise_V = 0\n", 2, "plant.sensor_noise_V", "frozen");
 }
 
+// A direction that cannot be normalised is refused where it is written: 1e200 squared overflows a
+// double, so v / |v| would be the zero vector (the organ silently gone, the tremor silently off).
+TEST(ScenarioFile, DirectionsThatCannotBeNormalisedAreRefused) {
+  expect_error("[organ]\nstiffness = 100\nnormal = [1e200, 0, 0]\n", 3, "organ.normal", "cannot be normalised");
+  expect_error("[organ]\nnormal = [0, 0, 0]\n", 2, "organ.normal", "zero vector");
+  expect_error("[organ]\nnormal = [1e-12, 0, 0]\n", 2, "organ.normal", "below 1e-9");
+  expect_error("[surgeon]\ntremor_direction = [0, 1e300, 1e300]\n", 2, "surgeon.tremor_direction",
+               "cannot be normalised");
+  expect_error("[surgeon]\ntremor_direction = [1e-100, 0, 0]\n", 2, "surgeon.tremor_direction", "below 1e-9");
+  // Taken: a unit vector along the one given, |(3, 0, 4)| = 5.
+  const Scenario s = scenario_of("[organ]\nnormal = [3, 0, 4]\n[surgeon]\ntremor_direction = [0, -2, 0]\n");
+  EXPECT_FALSE(s.organ_placement.normal_along_instrument);
+  EXPECT_DOUBLE_EQ(s.organ_placement.normal.x(), 0.6);
+  EXPECT_DOUBLE_EQ(s.organ_placement.normal.y(), 0.0);
+  EXPECT_DOUBLE_EQ(s.organ_placement.normal.z(), 0.8);
+  EXPECT_DOUBLE_EQ(s.plant.surgeon.tremor_direction.y(), -1.0);
+  EXPECT_DOUBLE_EQ(s.plant.surgeon.tremor_direction.norm(), 1.0);
+}
+
 TEST(ScenarioFile, ScheduleOrderAndSpan) {
   expect_error("[scenario]\nduration_s = 5\n[[beta_schedule]]\nt_s = 6\nbeta = 0.5\n", 4, "beta_schedule[1].t_s",
                "not before the end of the run");

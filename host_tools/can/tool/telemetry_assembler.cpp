@@ -16,21 +16,27 @@ void TelemetryAssembler::close_pending() {
     if (sink_) sink_(sample_);
   } else {
     ++incomplete_;
-    ++lost_since_emit_;
+    if (lost_since_emit_ < 0xFFFFFFFFu) ++lost_since_emit_;
   }
 }
 
 void TelemetryAssembler::start(std::uint8_t seq, double time_s) {
   if (have_previous_) {
-    std::uint32_t gap = can::samples_lost(previous_seq_, seq);
+    std::uint64_t gap = can::samples_lost(previous_seq_, seq);
     const double dt = time_s - previous_time_s_;
     // From 128 lost on the counter wraps into ambiguity: the receive times decide.
     if (rate_Hz_ > 0.0f && dt > 128.0 / static_cast<double>(rate_Hz_)) {
+      // Receive times are input: two frames 1.7e9 s apart (an epoch clock against one from 0) make
+      // 8.5e10 at 50 Hz, past uint32. Range-checked before the conversion (a double beyond the
+      // integer type is undefined); beyond 2^63 the count saturates.
       const double n = std::round(dt * static_cast<double>(rate_Hz_)) - 1.0;
-      gap = n > 0.0 ? static_cast<std::uint32_t>(n) : 0u;
+      constexpr double kMax = 9.2e18;  // < 2^63: exact-enough and convertible
+      gap = !(n > 0.0) ? 0u : n < kMax ? static_cast<std::uint64_t>(n) : static_cast<std::uint64_t>(kMax);
     }
     gap_lost_ += gap;
-    lost_since_emit_ += gap;
+    // lost_before is 32 bits: it saturates (the 64-bit gap_lost() keeps the count).
+    const std::uint64_t since = static_cast<std::uint64_t>(lost_since_emit_) + gap;
+    lost_since_emit_ = since > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<std::uint32_t>(since);
   }
   have_previous_ = true;
   previous_seq_ = seq;

@@ -227,7 +227,9 @@ std::string format_error(std::string_view text) {
 std::string format_frame(const can::CanFrame& frame, double time_s) {
   long long sec = 0;
   long usec = 0;
-  if (std::isfinite(time_s) && time_s > 0.0) {
+  // A time a long long cannot hold (converting it would be undefined) is written as 0, as a
+  // negative or non-finite one is: 1e18 s is past any clock's epoch.
+  if (std::isfinite(time_s) && time_s > 0.0 && time_s < 1e18) {
     const double whole = std::floor(time_s);
     sec = static_cast<long long>(whole);
     usec = std::lround((time_s - whole) * 1e6);

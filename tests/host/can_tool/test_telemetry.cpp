@@ -57,6 +57,22 @@ TEST(CanToolTelemetry, GapsInTheCounter) {
   EXPECT_EQ(f.a.incomplete(), 0u);
 }
 
+// Receive times 1.7e9 s apart (an epoch clock against one started at 0) at 50 Hz: by time,
+// round(1.7e9 · 50) − 1 = 84 999 999 999 samples lost, past 32 bits. The 64-bit count keeps it;
+// the sample's lost_before (32 bits) saturates; nothing is converted out of range (undefined).
+TEST(CanToolTelemetry, AGapPastThirtyTwoBitsIsCountedNotConvertedOutOfRange) {
+  Feed f(50.0f);
+  f.burst(0, 0.0);
+  f.burst(1, 1.7e9);
+  EXPECT_EQ(f.a.gap_lost(), 84'999'999'999u);
+  ASSERT_EQ(f.samples.size(), 2u);
+  EXPECT_EQ(f.samples[1].lost_before, 0xFFFFFFFFu);
+  // A receive time going back (a clock reset) loses nothing by time: the counter says 0.
+  f.burst(2, 5.0);
+  EXPECT_EQ(f.a.gap_lost(), 84'999'999'999u);
+  EXPECT_EQ(f.samples.back().lost_before, 0u);
+}
+
 TEST(CanToolTelemetry, ASampleWithAFrameMissingIsLost) {
   Feed f(400.0f);
   f.burst(0, 0.0000);

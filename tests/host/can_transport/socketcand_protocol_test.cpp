@@ -128,6 +128,10 @@ TEST(SocketcandFormat, WritesWhatSocketcandWrites) {
   EXPECT_EQ(sc::format_frame(frame(0x001, {}), 0.0), "< frame 001 0.000000  >");
   EXPECT_EQ(sc::format_frame(frame(0x7FF, {0}), 1.9999996), "< frame 7FF 2.000000 00 >");  // rounds into the next second
   EXPECT_EQ(sc::format_frame(frame(0x10, {}), -3.0), "< frame 010 0.000000  >");
+  // A time past what a long long holds (1e300 s, which the parser takes as a finite number) is
+  // written as 0, not converted out of range.
+  EXPECT_EQ(sc::format_frame(frame(0x10, {}), 1e300), "< frame 010 0.000000  >");
+  EXPECT_EQ(sc::format_frame(frame(0x10, {}), 1e17), "< frame 010 100000000000000000.000000  >");
   EXPECT_EQ(sc::format_send(frame(0x041, {0x01, 0xA0})), "< send 041 2 01 A0 >");
   EXPECT_EQ(sc::format_send(frame(0x045, {})), "< send 045 0 >");
   EXPECT_EQ(sc::format_open("can0"), "< open can0 >");
