@@ -33,7 +33,7 @@ std::string refusal_hint(can::Reason r) {
     case Reason::kOutOfRange: return "see the range with `comanip-can get all`";
     case Reason::kInconsistent:
       return "the value does not fit the rest of the set (a telemetry rate must divide the 10 kHz control rate: "
-             "1, 2, 4, 5, 8, 10, 16, 20, 25, 40, 50, 80, 100, 125, 200, 250, 400 Hz; host_timeout is 0 or >= 0.25 s)";
+             "1, 2, 4, 5, 8, 10, 16, 20, 25, 40, 50, 80, 100, 125, 200, 250, 400 Hz)";
     case Reason::kNotPassive: return "the passivity gate refuses the gain set: check it with comanip-passivity";
     case Reason::kBusy: return "a staged set or a transfer is still being applied: try again in a moment";
     case Reason::kArmed: return "disarm first (`comanip-can disarm`)";

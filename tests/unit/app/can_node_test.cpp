@@ -320,6 +320,24 @@ TEST(CanNode, AStagedSetIsAppliedWholeOrNotAtAll) {
   EXPECT_EQ(b.in_force().kp[3], before.kp[3]);
 }
 
+// The protocol cannot tell two hosts apart (docs/can-protocol.md, "Whose set it is"): what holds
+// instead is the commit's count. A staged write that the opener did not send (another host's)
+// makes its commit `sequence`, nothing applied.
+TEST(CanNode, AStagedWriteTheOpenerDidNotSendMakesItsCommitRefused) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  const law::Gains<4> before = b.in_force();
+  ASSERT_EQ(b.stage(can::StageOp::kBegin).result, Reason::kOk);
+  EXPECT_EQ(b.write(kKp0, 0.9f, can::WriteMode::kStaged).result, Reason::kOk);  // the opener's one write
+  EXPECT_EQ(b.write(kKp2, 0.9f, can::WriteMode::kStaged).result, Reason::kOk);  // someone else's
+  const can::StageReply s = b.stage(can::StageOp::kCommit, 1);
+  EXPECT_EQ(s.result, Reason::kSequence);
+  EXPECT_EQ(s.writes, 2u);
+  b.step();
+  EXPECT_EQ(b.in_force().kp[0], before.kp[0]);
+  EXPECT_EQ(b.in_force().kp[2], before.kp[2]);
+}
+
 TEST(CanNode, AStagedSetLeftOpenTenSecondsIsAborted) {
   Bench b;
   ASSERT_TRUE(b.to_idle());

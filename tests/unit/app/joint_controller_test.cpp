@@ -261,6 +261,48 @@ TEST(JointController, InvalidAppConfigNeverLeavesBoot) {
   EXPECT_EQ(config_error(AppConfig{}), nullptr);
 }
 
+// protection_error (joint_controller.hpp): a configuration's protection limits against the
+// board's ratings in AppConfig, refused by name before anything is staged. The reference current
+// sense reads (0 − 2048) · 10/4096 = −5 A and (4095 − 2048) · 10/4096 = 4.998 A at its rails.
+TEST(JointController, ProtectionLimitsBeyondTheBoardsRatingsAreRefusedByName) {
+  law::RcmParams p = law::reference_rcm_params();
+  p.config.motors[1].current_limit_A = 4.5f;  // over the default 3 A peak rating
+  Rig r;
+  law::ParamError e = r.app->configure(p);
+  EXPECT_EQ(e.code, law::ParamErrorCode::kOutOfRange);
+  EXPECT_STREQ(e.name, "current_limit_A");
+  EXPECT_STREQ(e.group, "motors");
+  EXPECT_EQ(e.joint, 1);
+  EXPECT_FALSE(r.app->configured());
+  r.steps(10);
+  EXPECT_EQ(r.last.state, State::kBoot);
+  // A motor rated 6 A peak takes 4.5 A (the rating decides, not a constant), but not 5 A: the
+  // sense saturates at 4.998 A first, so over-current could never trip.
+  AppConfig rated;
+  rated.i2t[1].peak_A = 6.0f;
+  Rig big(rated);
+  EXPECT_FALSE(big.app->configure(p));
+  p.config.motors[1].current_limit_A = 5.0f;
+  EXPECT_STREQ(big.app->configure(p).name, "current_limit_A");
+  // The bus floor: 7.9 V under the default 8 V, taken by a board rated down to 5 V.
+  p = law::reference_rcm_params();
+  p.config.bus_undervoltage_V = 7.9f;
+  Rig r2;
+  EXPECT_STREQ(r2.app->configure(p).name, "bus_undervoltage_V");
+  AppConfig low;
+  low.bus_undervoltage_floor_V = 5.0f;
+  Rig r3(low);
+  EXPECT_FALSE(r3.app->configure(p));
+  // A 16-bit full scale on a 12-bit gauge ADC: the rail is never reached.
+  p = law::reference_rcm_params();
+  p.config.sensor2.adc_full_scale_counts = 65535;
+  Rig r4;
+  e = r4.app->configure(p);
+  EXPECT_STREQ(e.name, "adc_full_scale_counts");
+  EXPECT_STREQ(e.group, "sensor2");
+  EXPECT_EQ(protection_error(law::reference_rcm_params().config, AppConfig{}).code, law::ParamErrorCode::kOk);
+}
+
 TEST(JointController, SoftLimitRemovesOnlyTheOutwardTorque) {
   // Insertion homed 3 mm beyond its soft limit (0.2 m), within the 5 mm margin, and pushed by
   // the surgeon both ways: the app's duty is the bare law's unless the law's torque points
