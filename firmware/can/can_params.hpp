@@ -163,8 +163,9 @@ inline Reason value_error(const law::GainSpec& s, float v) {
   return Reason::kOk;
 }
 
-// The link parameters as a whole: the telemetry rate against the bus budget and the control rate,
-// the host timeout against the host's heartbeat period. `bad` gets the offending index.
+// The link parameters as a whole: the telemetry rate (0, or at least kMinTelemetryRate_Hz) against
+// the bus budget and the control rate, the others in their ranges (the host timeout's minimum is
+// 2.5 host heartbeat periods, and it has no "off"). `bad` gets the offending index.
 template <int n>
 Reason link_error(const LinkParams& p, float control_rate_Hz, std::uint8_t* bad = nullptr) {
   Reason r = Reason::kOk;
