@@ -65,8 +65,12 @@ option(COMANIP_F405_LTO "Link-time optimise the F405 image" OFF)
 # them next to each object; with LTO the link writes them for the code it generates, next to the
 # image (<image>.elf.ltrans0.ltrans.ci: one partition, so one file).
 set(callgraph_flags -fstack-usage -fcallgraph-info=su)
+# These objects are compiled without a compiler launcher: ccache does not keep the .su and .ci
+# files beside a cached object, so a cache hit would leave the report without its call graphs
+# ("stack root ... not found").
 foreach(t ${image}_objects comanip_law comanip_app comanip_drivers_stm32f4)
   target_compile_options(${t} PRIVATE ${callgraph_flags})
+  set_target_properties(${t} PROPERTIES C_COMPILER_LAUNCHER "" CXX_COMPILER_LAUNCHER "")
   if(COMANIP_F405_LTO)
     target_compile_options(${t} PRIVATE -flto -ffat-lto-objects)
   endif()
