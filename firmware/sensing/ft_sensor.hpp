@@ -118,7 +118,9 @@ struct FoldedReading {
 // The external wrench at O_i in F_ins and the saturation flag: read_wrench(c, counts, R_ins S, g)
 // is [R_ins f; R_ins m] of it, up to float rounding; gravity_ins = R_insᵀ g.
 inline FoldedReading read_folded(const FoldedSensor& f, const GaugeCounts& counts, const Vec3f& gravity_ins) {
-  // −[m g_ins; (m S c) × g_ins], then A's columns times each gauge's centred count.
+  // −[m g_ins; (m S c) × g_ins], then A's columns times each gauge's centred count, summed in a
+  // local built element by element (summed in the result or built with Eigen's comma initialiser,
+  // the six sums go through memory at every gauge: docs/target-benchmarks.md §1).
   const Vec3f weight_N = f.carried_mass_kg * gravity_ins;
   const Vec3f weight_moment_Nm = f.carried_moment_kgm.cross(gravity_ins);
   Vec6f w_ins(-weight_N(0), -weight_N(1), -weight_N(2), -weight_moment_Nm(0), -weight_moment_Nm(1), -weight_moment_Nm(2));
