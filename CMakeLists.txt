@@ -12,6 +12,7 @@ include(cmake/sim_lto.cmake)
 include(cmake/layers.cmake)
 
 option(COMANIP_SANITIZE "Host build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(COMANIP_FUZZ "Host build of the libFuzzer harnesses of tests/fuzz (clang only: the preset fuzz)" OFF)
 if(COMANIP_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -31,6 +32,9 @@ else()
   add_subdirectory(sim_host)
   add_subdirectory(host_tools)
   add_subdirectory(tests)
+  if(COMANIP_FUZZ)
+    add_subdirectory(tests/fuzz)
+  endif()
 endif()
 
 # The layers' targets linked as cmake/layers.json says (docs/architecture.md).
