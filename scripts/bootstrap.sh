@@ -17,6 +17,7 @@ packages=(
   gnuplot-nox                                   # plots of the simulator
   python3-can python3-canmatrix                 # CAN: the DBC checked against the codec (Debian's /usr/bin/python3)
   qemu-system-arm                               # emulated-target tests (netduinoplus2)
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev  # fuzz harnesses (tests/fuzz): libFuzzer, ASan, UBSan runtimes
 )
 
 missing=()

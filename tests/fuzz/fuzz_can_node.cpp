@@ -60,7 +60,7 @@ constexpr std::uint8_t kNode = 1;
 constexpr std::uint16_t kMidRail = 2048;
 constexpr std::uint16_t kCurrentZero = 2048;
 constexpr std::uint16_t kBus24V = 2708;  // 24 V / (3.3 · 11 / 4096), as tests/unit/app/app_rig.hpp
-constexpr std::uint32_t kMaxSteps = 40000;  // 4 s simulated per input: bounds an input's run time
+constexpr std::uint32_t kMaxSteps = 12000;  // 1.2 s simulated per input (the default host timeout is 0.5 s): bounds an input's run time
 constexpr float kControlRate_Hz = 10000.0f;
 
 bool is_safe(const BoardOutputs& o) {
