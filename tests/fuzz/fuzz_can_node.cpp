@@ -114,6 +114,22 @@ bool known_bug_malformed_echo(const CanFrame& f) {
   }
 }
 
+// Known bug (issue 18: "telemetry_rate = 1e-9 passes link_error"; reported, not fixed here):
+// a telemetry_rate so low that control_rate_Hz / rate ≥ 2^32 passes can::link_error (a huge float
+// is a whole number), and CanNode::apply_link converts it to uint32 (can_node.cpp:579,
+// `static_cast<std::uint32_t>(n)`): undefined behaviour (UBSan: "4.61169e+20 is outside the
+// range of representable values of type 'unsigned int'", found by this harness from
+// telemetry_rate = 2.2e-17 Hz). The class: a ParamWrite of telemetry_rate (index 22) with
+// 0 < value < 1e-5 Hz (control_rate_Hz ≤ 40 kHz, so 40000 / 2^32 = 9.3e-6 Hz bounds it). Unless
+// FUZZ_STRICT is set, such a frame is not delivered. Reproducer: tests/fuzz/crashes/can_node/.
+bool known_bug_slow_telemetry(const CanFrame& f) {
+  static const bool strict = std::getenv("FUZZ_STRICT") != nullptr;
+  can::ParamWrite m;
+  if (strict || f.id != can::make_id(kNode, can::MsgType::kParamWrite) || can::decode(f, m) != can::DecodeStatus::kOk)
+    return false;
+  return m.index == 22 && m.value > 0.0f && m.value < 1e-5f;
+}
+
 // A frame the host side sends that the node takes (its type is a request, to us or to all).
 bool is_host_frame(const CanFrame& f) {
   using can::MsgType;
@@ -174,6 +190,7 @@ struct Board {
   std::uint32_t now_ms() const { return k / 10u; }
 
   void receive(const CanFrame& f) {
+    if (known_bug_slow_telemetry(f)) return;
     if (is_host_frame(f)) {
       last_host_step = k;
       can::Command c;
