@@ -45,7 +45,9 @@ if(CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 16)
 else()
   message(STATUS "fuzz: gains_file left out (clang ${CMAKE_CXX_COMPILER_VERSION} cannot compile gains_file.cpp)")
 endif()
-comanip_fuzz_target(config_file fuzz_config_file.cpp comanip_can_client comanip_can_codec comanip_law)
+find_package(tomlplusplus REQUIRED)  # the config_file harness reads keys itself (a known bug's filter)
+comanip_fuzz_target(config_file fuzz_config_file.cpp comanip_can_client comanip_can_codec comanip_law
+                    tomlplusplus::tomlplusplus)
 comanip_fuzz_target(param_store fuzz_param_store.cpp comanip_app comanip_can_codec)
 
 # The seed generator of make_corpus.sh (not a harness; not built by the preset's build).
