@@ -473,7 +473,10 @@ constexpr DecodeStatus decode(const CanFrame& f, Command& m) {
 constexpr DecodeStatus decode(const CanFrame& f, CommandReply& m) {
   if (const auto s = detail::header<CommandReply>(f); s != DecodeStatus::kOk) return s;
   const std::uint8_t code = get_u8(f, 0), result = get_u8(f, 2), state = get_u8(f, 3);
-  if (!detail::in(code, 1, 6) || !known_reason(result) || state >= kBoardStateNames.size())
+  // A malformed reply echoes the request's first byte, whatever it was (the host matches it to
+  // what it sent): any code then, a known one otherwise.
+  const bool malformed = result == static_cast<std::uint8_t>(Reason::kMalformed);
+  if (!(malformed || detail::in(code, 1, 6)) || !known_reason(result) || state >= kBoardStateNames.size())
     return DecodeStatus::kBadField;
   m.code = static_cast<CommandCode>(code);
   m.token = get_u8(f, 1);
@@ -541,7 +544,9 @@ constexpr DecodeStatus decode(const CanFrame& f, Stage& m) {
 constexpr DecodeStatus decode(const CanFrame& f, StageReply& m) {
   if (const auto s = detail::header<StageReply>(f); s != DecodeStatus::kOk) return s;
   const std::uint8_t op = get_u8(f, 0), result = get_u8(f, 1);
-  if (!detail::in(op, 1, 3) || !known_reason(result)) return DecodeStatus::kBadField;
+  // As CommandReply's code: a malformed reply echoes whatever op byte the request had.
+  if (!(result == static_cast<std::uint8_t>(Reason::kMalformed) || detail::in(op, 1, 3)) || !known_reason(result))
+    return DecodeStatus::kBadField;
   m.op = static_cast<StageOp>(op);
   m.result = static_cast<Reason>(result);
   m.bad_index = get_u8(f, 2);
@@ -567,7 +572,9 @@ constexpr DecodeStatus decode(const CanFrame& f, ConfigData& m) {
 constexpr DecodeStatus decode(const CanFrame& f, ConfigReply& m) {
   if (const auto s = detail::header<ConfigReply>(f); s != DecodeStatus::kOk) return s;
   const std::uint8_t op = get_u8(f, 0), result = get_u8(f, 1);
-  if (!detail::in(op, 1, 4) || !known_reason(result)) return DecodeStatus::kBadField;
+  // As CommandReply's code: a malformed reply echoes whatever op byte the request had.
+  if (!(result == static_cast<std::uint8_t>(Reason::kMalformed) || detail::in(op, 1, 4)) || !known_reason(result))
+    return DecodeStatus::kBadField;
   m.op = static_cast<ConfigOp>(op);
   m.result = static_cast<Reason>(result);
   m.next_chunk = get_u16(f, 2);

@@ -112,18 +112,20 @@ std::string load_gains_file(const std::string& path, PassivityInput& in) {
           // The law's gains (COMANIP_LAW_GAINS), by name; K_p, K_i and B may also be full matrices.
           bool known = false;
           std::string names;
+          // A reference to the binding, for the lambda (clang before 16 cannot capture a binding).
+          const toml::node& value_node = value;
           law::for_each_gain_member<4>(g, [&](const law::GainSpec& spec, auto& member) {
             names += std::string(names.empty() ? "" : ", ") + spec.name;
             if (known || s != spec.name) return;
             known = true;
             if constexpr (std::is_same_v<std::remove_cvref_t<decltype(member)>, float>) {
-              err = scalar_value(path, name, value, member);
+              err = scalar_value(path, name, value_node, member);
             } else {
               std::optional<Eigen::Matrix4d>* full = &spec == &law::kKpSpec        ? &in.kp_full
                                                     : &spec == &law::kKiSpec      ? &in.ki_full
                                                     : &spec == &law::kDampingSpec ? &in.damping_full
                                                                                   : nullptr;
-              err = joint_value(path, name, value, member, full);
+              err = joint_value(path, name, value_node, member, full);
             }
           });
           if (!known)

@@ -37,17 +37,8 @@ comanip_fuzz_target(can_node fuzz_can_node.cpp comanip_app comanip_law comanip_p
 comanip_fuzz_target(can_codec fuzz_can_codec.cpp comanip_can_codec comanip_law)
 comanip_fuzz_target(socketcand fuzz_socketcand.cpp comanip_can_transport)
 comanip_fuzz_target(scenario_file fuzz_scenario_file.cpp comanip_scenario)
-# host_tools/passivity/gains_file.cpp captures a structured binding in a lambda (C++20, P1091),
-# which clang accepts from version 16 only: with Debian 12's clang-14 the target is left out
-# (docs/fuzzing.md says so), and comes back by itself with a clang that compiles the file.
-if(CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 16)
-  comanip_fuzz_target(gains_file fuzz_gains_file.cpp comanip_gains_file)
-else()
-  message(STATUS "fuzz: gains_file left out (clang ${CMAKE_CXX_COMPILER_VERSION} cannot compile gains_file.cpp)")
-endif()
-find_package(tomlplusplus REQUIRED)  # the config_file harness reads keys itself (a known bug's filter)
-comanip_fuzz_target(config_file fuzz_config_file.cpp comanip_can_client comanip_can_codec comanip_law
-                    tomlplusplus::tomlplusplus)
+comanip_fuzz_target(gains_file fuzz_gains_file.cpp comanip_gains_file)
+comanip_fuzz_target(config_file fuzz_config_file.cpp comanip_can_client comanip_can_codec comanip_law)
 comanip_fuzz_target(param_store fuzz_param_store.cpp comanip_app comanip_can_codec)
 
 # The seed generator of make_corpus.sh (not a harness; not built by the preset's build).

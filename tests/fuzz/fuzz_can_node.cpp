@@ -93,57 +93,9 @@ bool decodes_as_board_frame(const CanFrame& f) {
   return false;
 }
 
-// Known bug (issue 18, item 4; reported, not fixed here: firmware/app is another branch's): the
-// reply to a malformed Command, Stage or ConfigControl echoes the request's first byte as its
-// code or op (can_node.cpp, on_command: `r.code = static_cast<can::CommandCode>(f.data[0])`, and
-// the same in on_stage and on_config_control), so a request with a code outside the protocol's gets
-// a reply no host decodes (kBadField): the refusal's reason, malformed, never reaches the host.
-// Reproducers: tests/fuzz/crashes/can_node/. This exact class of reply (the three reply types,
-// result malformed) is let through unless FUZZ_STRICT is set in the environment;
-// `FUZZ_STRICT=1 fuzz_can_node tests/fuzz/crashes/can_node/*` shows the bug. Remove this once fixed.
-bool known_bug_malformed_echo(const CanFrame& f) {
-  using can::MsgType;
-  static const bool strict = std::getenv("FUZZ_STRICT") != nullptr;
-  if (strict) return false;
-  const auto malformed = static_cast<std::uint8_t>(can::Reason::kMalformed);
-  switch (static_cast<MsgType>(can::type_of(f.id))) {
-    case MsgType::kCommandReply: return f.len == can::CommandReply::kLen && f.data[2] == malformed;
-    case MsgType::kStageReply: return f.len == can::StageReply::kLen && f.data[1] == malformed;
-    case MsgType::kConfigReply: return f.len == can::ConfigReply::kLen && f.data[1] == malformed;
-    default: return false;
-  }
-}
-
-// Known bug (issue 18: "telemetry_rate = 1e-9 passes link_error"; reported, not fixed here):
-// a telemetry_rate so low that control_rate_Hz / rate ≥ 2^32 passes can::link_error (a huge float
-// is a whole number), and CanNode::apply_link converts it to uint32 (can_node.cpp:579,
-// `static_cast<std::uint32_t>(n)`): undefined behaviour (UBSan: "4.61169e+20 is outside the
-// range of representable values of type 'unsigned int'", found by this harness from
-// telemetry_rate = 2.2e-17 Hz). The class: a ParamWrite of telemetry_rate (index 22) with
-// 0 < value < 1e-5 Hz (control_rate_Hz ≤ 40 kHz, so 40000 / 2^32 = 9.3e-6 Hz bounds it). Unless
-// FUZZ_STRICT is set, such a frame is not delivered. Reproducer: tests/fuzz/crashes/can_node/.
-bool known_bug_slow_telemetry(const CanFrame& f) {
-  static const bool strict = std::getenv("FUZZ_STRICT") != nullptr;
-  can::ParamWrite m;
-  if (strict || f.id != can::make_id(kNode, can::MsgType::kParamWrite) || can::decode(f, m) != can::DecodeStatus::kOk)
-    return false;
-  return m.index == 22 && m.value > 0.0f && m.value < 1e-5f;
-}
-
-// Known bug (issue 18: "host_timeout = 0 is accepted while armed"; reported, not fixed here): a
-// ParamWrite of host_timeout (index 23) = 0 while armed is accepted (CanNode::on_param_write →
-// apply_link → JointController::set_host_timeout(0)), and the armed board then has no host-silence
-// protection (found by a long run after 17,900 executions; the invariant "the timeout in force is
-// never 0 while armed"). The class: that write (a value ≤ 0) while the board is armed. Unless
-// FUZZ_STRICT is set, such a frame is not delivered. Reproducer: tests/fuzz/crashes/can_node/.
-bool known_bug_timeout_off_while_armed(const CanFrame& f, State state) {
-  static const bool strict = std::getenv("FUZZ_STRICT") != nullptr;
-  can::ParamWrite m;
-  if (strict || state != State::kArmed || f.id != can::make_id(kNode, can::MsgType::kParamWrite) ||
-      can::decode(f, m) != can::DecodeStatus::kOk)
-    return false;
-  return m.index == 23 && m.mode == can::WriteMode::kImmediate && !(m.value > 0.0f);
-}
+// The crashes/can_node/ inputs are the bugs this harness found (an undecodable reply to a malformed
+// request, telemetry_rate below 2^-32 of the control rate converted to uint32, host_timeout = 0
+// accepted while armed), fixed since: the replay test runs them as regression inputs.
 
 // A frame the host side sends that the node takes (its type is a request, to us or to all).
 bool is_host_frame(const CanFrame& f) {
@@ -205,7 +157,6 @@ struct Board {
   std::uint32_t now_ms() const { return k / 10u; }
 
   void receive(const CanFrame& f) {
-    if (known_bug_slow_telemetry(f) || known_bug_timeout_off_while_armed(f, ctrl.state())) return;
     if (is_host_frame(f)) {
       last_host_step = k;
       can::Command c;
@@ -220,7 +171,7 @@ struct Board {
   void drain() {
     CanFrame f;
     while (node->pop_tx(f)) {
-      FUZZ_CHECK(f.len <= 8 && (decodes_as_board_frame(f) || known_bug_malformed_echo(f)),
+      FUZZ_CHECK(f.len <= 8 && decodes_as_board_frame(f),
                  "the node sent id 0x%03X [%u] %02X %02X %02X %02X %02X %02X %02X %02X, which no host decodes", f.id,
                  f.len, f.data[0], f.data[1], f.data[2], f.data[3], f.data[4], f.data[5], f.data[6], f.data[7]);
     }

@@ -11,8 +11,6 @@
 #include <cstring>
 #include <string>
 
-#include <toml++/toml.h>
-
 #include "firmware/can/config_blob.hpp"
 #include "firmware/law/rcm_law.hpp"
 #include "host_tools/can/tool/config_file.hpp"
@@ -20,40 +18,15 @@
 
 namespace {
 
-// Known bug (reported, not fixed here: host_tools is not this harness's): a key with a ']' and no
-// '[' before it, e.g. the file `'e.cs]]'=5`, makes Reader::unknown (host_tools/can/tool/
-// config_file.cpp:69) call `base.erase(base.rfind('['))` with npos: std::out_of_range, thrown
-// through parse_config_toml, and comanip-can load-config terminates. Found by a long run;
-// reproducer tests/fuzz/crashes/config_file/quoted_key_bracket. Unless FUZZ_STRICT is set, a
-// document with ']' in any key (no valid configuration has one) is not given to the parser.
-bool has_key_with_bracket(const toml::node& n) {
-  if (const toml::table* t = n.as_table()) {
-    for (const auto& [k, v] : *t) {
-      if (k.str().find(']') != std::string_view::npos || has_key_with_bracket(v)) return true;
-    }
-  } else if (const toml::array* a = n.as_array()) {
-    for (const toml::node& v : *a) {
-      if (has_key_with_bracket(v)) return true;
-    }
-  }
-  return false;
-}
-bool known_bug_bracket_key(const std::string& text) {
-  static const bool strict = std::getenv("FUZZ_STRICT") != nullptr;
-  if (strict) return false;
-  try {
-    return has_key_with_bracket(toml::parse(text));
-  } catch (const toml::parse_error&) {
-    return false;  // the parser refuses it before any key is looked at
-  }
-}
+// crashes/config_file/quoted_key_bracket: a key with ']' and no '[' before it ('e.cs]]'=5) made
+// the unknown-key path erase at npos (std::out_of_range through parse_config_toml), fixed since:
+// the replay test runs it as a regression input.
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace comanip;
   const std::string text(reinterpret_cast<const char*>(data), size);
-  if (known_bug_bracket_key(text)) return 0;
   const can_tool::ConfigFileResult r = can_tool::parse_config_toml(text, "fuzz.toml");
   if (!r.config) {
     FUZZ_CHECK(r.error.rfind("fuzz.toml", 0) == 0, "an error without the file's name: '%s'", r.error.c_str());

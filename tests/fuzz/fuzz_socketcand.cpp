@@ -33,16 +33,8 @@ bool same_frame(const can::CanFrame& a, const can::CanFrame& b) {
   return true;
 }
 
-// Known bug (reported, not fixed here: host_tools is not this harness's): format_frame converts a
-// finite time of 2^63 s or more to long long (socketcand_protocol.cpp:232, `static_cast<long
-// long>(whole)`), undefined behaviour (UBSan: "1e+20 is outside the range of representable values
-// of type 'long long'"); its contract promises any time (negative or non-finite as 0.000000).
-// The simulator's own times never come near, but a parsed `< frame … >` time does: reproducer
-// tests/fuzz/crashes/socketcand/. Unless FUZZ_STRICT is set, such a time is formatted as 0 here.
-double formattable_time(double t) {
-  static const bool strict = std::getenv("FUZZ_STRICT") != nullptr;
-  return strict || t < 9.2e18 ? t : 0.0;
-}
+// crashes/socketcand/frame_time_1e20: format_frame converted a time of 2^63 s or more to long long
+// (undefined), fixed since (such a time is written as 0): a regression input of the replay test.
 
 void check_message(const sc::Message& m, std::size_t max_message) {
   FUZZ_CHECK(m.raw.size() >= 2 && m.raw.front() == '<' && m.raw.back() == '>' && m.raw.size() <= max_message,
@@ -51,7 +43,7 @@ void check_message(const sc::Message& m, std::size_t max_message) {
   if ((m.kind == sc::Kind::kFrame || m.kind == sc::Kind::kSend) && !m.extended) {
     FUZZ_CHECK(m.frame.id <= can::kMaxStandardId && m.frame.id == m.id && m.frame.len <= 8,
                "%s: id 0x%X len %u", m.word.c_str(), m.frame.id, m.frame.len);
-    const std::string again = m.kind == sc::Kind::kFrame ? sc::format_frame(m.frame, formattable_time(m.time_s)) : sc::format_send(m.frame);
+    const std::string again = m.kind == sc::Kind::kFrame ? sc::format_frame(m.frame, m.time_s) : sc::format_send(m.frame);
     const sc::Message back = sc::parse_message(again);
     FUZZ_CHECK(back.kind == m.kind && !back.extended && same_frame(back.frame, m.frame),
                "'%s' formatted as '%s' does not parse back", m.raw.c_str(), again.c_str());

@@ -65,7 +65,8 @@ struct Reader {
     }
     // An element past a list's end, or one index too many.
     std::string base = path;
-    while (!base.empty() && base.back() == ']') {
+    // A quoted key may end in ']' with no '[' before it ('a]' = 1): no index to strip then.
+    while (!base.empty() && base.back() == ']' && base.rfind('[') != std::string::npos) {
       base.erase(base.rfind('['));
       if (expected.count(base) != 0u) {
         fail(n, path, fmt::format("'{}' is a number, not a list", base));

@@ -320,6 +320,38 @@ TEST(CanMessages, RefusesWrongTypeLengthAndUnknownCodes) {
   EXPECT_EQ(decode(frame(0x061, {0, 0, 0, 0, 0, 0, 0}), t), DecodeStatus::kWrongLength);
 }
 
+// A malformed request gets a malformed reply that echoes the request's first byte, whatever it
+// was, so that the host can match it to what it sent; the codes and ops stay checked otherwise.
+TEST(CanMessages, MalformedRepliesEchoAnyFirstByte) {
+  CommandReply cr{};
+  cr.code = static_cast<CommandCode>(8);
+  cr.token = 0x21;
+  cr.result = Reason::kMalformed;
+  CommandReply cr_back{};
+  ASSERT_EQ(decode(encode(1, cr), cr_back), DecodeStatus::kOk);
+  EXPECT_EQ(static_cast<int>(cr_back.code), 8);
+  EXPECT_EQ(cr_back.token, 0x21);
+  EXPECT_EQ(cr_back.result, Reason::kMalformed);
+  cr.result = Reason::kOutOfRange;
+  EXPECT_EQ(decode(encode(1, cr), cr_back), DecodeStatus::kBadField);
+  StageReply sr{};
+  sr.op = static_cast<StageOp>(0);
+  sr.result = Reason::kMalformed;
+  StageReply sr_back{};
+  ASSERT_EQ(decode(encode(1, sr), sr_back), DecodeStatus::kOk);
+  EXPECT_EQ(static_cast<int>(sr_back.op), 0);
+  sr.result = Reason::kOk;
+  EXPECT_EQ(decode(encode(1, sr), sr_back), DecodeStatus::kBadField);
+  ConfigReply gr{};
+  gr.op = static_cast<ConfigOp>(9);
+  gr.result = Reason::kMalformed;
+  ConfigReply gr_back{};
+  ASSERT_EQ(decode(encode(1, gr), gr_back), DecodeStatus::kOk);
+  EXPECT_EQ(static_cast<int>(gr_back.op), 9);
+  gr.result = Reason::kOk;
+  EXPECT_EQ(decode(encode(1, gr), gr_back), DecodeStatus::kBadField);
+}
+
 TEST(CanMessages, ReasonTableIsIndexedByCode) {
   for (std::size_t i = 0; i < kReasonTable.size(); ++i) EXPECT_EQ(static_cast<std::size_t>(kReasonTable[i].reason), i);
   EXPECT_STREQ(reason_name(Reason::kNotPassive), "not_passive");
