@@ -67,30 +67,31 @@ std::string write_plots(const std::string& dir, const std::string& csv, const st
   gp << "set terminal pngcairo size 1000," << (panels ? 760 : 420) << " font ',10' noenhanced\n"
      << "set output " << quoted(f.torques) << "\n"
      << "set key inside top right\n";
-  if (panels) gp << "set multiplot layout 2,2 title " << quoted(fmt::format("{}: Figure 6, joint torques", title)) << "\n";
-  for (const int j : joints) {
-    const std::string ju = suffix(j);
-    gp << "set title " << quoted(panels ? fmt::format("joint {} ({})", j + 1, joint_name[j])
-                                        : fmt::format("{}: Figure 6, torques on joint {} ({})", title, j + 1, joint_name[j]))
-       << "\nset ylabel '" << unit[j] << "'\n";
+  // One figure: a panel a joint (a multiplot) or the one joint; `plot(j, suffix)` writes a panel's
+  // y range and plot line.
+  const auto figure = [&](const std::string& what, const auto& plot) {
+    if (panels) gp << "set multiplot layout 2,2 title " << quoted(fmt::format("{}: {}", title, what)) << "\n";
+    for (const int j : joints) {
+      gp << "set title "
+         << quoted(panels ? fmt::format("joint {} ({})", j + 1, joint_name[j])
+                          : fmt::format("{}: {}, joint {} ({})", title, what, j + 1, joint_name[j]))
+         << "\nset ylabel '" << unit[j] << "'\n";
+      plot(suffix(j));
+    }
+    if (panels) gp << "unset multiplot\n";
+  };
+  figure("Figure 6, joint torques", [&](const std::string& ju) {
     y_range_after_start(gp, {"true_tau_s" + ju, "true_tau_e" + ju, "tau_d" + ju}, 5);
     gp << "plot " << quoted(csv) << " using 1:" << col("true_tau_s" + ju) << " with lines title 'tau_s, surgeon (true)', "
        << "'' using 1:" << col("true_tau_e" + ju) << " with lines title 'tau_e, organ (true)', "
        << "'' using 1:" << col("tau_d" + ju) << " with lines title 'tau_d, desired (the law, from the measured tau_s)'\n";
-  }
-  if (panels) gp << "unset multiplot\n";
+  });
   // Figure 7: ε_τ as the law has it (measured), per joint in its unit.
   gp << "set output " << quoted(f.error) << "\n";
-  if (panels) gp << "set multiplot layout 2,2 title " << quoted(fmt::format("{}: Figure 7, torque error eps = tau_d - tau_e (the law's, measured)", title)) << "\n";
-  for (const int j : joints) {
-    const std::string ju = suffix(j);
-    gp << "set title " << quoted(panels ? fmt::format("joint {} ({})", j + 1, joint_name[j])
-                                        : fmt::format("{}: Figure 7, torque error eps = tau_d - tau_e on joint {} ({})", title, j + 1, joint_name[j]))
-       << "\nset ylabel '" << unit[j] << "'\n";
+  figure("Figure 7, torque error eps = tau_d - tau_e (the law's, measured)", [&](const std::string& ju) {
     y_range_after_start(gp, {"eps" + ju}, 3);
     gp << "plot " << quoted(csv) << " using 1:" << col("eps" + ju) << " with lines title 'eps (measured)'\n";
-  }
-  if (panels) gp << "unset multiplot\n";
+  });
   gp.close();
   if (!gp) return fmt::format("cannot write {}", f.script);
   // The shell's single quotes escape a quote as '\''.
