@@ -28,7 +28,7 @@ STEP = "comanip::law::ComanipLaw<comanip::arm::RcmArm4<float>, float>::step"
 PIECES = [
     ("sinf/cosf (newlib; the step uses math::sincos, inline in pose)", r"^(sinf|cosf|__kernel_sinf|__kernel_cosf|__ieee754_rem_pio2f|fabsf|__kernel_rem_pio2f|floorf|scalbnf)$"),
     ("pose: 3 sincos, R_ins (RcmArm4::pose)", r"RcmArm4<float>::pose|RcmArm4<float>::kinematics|math::sincos"),
-    ("sensor pipelines x2 (read_folded: 6x9 on centred counts, in F_ins)", r"read_folded|read_wrench|carried_weight_wrench|rotate_wrench|gauge_volts|gauge_saturated"),
+    ("sensor pipelines x2 (read_folded: 6x6 on centred counts, the carried weight, in F_ins)", r"read_folded|read_wrench|carried_weight_wrench|rotate_wrench|gauge_volts|gauge_saturated"),
     ("J^T closed form in F_ins: tau_s, tau_e (RcmArm4::joint_torques, when not inline)", r"joint_torques|transport_o2_to_o1|call_dense_assignment_loop|dense_assignment_loop|Product<"),
     ("organ-force ceiling (closed-form |f_d|)", r"commanded_tip_force|organ_force_ceiling|computeInverseWithCheck|compute_inverse"),
     ("gravity + Coriolis (RcmArm4::feedforward_torque)", r"feedforward_torque|gravity_torque|coriolis_torque|axisymmetric_torque"),

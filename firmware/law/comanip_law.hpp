@@ -25,8 +25,8 @@
 // ramp between two accepted sets passes only through accepted values.
 //
 // stage() prepares what does not depend on the sample (docs/control-law.md "How the step
-// evaluates it"): each sensor chain folded into one 6×9 map of the centred counts and R_insᵀg
-// (sensing::fold_sensor), the arm's q-independent factors (RcmArm4), the motor model's divisions.
+// evaluates it"): each sensor chain folded into one 6×6 map of the centred counts and its carried
+// weight as a function of g_ins = R_insᵀ g (sensing::fold_sensor), the arm's q-independent factors (RcmArm4), the motor model's divisions.
 // The step then uses the arm's closed forms of Jᵀ (on wrenches in the instrument frame F_ins, where
 // the sensors read them), the tip force and Ĝ_g + Ĉq̇
 // (RcmArm4::pose/joint_torques/commanded_tip_force/feedforward_torque): the same law up to float
