@@ -216,8 +216,8 @@ void write_store_scan(const comanip::app::ParamStoreScan& s) {
     if (kHaveGate) g_boot_params.gains = g_stored.gains;
   }
   bool gains_refused = false;
-  if (scan.newest >= 0 && kHaveGate && node_config.gate.passive != nullptr &&
-      !node_config.gate.passive(node_config.gate.context, g_boot_params)) {
+  if (scan.newest >= 0 && kHaveGate && node_config.gate.check != nullptr &&
+      !node_config.gate.check(node_config.gate.context, g_boot_params).passive) {
     gains_refused = true;
   } else if (app.configure(g_boot_params)) {
     gains_refused = scan.newest >= 0 && kHaveGate;

@@ -274,15 +274,22 @@ can::Reason CanNode::apply_gains(const law::Gains<kJoints>& gains, const law::Be
     if (bad_index != nullptr) *bad_index = can::param_index<kJoints>(e.name, e.joint);
     return can::reason_of(e.code);
   }
-  if (config_.gate.passive == nullptr || !config_.gate.passive(config_.gate.context, candidate_)) {
-    return can::Reason::kNotPassive;
-  }
+  if (const can::Reason r = gate(candidate_); r != can::Reason::kOk) return r;
   if (const law::ParamError e = app_.configure(candidate_, beta_changes ? beta_ramp : law::BetaRampSpec{})) {
     if (bad_index != nullptr) *bad_index = can::param_index<kJoints>(e.name, e.joint);
     return can::reason_of(e.code);
   }
   unsaved_ = true;
   return can::Reason::kOk;
+}
+
+can::Reason CanNode::gate(const law::RcmParams& set) noexcept {
+  gate_detail_ = 0;
+  if (config_.gate.check == nullptr) return can::Reason::kNotPassive;
+  const GateVerdict v = config_.gate.check(config_.gate.context, set);
+  if (v.passive) return can::Reason::kOk;
+  gate_detail_ = v.detail.byte();
+  return can::Reason::kNotPassive;
 }
 
 bool CanNode::on_ramp(const can::CanFrame& f) noexcept {
@@ -322,7 +329,9 @@ bool CanNode::on_param_read(const can::CanFrame& f) noexcept {
     return false;
   }
   r.index = m.index;
-  r.op = m.source == can::ParamSource::kStaged ? can::ParamOp::kReadStaged : can::ParamOp::kReadInForce;
+  r.op = m.source == can::ParamSource::kStaged ? can::ParamOp::kReadStaged
+         : m.source == can::ParamSource::kLive ? can::ParamOp::kReadLive
+                                                : can::ParamOp::kReadInForce;
   r.value = std::nanf("");
   const can::ParamInfo info = can::param_info<kJoints>(m.index);
   if (!info.valid) {
@@ -334,6 +343,9 @@ bool CanNode::on_param_read(const can::CanFrame& f) noexcept {
     set.gains = m.source == can::ParamSource::kStaged ? session_.gains() : app_.params().gains;
     set.link = link_;
     r.value = *can::param_value<kJoints>(set, m.index);
+    // Live: β as the control step uses it (the ramped value while a ramp runs); every other
+    // parameter is in force as it reads.
+    if (m.source == can::ParamSource::kLive && m.index == can::kParamBeta && app_.configured()) r.value = app_.beta_now();
     r.result = can::Reason::kOk;
   }
   if (m.source == can::ParamSource::kStaged && session_.open()) session_.touch(now_ms_);
@@ -405,6 +417,7 @@ bool CanNode::on_param_write(const can::CanFrame& f) noexcept {
     set.link = link_;
   }
   r.value = *can::param_value<kJoints>(set, m.index);
+  r.gate_detail = gate_detail_for(r.result);
   queue(can::encode(config_.node, r));
   return true;
 }
@@ -446,6 +459,7 @@ bool CanNode::on_stage(const can::CanFrame& f) noexcept {
         } else {
           const law::BetaRampSpec ramp = beta_changes ? link_.beta_ramp() : law::BetaRampSpec{};
           r.result = apply_gains(session_.gains(), ramp, &r.bad_index);
+          r.gate_detail = gate_detail_for(r.result);
         }
         if (r.result == can::Reason::kOk) {
           session_.close();
@@ -549,9 +563,7 @@ can::Reason CanNode::commit_config(const can::ConfigControl& c, std::uint32_t& c
     return r;
   }
   // The inertias and the geometry change M(q) and the workspace the gate sweeps.
-  if (config_.gate.passive == nullptr || !config_.gate.passive(config_.gate.context, candidate_)) {
-    return can::Reason::kNotPassive;
-  }
+  if (const can::Reason r = gate(candidate_); r != can::Reason::kOk) return r;
   if (const law::ParamError e = app_.configure(candidate_, 0.0f)) return can::reason_of(e.code);
   config_loaded_ = true;
   apply_link();  // the telemetry decimation follows the control rate
@@ -620,7 +632,7 @@ void CanNode::send_telemetry() noexcept { counters_.tx_dropped += tap_.send(conf
 // ---- interrupt ---------------------------------------------------------------------------------
 
 void CanNode::on_step(const BoardOutputs& out, float step_time_us, bool overrun) noexcept {
-  tap_.on_step(out.telemetry, step_time_us, overrun);
+  tap_.on_step(out.telemetry, out.duty, step_time_us, overrun);
 }
 
 }  // namespace comanip::app

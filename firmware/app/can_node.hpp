@@ -51,11 +51,17 @@ namespace comanip::app {
 
 using CanParamSet = can::ParamSet<kJoints>;
 
-// The passivity gate as the node asks it: true if the whole set is passive. On the host it is
-// firmware/passivity's check over the workspace; a board without it passes nullptr, and then
-// every change of the law's gains is refused with not_passive (never applied unchecked).
+// The gate's answer: the verdict, and for a refusal what binds (sent with `not_passive`).
+struct GateVerdict {
+  bool passive = false;
+  can::GateDetail detail{};
+};
+
+// The passivity gate as the node asks it, on the whole set. On the host it is firmware/passivity's
+// check over the workspace; a board without it passes nullptr, and then every change of the law's
+// gains is refused with not_passive (never applied unchecked).
 struct PassivityGate {
-  bool (*passive)(void* context, const law::RcmParams& set) = nullptr;
+  GateVerdict (*check)(void* context, const law::RcmParams& set) = nullptr;
   void* context = nullptr;
 };
 
@@ -156,6 +162,12 @@ class CanNode {
   // The law's gains → a full set in force, validated and gated; kOk once handed to the application.
   can::Reason apply_gains(const law::Gains<kJoints>& gains, const law::BetaRampSpec& beta_ramp,
                           std::uint8_t* bad_index) noexcept;
+  // kOk if the gate passes `set`; else kNotPassive, with gate_detail_ what binds.
+  can::Reason gate(const law::RcmParams& set) noexcept;
+  // The reply's gate_detail byte for `result`.
+  std::uint8_t gate_detail_for(can::Reason result) const noexcept {
+    return result == can::Reason::kNotPassive ? gate_detail_ : 0u;
+  }
   void apply_link() noexcept;
   void queue(const can::CanFrame& f) noexcept;
 
@@ -175,6 +187,7 @@ class CanNode {
   std::uint32_t next_heartbeat_ms_ = 0;
   bool unsaved_ = false;
   law::RcmParams candidate_{};  // a member: a parameter set is about 1 KB (the main stack's budget)
+  std::uint8_t gate_detail_ = 0;  // the last refusal's can::GateDetail byte
   ConfigTransfer transfer_{};
   bool config_loaded_ = false;
   CanNodeCounters counters_{};  // but telemetry_samples and telemetry_dropped, the tap's

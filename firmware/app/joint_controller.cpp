@@ -97,6 +97,7 @@ BoardOutputs JointController::step(const Sample& s, const BoardInputs& in) noexc
 
   healthy_.store(!in.overrun && (causes.now & kFaultTickIrregular) == 0u, std::memory_order_release);
   steps_.store(steps_.load(std::memory_order_relaxed) + 1u, std::memory_order_release);
+  beta_pub_.store(lo.telemetry.beta, std::memory_order_release);
   publish();
   return out;
 }

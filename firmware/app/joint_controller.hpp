@@ -184,6 +184,8 @@ class JointController {
 
   State state() const noexcept { return static_cast<State>(state_pub_.load(std::memory_order_acquire)); }
   std::uint32_t faults() const noexcept { return faults_pub_.load(std::memory_order_acquire); }
+  // β as the last step used it (the ramped value while a β ramp runs; the set's β otherwise).
+  float beta_now() const noexcept { return beta_pub_.load(std::memory_order_acquire); }
   std::uint32_t first_fault() const noexcept { return first_pub_.load(std::memory_order_acquire); }
   std::uint32_t steps() const noexcept { return steps_.load(std::memory_order_acquire); }
   const char* config_problem() const noexcept { return config_error_; }
@@ -264,6 +266,7 @@ class JointController {
   std::atomic<bool> healthy_{false};
   std::atomic<std::uint32_t> state_pub_{0};
   std::atomic<std::uint32_t> faults_pub_{0};
+  std::atomic<float> beta_pub_{0.0f};
   std::atomic<std::uint32_t> first_pub_{0};
 };
 

@@ -52,7 +52,11 @@ class TelemetryTap {
   std::uint32_t dropped() const noexcept { return dropped_; }
 
   // ---- interrupt -------------------------------------------------------------------------------
-  void on_step(const law::Telemetry<kJoints>& telemetry, float step_time_us, bool overrun) noexcept {
+  // `applied_duty`: the duties the bridges were given this step (BoardOutputs::duty: zero unless
+  // armed), which the sample sends in place of the law's computed ones: what a bench sees is what
+  // the motors got, not what the law asked while the board held them safe.
+  void on_step(const law::Telemetry<kJoints>& telemetry, const JointArray& applied_duty, float step_time_us,
+               bool overrun) noexcept {
     const std::uint32_t every = steps_per_sample_.load(std::memory_order_relaxed);
     if (every == 0u) {
       count_ = 0;
@@ -68,6 +72,7 @@ class TelemetryTap {
       busy_.store(busy_.load(std::memory_order_relaxed) + 1u, std::memory_order_relaxed);
     } else {
       record_ = telemetry;
+      record_.duty = applied_duty;
       record_seq_ = seq;
       record_step_time_us_ = step_time_us_;
       record_overruns_ = static_cast<std::uint8_t>(overruns_ > 255u ? 255u : overruns_);

@@ -75,17 +75,22 @@ inline constexpr SignalSpec kHeartbeat[] = {
 inline constexpr SignalSpec kHostHeartbeat[] = {{"counter", at(0), 8}};
 inline constexpr SignalSpec kParamRead[] = {
     {"index", at(0), 8, K::kUnsigned, 1.0f, "", "ParamIndex"},
-    {"source", at(1), 8, K::kUnsigned, 1.0f, "", "ParamSource"},
+    {"source", at(1), 8, K::kUnsigned, 1.0f, "", "ParamSource", "live: beta as the step uses it while a ramp runs"},
 };
 inline constexpr SignalSpec kParamWrite[] = {
     {"index", at(0), 8, K::kUnsigned, 1.0f, "", "ParamIndex"},
     {"mode", at(1), 8, K::kUnsigned, 1.0f, "", "WriteMode"},
     {"value", at(2), 32, K::kFloat32, 1.0f, "", "", "in the parameter's unit"},
 };
-inline constexpr SignalSpec kParamReply[] = {  // byte 3: 0
+inline constexpr char kGateDetailComment[] =
+    "not_passive: bits 0-2 binding condition (1 integrator residue, 2 growth as w -> inf from M Kp != Kp M, "
+    "3 w -> 0+ limit, 4 w -> inf limit, 5 interior frequency, 6 every frequency), bit 3 port (0 surgeon Y_u, "
+    "1 organ Y_e), bits 4-7 joint 1-4 (0 none); 0 otherwise";
+inline constexpr SignalSpec kParamReply[] = {
     {"index", at(0), 8, K::kUnsigned, 1.0f, "", "ParamIndex"},
     {"op", at(1), 8, K::kUnsigned, 1.0f, "", "ParamOp"},
     {"result", at(2), 8, K::kUnsigned, 1.0f, "", "Reason"},
+    {"gate_detail", at(3), 8, K::kUnsigned, 1.0f, "", "", kGateDetailComment},
     {"value", at(4), 32, K::kFloat32, 1.0f, "", "", "in force (or staged) after the operation"},
 };
 inline constexpr SignalSpec kStage[] = {
@@ -97,6 +102,7 @@ inline constexpr SignalSpec kStageReply[] = {
     {"result", at(1), 8, K::kUnsigned, 1.0f, "", "Reason"},
     {"bad_index", at(2), 8, K::kUnsigned, 1.0f, "", "ParamIndex", "the parameter a refused commit names (255: none)"},
     {"writes", at(3), 8, K::kUnsigned, 1.0f, "", "", "staged writes the board accepted"},
+    {"gate_detail", at(4), 8, K::kUnsigned, 1.0f, "", "", kGateDetailComment},
 };
 inline constexpr SignalSpec kConfigControl[] = {
     {"op", at(0), 8, K::kUnsigned, 1.0f, "", "ConfigOp"},
@@ -125,7 +131,7 @@ inline constexpr SignalSpec kBoardInfo[] = {
     {"joints", at(0), 8},
     {"param_count", at(1), 8},
     {"config_length", at(2), 16, K::kUnsigned, 1.0f, "", "", "bytes"},
-    {"param_table_crc", at(4), 32, K::kUnsigned, 1.0f, "", "", "CRC-32 of the parameter table"},
+    {"param_table_crc", at(4), 32, K::kUnsigned, 1.0f, "", "", "CRC-32 (zlib) of the parameter table: per entry index u8, joint i8, name and unit NUL-terminated, min and max f32 LE (docs/can-protocol.md)"},
 };
 inline constexpr SignalSpec kTelemetryStatus[] = {
     {"seq", at(0), 8, K::kUnsigned, 1.0f, "", "", "sample sequence number, shared by the sample's frames"},
@@ -139,7 +145,7 @@ inline constexpr SignalSpec kTelemetryTorques[] = {
     {"tau_s", at(1), 16, K::kSigned, kTorqueCounts, "N.m | N", "", "surgeon's torque"},
     {"tau_e", at(3), 16, K::kSigned, kTorqueCounts, "N.m | N", "", "instrument on organ"},
     {"tau_d", at(5), 16, K::kSigned, kTorqueCounts, "N.m | N", "", "beta G tau_s after the ceiling"},
-    {"duty", at(7), 8, K::kSigned, kDutyCounts, "1", "", "PWM duty"},
+    {"duty", at(7), 8, K::kSigned, kDutyCounts, "1", "", "duty applied to the bridge: 0 unless armed"},
 };
 inline constexpr SignalSpec kTelemetryMotion[] = {
     {"seq", at(0), 8},

@@ -141,10 +141,17 @@ enum HeartbeatFlag : std::uint8_t {
   kFlagBetaRamping = 1u << 5,     // a β ramp is in progress
   kFlagConfigured = 1u << 6,      // a configuration is in force (else the reference one)
 };
+// Their names, bit 0 first (the tool's `status`, the DBC's one-bit signals flags_<name>).
+inline constexpr std::array<const char*, 7> kHeartbeatFlagNames{"host_present", "staging_open", "transfer_open",
+                                                                "unsaved",      "telemetry_on", "beta_ramping",
+                                                                "configured"};
+static_assert(kFlagConfigured == 1u << (kHeartbeatFlagNames.size() - 1));
 
-enum class ParamSource : std::uint8_t { kInForce = 0, kStaged = 1 };
+// kLive: the value the control step uses now, which differs from the one in force only for β while
+// a β ramp runs (the ramped value; the set in force holds the ramp's target).
+enum class ParamSource : std::uint8_t { kInForce = 0, kStaged = 1, kLive = 2 };
 enum class WriteMode : std::uint8_t { kImmediate = 0, kStaged = 1 };
-enum class ParamOp : std::uint8_t { kReadInForce = 0, kReadStaged = 1, kWriteImmediate = 2, kWriteStaged = 3 };
+enum class ParamOp : std::uint8_t { kReadInForce = 0, kReadStaged = 1, kWriteImmediate = 2, kWriteStaged = 3, kReadLive = 4 };
 enum class StageOp : std::uint8_t { kBegin = 1, kCommit = 2, kAbort = 3 };
 enum class ConfigOp : std::uint8_t { kBegin = 1, kCommit = 2, kAbort = 3, kData = 4 /* reply only */ };
 inline constexpr std::uint8_t kNoIndex = 0xFF;  // StageReply::bad_index when no parameter is at fault
@@ -207,6 +214,26 @@ struct ParamWrite {
   WriteMode mode = WriteMode::kImmediate;
   float value = 0.0f;
 };
+// Why the passivity gate refused a set: the `gate_detail` byte of ParamReply and StageReply, 0
+// with every other result (docs/can-protocol.md, "Refusals"). Bits 0–2: the binding condition,
+// the value of passivity::Condition (1 the integrator's residue, 2 growth as ω → ∞ from
+// M K_p ≠ K_p M, 3 the ω → 0⁺ limit, 4 the ω → ∞ limit, 5 an interior frequency, 6 every
+// frequency); bit 3: the port (0 the surgeon's, Y_u; 1 the organ's, Y_e); bits 4–7: the joint,
+// 1–4, of the least dissipative direction's largest component (0: none named).
+struct GateDetail {
+  std::uint8_t condition = 0;  // 0: no detail
+  bool organ_port = false;
+  std::uint8_t joint = 0;      // 1..n, 0: none
+
+  constexpr std::uint8_t byte() const {
+    return static_cast<std::uint8_t>((condition & 0x7u) | (organ_port ? 0x8u : 0u) | ((joint & 0xFu) << 4));
+  }
+  static constexpr GateDetail of(std::uint8_t b) {
+    return {static_cast<std::uint8_t>(b & 0x7u), (b & 0x8u) != 0u, static_cast<std::uint8_t>(b >> 4)};
+  }
+  constexpr bool operator==(const GateDetail&) const = default;
+};
+
 struct ParamReply {
   static constexpr MsgType kType = MsgType::kParamReply;
   static constexpr std::uint8_t kLen = 8;
@@ -214,6 +241,7 @@ struct ParamReply {
   ParamOp op = ParamOp::kReadInForce;
   Reason result = Reason::kOk;
   float value = 0.0f;  // after the operation: on a refused write, the value still in force (or staged)
+  std::uint8_t gate_detail = 0;  // byte 3: GateDetail::byte() when result is not_passive, else 0
 };
 struct Stage {
   static constexpr MsgType kType = MsgType::kStage;
@@ -223,11 +251,12 @@ struct Stage {
 };
 struct StageReply {
   static constexpr MsgType kType = MsgType::kStageReply;
-  static constexpr std::uint8_t kLen = 4;
+  static constexpr std::uint8_t kLen = 5;
   StageOp op = StageOp::kBegin;
   Reason result = Reason::kOk;
   std::uint8_t bad_index = kNoIndex;  // the parameter a refused commit names
   std::uint8_t writes = 0;            // accepted staged writes since begin
+  std::uint8_t gate_detail = 0;       // GateDetail::byte() when result is not_passive, else 0
 };
 struct ConfigControl {
   static constexpr MsgType kType = MsgType::kConfigControl;
@@ -362,7 +391,7 @@ constexpr CanFrame encode(std::uint8_t node, const ParamReply& m) {
   put_u8(f, 0, m.index);
   put_u8(f, 1, detail::u8(m.op));
   put_u8(f, 2, detail::u8(m.result));
-  put_u8(f, 3, 0);
+  put_u8(f, 3, m.gate_detail);
   put_f32(f, 4, m.value);
   return f;
 }
@@ -378,6 +407,7 @@ constexpr CanFrame encode(std::uint8_t node, const StageReply& m) {
   put_u8(f, 1, detail::u8(m.result));
   put_u8(f, 2, m.bad_index);
   put_u8(f, 3, m.writes);
+  put_u8(f, 4, m.gate_detail);
   return f;
 }
 constexpr CanFrame encode(std::uint8_t node, const ConfigControl& m) {
@@ -509,7 +539,7 @@ constexpr DecodeStatus decode(const CanFrame& f, HostHeartbeat& m) {
 constexpr DecodeStatus decode(const CanFrame& f, ParamRead& m) {
   if (const auto s = detail::header<ParamRead>(f); s != DecodeStatus::kOk) return s;
   const std::uint8_t source = get_u8(f, 1);
-  if (source > 1) return DecodeStatus::kBadField;
+  if (source > 2) return DecodeStatus::kBadField;
   m.index = get_u8(f, 0);
   m.source = static_cast<ParamSource>(source);
   return DecodeStatus::kOk;
@@ -526,10 +556,11 @@ constexpr DecodeStatus decode(const CanFrame& f, ParamWrite& m) {
 constexpr DecodeStatus decode(const CanFrame& f, ParamReply& m) {
   if (const auto s = detail::header<ParamReply>(f); s != DecodeStatus::kOk) return s;
   const std::uint8_t op = get_u8(f, 1), result = get_u8(f, 2);
-  if (op > 3 || !known_reason(result)) return DecodeStatus::kBadField;
+  if (op > 4 || !known_reason(result)) return DecodeStatus::kBadField;
   m.index = get_u8(f, 0);
   m.op = static_cast<ParamOp>(op);
   m.result = static_cast<Reason>(result);
+  m.gate_detail = get_u8(f, 3);
   m.value = get_f32(f, 4);
   return DecodeStatus::kOk;
 }
@@ -551,6 +582,7 @@ constexpr DecodeStatus decode(const CanFrame& f, StageReply& m) {
   m.result = static_cast<Reason>(result);
   m.bad_index = get_u8(f, 2);
   m.writes = get_u8(f, 3);
+  m.gate_detail = get_u8(f, 4);
   return DecodeStatus::kOk;
 }
 constexpr DecodeStatus decode(const CanFrame& f, ConfigControl& m) {

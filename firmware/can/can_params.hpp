@@ -155,6 +155,10 @@ std::uint8_t param_index(const char* name, int joint) {
   return found;
 }
 
+// β's index: the table's first entry (for_each_param visits the gains first, β first of them;
+// can_params_test checks it against param_index).
+inline constexpr std::uint8_t kParamBeta = 0;
+
 // A value alone against its spec: finite and in range. Whether the whole set is consistent and
 // passive is asked at commit (law::validate, the passivity gate) by the handler.
 inline Reason value_error(const law::GainSpec& s, float v) {

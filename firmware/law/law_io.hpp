@@ -33,6 +33,11 @@ enum StatusBit : std::uint32_t {
   kOverCurrent = 1u << 9,       // a measured motor current above its limit
   kNonFinite = 1u << 10,        // a NaN/Inf reached the command: duties are zero
 };
+// Their names, bit 0 first (the tool's `status`, the DBC's one-bit signals law_status_<name>).
+inline constexpr std::array<const char*, 11> kStatusBitNames{
+    "not_configured", "not_reset",        "sensor1_saturated", "sensor2_saturated", "torque_limited", "force_ceiling",
+    "kinematic_singular", "bus_undervoltage", "tick_irregular", "over_current",      "non_finite"};
+static_assert(kNonFinite == 1u << (kStatusBitNames.size() - 1));
 
 template <int n>
 struct Telemetry {

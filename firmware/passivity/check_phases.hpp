@@ -471,7 +471,8 @@ void refine_minima(const Evaluator<n, S, kFullMatrices, InertiaFn>& ev, bool do_
 // 5. A port's verdict from its limits (lf, hf) and sweep (sw): a structural failure (residue,
 // Y_e's commutator) is −∞; else the worst of the three, certified by the bound, and the condition
 // that binds. The joint reported is the largest component of the least dissipative direction
-// (from the affine form, else by cyclic Jacobi on the general form; kDiagnostics only).
+// (from the affine form, else by cyclic Jacobi on the general form; without kDiagnostics only
+// for a refused port).
 template <bool kDiagnostics, int n, class S, bool kFullMatrices, class InertiaFn>
 void port_verdict(const Evaluator<n, S, kFullMatrices, InertiaFn>& ev, const Residue& residue,
                   const SweepState<n, S>& st, Port port, const Tracker<S>& lf, const Tracker<S>& hf,
@@ -512,10 +513,14 @@ void port_verdict(const Evaluator<n, S, kFullMatrices, InertiaFn>& ev, const Res
   r.margin_bound = bound;
   r.passive = bound >= -opt.tolerance && !(lf.nan || hf.nan || sw.nan);
   int joint = -1;
+  // The least dissipative direction's joint: always for a diagnosis; for the gate only when it
+  // refuses (one eigenvector at the binding configuration, which the refusal reports).
   auto direction = [&](int config, const Affine<n, S>& f, auto&& general) {
     if constexpr (!kDiagnostics) {
-      (void)config, (void)f, (void)general;
-      return -1;
+      if (r.passive) {
+        (void)config, (void)f, (void)general;
+        return -1;
+      }
     }
     const RealMatrix<n, S> M = ev.inertia_at(config);
     const Coupling<n> cp = coupling<n, S>(M);

@@ -79,6 +79,24 @@ inline const char* describe(Condition c, Port p) {
   return "unknown";
 }
 
+// What to change in the gains when condition `c` binds at port `p`: the direction each term of
+// the condition moves the margin in (B adds dissipation; β, K_p, ω_c and K_i take it).
+inline const char* remedy(Condition c, Port p) {
+  const bool u = p == Port::kSurgeon;
+  switch (c) {
+    case Condition::kNone: return "";
+    case Condition::kIntegratorResidue: return "give every joint ki >= 0";
+    case Condition::kHighFrequencyGrowth: return "give the joints the inertia couples the same kp";
+    case Condition::kLowFrequencyLimit: return "raise this joint's damping or lower its ki";
+    case Condition::kHighFrequencyLimit:
+      return u ? "raise this joint's damping, or lower beta, its kp or its filter_cutoff (B >= beta (1 + Kp) wc M)"
+               : "raise this joint's damping or lower its ki";
+    case Condition::kInteriorFrequency: return "raise this joint's damping, or lower its kp, ki or filter_cutoff";
+    case Condition::kAllFrequencies: return "raise this joint's damping or lower its ki";
+  }
+  return "";
+}
+
 template <int n, class S>
 struct WorkspaceGrid {
   RealVector<n, S> lo = RealVector<n, S>::Zero();

@@ -39,9 +39,11 @@ namespace comanip::passivity {
 // check is ~40 % smaller in flash, and a full set or a two-port request is refused as input.
 // kDiagnostics: compile what the report says beyond the verdict, the sampled-data warning (§5 of
 // docs/passivity.md: a warning, never the gate) and the joint of each least dissipative
-// direction. Without it (the board's gate, which acts on passive() alone) the report's verdicts,
-// margins, bounds, bindings and frequencies are the same, `sampled_*` stay unevaluated and every
-// `joint` of a port is −1 (tests/unit/passivity/rcm_passivity_test.cpp compares both forms).
+// direction. Without it (the board's gate, which acts on the verdict and reports what binds) the
+// report's verdicts, margins, bounds, bindings and frequencies are the same, `sampled_*` stay
+// unevaluated and the `joint` of a passing port is −1; a refused port names its joint, one
+// eigenvector at the binding configuration (tests/unit/passivity/rcm_passivity_test.cpp compares
+// both forms).
 template <int n, class S, bool kFullMatrices = true, bool kDiagnostics = true, class InertiaFn>
 Report<n, S> check(const LoopGains<n, S>& g, InertiaFn&& inertia, const CheckOptions<n, S>& opt,
                    const SampledLoop<n, S>* sampled = nullptr) {

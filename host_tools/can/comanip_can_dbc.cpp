@@ -72,13 +72,21 @@ std::vector<Sample> samples(std::uint8_t node) {
   add(s, node, ParamRead{23, ParamSource::kStaged}, [](const ParamRead& m) { return V{{"index", m.index}, {"source", code(m.source)}}; });
   add(s, node, ParamWrite{9, WriteMode::kStaged, -1234.5678f},
       [](const ParamWrite& m) { return V{{"index", m.index}, {"mode", code(m.mode)}, {"value", d(m.value)}}; });
-  add(s, node, ParamReply{21, ParamOp::kWriteStaged, Reason::kOutOfRange, 10.0f}, [](const ParamReply& m) {
-    return V{{"index", m.index}, {"op", code(m.op)}, {"result", code(m.result)}, {"value", d(m.value)}};
+  add(s, node, ParamReply{21, ParamOp::kWriteStaged, Reason::kOutOfRange, 10.0f, 0}, [](const ParamReply& m) {
+    return V{{"index", m.index}, {"op", code(m.op)}, {"result", code(m.result)}, {"gate_detail", m.gate_detail},
+             {"value", d(m.value)}};
   });
+  add(s, node, ParamReply{13, ParamOp::kReadLive, Reason::kNotPassive, 2.5f, GateDetail{4, false, 3}.byte()},
+      [](const ParamReply& m) {
+        return V{{"index", m.index}, {"op", code(m.op)}, {"result", code(m.result)}, {"gate_detail", m.gate_detail},
+                 {"value", d(m.value)}};
+      });
   add(s, node, Stage{StageOp::kAbort, 17}, [](const Stage& m) { return V{{"op", code(m.op)}, {"writes", m.writes}}; });
-  add(s, node, StageReply{StageOp::kCommit, Reason::kNotPassive, 13, 22}, [](const StageReply& m) {
-    return V{{"op", code(m.op)}, {"result", code(m.result)}, {"bad_index", m.bad_index}, {"writes", m.writes}};
-  });
+  add(s, node, StageReply{StageOp::kCommit, Reason::kNotPassive, 13, 22, GateDetail{2, true, 1}.byte()},
+      [](const StageReply& m) {
+        return V{{"op", code(m.op)}, {"result", code(m.result)}, {"bad_index", m.bad_index}, {"writes", m.writes},
+                 {"gate_detail", m.gate_detail}};
+      });
   add(s, node, ConfigControl{ConfigOp::kBegin, 0, 770, 0x89ABCDEFu}, [](const ConfigControl& m) {
     return V{{"op", code(m.op)}, {"section", m.section}, {"length", m.length}, {"crc", m.crc}};
   });
@@ -113,6 +121,20 @@ std::vector<Sample> samples(std::uint8_t node) {
       add(s, node, TelemetryMotion{static_cast<std::uint8_t>(j), 18, -x, x / 10.0f, 2.0f * x}, [](const TelemetryMotion& m) {
         return V{{"seq", m.seq}, {"eps", d(m.eps)}, {"q", d(m.q)}, {"qd", d(m.qd)}};
       });
+    }
+  }
+  // The DBC's one-bit signals, from the word the codec decodes.
+  const std::vector<dbc::Message> messages = dbc::messages();
+  for (Sample& sample : s) {
+    for (const dbc::Message& m : messages) {
+      if (m.type != type_of(sample.frame.id)) continue;
+      for (const dbc::Signal& bit : m.signals) {
+        if (bit.word.empty()) continue;
+        for (const auto& [name, value] : std::vector(sample.signals)) {
+          if (name == bit.word)
+            sample.signals.emplace_back(bit.name, static_cast<double>((static_cast<std::uint64_t>(value) >> bit.bit) & 1u));
+        }
+      }
     }
   }
   return s;

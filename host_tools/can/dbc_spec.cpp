@@ -1,12 +1,15 @@
 #include "host_tools/can/dbc_spec.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
+#include "firmware/app/faults.hpp"
 #include "firmware/can/can_message_specs.hpp"
 #include "firmware/can/can_messages.hpp"
 #include "firmware/can/can_params.hpp"
 #include "firmware/can/can_telemetry.hpp"
+#include "firmware/law/law_io.hpp"
 #include "firmware/law/rcm_law.hpp"
 
 namespace comanip::can::dbc {
@@ -69,6 +72,19 @@ Signal from_spec(const SignalSpec& spec, bool prismatic) {
   return s;
 }
 
+// The named bits of a word signal, bit 0 first ("" where a bit has no name), or none.
+std::vector<std::string> bit_names_of(const std::string& message, const std::string& signal) {
+  std::vector<std::string> names;
+  if (message == "Heartbeat" && signal == "flags") {
+    for (const char* n : kHeartbeatFlagNames) names.emplace_back(n);
+  } else if (message == "Heartbeat" && signal == "faults") {
+    for (int b = 0; b < app::kFaultCount; ++b) names.emplace_back(app::fault_name(1u << b));
+  } else if (message == "TelemetryStatus" && signal == "law_status") {
+    for (const char* n : law::kStatusBitNames) names.emplace_back(n);
+  }
+  return names;
+}
+
 }  // namespace
 
 std::vector<Message> messages() {
@@ -85,6 +101,34 @@ std::vector<Message> messages() {
     // The RCM arm's joints (arm/rcm_arm.hpp): three rotations about axes through the fulcrum, then
     // the insertion along the instrument.
     for (const SignalSpec& sig : spec.signals) msg.signals.push_back(from_spec(sig, j == kJoints - 1));
+    // A parameter's value: its range is the parameter's (the ParamIndex table); the DBC's one
+    // range is the span of them all.
+    if ((msg.name == "ParamWrite" || msg.name == "ParamReply") && !msg.signals.empty()) {
+      for (Signal& v : msg.signals) {
+        if (v.name != "value") continue;
+        v.min = v.max = 0.0;
+        for (int i = 0; i < param_count<kJoints>(); ++i) {
+          const ParamInfo p = param_info<kJoints>(i);
+          v.min = std::min(v.min, std::stod(num_f(p.spec->min)));
+          v.max = std::max(v.max, std::stod(num_f(p.spec->max)));
+        }
+      }
+    }
+    // Each named bit of a word as its own one-bit signal beside the word.
+    for (const SignalSpec& sig : spec.signals) {
+      const std::vector<std::string> names = bit_names_of(spec.name, sig.name);
+      for (unsigned b = 0; b < names.size(); ++b) {
+        if (names[b].empty()) continue;
+        Signal bit;
+        bit.name = std::string(sig.name) + "_" + names[b];
+        bit.start = sig.start_bit + b;
+        bit.bits = 1;
+        bit.max = 1.0;
+        bit.word = sig.name;
+        bit.bit = b;
+        msg.signals.push_back(std::move(bit));
+      }
+    }
     m.push_back(std::move(msg));
   };
   // In identifier order: a run of per-joint messages joint by joint (Torques 0, Motion 0, Torques 1, …).
@@ -121,9 +165,9 @@ std::vector<ValueTable> value_tables() {
   }
   index.values.emplace_back(kNoIndex, "none");
   t.push_back(index);
-  t.push_back({"ParamSource", {{0, "in_force"}, {1, "staged"}}});
+  t.push_back({"ParamSource", {{0, "in_force"}, {1, "staged"}, {2, "live"}}});
   t.push_back({"WriteMode", {{0, "immediate"}, {1, "staged"}}});
-  t.push_back({"ParamOp", {{0, "read_in_force"}, {1, "read_staged"}, {2, "write_immediate"}, {3, "write_staged"}}});
+  t.push_back({"ParamOp", {{0, "read_in_force"}, {1, "read_staged"}, {2, "write_immediate"}, {3, "write_staged"}, {4, "read_live"}}});
   t.push_back({"StageOp", {{1, "begin"}, {2, "commit"}, {3, "abort"}}});
   t.push_back({"ConfigOp", {{1, "begin"}, {2, "commit"}, {3, "abort"}, {4, "data"}}});
   return t;

@@ -21,6 +21,10 @@ struct Signal {
   std::string unit;
   std::string value_table;  // name of a VAL_TABLE_, or empty
   std::string comment;
+  // A one-bit signal that names bit `bit` of the word signal `word` of the same message (the
+  // heartbeat's flags and faults, telemetry's law_status): a DBC reader sees each bit by name.
+  std::string word;
+  unsigned bit = 0;
 };
 
 struct Message {

@@ -19,7 +19,7 @@ using can::CanFrame;
 using can::Reason;
 
 // Parameter indices of the document's table.
-constexpr std::uint8_t kBeta = 0, kKp0 = 1, kKp2 = 11, kKp3 = 16, kDamping3 = 18, kTelemetryRate = 22,
+constexpr std::uint8_t kBeta = 0, kKp0 = 1, kKp2 = 11, kKp3 = 16, kDamping3 = 18, kFilterCutoff3 = 19, kTelemetryRate = 22,
                        kHostTimeout = 23, kBetaRampTime = 24, kBetaRampBound = 25;
 constexpr std::uint8_t kNode = 3;
 
@@ -280,6 +280,64 @@ TEST(CanNode, AnImmediateWriteIsCheckedAloneThenAsAWholeSetThenByTheGate) {
   EXPECT_EQ(r.value, 0.8f);
   b.step();
   EXPECT_EQ(b.in_force().kp[3], 0.8f);
+}
+
+// A refusal by the gate says what binds (docs/can-protocol.md, "Refusals by the passivity gate"),
+// as docs/passivity.md derives it: K_p unequal on yaw and roll, which M(q) couples, makes the
+// organ's port Y_e grow indefinite as ω → ∞ (M K_p ≠ K_p M), in the yaw–roll block; a cutoff of
+// G raised far above the reference breaks B ≥ β(1 + K_p) ω_c M of the surgeon's port Y_u on that
+// joint, the ω → ∞ end, the only condition ω_c tightens.
+TEST(CanNode, ANotPassiveRefusalSaysWhatBinds) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  const float kp0 = b.in_force().kp[0];
+  can::ParamReply r = b.write(kKp0, kp0 + 0.3f);
+  ASSERT_EQ(r.result, Reason::kNotPassive);
+  can::GateDetail d = can::GateDetail::of(r.gate_detail);
+  EXPECT_EQ(d.condition, 2u);  // passivity::Condition::kHighFrequencyGrowth
+  EXPECT_TRUE(d.organ_port);
+  EXPECT_TRUE(d.joint == 1u || d.joint == 3u) << +d.joint;  // yaw or roll
+  // The insertion's cutoff at 200 Hz: B = 0.5 N·s/m against β(1 + K_p) ω_c M with ω_c = 1257 rad/s.
+  r = b.write(kFilterCutoff3, 200.0f);
+  ASSERT_EQ(r.result, Reason::kNotPassive);
+  d = can::GateDetail::of(r.gate_detail);
+  EXPECT_EQ(d.condition, 4u);  // passivity::Condition::kHighFrequencyLimit
+  EXPECT_FALSE(d.organ_port);
+  EXPECT_EQ(d.joint, 4u);
+  // The same through a staged commit.
+  ASSERT_EQ(b.stage(can::StageOp::kBegin).result, Reason::kOk);
+  ASSERT_EQ(b.write(kFilterCutoff3, 200.0f, can::WriteMode::kStaged).result, Reason::kOk);
+  const can::StageReply s = b.stage(can::StageOp::kCommit, 1);
+  ASSERT_EQ(s.result, Reason::kNotPassive);
+  EXPECT_EQ(s.gate_detail, r.gate_detail);
+  ASSERT_EQ(b.stage(can::StageOp::kAbort).result, Reason::kOk);
+  // Any other result carries none.
+  r = b.write(kKp3, 60.0f);
+  EXPECT_EQ(r.result, Reason::kOutOfRange);
+  EXPECT_EQ(r.gate_detail, 0u);
+}
+
+// A live read of β follows the ramp; β in force is its target at once. A linear ramp (bound 0)
+// of 0.1 s from 1 to 0.5 is at 0.75 half-way: 500 steps at 10 kHz.
+TEST(CanNode, ALiveReadOfBetaFollowsTheRampWhileInForceIsItsTarget) {
+  Bench b;
+  ASSERT_TRUE(b.to_idle());
+  ASSERT_EQ(b.in_force().beta, 1.0f);
+  ASSERT_EQ(b.write(kBetaRampBound, 0.0f).result, Reason::kOk);
+  ASSERT_EQ(b.write(kBetaRampTime, 0.1f).result, Reason::kOk);
+  ASSERT_EQ(b.write(kBeta, 0.5f).result, Reason::kOk);
+  b.step();  // the swap
+  EXPECT_EQ(b.read(kBeta).value, 0.5f);
+  b.steps(499);
+  const can::ParamReply live = b.read(kBeta, can::ParamSource::kLive);
+  EXPECT_EQ(live.result, Reason::kOk);
+  EXPECT_EQ(live.op, can::ParamOp::kReadLive);
+  EXPECT_NEAR(live.value, 0.75f, 0.002f);
+  EXPECT_EQ(b.read(kBeta).value, 0.5f);
+  b.steps(600);
+  EXPECT_FLOAT_EQ(b.read(kBeta, can::ParamSource::kLive).value, 0.5f);
+  // Any other parameter reads live as in force.
+  EXPECT_EQ(b.read(kKp3, can::ParamSource::kLive).value, b.in_force().kp[3]);
 }
 
 TEST(CanNode, AStagedSetIsAppliedWholeOrNotAtAll) {
@@ -924,12 +982,13 @@ TEST(TelemetryTap, OneSampleInEveryNStepsThroughOneSlot) {
   TelemetryTap tap;
   CanTxQueue tx;
   const law::Telemetry<4> t{};
+  constexpr JointArray kNoDuty{};
   // Off: no sample, whatever the steps.
-  for (int i = 0; i < 50; ++i) tap.on_step(t, 12.0f, false);
+  for (int i = 0; i < 50; ++i) tap.on_step(t, kNoDuty, 12.0f, false);
   EXPECT_EQ(tap.send(3, tx, 8), 0u);
   EXPECT_EQ(tx.size(), 0u);
   tap.set_steps_per_sample(10);
-  for (int i = 0; i < 10; ++i) tap.on_step(t, i == 3 ? 40.0f : 12.0f, i == 5 || i == 7);
+  for (int i = 0; i < 10; ++i) tap.on_step(t, kNoDuty, i == 3 ? 40.0f : 12.0f, i == 5 || i == 7);
   EXPECT_EQ(tap.send(3, tx, 8), 0u);
   ASSERT_EQ(tx.size(), 9u);  // 1 status + 2 per joint
   can::CanFrame f;
@@ -943,7 +1002,7 @@ TEST(TelemetryTap, OneSampleInEveryNStepsThroughOneSlot) {
   EXPECT_EQ(tap.samples(), 1u);
   EXPECT_EQ(tap.dropped(), 0u);
   // Twenty steps, no send in between: the second sample fills the slot, the third finds it full.
-  for (int i = 0; i < 20; ++i) tap.on_step(t, 12.0f, false);
+  for (int i = 0; i < 20; ++i) tap.on_step(t, kNoDuty, 12.0f, false);
   EXPECT_EQ(tap.send(3, tx, 8), 0u);
   ASSERT_EQ(tx.size(), 9u);
   ASSERT_TRUE(tx.pop(f));
@@ -956,7 +1015,7 @@ TEST(TelemetryTap, OneSampleInEveryNStepsThroughOneSlot) {
   EXPECT_EQ(tap.dropped(), 1u);
   // A queue with 16 slots free (64 − 48) cannot take 9 frames and keep 8: the sample is dropped.
   for (int i = 0; i < 48; ++i) ASSERT_TRUE(tx.push(can::CanFrame{}));
-  for (int i = 0; i < 10; ++i) tap.on_step(t, 12.0f, false);
+  for (int i = 0; i < 10; ++i) tap.on_step(t, kNoDuty, 12.0f, false);
   EXPECT_EQ(tap.send(3, tx, 8), 0u);
   EXPECT_EQ(tx.size(), 48u);
   EXPECT_EQ(tap.samples(), 4u);
@@ -964,10 +1023,33 @@ TEST(TelemetryTap, OneSampleInEveryNStepsThroughOneSlot) {
   // The next sample that is sent carries number 4: the receiver sees the gap (2 and 3 missing).
   while (tx.pop(f)) {
   }
-  for (int i = 0; i < 10; ++i) tap.on_step(t, 12.0f, false);
+  for (int i = 0; i < 10; ++i) tap.on_step(t, kNoDuty, 12.0f, false);
   EXPECT_EQ(tap.send(3, tx, 8), 0u);
   ASSERT_TRUE(tx.pop(f));
   EXPECT_EQ(f.data[0], 4u);
+}
+
+// The sample carries the duties the bridges were given (docs/can-protocol.md, "Telemetry"), not
+// the law's: a board held safe reports 0 whatever the law computes.
+TEST(TelemetryTap, TheDutySentIsTheAppliedOne) {
+  TelemetryTap tap;
+  CanTxQueue tx;
+  law::Telemetry<4> t{};
+  t.duty = {0.5f, -0.4f, 0.3f, 0.2f};          // what the law asked
+  constexpr JointArray kApplied{0.0f, 0.25f, 0.0f, -0.5f};  // what the bridges got
+  tap.set_steps_per_sample(1);
+  tap.on_step(t, kApplied, 12.0f, false);
+  EXPECT_EQ(tap.send(3, tx, 8), 0u);
+  ASSERT_EQ(tx.size(), 9u);
+  can::CanFrame f;
+  std::vector<float> duty;
+  while (tx.pop(f)) {
+    can::TelemetryTorques m;
+    if (can::type_of(f.id) >= 0x21 && (can::type_of(f.id) - 0x21) % 2 == 0 && can::decode(f, m) == can::DecodeStatus::kOk)
+      duty.push_back(m.duty);
+  }
+  ASSERT_EQ(duty.size(), 4u);
+  for (std::size_t j = 0; j < 4; ++j) EXPECT_NEAR(duty[j], kApplied[j], 0.005f) << j;  // 0.01 a count
 }
 
 }  // namespace

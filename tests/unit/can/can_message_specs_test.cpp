@@ -119,11 +119,17 @@ TEST(CanMessageSpecs, EveryMessageOfTheCodecBitForBit) {
   check(ParamWrite{9, WriteMode::kStaged, -1234.5678f},
         [](const ParamWrite& m) { return Fields{{"index", m.index}, {"mode", code(m.mode)}, {"value", d(m.value)}}; });
   check(ParamReply{21, ParamOp::kWriteStaged, Reason::kOutOfRange, 10.0f}, [](const ParamReply& m) {
-    return Fields{{"index", m.index}, {"op", code(m.op)}, {"result", code(m.result)}, {"value", d(m.value)}};
+    return Fields{{"index", m.index}, {"op", code(m.op)}, {"result", code(m.result)}, {"gate_detail", m.gate_detail},
+                  {"value", d(m.value)}};
+  });
+  check(ParamReply{13, ParamOp::kReadLive, Reason::kNotPassive, 2.5f, 0x34}, [](const ParamReply& m) {
+    return Fields{{"index", m.index}, {"op", code(m.op)}, {"result", code(m.result)}, {"gate_detail", m.gate_detail},
+                  {"value", d(m.value)}};
   });
   check(Stage{StageOp::kAbort, 17}, [](const Stage& m) { return Fields{{"op", code(m.op)}, {"writes", m.writes}}; });
-  check(StageReply{StageOp::kCommit, Reason::kNotPassive, 13, 22}, [](const StageReply& m) {
-    return Fields{{"op", code(m.op)}, {"result", code(m.result)}, {"bad_index", m.bad_index}, {"writes", m.writes}};
+  check(StageReply{StageOp::kCommit, Reason::kNotPassive, 13, 22, 0xA2}, [](const StageReply& m) {
+    return Fields{{"op", code(m.op)}, {"result", code(m.result)}, {"bad_index", m.bad_index}, {"writes", m.writes},
+                  {"gate_detail", m.gate_detail}};
   });
   check(ConfigControl{ConfigOp::kBegin, 0, 770, 0x89ABCDEFu}, [](const ConfigControl& m) {
     return Fields{{"op", code(m.op)}, {"section", m.section}, {"length", m.length}, {"crc", m.crc}};

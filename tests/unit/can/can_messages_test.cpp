@@ -101,15 +101,17 @@ TEST(CanMessages, ParameterReadWriteReply) {
   EXPECT_EQ(w.index, 1);
   EXPECT_EQ(w.mode, WriteMode::kStaged);
   EXPECT_EQ(w.value, 0.75f);
-  // A write of β refused by the passivity gate (5), β still 1.0 = 0x3F800000.
-  const CanFrame rp = encode(2, ParamReply{0, ParamOp::kWriteImmediate, Reason::kNotPassive, 1.0f});
-  expect_frame(rp, 0x088, {0x00, 0x02, 0x05, 0x00, 0x00, 0x00, 0x80, 0x3F});
+  // A write of β refused by the passivity gate (5), β still 1.0 = 0x3F800000; the gate's detail
+  // in byte 3: the ω → ∞ limit (4) at the surgeon's port (bit 3 clear), joint 2 (0x2_): 0x24.
+  const CanFrame rp = encode(2, ParamReply{0, ParamOp::kWriteImmediate, Reason::kNotPassive, 1.0f, 0x24});
+  expect_frame(rp, 0x088, {0x00, 0x02, 0x05, 0x24, 0x00, 0x00, 0x80, 0x3F});
   ParamReply p{};
   ASSERT_EQ(decode(rp, p), DecodeStatus::kOk);
   EXPECT_EQ(p.index, 0);
   EXPECT_EQ(p.op, ParamOp::kWriteImmediate);
   EXPECT_EQ(p.result, Reason::kNotPassive);
   EXPECT_EQ(p.value, 1.0f);
+  EXPECT_EQ(GateDetail::of(p.gate_detail), (GateDetail{4, false, 2}));
   // A NaN write is a well-formed frame: refusing it is the handler's (not_finite).
   ParamWrite nan_write{};
   ASSERT_EQ(decode(encode(2, ParamWrite{3, WriteMode::kImmediate, std::numeric_limits<float>::quiet_NaN()}), nan_write),
@@ -127,12 +129,18 @@ TEST(CanMessages, StagedSet) {
   EXPECT_EQ(s.writes, 12);
   // refused: inconsistent (4), at index 3, 12 writes counted; 0x04A.
   const CanFrame r = encode(1, StageReply{StageOp::kCommit, Reason::kInconsistent, 3, 12});
-  expect_frame(r, 0x04A, {0x02, 0x04, 0x03, 0x0C});
+  expect_frame(r, 0x04A, {0x02, 0x04, 0x03, 0x0C, 0x00});
   StageReply sr{};
   ASSERT_EQ(decode(r, sr), DecodeStatus::kOk);
   EXPECT_EQ(sr.result, Reason::kInconsistent);
   EXPECT_EQ(sr.bad_index, 3);
   EXPECT_EQ(sr.writes, 12);
+  // refused by the gate: its detail in byte 4 (the ω → ∞ limit, 4; the surgeon's port; joint 4).
+  const CanFrame g = encode(1, StageReply{StageOp::kCommit, Reason::kNotPassive, kNoIndex, 2, GateDetail{4, false, 4}.byte()});
+  expect_frame(g, 0x04A, {0x02, 0x05, 0xFF, 0x02, 0x44});
+  ASSERT_EQ(decode(g, sr), DecodeStatus::kOk);
+  EXPECT_EQ(GateDetail::of(sr.gate_detail), (GateDetail{4, false, 4}));
+  EXPECT_EQ((GateDetail{2, true, 3}.byte()), 0x3A);
 }
 
 TEST(CanMessages, ConfigurationTransfer) {
@@ -302,11 +310,11 @@ TEST(CanMessages, RefusesWrongTypeLengthAndUnknownCodes) {
   Heartbeat h{};
   EXPECT_EQ(decode(frame(0x044, {0x06, 0, 0, 0, 0, 0, 0, 0}), h), DecodeStatus::kBadField);  // state 6
   ParamRead r{};
-  EXPECT_EQ(decode(frame(0x046, {0x00, 0x02}), r), DecodeStatus::kBadField);       // source 2
+  EXPECT_EQ(decode(frame(0x046, {0x00, 0x03}), r), DecodeStatus::kBadField);       // source 3
   ParamWrite w{};
   EXPECT_EQ(decode(frame(0x047, {0x00, 0x02, 0, 0, 0, 0}), w), DecodeStatus::kBadField);
   ParamReply p{};
-  EXPECT_EQ(decode(frame(0x048, {0x00, 0x04, 0, 0, 0, 0, 0, 0}), p), DecodeStatus::kBadField);   // op 4
+  EXPECT_EQ(decode(frame(0x048, {0x00, 0x05, 0, 0, 0, 0, 0, 0}), p), DecodeStatus::kBadField);   // op 5
   EXPECT_EQ(decode(frame(0x048, {0x00, 0x00, 19, 0, 0, 0, 0, 0}), p), DecodeStatus::kBadField);  // reason 19
   Stage s{};
   EXPECT_EQ(decode(frame(0x049, {0x00, 0x00}), s), DecodeStatus::kBadField);

@@ -86,6 +86,7 @@ TEST(CanParams, AnIndexAddressesTheLawsField) {
   EXPECT_EQ(*param_value<4>(cset, 0), 1.0f);  // β's default
   // From what the law's validation names back to the index.
   EXPECT_EQ(param_index<4>("beta", -1), 0);
+  EXPECT_EQ(param_index<4>("beta", -1), kParamBeta);
   EXPECT_EQ(param_index<4>("damping", 2), 13);
   EXPECT_EQ(param_index<4>("filter_cutoff", 3), 19);
   EXPECT_EQ(param_index<4>("host_timeout", -1), 23);

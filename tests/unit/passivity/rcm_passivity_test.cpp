@@ -383,8 +383,9 @@ void expect_verdict_only_decides_as_the_full_report(const law::RcmParams& p, con
     EXPECT_EQ(g->margin, f->margin) << what;
     EXPECT_EQ(g->margin_bound, f->margin_bound) << what;
     EXPECT_EQ(g->omega_rad_s, f->omega_rad_s) << what;
-    // The structural failures name their joint without a direction; the others leave it out.
-    if (f->binding == Condition::kIntegratorResidue || f->binding == Condition::kHighFrequencyGrowth) {
+    // A refused port names the same joint (the gate reports it with not_passive); a passing one
+    // computes no direction.
+    if (!f->passive) {
       EXPECT_EQ(g->joint, f->joint) << what;
     } else {
       EXPECT_EQ(g->joint, -1) << what;
