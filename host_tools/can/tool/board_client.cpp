@@ -7,6 +7,7 @@
 #include <random>
 
 #include "firmware/can/can_params.hpp"
+#include "firmware/passivity/check_report.hpp"
 
 namespace comanip::can_tool {
 
@@ -27,6 +28,18 @@ std::string ms(double s) { return fmt::format("{:.0f} ms", s * 1000.0); }
 
 std::string reason_text(can::Reason r) { return fmt::format("{} ({})", can::describe(r), can::reason_name(r)); }
 
+std::string gate_detail_text(std::uint8_t byte) {
+  const can::GateDetail d = can::GateDetail::of(byte);
+  if (d.condition == 0 || d.condition > static_cast<std::uint8_t>(passivity::Condition::kAllFrequencies)) return "";
+  const auto c = static_cast<passivity::Condition>(d.condition);
+  const passivity::Port port = d.organ_port ? passivity::Port::kOrgan : passivity::Port::kSurgeon;
+  std::string s = fmt::format("{} port ({})", d.organ_port ? "the organ's" : "the surgeon's", d.organ_port ? "Y_e" : "Y_u");
+  if (d.joint != 0) s += fmt::format(", joint {}", d.joint);
+  s += fmt::format(": {}", passivity::describe(c, port));
+  if (const char* fix = passivity::remedy(c, port); fix[0] != '\0') s += fmt::format("; {}", fix);
+  return s;
+}
+
 std::string refusal_hint(can::Reason r) {
   using can::Reason;
   switch (r) {
@@ -34,7 +47,7 @@ std::string refusal_hint(can::Reason r) {
     case Reason::kInconsistent:
       return "the value does not fit the rest of the set (a telemetry rate must divide the 10 kHz control rate: "
              "1, 2, 4, 5, 8, 10, 16, 20, 25, 40, 50, 80, 100, 125, 200, 250, 400 Hz)";
-    case Reason::kNotPassive: return "the passivity gate refuses the gain set: check it with comanip-passivity";
+    case Reason::kNotPassive: return "check the whole set with `comanip-passivity --gains FILE`";
     case Reason::kBusy: return "a staged set or a transfer is still being applied: try again in a moment";
     case Reason::kArmed: return "disarm first (`comanip-can disarm`)";
     case Reason::kWrongState: return "see the board's state with `comanip-can status`";
@@ -238,13 +251,16 @@ Status BoardClient::wait_heartbeat(double timeout_s) {
                       fmt::format("{}: no heartbeat within {} (a board sends one every 100 ms)", where(), ms(timeout_s)));
 }
 
-Status BoardClient::read_param(const ParamEntry& p, float& value) {
-  const auto match = [&p](const Frame& f) {
+Status BoardClient::read_param(const ParamEntry& p, float& value, can::ParamSource source) {
+  const can::ParamOp op = source == can::ParamSource::kLive     ? can::ParamOp::kReadLive
+                          : source == can::ParamSource::kStaged ? can::ParamOp::kReadStaged
+                                                                : can::ParamOp::kReadInForce;
+  const auto match = [&p, op](const Frame& f) {
     const auto r = as<can::ParamReply>(f.frame);
-    return r && r->index == p.index && r->op == can::ParamOp::kReadInForce;
+    return r && r->index == p.index && r->op == op;
   };
   Frame reply;
-  if (Status s = request(can::encode(options_.node, can::ParamRead{p.index, can::ParamSource::kInForce}), match,
+  if (Status s = request(can::encode(options_.node, can::ParamRead{p.index, source}), match,
                          options_.reply_timeout_s, options_.retries, "reading " + p.name, &reply);
       !s.ok())
     return s;
@@ -259,8 +275,9 @@ Status BoardClient::read_param(const ParamEntry& p, float& value) {
 
 namespace {
 std::string write_refused(const std::string& where, const ParamEntry& p, float value, can::Reason r,
-                          const std::string& in_force) {
+                          const std::string& in_force, std::uint8_t gate_detail = 0) {
   std::string m = fmt::format("{}: {} = {} refused: {}", where, p.name, format_value(p, value), reason_text(r));
+  if (const std::string d = gate_detail_text(gate_detail); !d.empty() && r == can::Reason::kNotPassive) m += "; binding: " + d;
   if (r == can::Reason::kOutOfRange) m += fmt::format("; range {} .. {}", format_number(p.min), format_value(p, p.max));
   if (!in_force.empty()) m += "; " + in_force;
   if (const std::string h = refusal_hint(r); !h.empty() && r != can::Reason::kOutOfRange) m += "; " + h;
@@ -282,8 +299,8 @@ Status BoardClient::write_param(const ParamEntry& p, float value, float& in_forc
   in_force = r.value;
   if (r.result != can::Reason::kOk) {
     return {ExitCode::kRefused,
-            write_refused(where(), p, value, r.result, "still in force: " + format_value(p, r.value)), r.result,
-            p.index};
+            write_refused(where(), p, value, r.result, "still in force: " + format_value(p, r.value), r.gate_detail),
+            r.result, p.index};
   }
   return Status::success();
 }
@@ -394,6 +411,8 @@ Status BoardClient::staged_set(const std::vector<Assignment>& set) {
     const ParamEntry* bad = r.bad_index == can::kNoIndex ? nullptr : find_param(r.bad_index);
     std::string m = fmt::format("{}: the set was refused at commit: {}", where(), reason_text(r.result));
     m += bad != nullptr ? fmt::format(", named parameter: {}", bad->name) : std::string(" (the set as a whole)");
+    if (const std::string d = gate_detail_text(r.gate_detail); !d.empty() && r.result == can::Reason::kNotPassive)
+      m += "; binding: " + d;
     m += "; nothing applied (the staged set was aborted)";
     if (const std::string h = refusal_hint(r.result); !h.empty()) m += "; " + h;
     return {ExitCode::kRefused, m, r.result, r.bad_index};

@@ -64,7 +64,8 @@ class BoardClient {
   // Waits for a heartbeat received after this call (status needs a fresh one).
   Status wait_heartbeat(double timeout_s);
 
-  Status read_param(const ParamEntry& p, float& value);
+  // The value in force (or staged, or live: β as the step uses it while a ramp runs).
+  Status read_param(const ParamEntry& p, float& value, can::ParamSource source = can::ParamSource::kInForce);
   // Immediate write; `in_force` is the value the board reports in force afterwards.
   Status write_param(const ParamEntry& p, float value, float& in_force);
   // Law gains only, applied whole or not at all (Stage begin, staged writes, commit with the count).
@@ -120,5 +121,8 @@ class BoardClient {
 std::string refusal_hint(can::Reason r);
 // "a fault is latched (fault_latched)"
 std::string reason_text(can::Reason r);
+// A not_passive refusal's gate_detail byte (can::GateDetail) in words: the port, the joint, the
+// binding condition and what to change; "" for no detail.
+std::string gate_detail_text(std::uint8_t byte);
 
 }  // namespace comanip::can_tool

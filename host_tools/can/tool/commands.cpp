@@ -117,11 +117,18 @@ int run_get(const Connect& connect, const std::vector<std::string>& names, Comma
   for (const ParamEntry* p : params) {
     float v = 0.0f;
     if (Status s = c->read_param(*p, v); !s.ok()) return report(s, io);
+    // β in force is a ramp's target while the ramp runs: the live value beside it.
+    std::string live;
+    if (p->index == can::kParamBeta) {
+      float now = v;
+      if (Status s = c->read_param(*p, now, can::ParamSource::kLive); !s.ok()) return report(s, io);
+      if (now != v) live = fmt::format("  (now {:.4g}, ramping to it)", now);
+    }
     if (all) {
-      io.out << fmt::format("{:>3}  {:<20} {:>12} {:<10} [{} .. {}]\n", p->index, p->name, format_number(v),
-                            p->unit == "1" ? "" : p->unit, format_number(p->min), format_number(p->max));
+      io.out << fmt::format("{:>3}  {:<20} {:>12} {:<10} [{} .. {}]{}\n", p->index, p->name, format_number(v),
+                            p->unit == "1" ? "" : p->unit, format_number(p->min), format_number(p->max), live);
     } else {
-      io.out << fmt::format("{} = {}\n", p->name, format_value(*p, v));
+      io.out << fmt::format("{} = {}{}\n", p->name, format_value(*p, v), live);
     }
   }
   return 0;
@@ -432,15 +439,21 @@ int run_decode(const std::string& file, CommandIo io) {
   return 0;
 }
 
-int run_plot(const std::string& file, const std::string& prefix, int joint, CommandIo io) {
-  std::string p = prefix;
-  if (p.empty()) {
-    p = file;
-    if (p.size() > 4 && p.substr(p.size() - 4) == ".csv") p.resize(p.size() - 4);
+int run_plot(const std::string& file, PlotOptions options, CommandIo io) {
+  if (options.prefix.empty()) {
+    options.prefix = file;
+    if (options.prefix.size() > 4 && options.prefix.substr(options.prefix.size() - 4) == ".csv")
+      options.prefix.resize(options.prefix.size() - 4);
   }
   PlotFiles files;
-  if (Status s = plot_record(file, p, joint, &files); !s.ok()) return report(s, io);
+  PlotSummary summary;
+  if (Status s = plot_record(file, options, &files, &summary); !s.ok()) return report(s, io);
   io.out << fmt::format("{}\n{}\n", files.torques, files.error);
+  io.out << fmt::format("joint {}{}; {} events marked", summary.joint, options.joint == 0 ? " (the loaded one)" : "",
+                        summary.events.size());
+  for (std::size_t i = 0; i < summary.events.size(); ++i)
+    io.out << fmt::format("{} {} at {:.3f} s", i == 0 ? ":" : ",", summary.events[i].what, summary.events[i].t_s);
+  io.out << "\n";
   return 0;
 }
 

@@ -11,6 +11,7 @@
 #include "firmware/can/can_messages.hpp"
 #include "host_tools/can/tool/board_client.hpp"
 #include "host_tools/can/tool/exit_codes.hpp"
+#include "host_tools/can/tool/plot.hpp"
 
 namespace comanip::can_tool {
 
@@ -53,6 +54,8 @@ int run_load_config(const Connect& connect, const std::string& file, const LoadC
 // The reference configuration as a commented TOML file, to `file` or stdout ("" or "-").
 int run_config_template(const std::string& file, CommandIo io);
 int run_decode(const std::string& file, CommandIo io);
-int run_plot(const std::string& file, const std::string& prefix, int joint, CommandIo io);
+// plot FILE [--joint J] [--overlay OTHER] [-o PREFIX]: prints the figures written, the joint
+// drawn and the events marked.
+int run_plot(const std::string& file, PlotOptions options, CommandIo io);
 
 }  // namespace comanip::can_tool

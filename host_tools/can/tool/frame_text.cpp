@@ -6,6 +6,7 @@
 
 #include "firmware/app/faults.hpp"
 #include "firmware/can/can_messages.hpp"
+#include "firmware/law/law_io.hpp"
 #include "host_tools/can/tool/param_names.hpp"
 
 namespace comanip::can_tool {
@@ -63,6 +64,7 @@ const char* param_op(can::ParamOp op) {
   switch (op) {
     case can::ParamOp::kReadInForce: return "read";
     case can::ParamOp::kReadStaged: return "read staged";
+    case can::ParamOp::kReadLive: return "read live";
     case can::ParamOp::kWriteImmediate: return "write";
     default: return "write staged";
   }
@@ -79,12 +81,6 @@ std::string as(const CanFrame& f, const char* name, F&& text) {
   return body.empty() ? std::string(name) : fmt::format("{} {}", name, body);
 }
 
-constexpr std::array<const char*, 7> kFlagNames{"host_present", "staging_open", "transfer_open", "unsaved",
-                                                "telemetry_on", "beta_ramping", "configured"};
-constexpr std::array<const char*, 11> kLawStatusNames{
-    "not_configured", "not_reset",       "sensor1_saturated", "sensor2_saturated", "torque_limited", "force_ceiling",
-    "kinematic_singular", "bus_undervoltage", "tick_irregular", "over_current",  "non_finite"};
-
 }  // namespace
 
 std::string fault_names(std::uint32_t faults) {
@@ -98,8 +94,8 @@ std::string fault_names(std::uint32_t faults) {
   }
   return s.empty() ? "none" : s;
 }
-std::string flag_names(std::uint8_t flags) { return bit_names(flags, kFlagNames); }
-std::string law_status_names(std::uint32_t status) { return bit_names(status, kLawStatusNames); }
+std::string flag_names(std::uint8_t flags) { return bit_names(flags, can::kHeartbeatFlagNames); }
+std::string law_status_names(std::uint32_t status) { return bit_names(status, law::kStatusBitNames); }
 
 std::string frame_raw(const CanFrame& f) {
   std::string s = fmt::format("{:03X} [{}]", f.id, f.len);
@@ -141,7 +137,10 @@ std::string frame_text(const CanFrame& f) {
       break;
     case MsgType::kParamRead:
       body = as<can::ParamRead>(f, "ParamRead", [](const can::ParamRead& m) {
-        return fmt::format("{}{}", param_name(m.index), m.source == can::ParamSource::kStaged ? " staged" : "");
+        return fmt::format("{}{}", param_name(m.index),
+                           m.source == can::ParamSource::kStaged ? " staged"
+                           : m.source == can::ParamSource::kLive ? " live"
+                                                                  : "");
       });
       break;
     case MsgType::kParamWrite:
@@ -152,8 +151,10 @@ std::string frame_text(const CanFrame& f) {
       break;
     case MsgType::kParamReply:
       body = as<can::ParamReply>(f, "ParamReply", [](const can::ParamReply& m) {
-        return fmt::format("{} {} {} value {}", param_op(m.op), param_name(m.index), result(m.result),
-                           param_value(m.index, m.value));
+        std::string s = fmt::format("{} {} {} value {}", param_op(m.op), param_name(m.index), result(m.result),
+                                    param_value(m.index, m.value));
+        if (m.gate_detail != 0) s += fmt::format(" gate_detail 0x{:02x}", m.gate_detail);
+        return s;
       });
       break;
     case MsgType::kStage:
@@ -165,6 +166,7 @@ std::string frame_text(const CanFrame& f) {
       body = as<can::StageReply>(f, "StageReply", [](const can::StageReply& m) {
         std::string s = fmt::format("{} {} writes {}", stage_op(m.op), result(m.result), m.writes);
         if (m.bad_index != can::kNoIndex) s += fmt::format(" at {}", param_name(m.bad_index));
+        if (m.gate_detail != 0) s += fmt::format(" gate_detail 0x{:02x}", m.gate_detail);
         return s;
       });
       break;

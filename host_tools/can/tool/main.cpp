@@ -106,13 +106,16 @@ int main(int argc, char** argv) {
   record->add_option("file", tr.file, "FILE.csv")->required();
   record->add_option("--duration", tr.duration, "how long: 10s, 500ms")->required();
   record->add_option("--rate", tr.rate_Hz, "set telemetry_rate (Hz) for the run, then put the old one back");
-  std::string plot_file, plot_prefix;
-  int plot_joint = 0;
+  std::string plot_file;
+  can_tool::PlotOptions plot_options;
   auto* plot = app.add_subcommand("plot", "PNG figures of a record (torques of one joint, torque error of all) "
                                           "through gnuplot");
   plot->add_option("file", plot_file, "FILE.csv from record")->required();
-  plot->add_option("-o,--output", plot_prefix, "output prefix (default: FILE without .csv)");
-  plot->add_option("--joint", plot_joint, "the joint of the torques figure (0..3)")->capture_default_str();
+  plot->add_option("-o,--output", plot_options.prefix, "output prefix (default: FILE without .csv)");
+  plot->add_option("--joint", plot_options.joint, "the joint of the torques figure, 1..4 (default: the loaded one, "
+                                                  "the largest RMS of tau_s)");
+  plot->add_option("--overlay", plot_options.overlay, "a second run (a record or the simulator's signals.csv) drawn "
+                                                      "over the first");
   std::string config_file, template_file;
   can_tool::LoadConfigOptions load_options;
   auto* load = app.add_subcommand("load-config", "load the board's configuration (calibrations, carried weights, "
@@ -179,7 +182,7 @@ int main(int argc, char** argv) {
   if (*ramp) return can_tool::run_ramp(connect, ramp_what, ramp_value, ramp_over, io);
   if (*monitor) return can_tool::run_monitor(connect, tm, io);
   if (*record) return can_tool::run_record(connect, tr, io);
-  if (*plot) return can_tool::run_plot(plot_file, plot_prefix, plot_joint, io);
+  if (*plot) return can_tool::run_plot(plot_file, plot_options, io);
   if (*load) return can_tool::run_load_config(connect, config_file, load_options, io);
   if (*tmpl) return can_tool::run_config_template(template_file, io);
   if (*decode) return can_tool::run_decode(log_file, io);

@@ -165,10 +165,14 @@ void FakeBoard::handle(const CanFrame& f) {
       if (can::decode(f, m) != can::DecodeStatus::kOk) return;
       const bool known = m.index < params.size();
       const bool staged_read = m.source == can::ParamSource::kStaged;
+      const bool live_read = m.source == can::ParamSource::kLive;
       Reason r = !known ? Reason::kUnknownIndex : (staged_read && !session ? Reason::kNoSession : Reason::kOk);
-      const float v = r != Reason::kOk ? std::nanf("") : (staged_read ? staged[m.index] : params[m.index]);
-      reply(can::encode(node_, can::ParamReply{m.index, staged_read ? can::ParamOp::kReadStaged
-                                                                    : can::ParamOp::kReadInForce, r, v}));
+      float v = r != Reason::kOk ? std::nanf("") : (staged_read ? staged[m.index] : params[m.index]);
+      if (r == Reason::kOk && live_read && m.index == can::kParamBeta && live_beta) v = *live_beta;
+      const can::ParamOp op = staged_read ? can::ParamOp::kReadStaged
+                              : live_read ? can::ParamOp::kReadLive
+                                          : can::ParamOp::kReadInForce;
+      reply(can::encode(node_, can::ParamReply{m.index, op, r, v}));
       return;
     }
     case MsgType::kParamWrite: {
@@ -194,7 +198,8 @@ void FakeBoard::handle(const CanFrame& f) {
       } else {
         if (session && pi.law_gain) r = Reason::kBusy;
         if (r == Reason::kOk) params[m.index] = m.value;
-        reply(can::encode(node_, can::ParamReply{m.index, op, r, params[m.index]}));
+        reply(can::encode(node_, can::ParamReply{m.index, op, r, params[m.index],
+                                                 r == Reason::kNotPassive ? gate_detail : std::uint8_t{0}}));
       }
       return;
     }
@@ -222,7 +227,8 @@ void FakeBoard::handle(const CanFrame& f) {
       } else {
         session = false;
       }
-      reply(can::encode(node_, can::StageReply{m.op, r, bad, staged_writes}));
+      reply(can::encode(node_, can::StageReply{m.op, r, bad, staged_writes,
+                                               r == Reason::kNotPassive ? gate_detail : std::uint8_t{0}}));
       return;
     }
     case MsgType::kConfigControl: {

@@ -40,6 +40,8 @@ class FakeBoard final : public host_can::CanTransport {
   std::map<std::uint8_t, can::Reason> refuse_write;  // index → reason, immediate and staged writes
   can::Reason refuse_commit = can::Reason::kOk;
   std::uint8_t refuse_commit_index = can::kNoIndex;
+  std::uint8_t gate_detail = 0;               // sent with every not_passive refusal
+  std::optional<float> live_beta;             // a live read of β gives this (a ramp running), else β
   std::map<can::CommandCode, can::Reason> refuse_command;
   int lose_chunk_once = -1;                   // this ConfigData chunk is lost on its first sending
   std::set<std::pair<int, int>> lose_telemetry;  // (sample number from 0, slot 0..8) never sent

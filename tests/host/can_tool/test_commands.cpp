@@ -12,6 +12,7 @@
 #include "client_rig.hpp"
 #include "fake_board.hpp"
 #include "host_tools/can/tool/commands.hpp"
+#include "firmware/law/law_io.hpp"
 #include "host_tools/can/tool/telemetry_csv.hpp"
 
 namespace comanip::can_tool {
@@ -132,6 +133,43 @@ TEST(CanToolCommands, ARefusedCommitNamesTheParameterAndAppliesNothing) {
   EXPECT_NE(r.err.str().find("the passivity gate refuses the gain set (not_passive)"), std::string::npos)
       << r.err.str();
   EXPECT_NE(r.err.str().find("kp[0]"), std::string::npos);
+}
+
+// A not_passive refusal passes on what binds (the board's gate detail: docs/can-protocol.md,
+// "Refusals by the passivity gate"), in words and with what to change, and says it once.
+TEST(CanToolCommands, ANotPassiveRefusalSaysWhatBindsAndWhatToChange) {
+  Rig r;
+  r.board.refuse_write[1] = can::Reason::kNotPassive;
+  r.board.gate_detail = can::GateDetail{2, true, 3}.byte();  // M Kp != Kp M at the organ's port, roll
+  EXPECT_EQ(run_set(r.connect, {"kp[0]=1.3"}, r.io), 6);
+  const std::string e = r.err.str();
+  EXPECT_NE(e.find("binding: the organ's port (Y_e), joint 3: omega -> inf: M Kp != Kp M"), std::string::npos) << e;
+  EXPECT_NE(e.find("give the joints the inertia couples the same kp"), std::string::npos) << e;
+  const auto first = e.find("passivity gate");
+  ASSERT_NE(first, std::string::npos) << e;
+  EXPECT_EQ(e.find("passivity gate", first + 1), std::string::npos) << "said twice: " << e;
+  // Through a staged set: the surgeon's port, the ω → ∞ limit of joint 4.
+  Rig r2;
+  r2.board.refuse_commit = can::Reason::kNotPassive;
+  r2.board.gate_detail = can::GateDetail{4, false, 4}.byte();
+  EXPECT_EQ(run_set(r2.connect, {"filter_cutoff[3]=200", "kp[3]=2"}, r2.io), 6);
+  EXPECT_NE(r2.err.str().find("binding: the surgeon's port (Y_u), joint 4: omega -> inf: 2B - b (K' Wc M + M Wc K')"),
+            std::string::npos)
+      << r2.err.str();
+  EXPECT_NE(r2.err.str().find("raise this joint's damping"), std::string::npos) << r2.err.str();
+}
+
+// `get beta` while a ramp runs: the target in force and the live value beside it.
+TEST(CanToolCommands, GetBetaShowsTheLiveValueWhileARampRuns) {
+  Rig r;
+  r.board.params[0] = 0.5f;
+  EXPECT_EQ(run_get(r.connect, {"beta"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.out.str(), "beta = 0.5\n");
+  Rig r2;
+  r2.board.params[0] = 0.5f;
+  r2.board.live_beta = 0.8125f;
+  EXPECT_EQ(run_get(r2.connect, {"beta"}, r2.io), 0) << r2.err.str();
+  EXPECT_EQ(r2.out.str(), "beta = 0.5  (now 0.8125, ramping to it)\n");
 }
 
 TEST(CanToolCommands, ALostStagedReplyRestartsTheSetAndCountsRight) {
@@ -336,23 +374,32 @@ TEST(CanToolCommands, MonitorKeepsARateInForceOrTheOneGiven) {
 namespace comanip::can_tool {
 namespace {
 
-TEST(CanToolPlot, FiguresFromARecord) {
+// The figures from a record, and what the plot says it drew: the loaded joint (the largest RMS of
+// τ_s: here the insertion, 1 N beside 0.01 N·m), the events marked where β starts to move and where
+// the torque limit engages, each once.
+TEST(CanToolPlot, FiguresFromARecordOfTheLoadedJointWithItsEvents) {
   if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot (Debian gnuplot-nox)";
   const std::string csv = ::testing::TempDir() + "plot_me.csv";
   {
     std::ofstream f(csv);
     f << telemetry_csv_header();
-    for (int i = 0; i < 50; ++i) {
+    for (int i = 0; i < 100; ++i) {
       TelemetrySample s{};
       s.time_s = i * 0.01;
       s.seq = static_cast<std::uint8_t>(i);
-      s.torques[0].tau_s = 0.01f * static_cast<float>(i);
+      s.status.beta = i < 40 ? 1.0f : (i < 50 ? 1.0f - 0.05f * static_cast<float>(i - 39) : 0.5f);  // a ramp from 0.4 s
+      s.status.law_status = i >= 70 && i < 80 ? law::kTorqueLimited : 0u;                          // from 0.7 s
+      s.torques[0].tau_s = 0.01f;
+      s.torques[3].tau_s = 1.0f;
       for (auto& m : s.motion) m.eps = 0.001f * static_cast<float>(i % 7);
       f << telemetry_csv_row(s, 0.0);
     }
   }
   std::ostringstream out, err;
-  EXPECT_EQ(run_plot(csv, "", 0, CommandIo{out, err}), 0) << err.str();
+  EXPECT_EQ(run_plot(csv, PlotOptions{}, CommandIo{out, err}), 0) << err.str();
+  EXPECT_NE(out.str().find("joint 4 (the loaded one); 2 events marked: beta from 1 at 0.400 s, torque_limited at 0.700 s"),
+            std::string::npos)
+      << out.str();
   const std::string prefix = ::testing::TempDir() + "plot_me";
   for (const char* suffix : {"_torques.png", "_error.png"}) {
     std::ifstream png(prefix + suffix, std::ios::binary);
@@ -362,12 +409,21 @@ TEST(CanToolPlot, FiguresFromARecord) {
     std::remove((prefix + suffix).c_str());
   }
   std::remove((prefix + "_plots.gp").c_str());
-  // A CSV that is not a record: usage, naming the missing column.
+  // A joint asked for by number, 1..4.
+  std::ostringstream out2;
+  PlotOptions one;
+  one.joint = 1;
+  EXPECT_EQ(run_plot(csv, one, CommandIo{out2, err}), 0) << err.str();
+  EXPECT_NE(out2.str().find("joint 1;"), std::string::npos) << out2.str();
+  one.joint = 5;
+  EXPECT_EQ(run_plot(csv, one, CommandIo{out2, err}), 2);
+  EXPECT_NE(err.str().find("joints 1 .. 4"), std::string::npos) << err.str();
+  // A CSV that is neither a record nor the simulator's: usage, naming the missing column.
   { std::ofstream(csv) << "a,b\n1,2\n"; }
-  EXPECT_EQ(run_plot(csv, "", 0, CommandIo{out, err}), 2);
+  EXPECT_EQ(run_plot(csv, PlotOptions{}, CommandIo{out, err}), 2);
   EXPECT_NE(err.str().find("has no column t_s"), std::string::npos) << err.str();
-  EXPECT_EQ(run_plot(csv, "", 4, CommandIo{out, err}), 2);
   std::remove(csv.c_str());
+  for (const char* suffix : {"_torques.png", "_error.png", "_plots.gp"}) std::remove((prefix + suffix).c_str());
 }
 
 }  // namespace

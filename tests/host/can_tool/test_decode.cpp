@@ -7,7 +7,7 @@
 //   042#01070A05          CommandReply: arm, token 7, result 10 fault_latched, state 5 fault
 //   047#00000000003F      ParamWrite: index 0 beta, immediate, 0x3F000000 = 0.5
 //   047#010100002040      ParamWrite: index 1 kp[0], staged, 0x40200000 = 2.5
-//   04A#02050102          StageReply: commit, 5 not_passive, bad index 1 kp[0], 2 writes
+//   04A#0205010224        StageReply: commit, 5 not_passive, bad index 1 kp[0], 2 writes, gate detail 0x24
 //   083#0000003FD00709    node 2 (2 × 64 + 3), RampBeta 0.5 over 0x07D0 = 2000 ms, token 9
 //   060#051000A861E20403  TelemetryStatus: seq 5, status 0x0010 torque_limited, β 0x61A8 = 25000 × 2e-5
 //                         = 0.5, step 0x04E2 = 1250 × 0.01 = 12.5 µs, 3 overruns
@@ -55,7 +55,8 @@ TEST(CanToolDecode, HandWrittenLog) {
       "(1700000000.300400) can0 048 [8] 01 03 03 00 00 00 20 40  node 1 ParamReply write staged kp[0] refused "
       "out_of_range value 2.5",
       "(1700000000.400000) can0 049 [2] 02 02  node 1 Stage commit writes 2",
-      "(1700000000.400900) can0 04A [4] 02 05 01 02  node 1 StageReply commit refused not_passive writes 2 at kp[0]",
+      "(1700000000.400900) can0 04A [5] 02 05 01 02 24  node 1 StageReply commit refused not_passive writes 2 at kp[0] "
+      "gate_detail 0x24",
       "(1700000000.500000) can0 005 [1] FF  broadcast HostHeartbeat counter 255",
       "(1700000000.600000) can0 083 [7] 00 00 00 3F D0 07 09  node 2 RampBeta beta to 0.5 over 2000 ms token 9",
       "(1700000000.700000) can0 060 [8] 05 10 00 A8 61 E2 04 03  node 1 TelemetryStatus seq 5 beta 0.5 step max "
