@@ -15,6 +15,7 @@
 #include "host_tools/can/tool/commands.hpp"
 #include "host_tools/can/tool/duration.hpp"
 #include "host_tools/can/tool/exit_codes.hpp"
+#include "host_tools/can/tool/scope.hpp"
 
 #if COMANIP_HAVE_CAN_TRANSPORT
 #include "host_tools/can/transport/socketcan_transport.hpp"
@@ -106,6 +107,15 @@ int main(int argc, char** argv) {
   record->add_option("file", tr.file, "FILE.csv")->required();
   record->add_option("--duration", tr.duration, "how long: 10s, 500ms")->required();
   record->add_option("--rate", tr.rate_Hz, "set telemetry_rate (Hz) for the run, then put the old one back");
+  can_tool::ScopeOptions so;
+  auto* scope = app.add_subcommand("scope", "live plots and the bench's controls in a local web page "
+                                            "(http://127.0.0.1:PORT/); keeps the host heartbeat going (Ctrl-C or kill quits)");
+  scope->add_option("--port", so.port, "TCP port on 127.0.0.1 (0: any free one)")->capture_default_str();
+  scope->add_option("--rate", so.rate_Hz, "set telemetry_rate (Hz) for the run, then put the old one back "
+                                          "(default: the board's, or 100 Hz while it is off)");
+  scope->add_option("--dygraphs", so.dygraphs_dir, "where dygraph.min.js is (Debian's libjs-dygraphs)")
+      ->capture_default_str();
+  scope->add_option("--duration", so.duration, "quit after this long (e.g. 30s)");
   std::string plot_file, plot_prefix;
   int plot_joint = 0;
   auto* plot = app.add_subcommand("plot", "PNG figures of a record (torques of one joint, torque error of all) "
@@ -150,7 +160,7 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   // `kill %1` of a monitor left in the background ends it as Ctrl-C does: telemetry_rate put back.
   sigaction(SIGTERM, &sa, nullptr);
-  tm.stop = tr.stop = [] { return g_stop.load(); };
+  tm.stop = tr.stop = so.stop = [] { return g_stop.load(); };
   tm.ansi = isatty(STDOUT_FILENO) != 0;
 
   can_tool::SteadyClock clock;
@@ -179,6 +189,7 @@ int main(int argc, char** argv) {
   if (*ramp) return can_tool::run_ramp(connect, ramp_what, ramp_value, ramp_over, io);
   if (*monitor) return can_tool::run_monitor(connect, tm, io);
   if (*record) return can_tool::run_record(connect, tr, io);
+  if (*scope) return can_tool::run_scope(connect, so, io);
   if (*plot) return can_tool::run_plot(plot_file, plot_prefix, plot_joint, io);
   if (*load) return can_tool::run_load_config(connect, config_file, load_options, io);
   if (*tmpl) return can_tool::run_config_template(template_file, io);
