@@ -16,6 +16,8 @@ packages=(
   libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
   gnuplot-nox                                   # plots of the simulator
   python3-can python3-canmatrix                 # CAN: the DBC checked against the codec (Debian's /usr/bin/python3)
+  libcpp-httplib-dev libjs-dygraphs             # comanip-can scope: its HTTP server, its plots
+  chromium                                      # the scope's page tested in a headless browser
   qemu-system-arm                               # emulated-target tests (netduinoplus2)
   clang-14 libclang-rt-14-dev libfuzzer-14-dev  # fuzz harnesses (tests/fuzz): libFuzzer, ASan, UBSan runtimes
 )

@@ -20,6 +20,14 @@ add_test(NAME protocol_python_can_dbc_client
 add_test(NAME protocol_readme_live_tuning
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_live_tuning.sh ${PROJECT_SOURCE_DIR}/README.md
                  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/readme)
-set_tests_properties(protocol_comanip_can_end_to_end protocol_python_can_dbc_client protocol_readme_live_tuning PROPERTIES
+# comanip-can scope in Debian's headless chromium: the page loads, the plots move, β set and ramped
+# from the page reach the board, arm/disarm and a refusal with its reason, SIGTERM puts the rate
+# back (tests/protocol/scope_browser.py). Skipped (77) only without chromium.
+add_test(NAME protocol_scope_browser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/with_sim_board.sh $<TARGET_FILE:comanip-sim> ${serve_scenario}
+                 ${CMAKE_CURRENT_BINARY_DIR}/scope ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scope_browser.py
+                 $<TARGET_FILE:comanip-can> ${CMAKE_CURRENT_BINARY_DIR}/scope ${PROJECT_SOURCE_DIR}/docs/can-tool.md)
+set_tests_properties(protocol_comanip_can_end_to_end protocol_python_can_dbc_client protocol_readme_live_tuning
+                     protocol_scope_browser PROPERTIES
                      LABELS protocol TIMEOUT 300 SKIP_RETURN_CODE 77)
 # Each starts its own simulated board on its own port: they may run in parallel.

@@ -116,6 +116,10 @@ int main(int argc, char** argv) {
   scope->add_option("--dygraphs", so.dygraphs_dir, "where dygraph.min.js is (Debian's libjs-dygraphs)")
       ->capture_default_str();
   scope->add_option("--duration", so.duration, "quit after this long (e.g. 30s)");
+  scope->add_option("--history", so.history, "telemetry samples kept for the page (a tab that falls behind "
+                                             "catches up from them)")
+      ->check(CLI::Range(1, 1 << 22))
+      ->capture_default_str();
   std::string plot_file, plot_prefix;
   int plot_joint = 0;
   auto* plot = app.add_subcommand("plot", "PNG figures of a record (torques of one joint, torque error of all) "

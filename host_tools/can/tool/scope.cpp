@@ -18,6 +18,8 @@
 #include <sstream>
 #include <thread>
 
+#include <sys/socket.h>
+
 #include "host_tools/can/tool/duration.hpp"
 #include "host_tools/can/tool/frame_text.hpp"
 #include "host_tools/can/tool/scope_assets.hpp"
@@ -44,6 +46,7 @@ struct Job {
 
 // What the HTTP threads see. The board client is never touched from them.
 struct Shared {
+  explicit Shared(std::size_t capacity) : history(capacity) {}
   std::mutex m;
   ScopeHistory history;
   json state = json::object();
@@ -122,6 +125,7 @@ int run_scope(const Connect& connect, const ScopeOptions& o, CommandIo io) {
   if (o.port < 0 || o.port > 65535) {
     return report(Status::fail(ExitCode::kUsage, fmt::format("--port {}: not a TCP port (0..65535)", o.port)), io);
   }
+  if (o.history < 1) return report(Status::fail(ExitCode::kUsage, "--history: at least 1 sample"), io);
   // A browser that goes away mid-reply must not kill the tool (and with it the heartbeat).
   std::signal(SIGPIPE, SIG_IGN);
 
@@ -134,7 +138,7 @@ int run_scope(const Connect& connect, const ScopeOptions& o, CommandIo io) {
                           o.dygraphs_dir);
   }
 
-  Shared shared;
+  Shared shared(static_cast<std::size_t>(o.history));
   httplib::Server server;
   // Only this machine, and only pages of this server: the controls arm a robot. A Host header
   // other than our own address is a DNS-rebinding page; a POST without the custom header is a
@@ -156,6 +160,12 @@ int run_scope(const Connect& connect, const ScopeOptions& o, CommandIo io) {
     return httplib::Server::HandlerResponse::Unhandled;
   });
   server.set_keep_alive_timeout(1);  // an idle browser connection does not hold up the end
+  // SO_REUSEADDR (a restart binds again at once) but not httplib's default SO_REUSEPORT, with which a
+  // second scope on the same port would bind too and the two would share the browsers' requests.
+  server.set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    (void)setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
   for (const ScopeAsset& a : scope_assets()) {
     const std::string type = a.name.ends_with(".html")  ? "text/html; charset=utf-8"
                              : a.name.ends_with(".js")  ? "text/javascript; charset=utf-8"

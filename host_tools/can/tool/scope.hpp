@@ -9,6 +9,7 @@
 #include <string>
 
 #include "host_tools/can/tool/commands.hpp"
+#include "host_tools/can/tool/scope_history.hpp"
 
 namespace comanip::can_tool {
 
@@ -24,6 +25,7 @@ struct ScopeOptions {
   float rate_Hz = 0.0f;          // > 0: telemetry_rate for the run; else the board's, or kScopeRate_Hz if off
   std::string dygraphs_dir = kDygraphsDir;
   std::string duration;          // "" : until Ctrl-C or SIGTERM
+  int history = static_cast<int>(kScopeHistory);  // telemetry samples kept for the page
   std::function<bool()> stop;    // Ctrl-C, SIGTERM
 };
 

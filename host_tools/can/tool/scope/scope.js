@@ -117,7 +117,7 @@ function addRows(rows) {
   }
   trim(betaRows, windowS);
   for (const rowsJ of jointRows) trim(rowsJ, windowS);
-  scope.points += rows.length;
+  if (scope.graphs.length > 0) scope.points += rows.length;
 }
 
 let previous = {};
