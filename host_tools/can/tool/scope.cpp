@@ -263,8 +263,10 @@ int run_scope(const Connect& connect, const ScopeOptions& o, CommandIo io) {
   const auto session = std::chrono::duration_cast<std::chrono::milliseconds>(
                            std::chrono::system_clock::now().time_since_epoch())
                            .count();
-  TelemetryAssembler assembler(rate, [&shared, &t0_rows](const TelemetrySample& s) {
+  std::uint16_t law_status = 0;  // of the latest sample
+  TelemetryAssembler assembler(rate, [&shared, &t0_rows, &law_status](const TelemetrySample& s) {
     if (!t0_rows) t0_rows = s.time_s;
+    law_status = s.status.law_status;
     const ScopeRow row = scope_row(s, *t0_rows);
     const std::lock_guard<std::mutex> lock(shared.m);
     shared.history.push(row);
@@ -277,7 +279,7 @@ int run_scope(const Connect& connect, const ScopeOptions& o, CommandIo io) {
     json s{{"session", session},   {"where", c->where()},     {"firmware", firmware},
            {"rate_Hz", rate},      {"rate_note", rate_note},  {"elapsed_s", c->clock().now_s() - t0},
            {"samples", assembler.complete()}, {"lost", assembler.lost()}, {"ending", ending},
-           {"present", c->presence().present(c->clock().now_s())}};
+           {"present", c->presence().present(c->clock().now_s())}, {"law_status", law_status_names(law_status)}};
     if (const auto& hb = c->presence().last()) {
       s["state"] = can::kBoardStateNames[static_cast<std::size_t>(hb->state)];
       s["faults"] = fault_names(hb->faults);

@@ -137,6 +137,7 @@ function showState(s) {
   $('present').textContent = s.present ? '' : '(LOST: no heartbeat for 350 ms)';
   $('faults').textContent = s.faults || '?';
   $('flags').textContent = s.flags || '?';
+  $('law').textContent = s.samples > 0 ? s.law_status : '?';
   $('uptime').textContent = s.uptime_s === undefined ? '?' : s.uptime_s.toFixed(1);
   $('rate').textContent = s.rate_Hz;
   $('rate-note').textContent = s.rate_note ? `(${s.rate_note})` : '';
