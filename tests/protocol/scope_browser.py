@@ -242,7 +242,8 @@ def main():
         shutil.rmtree(profile, ignore_errors=True)
         browser_log = open(os.path.join(work, "chromium.log"), "w")
         browser = subprocess.Popen([chromium, "--headless=new", "--no-sandbox", "--disable-gpu",
-                                    "--no-first-run", "--no-default-browser-check", "--remote-debugging-port=0",
+                                    "--no-first-run", "--no-default-browser-check", "--disable-dev-shm-usage",
+                                    "--remote-debugging-port=0",
                                     "--window-size=1400,1100",
                                     f"--user-data-dir={profile}", url],
                                    stdout=browser_log, stderr=subprocess.STDOUT)

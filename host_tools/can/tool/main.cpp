@@ -109,7 +109,8 @@ int main(int argc, char** argv) {
   record->add_option("--rate", tr.rate_Hz, "set telemetry_rate (Hz) for the run, then put the old one back");
   can_tool::ScopeOptions so;
   auto* scope = app.add_subcommand("scope", "live plots and the bench's controls in a local web page "
-                                            "(http://127.0.0.1:PORT/); keeps the host heartbeat going (Ctrl-C or kill quits)");
+                                            "(http://127.0.0.1:PORT/); keeps the host heartbeat going "
+                                            "(Ctrl-C or kill quits)");
   scope->add_option("--port", so.port, "TCP port on 127.0.0.1 (0: any free one)")->capture_default_str();
   scope->add_option("--rate", so.rate_Hz, "set telemetry_rate (Hz) for the run, then put the old one back "
                                           "(default: the board's, or 100 Hz while it is off)");

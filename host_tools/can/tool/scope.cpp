@@ -323,7 +323,9 @@ int run_scope(const Connect& connect, const ScopeOptions& o, CommandIo io) {
   {
     const std::lock_guard<std::mutex> lock(shared.m);
     shared.closing = true;
-    for (const auto& job : shared.jobs) job->done.set_value(json{{"ok", false}, {"exit", -1}, {"err", "the scope is ending"}});
+    for (const auto& job : shared.jobs) {
+      job->done.set_value(json{{"ok", false}, {"exit", -1}, {"err", "the scope is ending"}});
+    }
     shared.jobs.clear();
   }
   snapshot(true);
