@@ -13,7 +13,7 @@
 
 namespace comanip::can_tool {
 
-// 2^15 samples: 5.5 min at 100 Hz, 82 s at 400 Hz; 2.3 MB.
+// 2^15 samples: 5.5 min at 100 Hz, 82 s at 400 Hz; 2.9 MB (sizeof(ScopeRow) = 88 bytes on x86-64).
 inline constexpr std::size_t kScopeHistory = 32768;
 // At most this many rows per reply (a page that was hidden for a while catches up in a few polls).
 inline constexpr std::size_t kScopeRowsPerReply = 4000;
