@@ -85,6 +85,12 @@ def main():
         print("FAIL: protocol version", v["protocol"])
         return 1
 
+    # Bring-up (homing, tare) takes simulated time, more wall time in a slower build: wait for the
+    # board's heartbeat to say idle (BoardState 3), not for a time.
+    states = {int(k): v for k, v in by_name["Heartbeat"].signal_by_name("state").values.items()}
+    h = wait_for("Heartbeat", seconds=120.0, pred=lambda v: states.get(int(v["state"])) == "idle")
+    print("Heartbeat:", {k: h[k] for k in ("state", "flags", "faults")})
+
     bus.send(encode("ParamRead", index=0, source=0))
     r = wait_for("ParamReply", pred=lambda v: int(v["index"]) == 0)
     print("ParamReply beta:", r)

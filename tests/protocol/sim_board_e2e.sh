@@ -35,8 +35,22 @@ expect_rc() {  # expect_rc CODE command...
   [[ $rc == "$want" ]] || fail "expected exit $want, got $rc"
 }
 
+# wait_state NODE STATE: polls `status` until the board reports STATE (bring-up takes simulated
+# time, and a slower build — a sanitizer's — takes longer in wall time: wait for the state, not
+# for a time); 120 s at most.
+wait_state() {
+  local deadline=$((SECONDS + 120))
+  while ((SECONDS < deadline)); do
+    set +e; out=$(can --node "$1" status 2>&1); set -e
+    grep -q "state     $2" <<<"$out" && { echo "node $1: $2"; return 0; }
+    sleep 0.2
+  done
+  echo "$out"; fail "node $1 not $2 within 120 s"
+}
+
 # Both boards come up to idle by themselves; a third node is absent.
-sleep 1
+wait_state 1 idle
+wait_state 2 idle
 expect_rc 0 can --node 1 status
 grep -q "state     idle" <<<"$out" || fail "node 1 not idle"
 expect_rc 0 can --node 2 status
