@@ -13,7 +13,7 @@ enum FaultBit : std::uint32_t {
   kFaultDriver = 1u << 1,             // a gate driver reports a fault
   kFaultSensor1Saturated = 1u << 2,   // a gauge of sensor 1 at a rail: overload or cable off
   kFaultSensor2Saturated = 1u << 3,
-  kFaultSensor1Frozen = 1u << 4,      // all six gauges of sensor 1 unchanged for frozen_time_s
+  kFaultSensor1Frozen = 1u << 4,      // a gauge (or all six) of sensor 1 unchanged for frozen_time_s
   kFaultSensor2Frozen = 1u << 5,
   kFaultNonFinite = 1u << 6,          // the law met a NaN/Inf
   kFaultBusUndervoltage = 1u << 7,    // bus below its minimum while armed

@@ -63,6 +63,7 @@ BoardOutputs JointController::step(const Sample& s, const BoardInputs& in) noexc
   out.faults = latched_.latched;
   out.causes = causes.now;
   out.homed_mask = homed_ ? kAllJoints : homed_mask_;
+  out.stuck_gauges = causes.stuck_gauges;
   for (std::size_t j = 0; j < kJointCount; ++j) {
     if (i2t_[j].energy_A2s() >= config_.i2t[j].limit_A2s()) out.i2t_motors |= static_cast<std::uint8_t>(1u << j);
   }
@@ -126,9 +127,16 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
     // Sensors, from the raw counts (the law reports saturation only once referenced).
     if (sensing::gauge_saturated(cfg.sensor1, s.sensor1_counts)) c.now |= kFaultSensor1Saturated;
     if (sensing::gauge_saturated(cfg.sensor2, s.sensor2_counts)) c.now |= kFaultSensor2Saturated;
+    // Frozen: all six gauges holding (FrozenDetector), or one (or more, not all) holding while
+    // the others move (StuckGaugeDetector); one time and one bit a sensor for both, the stuck
+    // gauges reported beside it (stuck_gauge_detector.hpp has the threshold's derivation).
     const std::uint32_t frozen_steps = steps_for(config_.frozen_time_s);
     if (frozen_[0].update(s.sensor1_counts, frozen_steps)) c.now |= kFaultSensor1Frozen;
     if (frozen_[1].update(s.sensor2_counts, frozen_steps)) c.now |= kFaultSensor2Frozen;
+    c.stuck_gauges[0] = stuck_[0].update(s.sensor1_counts, frozen_steps);
+    c.stuck_gauges[1] = stuck_[1].update(s.sensor2_counts, frozen_steps);
+    if (c.stuck_gauges[0] != 0u) c.now |= kFaultSensor1Frozen;
+    if (c.stuck_gauges[1] != 0u) c.now |= kFaultSensor2Frozen;
 
     // The tick must advance by one control period per step.
     const auto ticks_per_step = static_cast<std::uint32_t>(cfg.tick_rate_Hz / cfg.control_rate_Hz + 0.5f);

@@ -25,6 +25,7 @@
 #include "firmware/app/faults.hpp"
 #include "firmware/app/persistent_faults.hpp"
 #include "firmware/app/protection.hpp"
+#include "firmware/app/stuck_gauge_detector.hpp"
 #include "firmware/encoders/joint_encoder.hpp"
 #include "firmware/law/rcm_law.hpp"
 
@@ -92,13 +93,17 @@ struct BoardOutputs {
   std::uint8_t i2t_motors = 0;    // bit j: motor j's I²t model at its limit
   std::uint8_t homed_mask = 0;    // bit j: joint j referenced (while homing; 0xF once homed)
   std::uint8_t limit_clamped = 0; // bit j: joint j's outward torque removed at its soft limit
+  // The cause behind sensorN_frozen at this step (not latched):
+  std::array<std::uint8_t, 2> stuck_gauges{};  // bit g: gauge g of sensor 1, 2 stuck among live ones
   law::Telemetry<kJoints> telemetry{};
 };
 
 // The application's own parameters, fixed for the life of a controller (the law's set is staged
 // through configure()). Times in seconds, converted with the law's control rate.
 struct AppConfig {
-  float frozen_time_s = 0.05f;         // frozen-sensor detection time; 0: off
+  // Frozen-sensor detection time, for all six gauges of a sensor (FrozenDetector) and for one
+  // gauge among live ones (StuckGaugeDetector); 0: both off.
+  float frozen_time_s = 0.05f;
   std::uint32_t tare_samples = 2000;   // samples averaged by the tare (0.2 s at 10 kHz)
   float tare_rest_speed = 0.01f;       // |q̇| above this (rad/s, m/s) restarts the tare window
   std::array<I2tConfig, kJointCount> i2t{};
@@ -197,6 +202,7 @@ class JointController {
   struct Causes {
     std::uint32_t now = 0;       // conditions that latch
     std::uint32_t blocking = 0;  // conditions that refuse a clear
+    std::array<std::uint8_t, 2> stuck_gauges{};  // BoardOutputs::stuck_gauges
   };
 
   Causes evaluate(const Sample& s, const BoardInputs& in, const law::Outputs<kJoints>& lo) noexcept;
@@ -227,6 +233,7 @@ class JointController {
   std::array<encoders::JointEncoder, kJointCount> homing_encoders_{};
   std::array<I2tModel, kJointCount> i2t_{};
   std::array<FrozenDetector, 2> frozen_{};
+  std::array<StuckGaugeDetector, 2> stuck_{};
   bool bus_under_ = false;
   bool have_tick_ = false;
   std::uint32_t last_tick_ = 0;

@@ -27,6 +27,8 @@ struct Rig {
   std::array<std::uint16_t, 6> base1{}, base2{};
   bool noise1 = true;     // vary sensor 1's gauges (off: it looks frozen)
   bool noise2 = true;
+  // Bit g: gauge g of sensor 1 (sensor 2) holds the count it read at the step before (stuck).
+  std::array<std::uint8_t, 2> stuck{};
   std::uint32_t tick_offset = 0;  // added to the tick (a jump is a missed period)
   bool feed_host = true;  // call host_alive() before every step
   std::uint32_t k = 0;    // steps taken
@@ -48,8 +50,8 @@ struct Rig {
     sample.tick = k + tick_offset;
     for (std::size_t g = 0; g < 6; ++g) {
       const int n = static_cast<int>((k * 7u + g * 3u) % 5u) - 2;
-      sample.sensor1_counts[g] = static_cast<std::uint16_t>(base1[g] + (noise1 ? n : 0));
-      sample.sensor2_counts[g] = static_cast<std::uint16_t>(base2[g] + (noise2 ? n : 0));
+      if ((stuck[0] & (1u << g)) == 0u) sample.sensor1_counts[g] = static_cast<std::uint16_t>(base1[g] + (noise1 ? n : 0));
+      if ((stuck[1] & (1u << g)) == 0u) sample.sensor2_counts[g] = static_cast<std::uint16_t>(base2[g] + (noise2 ? n : 0));
     }
     if (feed_host) app->host_alive();
     last = app->step(sample, in);

@@ -37,6 +37,11 @@ AppConfig supervised_config() {
 std::vector<FaultCase> fault_cases() {
   // q4 per count: 2π / (4096 · 500) m; +50,000 counts take q4 from 0.08 to 0.233 m, beyond the
   // 0.2 m range plus its 5 mm margin.
+  // The stuck gauge holds the count it read at the step before the injection: its last change,
+  // frozen_time_s · 10 kHz = 500 steps before the trip. A whole sensor frozen trips at the same
+  // step: the rig's noise pattern is 0 on one gauge at every step, so that gauge read its base
+  // already at the step before the injection (its last change), and it is then a gauge held for
+  // 500 steps while another changed 499 steps ago (the all-six rule alone would need 501).
   return {
       {"estop", kFaultEstop, [](Rig& r) { r.in.estop = true; }, [](Rig& r) { r.in.estop = false; }, 1, false, false},
       {"driver_fault", kFaultDriver, [](Rig& r) { r.in.driver_fault_mask = 0x4; },
@@ -45,14 +50,18 @@ std::vector<FaultCase> fault_cases() {
        [](Rig& r) { r.base1[0] = test::kMidRail; }, 1, false, false},
       {"sensor2_saturated", kFaultSensor2Saturated, [](Rig& r) { r.base2[3] = 5; },
        [](Rig& r) { r.base2[3] = test::kMidRail; }, 1, false, false},
-      {"sensor1_frozen", kFaultSensor1Frozen, [](Rig& r) { r.noise1 = false; }, [](Rig& r) { r.noise1 = true; }, 501,
+      {"sensor1_frozen", kFaultSensor1Frozen, [](Rig& r) { r.noise1 = false; }, [](Rig& r) { r.noise1 = true; }, 500,
        false, false},
-      {"sensor2_frozen", kFaultSensor2Frozen, [](Rig& r) { r.noise2 = false; }, [](Rig& r) { r.noise2 = true; }, 501,
+      {"sensor2_frozen", kFaultSensor2Frozen, [](Rig& r) { r.noise2 = false; }, [](Rig& r) { r.noise2 = true; }, 500,
        false, false},
       {"bus_undervoltage", kFaultBusUndervoltage, [](Rig& r) { r.sample.bus_voltage_counts = 1000; },  // 8.9 V
        [](Rig& r) { r.sample.bus_voltage_counts = test::kBus24V; }, 1, false, true},
       {"over_current", kFaultOverCurrent, [](Rig& r) { r.sample.motor_current_counts[1] = 4095; },  // 5.0 A
        [](Rig& r) { r.sample.motor_current_counts[1] = test::kCurrentZero; }, 1, false, false},
+      {"sensor1_gauge_stuck", kFaultSensor1Frozen, [](Rig& r) { r.stuck[0] = 0x04; },
+       [](Rig& r) { r.stuck[0] = 0; }, 500, false, false},
+      {"sensor2_two_gauges_stuck", kFaultSensor2Frozen, [](Rig& r) { r.stuck[1] = 0x21; },
+       [](Rig& r) { r.stuck[1] = 0; }, 500, false, false},
       {"tick_irregular", kFaultTickIrregular, [](Rig& r) { r.tick_offset += 3; }, [](Rig&) {}, 1, true, false},
       {"overrun", kFaultOverrun, [](Rig& r) { r.in.overrun = true; }, [](Rig& r) { r.in.overrun = false; }, 1, false,
        false},
@@ -202,11 +211,12 @@ TEST(Supervisor, FrozenSensorDetectedAfterExactlyItsTime) {
   c.frozen_time_s = 0.02f;  // 200 steps
   Rig r(c);
   ASSERT_TRUE(r.to_idle());
+  // The rig's noise is 0 on one gauge at every step (period 5, offsets 3g mod 5): that gauge read
+  // its base at the step before the injection, its last change; the others change once more.
   r.noise2 = false;
-  r.step();  // sensor 2 reads its base, unlike the step before: its last change
   r.steps(199);
   EXPECT_EQ(r.last.faults, 0u);
-  r.step();
+  r.step();  // the 200th sample after that gauge's last change
   EXPECT_EQ(r.last.faults, kFaultSensor2Frozen);
   EXPECT_TRUE(is_safe(r.last));
   // Disabled: never.
