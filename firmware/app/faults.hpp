@@ -1,8 +1,12 @@
 #pragma once
-// The supervisor's faults (docs/board-firmware.md has the table with causes and clear rules).
-// Each fault is one bit of a 32-bit word: the latched word is what the board keeps across a
-// watchdog reset (persistent_faults.hpp) and what telemetry reports. The names are the ones the
-// CAN protocol and the logs will use; the table below is the one place that lists them.
+// The supervisor's faults (docs/board-firmware.md has the table with causes and clear rules,
+// docs/safety.md the catalogue: detection, threshold, reaction, clearing, test). Each fault is one
+// bit of a 32-bit word: the latched word is what the board keeps across a watchdog reset
+// (persistent_faults.hpp) and what telemetry reports. The CAN heartbeat carries the word in 16
+// bits (can::Heartbeat::faults), so there are at most 16 faults: encoder_jump took bit 10 when the
+// tick check was folded into `overrun` (both say "the control step did not run on time"). The
+// names are the ones the CAN protocol and the logs use; the table below is the one place that
+// lists them.
 #include <array>
 #include <cstdint>
 
@@ -19,8 +23,9 @@ enum FaultBit : std::uint32_t {
   kFaultBusUndervoltage = 1u << 7,    // bus below its minimum while armed
   kFaultOverCurrent = 1u << 8,        // a measured motor current above its limit
   kFaultI2t = 1u << 9,                // a motor's I²t thermal model over its limit
-  kFaultTickIrregular = 1u << 10,     // the tick did not advance by one control period
-  kFaultOverrun = 1u << 11,           // the board saw the control step overrun its period
+  kFaultEncoderJump = 1u << 10,       // a referenced joint's counter moved faster than any motor can
+  kFaultOverrun = 1u << 11,           // the board saw the step overrun, or the tick did not advance
+                                      // by exactly one control period (a missed or late interrupt)
   kFaultJointLimit = 1u << 12,        // a joint beyond its soft limit by more than the margin
   kFaultHostSilent = 1u << 13,        // no host_alive() within host_timeout_s while armed
   kFaultTare = 1u << 14,              // the tare could not be computed or applied
@@ -45,7 +50,7 @@ inline constexpr std::array<FaultInfo, kFaultCount> kFaultTable{{
     {kFaultBusUndervoltage, "bus_undervoltage"},
     {kFaultOverCurrent, "over_current"},
     {kFaultI2t, "i2t"},
-    {kFaultTickIrregular, "tick_irregular"},
+    {kFaultEncoderJump, "encoder_jump"},
     {kFaultOverrun, "overrun"},
     {kFaultJointLimit, "joint_limit"},
     {kFaultHostSilent, "host_silent"},

@@ -64,6 +64,7 @@ BoardOutputs JointController::step(const Sample& s, const BoardInputs& in) noexc
   out.causes = causes.now;
   out.homed_mask = homed_ ? kAllJoints : homed_mask_;
   out.stuck_gauges = causes.stuck_gauges;
+  out.encoder_jumped = causes.encoder_jumped;
   for (std::size_t j = 0; j < kJointCount; ++j) {
     if (i2t_[j].energy_A2s() >= config_.i2t[j].limit_A2s()) out.i2t_motors |= static_cast<std::uint8_t>(1u << j);
   }
@@ -96,7 +97,7 @@ BoardOutputs JointController::step(const Sample& s, const BoardInputs& in) noexc
     out.brake_engaged = false;
   }
 
-  healthy_.store(!in.overrun && (causes.now & kFaultTickIrregular) == 0u, std::memory_order_release);
+  healthy_.store((causes.now & kFaultOverrun) == 0u, std::memory_order_release);  // overrun or tick
   steps_.store(steps_.load(std::memory_order_relaxed) + 1u, std::memory_order_release);
   publish();
   return out;
@@ -138,11 +139,32 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
     if (c.stuck_gauges[0] != 0u) c.now |= kFaultSensor1Frozen;
     if (c.stuck_gauges[1] != 0u) c.now |= kFaultSensor2Frozen;
 
-    // The tick must advance by one control period per step.
+    // The tick must advance by one control period per step (folded into kFaultOverrun: both say
+    // the step did not run on time).
     const auto ticks_per_step = static_cast<std::uint32_t>(cfg.tick_rate_Hz / cfg.control_rate_Hz + 0.5f);
-    if (have_tick_ && s.tick - last_tick_ != ticks_per_step) c.now |= kFaultTickIrregular;
+    const std::uint32_t ticks = have_tick_ ? s.tick - last_tick_ : ticks_per_step;
+    if (ticks != ticks_per_step) c.now |= kFaultOverrun;
     have_tick_ = true;
     last_tick_ = s.tick;
+
+    // Encoder jumps, on the joints referenced (every joint once homed; while homing, those
+    // referenced so far): |Δcounts| beyond 2× the motor's no-load speed at the bus measurement's
+    // full scale over the ticks elapsed (encoder_jump_detector.hpp). The reference is then lost:
+    // the clear goes back to homing.
+    const float elapsed_s = static_cast<float>(ticks) / cfg.tick_rate_Hz;
+    const float bus_max_V = static_cast<float>(kAdcMaxCounts) * cfg.bus_volts_per_count;
+    const std::uint8_t referenced = homed_ ? kAllJoints : (state_ == State::kHoming ? homed_mask_ : std::uint8_t{0});
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      const float max_delta = max_encoder_counts_per_s(cfg.motors[j], cfg.encoders[j], bus_max_V) * elapsed_s;
+      if (encoder_jump_[j].update(s.encoder_counts[j], cfg.encoders[j].counter_bits, max_delta,
+                                  (referenced & (1u << j)) != 0u)) {
+        c.encoder_jumped = static_cast<std::uint8_t>(c.encoder_jumped | (1u << j));
+      }
+    }
+    if (c.encoder_jumped != 0u) {
+      c.now |= kFaultEncoderJump;
+      homed_ = false;
+    }
 
     // Currents: instantaneous limit and I²t.
     std::uint32_t i2t_mask = 0;

@@ -22,6 +22,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "firmware/app/encoder_jump_detector.hpp"
 #include "firmware/app/faults.hpp"
 #include "firmware/app/persistent_faults.hpp"
 #include "firmware/app/protection.hpp"
@@ -93,8 +94,9 @@ struct BoardOutputs {
   std::uint8_t i2t_motors = 0;    // bit j: motor j's I²t model at its limit
   std::uint8_t homed_mask = 0;    // bit j: joint j referenced (while homing; 0xF once homed)
   std::uint8_t limit_clamped = 0; // bit j: joint j's outward torque removed at its soft limit
-  // The cause behind sensorN_frozen at this step (not latched):
+  // The causes behind sensorN_frozen and encoder_jump at this step (not latched):
   std::array<std::uint8_t, 2> stuck_gauges{};  // bit g: gauge g of sensor 1, 2 stuck among live ones
+  std::uint8_t encoder_jumped = 0;             // bit j: joint j's counter jumped at this step
   law::Telemetry<kJoints> telemetry{};
 };
 
@@ -203,6 +205,7 @@ class JointController {
     std::uint32_t now = 0;       // conditions that latch
     std::uint32_t blocking = 0;  // conditions that refuse a clear
     std::array<std::uint8_t, 2> stuck_gauges{};  // BoardOutputs::stuck_gauges
+    std::uint8_t encoder_jumped = 0;             // BoardOutputs::encoder_jumped
   };
 
   Causes evaluate(const Sample& s, const BoardInputs& in, const law::Outputs<kJoints>& lo) noexcept;
@@ -234,6 +237,7 @@ class JointController {
   std::array<I2tModel, kJointCount> i2t_{};
   std::array<FrozenDetector, 2> frozen_{};
   std::array<StuckGaugeDetector, 2> stuck_{};
+  std::array<EncoderJumpDetector, kJointCount> encoder_jump_{};
   bool bus_under_ = false;
   bool have_tick_ = false;
   std::uint32_t last_tick_ = 0;

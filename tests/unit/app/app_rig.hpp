@@ -29,6 +29,8 @@ struct Rig {
   bool noise2 = true;
   // Bit g: gauge g of sensor 1 (sensor 2) holds the count it read at the step before (stuck).
   std::array<std::uint8_t, 2> stuck{};
+  // Counts added to each joint's counter before every step (a joint moving at a constant speed).
+  std::array<std::uint32_t, kJointCount> encoder_rate{};
   std::uint32_t tick_offset = 0;  // added to the tick (a jump is a missed period)
   bool feed_host = true;  // call host_alive() before every step
   std::uint32_t k = 0;    // steps taken
@@ -53,6 +55,7 @@ struct Rig {
       if ((stuck[0] & (1u << g)) == 0u) sample.sensor1_counts[g] = static_cast<std::uint16_t>(base1[g] + (noise1 ? n : 0));
       if ((stuck[1] & (1u << g)) == 0u) sample.sensor2_counts[g] = static_cast<std::uint16_t>(base2[g] + (noise2 ? n : 0));
     }
+    for (std::size_t j = 0; j < kJointCount; ++j) sample.encoder_counts[j] += encoder_rate[j];
     if (feed_host) app->host_alive();
     last = app->step(sample, in);
     return last;

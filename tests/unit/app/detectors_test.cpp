@@ -1,6 +1,7 @@
 // The detectors docs/safety.md adds to the catalogue: one stuck gauge among live ones
-// (StuckGaugeDetector, reported as sensorN_frozen). Alone, against its threshold worked out here
-// from the physics it states (the count's noise); then in the controller: detected within its
+// (StuckGaugeDetector, reported as sensorN_frozen) and an encoder jump (EncoderJumpDetector,
+// encoder_jump). Each alone, against its threshold worked out here from the physics it states
+// (the count's noise, the motor's no-load speed); then in the controller: detected within its
 // time, latched, the safe state, and how it clears.
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 #include <numbers>
 #include <random>
 
+#include "firmware/app/encoder_jump_detector.hpp"
 #include "firmware/app/stuck_gauge_detector.hpp"
 #include "tests/unit/app/app_rig.hpp"
 
@@ -119,6 +121,54 @@ TEST(StuckGauge, ALiveNoisyGaugeNeverTrips) {
   expect_no_false_trip(0.27, 2);  // the floor the threshold needs
 }
 
+// ---- encoder jump ------------------------------------------------------------------------------
+
+// 2 × the no-load speed at the bus measurement's full scale, for the reference motors, worked out
+// from their data: V_fs = 4095 · 3.3 · 11 / 4096 V, ω₀ = V_fs / k_t at the motor (k_t 0.02 V·s/rad),
+// 4096 counts a motor turn (every joint: the encoders are on the motor shafts).
+double reference_bound_counts_per_step() {
+  const double v_fs = 4095.0 * 3.3 * 11.0 / 4096.0;
+  const double motor_rad_per_s = v_fs / 0.02;
+  return 2.0 * motor_rad_per_s * 4096.0 / (2.0 * std::numbers::pi) / 10000.0;
+}
+
+TEST(EncoderJump, BoundIsTwiceTheNoLoadSpeedAtTheBusFullScale) {
+  const double bound = reference_bound_counts_per_step();
+  EXPECT_NEAR(bound, 236.58, 0.01);
+  const auto p = law::reference_rcm_params();
+  const float v_fs = static_cast<float>(kAdcMaxCounts) * p.config.bus_volts_per_count;
+  for (std::size_t j = 0; j < 4; ++j) {
+    const double per_step =
+        static_cast<double>(max_encoder_counts_per_s(p.config.motors[j], p.config.encoders[j], v_fs)) / 10000.0;
+    EXPECT_NEAR(per_step, bound, 1e-4 * bound) << j;
+  }
+  // In joint units: 36.3 rad/s on the rotations, 7.26 m/s on the insertion.
+  EXPECT_NEAR(bound * 1e4 * static_cast<double>(p.config.encoders[0].position_per_count), 36.29, 0.01);
+  EXPECT_NEAR(bound * 1e4 * static_cast<double>(p.config.encoders[3].position_per_count), 7.258, 0.001);
+}
+
+TEST(EncoderJump, TripsAboveTheBoundOnlyOnceReferencedAndAcrossWraps) {
+  const auto bound = static_cast<float>(reference_bound_counts_per_step());
+  EncoderJumpDetector d;
+  EXPECT_FALSE(d.update(60000u, 16, bound, true));  // the first sample: nothing to compare with
+  // 236 counts a step, through the 16-bit counter's wrap: under the bound.
+  std::uint32_t raw = 60000u;
+  for (int k = 0; k < 100; ++k) {
+    raw = (raw + 236u) & 0xFFFFu;
+    ASSERT_FALSE(d.update(raw, 16, bound, true)) << k;
+  }
+  EXPECT_EQ(d.last_delta(), 236);
+  raw = (raw - 237u) & 0xFFFFu;  // 237 backwards: over it
+  EXPECT_TRUE(d.update(raw, 16, bound, true));
+  EXPECT_EQ(d.last_delta(), -237);
+  // Not referenced: followed, not checked; checked again from the next sample.
+  raw += 5000u;
+  EXPECT_FALSE(d.update(raw, 16, bound, false));
+  EXPECT_FALSE(d.update(raw + 10u, 16, bound, true));
+  // A NaN bound (a configuration the law refuses) trips.
+  EXPECT_TRUE(d.update(raw + 11u, 16, std::nanf(""), true));
+}
+
 // ---- in the controller -------------------------------------------------------------------------
 
 AppConfig detector_config() {
@@ -152,6 +202,71 @@ TEST(Detectors, OneStuckGaugeLatchesSensorFrozenAfterFrozenTime) {
   EXPECT_EQ(r.last.faults, kFaultSensor1Frozen);
   EXPECT_EQ(r.command(Command::kClearFault), CommandResult::kAccepted);
   EXPECT_EQ(r.last.state, State::kIdle);
+}
+
+TEST(Detectors, EncoderJumpLatchesInItsStepAndSendsTheClearBackToHoming) {
+  Rig r(detector_config());
+  ASSERT_TRUE(r.to_armed());
+  // 236 counts in a step (under the 236.6 bound) on joint 3: nothing.
+  r.sample.encoder_counts[2] += 236u;
+  r.step();
+  EXPECT_EQ(r.last.state, State::kArmed);
+  EXPECT_EQ(r.last.faults, 0u);
+  // 237: an encoder jump, in that very step.
+  r.sample.encoder_counts[2] -= 237u;
+  r.step();
+  EXPECT_EQ(r.last.state, State::kFault);
+  EXPECT_EQ(r.last.faults, kFaultEncoderJump);
+  EXPECT_EQ(r.last.encoder_jumped, 0x4u);
+  EXPECT_TRUE(is_safe(r.last));
+  // Latched; the jump is an event, the clear is accepted at the next step and goes to homing:
+  // the reference the jump spoilt is taken again (the tare is kept).
+  r.steps(10);
+  EXPECT_EQ(r.last.faults, kFaultEncoderJump);
+  EXPECT_TRUE(is_safe(r.last));
+  EXPECT_EQ(r.command(Command::kClearFault), CommandResult::kAccepted);
+  EXPECT_EQ(r.last.state, State::kHoming);
+  EXPECT_EQ(r.last.homed_mask, 0u);
+  r.home();
+  EXPECT_EQ(r.last.state, State::kIdle);
+}
+
+TEST(Detectors, EncoderJumpBeforeAJointIsReferencedIsIgnored) {
+  Rig r(detector_config());
+  ASSERT_TRUE(r.configure());
+  r.step();
+  ASSERT_EQ(r.last.state, State::kHoming);
+  r.sample.encoder_counts[0] += 100000u;  // no joint referenced yet
+  r.step();
+  EXPECT_EQ(r.last.faults, 0u);
+  // Joint 1 referenced by its index, the others not: a jump on joint 1 faults, on joint 2 not.
+  r.in.index_mask = 0x1;
+  r.in.index_counts[0] = r.sample.encoder_counts[0];
+  r.step();
+  r.in.index_mask = 0;
+  ASSERT_EQ(r.last.homed_mask, 0x1u);
+  r.sample.encoder_counts[1] += 1000u;
+  r.step();
+  EXPECT_EQ(r.last.faults, 0u);
+  r.sample.encoder_counts[0] += 1000u;
+  r.step();
+  EXPECT_EQ(r.last.faults, kFaultEncoderJump);
+  EXPECT_EQ(r.last.encoder_jumped, 0x1u);
+  EXPECT_TRUE(is_safe(r.last));
+}
+
+TEST(Detectors, AMissedPeriodAllowsTwoPeriodsOfTravelAndLatchesOverrun) {
+  Rig r(detector_config());
+  ASSERT_TRUE(r.to_armed());
+  // One period missed: the tick advances by 2, the counter by 2 × 236 counts (under 2 × 236.6).
+  r.tick_offset += 1;
+  r.sample.encoder_counts[3] += 472u;
+  r.step();
+  EXPECT_EQ(r.last.state, State::kFault);
+  EXPECT_EQ(r.last.faults, kFaultOverrun);  // the tick check, folded into overrun
+  EXPECT_EQ(r.last.encoder_jumped, 0u);
+  EXPECT_TRUE(is_safe(r.last));
+  EXPECT_FALSE(r.app->watchdog_may_feed());
 }
 
 }  // namespace

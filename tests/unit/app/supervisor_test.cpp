@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <numbers>
 
 #include "tests/unit/app/app_rig.hpp"
 
@@ -34,14 +35,22 @@ AppConfig supervised_config() {
   return c;
 }
 
+// Steps for joint 4 driven at `rate` counts a step from its home (0.08 m) to pass the 0.2 m range
+// plus its 5 mm margin: q4 per count is 2π / (4096 · 500) m.
+std::uint32_t steps_beyond_insertion_limit(std::uint32_t rate) {
+  const double per_step = static_cast<double>(rate) * 2.0 * std::numbers::pi / (4096.0 * 500.0);
+  return static_cast<std::uint32_t>(std::floor((0.205 - 0.08) / per_step)) + 1u;
+}
+
 std::vector<FaultCase> fault_cases() {
-  // q4 per count: 2π / (4096 · 500) m; +50,000 counts take q4 from 0.08 to 0.233 m, beyond the
-  // 0.2 m range plus its 5 mm margin.
   // The stuck gauge holds the count it read at the step before the injection: its last change,
   // frozen_time_s · 10 kHz = 500 steps before the trip. A whole sensor frozen trips at the same
   // step: the rig's noise pattern is 0 on one gauge at every step, so that gauge read its base
   // already at the step before the injection (its last change), and it is then a gauge held for
   // 500 steps while another changed 499 steps ago (the all-six rule alone would need 501).
+  // The encoder jump: 500 counts in a step, beyond 2 × the no-load speed at the bus
+  // measurement's full scale (236.6 counts a step, EncoderJump.BoundIsTwiceTheNoLoadSpeedAtTheBusFullScale).
+  // Joint 4 is driven to its limit at 200 counts a step, under that bound.
   return {
       {"estop", kFaultEstop, [](Rig& r) { r.in.estop = true; }, [](Rig& r) { r.in.estop = false; }, 1, false, false},
       {"driver_fault", kFaultDriver, [](Rig& r) { r.in.driver_fault_mask = 0x4; },
@@ -62,11 +71,13 @@ std::vector<FaultCase> fault_cases() {
        [](Rig& r) { r.stuck[0] = 0; }, 500, false, false},
       {"sensor2_two_gauges_stuck", kFaultSensor2Frozen, [](Rig& r) { r.stuck[1] = 0x21; },
        [](Rig& r) { r.stuck[1] = 0; }, 500, false, false},
-      {"tick_irregular", kFaultTickIrregular, [](Rig& r) { r.tick_offset += 3; }, [](Rig&) {}, 1, true, false},
+      {"encoder_jump", kFaultEncoderJump, [](Rig& r) { r.sample.encoder_counts[1] += 500u; }, [](Rig&) {}, 1, true,
+       false},
+      {"tick_irregular (overrun)", kFaultOverrun, [](Rig& r) { r.tick_offset += 3; }, [](Rig&) {}, 1, true, false},
       {"overrun", kFaultOverrun, [](Rig& r) { r.in.overrun = true; }, [](Rig& r) { r.in.overrun = false; }, 1, false,
        false},
-      {"joint_limit", kFaultJointLimit, [](Rig& r) { r.sample.encoder_counts[3] += 50000u; },
-       [](Rig& r) { r.sample.encoder_counts[3] -= 50000u; }, 1, false, false},
+      {"joint_limit", kFaultJointLimit, [](Rig& r) { r.encoder_rate[3] = 200u; },
+       [](Rig& r) { r.encoder_rate[3] = 0u; }, steps_beyond_insertion_limit(200u), false, false},
       {"host_silent", kFaultHostSilent, [](Rig& r) { r.feed_host = false; }, [](Rig& r) { r.feed_host = true; }, 100,
        false, true},
   };
