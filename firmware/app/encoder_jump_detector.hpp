@@ -15,7 +15,7 @@
 // motors (k_t 0.02 N·m/A, N = 100 rad/rad and 500 rad/m, 4096 counts a motor turn) that is
 // 2 · 1815 rad/s at the motor = 36.3 rad/s on the rotations and 7.26 m/s on the insertion:
 // 236.6 counts per 10 kHz step on every joint (the bound is on the motor shaft, where the
-// encoders are). No surgical motion comes near it (docs/safety.md).
+// encoders are).
 //
 // Not detected: a jump smaller than the bound (up to 236 counts: 3.6 mrad on a rotation, 0.73 mm
 // on the insertion), and counts lost a few at a time (slow drift of the reference); docs/safety.md

@@ -19,7 +19,8 @@
 // p₀ = 0.58, and for N = 500 (frozen_time_s = 50 ms at 10 kHz) p₀^N ≈ 10⁻¹¹⁸. The detector needs
 // σ ≥ 0.27 count for fewer than 10⁻⁶ false trips an hour over 12 gauges at 10 kHz
 // (12 · 3.6·10⁷ · p₀^500 < 10⁻⁶ ⇔ p₀ < 0.935 ⇔ σ > 0.27): a chain quieter than that needs dither,
-// or this detector off (limit 0). docs/safety.md has the command that computes these figures.
+// or this detector off (limit 0). StuckGauge.TheThresholdsNoiseFiguresHold (tests/unit/app)
+// recomputes these figures; docs/safety.md states them.
 //
 // Constant time (six compares a sensor), no allocation; called from the control interrupt.
 #include <array>
