@@ -14,6 +14,18 @@ namespace comanip::can::dbc {
 static_assert(kJoints == law::RcmLaw::n, "the DBC describes the board's arm");
 
 namespace {
+// "beta", "kp[1]": the joint's number 1-4, not the codec's index 0-3 (param_display_name's), as
+// comanip-can names them (host_tools/can/tool/param_names.cpp; tests/host/can_tool checks that
+// the two agree).
+std::string param_name(const ParamInfo& info) {
+  if (info.spec == nullptr) return {};
+  std::string name = info.spec->name;
+  if (info.joint >= 0) name += "[" + std::to_string(info.joint + 1) + "]";
+  return name;
+}
+}  // namespace
+
+namespace {
 
 // A number as the DBC writes it: fixed point, no exponent, no trailing zeros.
 std::string num(double v) {
@@ -75,7 +87,9 @@ std::vector<Message> messages() {
   std::vector<Message> m;
   const auto add = [&m](const MessageSpec& spec, int j) {
     Message msg;
-    const std::string js = std::to_string(j);
+    // The joint's number 1-4 in the names and comments (TelemetryTorques1 is the yaw joint's, whose
+    // wire index is 0): the numbering of comanip-can, the simulator and comanip-passivity.
+    const std::string js = std::to_string(j + 1);
     msg.name = spec.per_joint ? spec.name + js : spec.name;
     msg.type = spec.per_joint ? static_cast<std::uint8_t>(spec.type + 2 * j) : spec.type;
     msg.len = spec.len;
@@ -87,7 +101,7 @@ std::vector<Message> messages() {
     for (const SignalSpec& sig : spec.signals) msg.signals.push_back(from_spec(sig, j == kJoints - 1));
     m.push_back(std::move(msg));
   };
-  // In identifier order: a run of per-joint messages joint by joint (Torques 0, Motion 0, Torques 1, …).
+  // In identifier order: a run of per-joint messages joint by joint (Torques1, Motion1, Torques2, …).
   for (std::size_t k = 0; k < kMessageSpecs.size();) {
     if (!kMessageSpecs[k].per_joint) {
       add(kMessageSpecs[k++], 0);
@@ -115,9 +129,7 @@ std::vector<ValueTable> value_tables() {
   t.push_back(code);
   ValueTable index{"ParamIndex", {}};
   for (int i = 0; i < param_count<kJoints>(); ++i) {
-    char name[48];
-    param_display_name(param_info<kJoints>(i), name, sizeof name);
-    index.values.emplace_back(i, name);
+    index.values.emplace_back(i, param_name(param_info<kJoints>(i)));
   }
   index.values.emplace_back(kNoIndex, "none");
   t.push_back(index);
@@ -224,9 +236,7 @@ std::string params_markdown() {
       "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (int i = 0; i < param_count<kJoints>(); ++i) {
     const ParamInfo p = param_info<kJoints>(i);
-    char name[48];
-    param_display_name(p, name, sizeof name);
-    o += "| " + std::to_string(i) + " | `" + name + "` | " + cell(p.spec->unit) + " | " + num_f(p.spec->min) + " | " +
+    o += "| " + std::to_string(i) + " | `" + param_name(p) + "` | " + cell(p.spec->unit) + " | " + num_f(p.spec->min) + " | " +
          num_f(p.spec->max) + " | " + num_f(p.spec->default_value) + " | " + (p.law_gain ? "law gain" : "link") + " | " +
          cell(p.spec->meaning) + " |\n";
   }

@@ -179,8 +179,8 @@ std::string parse_joint_list(const std::string& text, const char* what, Joint& o
 std::string check_ranges(const PassivityInput& in) {
   const law::ParamError e = law::validate(in.params);
   if (!e) return {};
-  // A gain's joint counted from 1, as this tool's reports count them ("damping[3]" is the
-  // insertion's); a configuration field by the walk's dotted name.
+  // A gain's joint counted from 1, as this tool's reports and comanip-can count them ("damping[3]"
+  // is the roll's, "damping[4]" the insertion's); a configuration field by the walk's dotted name.
   char name[96];
   if (e.group[0] == '\0' && e.joint >= 0) {
     law::format_dotted_name("", e.joint + 1, e.name, -1, -1, name);

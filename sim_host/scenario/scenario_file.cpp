@@ -166,8 +166,8 @@ void read_surgeon(const std::string& file, TomlFields& f, Scenario& s, std::opti
 }
 
 // The law refuses the set: the key of the file that set the offending parameter (a gain in
-// [gains], a rate in [controller]) at its line, its joint as the file counts them (from 1), and
-// the parameter's name as the board gives it (format_error_name: "filter_cutoff[0]").
+// [gains], a rate in [controller]) at its line, and its joint as the file, comanip-can and
+// comanip-passivity count them, from 1 ("filter_cutoff[1]", the yaw joint's).
 ScenarioError refused(const std::string& file, const toml::table& doc, int gains_line, const law::ParamError& e) {
   char name[96];
   law::format_error_name(e, name);
@@ -188,6 +188,7 @@ ScenarioError refused(const std::string& file, const toml::table& doc, int gains
     }
   }
   const std::string joint = gain && e.joint >= 0 ? fmt::format("joint {}: ", e.joint + 1) : std::string();
+  if (gain && e.joint >= 0) law::format_dotted_name("", e.joint + 1, e.name, -1, -1, name);
   return ScenarioError{file, line, key,
                        fmt::format("{}the law refuses the set: {} ({})", joint, law::describe(e.code), name)};
 }

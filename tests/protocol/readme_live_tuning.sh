@@ -7,7 +7,7 @@
 #   - `monitor` turned telemetry on by itself (the board starts with telemetry_rate 0) and said so;
 #   - the board stayed armed through the whole block (the monitor's heartbeat): `disarm` finds it
 #     armed and leaves it idle, no host_silent anywhere;
-#   - `set beta 0.5` and `set kp[0]=0.6 kp[2]=0.6` took, and the ramp ended at 0.8;
+#   - `set beta 0.5` and `set kp[1]=0.6 kp[3]=0.6` took, and the ramp ended at 0.8;
 #   - the record holds 10 s at 100 Hz (1000 samples, fewer if the simulator falls behind the wall
 #     clock, none lost), the plot its two figures;
 #   - `kill $mon` ended the monitor normally (exit 0) and it put telemetry_rate back to 0.
@@ -58,7 +58,7 @@ grep -q '127\.0\.0\.1:29536' <<<"$block" || fail "the block does not name 127.0.
   echo 'set +e; wait $mon; mon_rc=$?; set -e'
   echo 'echo "monitor exited $mon_rc"'
   echo '[[ $mon_rc == 0 ]] || { echo "FAIL: the monitor did not end normally on kill (exit $mon_rc)"; exit 1; }'
-  echo '$can get telemetry_rate beta kp[0] kp[2]'
+  echo '$can get telemetry_rate beta kp[1] kp[3]'
 } >block.sh
 echo "== the README block as run (block.sh) =="
 cat block.sh
@@ -77,7 +77,7 @@ grep -q "board: armed" monitor.log || fail "monitor never saw the board armed"
 ! grep -q "host_silent" monitor.log block.log || fail "host_silent during the block"
 grep -q "disarm done, state idle" block.log || fail "disarm did not find the board armed (state after it not idle)"
 grep -qx "beta = 0.8" block.log || fail "beta in force is not 0.8 after the ramp"
-grep -qx "kp\[0\] = 0.6" block.log || fail "kp[0] is not 0.6"
+grep -qx "kp\[1\] = 0.6" block.log || fail "kp[1] is not 0.6"
 grep -qx "telemetry_rate = 0 Hz" block.log || fail "the monitor did not put telemetry_rate back to 0"
 rows=$(($(wc -l <run.csv) - 1))
 echo "run.csv: $rows samples"

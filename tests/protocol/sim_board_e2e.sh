@@ -49,11 +49,11 @@ grep -q "configured" <<<"$out" || fail "node 2 does not report a loaded configur
 
 # Arm node 1; from here on each command follows the previous one within the host timeout.
 expect_rc 0 can --node 1 arm
-expect_rc 6 can --node 1 set kp[0]=0.9
+expect_rc 6 can --node 1 set kp[1]=0.9
 grep -q "not_passive" <<<"$out" || fail "the refusal does not say not_passive"
-expect_rc 0 can --node 1 get kp[0]
-grep -q "kp\[0\] = 0.5$" <<<"$out" || fail "the refused write changed kp[0]"
-expect_rc 0 can --node 1 set kp[0]=0.6 kp[2]=0.6
+expect_rc 0 can --node 1 get kp[1]
+grep -q "kp\[1\] = 0.5$" <<<"$out" || fail "the refused write changed kp[1]"
+expect_rc 0 can --node 1 set kp[1]=0.6 kp[3]=0.6
 expect_rc 0 can --node 1 ramp beta 0.5 --over 1s
 # The ramp (1 s) and the loop's settling (about 1.5 s, docs/simulation.md); the recording itself
 # keeps the host heartbeat going.
@@ -61,7 +61,7 @@ expect_rc 0 can --node 1 record "$work/settle.csv" --duration 2500ms --rate 50
 expect_rc 0 can --node 1 record "$work/telemetry.csv" --duration 1s --rate 100
 /usr/bin/env awk -F, '
   NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
-  { n++; b += $col["beta"]; s += $col["tau_s3_N"]; e += $col["tau_e3_N"] }
+  { n++; b += $col["beta"]; s += $col["tau_s4_N"]; e += $col["tau_e4_N"] }
   END {
     if (n < 90) { print "FAIL: only " n " samples"; exit 1 }
     ratio = e / s

@@ -6,6 +6,9 @@ comanip_test(test_scenario_file unit scenario_file_test.cpp)
 target_link_libraries(test_scenario_file PRIVATE comanip_runner)
 target_compile_definitions(test_scenario_file PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 comanip_test(test_signal_analysis unit signal_analysis_test.cpp)
+# A recording's column names (comanip-can record) against the simulator's signals.csv.
+comanip_test(test_joint_numbering unit joint_numbering_test.cpp)
+target_link_libraries(test_joint_numbering PRIVATE comanip_runner comanip_can_client)
 comanip_test(test_gaussian_noise unit gaussian_noise_test.cpp)
 # The law as a whole on samples that the simulator's device models make from known wrenches (a
 # sim test: it uses sim_host/plant, which a unit test may not, cmake/layers.json).

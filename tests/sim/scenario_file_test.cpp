@@ -178,9 +178,9 @@ TEST(ScenarioFile, DocsGainsTableIsTheLawsList) {
 TEST(ScenarioFile, SetsTheLawRefusesAsAWhole) {
   // Each value in range alone, but G's cutoff above a twentieth of the control rate (the law's
   // rule: the discrete filter would no longer be a filter).
-  // The key and its line, the joint as the file counts them, the board's name of the value.
+  // The key and its line, the joint as the file (and comanip-can) counts them, from 1.
   expect_error("[controller]\ncontrol_rate_Hz = 1000\n[gains]\nfilter_cutoff = 100\n", 4, "gains.filter_cutoff",
-               "joint 1: the law refuses the set: inconsistent with the rest of the set (filter_cutoff[0])");
+               "joint 1: the law refuses the set: inconsistent with the rest of the set (filter_cutoff[1])");
   expect_error("[scenario]\noutput_rate_Hz = 3000\n", 0, "scenario.output_rate_Hz", "must divide the control rate");
 }
 

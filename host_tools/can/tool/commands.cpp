@@ -102,7 +102,7 @@ int run_status(const Connect& connect, CommandIo io) {
 int run_get(const Connect& connect, const std::vector<std::string>& names, CommandIo io) {
   std::vector<const ParamEntry*> params;
   const bool all = names.size() == 1 && names[0] == "all";
-  if (names.empty()) return usage("get: name the parameters (e.g. `get beta kp[0]`) or `get all`", io);
+  if (names.empty()) return usage("get: name the parameters (e.g. `get beta kp[1]`) or `get all`", io);
   if (all) {
     for (const ParamEntry& p : param_table()) params.push_back(&p);
   } else {
@@ -129,7 +129,7 @@ int run_get(const Connect& connect, const std::vector<std::string>& names, Comma
 
 int run_set(const Connect& connect, const std::vector<std::string>& assignments, CommandIo io) {
   if (assignments.empty()) {
-    return usage("set: give NAME VALUE or NAME=VALUE (e.g. `set beta 0.5`, `set kp[0]=2.5 ki[0]=100`)", io);
+    return usage("set: give NAME VALUE or NAME=VALUE (e.g. `set beta 0.5`, `set kp[1]=2.5 ki[1]=100`)", io);
   }
   const AssignmentsParse parsed = parse_assignments(assignments);
   if (!parsed.error.empty()) return usage(parsed.error, io);

@@ -304,7 +304,11 @@ std::string config_template(const law::RcmConfig& c) {
     out += "\n";
     if (!s.group.empty()) {
       if (s.index >= 0) {
-        out += fmt::format("[[{}]]  # {}[{}]\n", s.group, s.group, s.index);
+        // The key path counts from 0 (the firmware's field names, which the board's field-list CRC
+        // covers); the comment says which joint, counted from 1 as everywhere else.
+        static constexpr const char* kJointNames[] = {"yaw", "pitch", "roll", "insertion"};
+        out += fmt::format("[[{}]]  # {}[{}]: joint {}, {}\n", s.group, s.group, s.index, s.index + 1,
+                           s.index < 4 ? kJointNames[s.index] : "");
       } else {
         const std::string note = section_note(s.group);
         out += fmt::format("[{}]{}\n", s.group, note.empty() ? "" : "  # " + note);

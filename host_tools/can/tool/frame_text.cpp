@@ -212,13 +212,14 @@ std::string frame_text(const CanFrame& f) {
       if (type >= 0x21 && type <= 0x2C && type % 2 == 1) {
         body = as<can::TelemetryTorques>(f, "TelemetryTorques", [](const can::TelemetryTorques& m) {
           const char* u = m.joint == kJoints - 1 ? "N" : "N.m";
-          return fmt::format("j{} seq {} tau_s {} tau_e {} tau_d {} {} duty {}", m.joint, m.seq, format_number(m.tau_s),
+          // The wire's joint field counts from 0; people, files and the DBC count joints from 1.
+          return fmt::format("j{} seq {} tau_s {} tau_e {} tau_d {} {} duty {}", m.joint + 1, m.seq, format_number(m.tau_s),
                              format_number(m.tau_e), format_number(m.tau_d), u, format_number(m.duty));
         });
       } else if (type >= 0x22 && type <= 0x2C) {
         body = as<can::TelemetryMotion>(f, "TelemetryMotion", [](const can::TelemetryMotion& m) {
           const bool lin = m.joint == kJoints - 1;
-          return fmt::format("j{} seq {} eps {} {} q {} {} qd {} {}", m.joint, m.seq, format_number(m.eps),
+          return fmt::format("j{} seq {} eps {} {} q {} {} qd {} {}", m.joint + 1, m.seq, format_number(m.eps),
                              lin ? "N" : "N.m", format_number(m.q), lin ? "m" : "rad", format_number(m.qd),
                              lin ? "m/s" : "rad/s");
         });

@@ -78,10 +78,10 @@ int main(int argc, char** argv) {
 
   auto* status = app.add_subcommand("status", "state, faults by name, flags, uptime, version and build id");
   std::vector<std::string> names;
-  auto* get = app.add_subcommand("get", "read parameters: `get beta kp[0]` or `get all` (with units and ranges)");
+  auto* get = app.add_subcommand("get", "read parameters: `get beta kp[1]` or `get all` (with units and ranges)");
   get->add_option("names", names, "parameter names, or `all`")->required();
   std::vector<std::string> assignments;
-  auto* set = app.add_subcommand("set", "write parameters: `set beta 0.5`, `set kp[0]=2.5 ki[0]=100`; several "
+  auto* set = app.add_subcommand("set", "write parameters: `set beta 0.5`, `set kp[1]=2.5 ki[1]=100`; several "
                                         "law gains are applied together through the staged set, whole or not at all");
   set->add_option("assignments", assignments, "NAME VALUE or NAME=VALUE, VALUE in the parameter's SI unit")
       ->required();

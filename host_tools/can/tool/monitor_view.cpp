@@ -31,7 +31,7 @@ std::string render_monitor(const MonitorState& m, bool ansi) {
   for (int j = 0; j < kJoints; ++j) {
     const auto i = static_cast<std::size_t>(j);
     const bool lin = j == kJoints - 1;
-    s += fmt::format("{:<6}{:>11.3f}{:>11.3f}{:>11.3f}{:>11.3f}{:>13.6f}{:>11.3f}{:>7.2f}   {}\n", j,
+    s += fmt::format("{:<6}{:>11.3f}{:>11.3f}{:>11.3f}{:>11.3f}{:>13.6f}{:>11.3f}{:>7.2f}   {}\n", j + 1,
                      t.torques[i].tau_s, t.torques[i].tau_e, t.torques[i].tau_d, t.motion[i].eps, t.motion[i].q,
                      t.motion[i].qd, t.torques[i].duty, lin ? "N, m, m/s" : "N.m, rad, rad/s");
   }

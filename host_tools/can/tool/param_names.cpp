@@ -18,15 +18,23 @@ std::string unit_for_joint(std::string_view table_unit, int joint) {
   return std::string(joint == kJoints - 1 ? table_unit.substr(bar + 3) : table_unit.substr(0, bar));
 }
 
+namespace {
+// Its name as this tool (and the DBC, host_tools/can/dbc_spec.cpp) writes it: "beta", "kp[1]".
+std::string param_name(const can::ParamInfo& info) {
+  if (info.spec == nullptr) return {};
+  // The joint's number 1-4 (not the codec's index 0-3, can::param_display_name's): the one
+  // numbering of the tool's commands, its CSV, the simulator and comanip-passivity.
+  return info.joint < 0 ? std::string(info.spec->name) : fmt::format("{}[{}]", info.spec->name, info.joint + 1);
+}
+}  // namespace
+
 const std::vector<ParamEntry>& param_table() {
   static const std::vector<ParamEntry> table = [] {
     std::vector<ParamEntry> t;
     const int count = can::param_count<kJoints>();
     for (int i = 0; i < count; ++i) {
       const can::ParamInfo info = can::param_info<kJoints>(i);
-      char name[48];
-      can::param_display_name(info, name, sizeof name);
-      t.push_back({info.index, name, unit_for_joint(info.spec->unit, info.joint), info.spec->min, info.spec->max,
+      t.push_back({info.index, param_name(info), unit_for_joint(info.spec->unit, info.joint), info.spec->min, info.spec->max,
                    info.joint, info.law_gain});
     }
     return t;
@@ -50,13 +58,13 @@ const ParamEntry* find_param(std::uint8_t index) {
 
 std::string unknown_param_message(std::string_view name) {
   const std::string n(name);
-  // "kp" or "kp0" for "kp[0]": the name of a per-joint gain without (or with a bad) joint.
+  // "kp" or "kp1" for "kp[1]": the name of a per-joint gain without (or with a bad) joint.
   for (const ParamEntry& p : param_table()) {
     if (p.joint < 0) continue;
     const std::string base = p.name.substr(0, p.name.find('['));
     if (n.rfind(base, 0) == 0 && n.size() <= base.size() + 3) {
-      return fmt::format("unknown parameter '{}': {} is per joint, write {}[0] .. {}[{}]", n, base, base, base,
-                         kJoints - 1);
+      return fmt::format("unknown parameter '{}': {} is per joint, write {}[1] .. {}[{}] (joints 1-{})", n, base,
+                         base, base, kJoints, kJoints);
     }
   }
   return fmt::format("unknown parameter '{}' (run `comanip-can get all` for the names)", n);
@@ -73,7 +81,7 @@ AssignmentParse parse_assignment(std::string_view text) {
   AssignmentParse r;
   const auto eq = text.find('=');
   if (eq == std::string_view::npos) {
-    r.error = fmt::format("'{}' is not NAME=VALUE (e.g. kp[0]=2.5)", text);
+    r.error = fmt::format("'{}' is not NAME=VALUE (e.g. kp[1]=2.5)", text);
     return r;
   }
   const std::string_view name = text.substr(0, eq);

@@ -1,7 +1,8 @@
 #pragma once
-// The protocol's parameters by name ("beta", "kp[0]", "damping[3]", "telemetry_rate"), with the
-// unit, range and index of each, taken from the codec's table (firmware/can/can_params.hpp) for
-// the arm this tool is built for. Values are SI in the units of the table: the tool converts
+// The protocol's parameters by name ("beta", "kp[1]", "damping[4]", "telemetry_rate"; a per-joint
+// one carries the joint's number 1-4: yaw, pitch, roll, insertion, as the DBC, the simulator and
+// comanip-passivity number them), with the unit, range and index of each, taken from the codec's
+// table (firmware/can/can_params.hpp) for the arm this tool is built for. Values are SI in the units of the table: the tool converts
 // nothing ("500ms" for host_timeout is refused with the value in s to give instead).
 #include <cstdint>
 #include <optional>
@@ -15,10 +16,10 @@ inline constexpr int kJoints = 4;  // the RCM arm's (static_assert against law::
 
 struct ParamEntry {
   std::uint8_t index = 0;
-  std::string name;  // display name: "kp[2]"
-  std::string unit;  // for this joint: "N.m.s/rad" for joints 0..2, "N.s/m" for the insertion
+  std::string name;  // display name: "kp[2]" (the pitch joint's)
+  std::string unit;  // for this joint: "N.m.s/rad" for joints 1-3, "N.s/m" for the insertion (4)
   float min = 0.0f, max = 0.0f;
-  int joint = -1;         // -1: one value for the arm
+  int joint = -1;         // the codec's index 0-3 (the name says joint + 1); -1: one value for the arm
   bool law_gain = false;  // a law gain (staged set); else a link parameter (immediate only)
 };
 
@@ -50,7 +51,7 @@ struct AssignmentsParse {
   std::string error;  // empty when every word was understood
 };
 AssignmentsParse parse_assignments(const std::vector<std::string>& words);
-// The error for an unknown name, with a hint ("kp needs a joint: kp[0] .. kp[3]").
+// The error for an unknown name, with a hint ("kp is per joint, write kp[1] .. kp[4]").
 std::string unknown_param_message(std::string_view name);
 
 // "2.5 N.m" (no unit for a dimensionless "1"), the float's shortest exact decimal.

@@ -10,11 +10,13 @@ bool insertion(int joint) { return joint == kJoints - 1; }
 
 std::string joint_column(const std::string& signal, int joint) {
   const bool lin = insertion(joint);
+  // Joints are numbered 1-4 in every file and message of the project (the simulator's
+  // signals.csv: sim_host/runner/signal_log.cpp), so tau_s1_Nm is the yaw joint's in both.
   std::string unit;
   if (signal == "tau_s" || signal == "tau_e" || signal == "tau_d" || signal == "eps") unit = lin ? "_N" : "_Nm";
   if (signal == "q") unit = lin ? "_m" : "_rad";
   if (signal == "qd") unit = lin ? "_m_s" : "_rad_s";
-  return fmt::format("{}{}{}", signal, joint, unit);
+  return fmt::format("{}{}{}", signal, joint + 1, unit);
 }
 
 std::vector<std::string> telemetry_csv_columns() {

@@ -1,7 +1,8 @@
 #pragma once
 // The record command's CSV: one row per complete telemetry sample, units in the column names
-// (joints 0..2 revolute: N.m, rad; joint 3 the insertion: N, m), and `lost_before`, the samples
-// lost just before the row, so that a gap is visible in the file and not only in the summary.
+// (joints numbered 1-4 as in the simulator's signals.csv; joints 1-3 revolute: N.m, rad; joint 4
+// the insertion: N, m), and `lost_before`, the samples lost just before the row, so that a gap is
+// visible in the file and not only in the summary.
 #include <string>
 #include <vector>
 
@@ -13,7 +14,8 @@ std::vector<std::string> telemetry_csv_columns();
 std::string telemetry_csv_header();
 // t0_s: the first sample's receive time (t_s starts at 0).
 std::string telemetry_csv_row(const TelemetrySample& s, double t0_s);
-// "tau_s0_Nm", "q3_m": the column of a per-joint signal.
+// "tau_s1_Nm", "q4_m": the column of a per-joint signal; `joint` is the array index 0-3 (of
+// TelemetrySample, of the wire's joint field), the name carries the joint's number 1-4.
 std::string joint_column(const std::string& signal, int joint);
 
 }  // namespace comanip::can_tool

@@ -34,11 +34,11 @@ struct Rig : test::ClientRig<40> {
 
 TEST(CanToolCommands, GetByNameWithUnits) {
   Rig r;
-  r.board.params[1] = 2.5f;    // kp[0]
-  r.board.params[18] = 0.2f;   // damping[3]
+  r.board.params[1] = 2.5f;    // kp[1], the yaw joint's (index 1 of docs/can-protocol.md)
+  r.board.params[18] = 0.2f;   // damping[4], the insertion's
   r.board.params[22] = 100.0f; // telemetry_rate
-  EXPECT_EQ(run_get(r.connect, {"kp[0]", "damping[3]", "telemetry_rate"}, r.io), 0) << r.err.str();
-  EXPECT_EQ(r.out.str(), "kp[0] = 2.5\ndamping[3] = 0.2 N.s/m\ntelemetry_rate = 100 Hz\n");
+  EXPECT_EQ(run_get(r.connect, {"kp[1]", "damping[4]", "telemetry_rate"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.out.str(), "kp[1] = 2.5\ndamping[4] = 0.2 N.s/m\ntelemetry_rate = 100 Hz\n");
 }
 
 TEST(CanToolCommands, GetAllListsEveryParameter) {
@@ -54,7 +54,7 @@ TEST(CanToolCommands, GetAllListsEveryParameter) {
 TEST(CanToolCommands, AnUnknownNameIsUsageAndTouchesNoBus) {
   Rig r;
   EXPECT_EQ(run_get(r.connect, {"kp[9]"}, r.io), 2);
-  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "ki[0]=fast"}, r.io), 2);
+  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "ki[1]=fast"}, r.io), 2);
   EXPECT_EQ(run_set(r.connect, {"beta=0.5", "beta=0.6"}, r.io), 2);
   EXPECT_FALSE(r.connected);
   EXPECT_TRUE(r.board.from_host.empty());
@@ -92,7 +92,7 @@ TEST(CanToolCommands, SetTakesNameAndValueAsTwoWords) {
 
 TEST(CanToolCommands, SetSeveralGainsGoesThroughTheStagedSet) {
   Rig r;
-  EXPECT_EQ(run_set(r.connect, {"kp[0]=2", "ki[0]=100", "telemetry_rate=50"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(run_set(r.connect, {"kp[1]=2", "ki[1]=100", "telemetry_rate=50"}, r.io), 0) << r.err.str();
   EXPECT_EQ(r.board.params[1], 2.0f);
   EXPECT_EQ(r.board.params[2], 100.0f);
   EXPECT_EQ(r.board.params[22], 50.0f);
@@ -111,12 +111,12 @@ TEST(CanToolCommands, SetSeveralGainsGoesThroughTheStagedSet) {
 TEST(CanToolCommands, AStagedSetIsAppliedWholeOrNotAtAll) {
   Rig r;
   const float kp0 = r.board.params[1], beta = r.board.params[0];
-  // kp[0] = 60 is beyond its range (0..50): the board nacks that staged write.
-  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "kp[0]=60"}, r.io), 6);
+  // kp[1] = 60 is beyond its range (0..50): the board nacks that staged write.
+  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "kp[1]=60"}, r.io), 6);
   EXPECT_EQ(r.board.params[0], beta);  // beta, acked first, not applied either
   EXPECT_EQ(r.board.params[1], kp0);
   EXPECT_FALSE(r.board.session);       // aborted
-  EXPECT_NE(r.err.str().find("kp[0] = 60 refused"), std::string::npos) << r.err.str();
+  EXPECT_NE(r.err.str().find("kp[1] = 60 refused"), std::string::npos) << r.err.str();
   EXPECT_NE(r.err.str().find("out of range (out_of_range)"), std::string::npos) << r.err.str();
   EXPECT_NE(r.err.str().find("range 0 .. 50"), std::string::npos) << r.err.str();
 }
@@ -126,12 +126,12 @@ TEST(CanToolCommands, ARefusedCommitNamesTheParameterAndAppliesNothing) {
   r.board.refuse_commit = can::Reason::kNotPassive;
   r.board.refuse_commit_index = 1;
   const float kp0 = r.board.params[1];
-  EXPECT_EQ(run_set(r.connect, {"kp[0]=40", "ki[0]=10"}, r.io), 6);
+  EXPECT_EQ(run_set(r.connect, {"kp[1]=40", "ki[1]=10"}, r.io), 6);
   EXPECT_EQ(r.board.params[1], kp0);
   EXPECT_FALSE(r.board.session);
   EXPECT_NE(r.err.str().find("the passivity gate refuses the gain set (not_passive)"), std::string::npos)
       << r.err.str();
-  EXPECT_NE(r.err.str().find("kp[0]"), std::string::npos);
+  EXPECT_NE(r.err.str().find("kp[1]"), std::string::npos);
 }
 
 TEST(CanToolCommands, ALostStagedReplyRestartsTheSetAndCountsRight) {
@@ -145,7 +145,7 @@ TEST(CanToolCommands, ALostStagedReplyRestartsTheSetAndCountsRight) {
   // The reply to Stage begin and the reply to the first staged write are lost.
   r.board.drop_replies_to[can::MsgType::kStage] = 1;
   r.board.drop_replies_to[can::MsgType::kParamWrite] = 1;
-  EXPECT_EQ(run_set(connected, {"kp[1]=3", "ki[1]=30"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(run_set(connected, {"kp[2]=3", "ki[2]=30"}, r.io), 0) << r.err.str();
   EXPECT_EQ(r.board.params[6], 3.0f);
   EXPECT_EQ(r.board.params[7], 30.0f);
   // The commit that went through said 2 writes: no write was counted twice.
@@ -222,7 +222,7 @@ TEST(CanToolCommands, RecordWritesEverySampleAndCountsTheLostOne) {
   std::ifstream in(o.file);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_EQ(header.rfind("t_s,seq,lost_before,law_status,beta,step_time_max_us,overruns,tau_s0_Nm,", 0), 0u);
+  EXPECT_EQ(header.rfind("t_s,seq,lost_before,law_status,beta,step_time_max_us,overruns,tau_s1_Nm,", 0), 0u);
   int rows = 0, lost = 0;
   while (std::getline(in, line)) {
     ++rows;

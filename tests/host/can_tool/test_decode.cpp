@@ -6,14 +6,14 @@
 //                         host_silent), uptime 0x1388 = 5000 ms
 //   042#01070A05          CommandReply: arm, token 7, result 10 fault_latched, state 5 fault
 //   047#00000000003F      ParamWrite: index 0 beta, immediate, 0x3F000000 = 0.5
-//   047#010100002040      ParamWrite: index 1 kp[0], staged, 0x40200000 = 2.5
-//   04A#02050102          StageReply: commit, 5 not_passive, bad index 1 kp[0], 2 writes
+//   047#010100002040      ParamWrite: index 1 kp[1] (joint 1, wire index 0), staged, 0x40200000 = 2.5
+//   04A#02050102          StageReply: commit, 5 not_passive, bad index 1 kp[1], 2 writes
 //   083#0000003FD00709    node 2 (2 × 64 + 3), RampBeta 0.5 over 0x07D0 = 2000 ms, token 9
 //   060#051000A861E20403  TelemetryStatus: seq 5, status 0x0010 torque_limited, β 0x61A8 = 25000 × 2e-5
 //                         = 0.5, step 0x04E2 = 1250 × 0.01 = 12.5 µs, 3 overruns
-//   061#05D2040CFE008019  TelemetryTorques j0: seq 5, τ_s 0x04D2 = 1234 mN·m, τ_e 0xFE0C = −500,
+//   061#05D2040CFE008019  TelemetryTorques j1 (type 0x21, wire joint 0): seq 5, τ_s 0x04D2 = 1234 mN·m, τ_e 0xFE0C = −500,
 //                         τ_d 0x8000 = the NaN code, duty 0x19 = 25 × 0.01
-//   068#050100A08601FEFF  TelemetryMotion j3 (0x22 + 6 = 0x28): seq 5, ε 1 mN, q 0x0186A0 = 100000 µm,
+//   068#050100A08601FEFF  TelemetryMotion j4 (0x22 + 2 × 3 = 0x28, wire joint 3): seq 5, ε 1 mN, q 0x0186A0 = 100000 µm,
 //                         q̇ 0xFFFE = −2 mm/s
 #include <gtest/gtest.h>
 
@@ -51,18 +51,18 @@ TEST(CanToolDecode, HandWrittenLog) {
       "(1700000000.100500) can0 042 [4] 01 07 0A 05  node 1 CommandReply arm token 7 refused fault_latched state "
       "fault",
       "(1700000000.200000) can0 047 [6] 00 00 00 00 00 3F  node 1 ParamWrite beta = 0.5",
-      "(1700000000.300000) can0 047 [6] 01 01 00 00 20 40  node 1 ParamWrite kp[0] = 2.5 staged",
-      "(1700000000.300400) can0 048 [8] 01 03 03 00 00 00 20 40  node 1 ParamReply write staged kp[0] refused "
+      "(1700000000.300000) can0 047 [6] 01 01 00 00 20 40  node 1 ParamWrite kp[1] = 2.5 staged",
+      "(1700000000.300400) can0 048 [8] 01 03 03 00 00 00 20 40  node 1 ParamReply write staged kp[1] refused "
       "out_of_range value 2.5",
       "(1700000000.400000) can0 049 [2] 02 02  node 1 Stage commit writes 2",
-      "(1700000000.400900) can0 04A [4] 02 05 01 02  node 1 StageReply commit refused not_passive writes 2 at kp[0]",
+      "(1700000000.400900) can0 04A [4] 02 05 01 02  node 1 StageReply commit refused not_passive writes 2 at kp[1]",
       "(1700000000.500000) can0 005 [1] FF  broadcast HostHeartbeat counter 255",
       "(1700000000.600000) can0 083 [7] 00 00 00 3F D0 07 09  node 2 RampBeta beta to 0.5 over 2000 ms token 9",
       "(1700000000.700000) can0 060 [8] 05 10 00 A8 61 E2 04 03  node 1 TelemetryStatus seq 5 beta 0.5 step max "
       "12.5 us overruns 3 status torque_limited",
-      "(1700000000.700100) can0 061 [8] 05 D2 04 0C FE 00 80 19  node 1 TelemetryTorques j0 seq 5 tau_s 1.234 "
+      "(1700000000.700100) can0 061 [8] 05 D2 04 0C FE 00 80 19  node 1 TelemetryTorques j1 seq 5 tau_s 1.234 "
       "tau_e -0.5 tau_d nan N.m duty 0.25",
-      "(1700000000.700200) can0 068 [8] 05 01 00 A0 86 01 FE FF  node 1 TelemetryMotion j3 seq 5 eps 0.001 N q 0.1 "
+      "(1700000000.700200) can0 068 [8] 05 01 00 A0 86 01 FE FF  node 1 TelemetryMotion j4 seq 5 eps 0.001 N q 0.1 "
       "m qd -0.002 m/s",
       "(1700000000.800000) can0 7FF [4] DE AD BE EF  node 31 unknown type 0x3F: 7FF [4] DE AD BE EF",
       "(1700000000.900000) can0 041 [1] 01  node 1 Command malformed (wrong length): 041 [1] 01",

@@ -17,15 +17,18 @@ TEST(CanToolNames, IndicesUnitsAndRangesAsTheDocsTable) {
   EXPECT_EQ(beta->min, 0.01f);
   EXPECT_EQ(beta->max, 1.0f);
   EXPECT_TRUE(beta->law_gain);
-  EXPECT_EQ(find_param("kp[0]")->index, 1);
-  EXPECT_EQ(find_param("ki[1]")->index, 7);
-  EXPECT_EQ(find_param("ki[1]")->unit, "1/s");
-  // Units split per joint: revolute joints 0..2, the insertion is joint 3.
-  EXPECT_EQ(find_param("damping[0]")->unit, "N.m.s/rad");
-  EXPECT_EQ(find_param("damping[3]")->index, 18);
-  EXPECT_EQ(find_param("damping[3]")->unit, "N.s/m");
-  EXPECT_EQ(find_param("torque_limit[2]")->unit, "N.m");
-  EXPECT_EQ(find_param("torque_limit[3]")->unit, "N");
+  // Joints numbered 1-4 (yaw, pitch, roll, insertion): kp[1] is index 1 of docs/can-protocol.md's
+  // table (the yaw joint's), ki[2] index 7 (pitch: 1 + 5 + 1).
+  EXPECT_EQ(find_param("kp[1]")->index, 1);
+  EXPECT_EQ(find_param("kp[1]")->joint, 0);
+  EXPECT_EQ(find_param("ki[2]")->index, 7);
+  EXPECT_EQ(find_param("ki[2]")->unit, "1/s");
+  // Units split per joint: revolute joints 1-3, the insertion is joint 4.
+  EXPECT_EQ(find_param("damping[1]")->unit, "N.m.s/rad");
+  EXPECT_EQ(find_param("damping[4]")->index, 18);
+  EXPECT_EQ(find_param("damping[4]")->unit, "N.s/m");
+  EXPECT_EQ(find_param("torque_limit[3]")->unit, "N.m");
+  EXPECT_EQ(find_param("torque_limit[4]")->unit, "N");
   EXPECT_EQ(find_param("organ_force_limit")->index, 21);
   const ParamEntry* rate = find_param("telemetry_rate");
   EXPECT_EQ(rate->index, 22);
@@ -35,11 +38,12 @@ TEST(CanToolNames, IndicesUnitsAndRangesAsTheDocsTable) {
   EXPECT_EQ(find_param("host_timeout")->index, 23);
   EXPECT_EQ(find_param("host_timeout")->unit, "s");
   EXPECT_EQ(find_param("kp"), nullptr);
-  EXPECT_EQ(find_param("kp[4]"), nullptr);
+  EXPECT_EQ(find_param("kp[0]"), nullptr);  // no joint 0
+  EXPECT_EQ(find_param("kp[5]"), nullptr);
 }
 
 TEST(CanToolNames, AssignmentsAreSiWithNoConversion) {
-  auto a = parse_assignment("kp[0]=2.5");
+  auto a = parse_assignment("kp[1]=2.5");
   ASSERT_TRUE(a.assignment);
   EXPECT_EQ(a.assignment->param->index, 1);
   EXPECT_EQ(a.assignment->value, 2.5f);
@@ -65,24 +69,26 @@ TEST(CanToolNames, AssignmentsAreSiWithNoConversion) {
   EXPECT_FALSE(parse_assignment("beta").assignment);
   a = parse_assignment("kp=1");
   EXPECT_FALSE(a.assignment);
-  EXPECT_NE(a.error.find("kp[0] .. kp[3]"), std::string::npos) << a.error;
+  EXPECT_NE(a.error.find("kp[1] .. kp[4]"), std::string::npos) << a.error;
   a = parse_assignment("gain=1");
   EXPECT_NE(a.error.find("unknown parameter 'gain'"), std::string::npos) << a.error;
 }
 
 TEST(CanToolNames, SetWordsTakeNameValueAsWellAsNameEqualsValue) {
-  // `set beta 0.5` as typed, `set kp[0]=0.6 kp[2] 0.6` mixed, the unit as a word of its own.
+  // `set beta 0.5` as typed, `set kp[1]=0.6 kp[3] 0.6` mixed, the unit as a word of its own.
   auto a = parse_assignments({"beta", "0.5"});
   ASSERT_TRUE(a.error.empty()) << a.error;
   ASSERT_EQ(a.assignments.size(), 1u);
   EXPECT_EQ(a.assignments[0].param->index, 0);
   EXPECT_EQ(a.assignments[0].value, 0.5f);
-  a = parse_assignments({"kp[0]=0.6", "kp[2]", "0.7", "telemetry_rate", "100", "Hz", "host_timeout", "0.5"});
+  a = parse_assignments({"kp[1]=0.6", "kp[3]", "0.7", "telemetry_rate", "100", "Hz", "host_timeout", "0.5"});
   ASSERT_TRUE(a.error.empty()) << a.error;
   ASSERT_EQ(a.assignments.size(), 4u);
-  EXPECT_EQ(a.assignments[0].param->name, "kp[0]");
+  EXPECT_EQ(a.assignments[0].param->name, "kp[1]");
+  EXPECT_EQ(a.assignments[0].param->index, 1);
   EXPECT_EQ(a.assignments[0].value, 0.6f);
-  EXPECT_EQ(a.assignments[1].param->name, "kp[2]");
+  EXPECT_EQ(a.assignments[1].param->name, "kp[3]");
+  EXPECT_EQ(a.assignments[1].param->index, 11);
   EXPECT_EQ(a.assignments[1].value, 0.7f);
   EXPECT_EQ(a.assignments[2].param->name, "telemetry_rate");
   EXPECT_EQ(a.assignments[2].value, 100.0f);
@@ -91,7 +97,7 @@ TEST(CanToolNames, SetWordsTakeNameValueAsWellAsNameEqualsValue) {
   // A name without its value, before another assignment or at the end.
   a = parse_assignments({"beta"});
   EXPECT_NE(a.error.find("beta: no value given"), std::string::npos) << a.error;
-  a = parse_assignments({"beta", "kp[0]=1"});
+  a = parse_assignments({"beta", "kp[1]=1"});
   EXPECT_NE(a.error.find("beta: no value given"), std::string::npos) << a.error;
   // The value word is checked as NAME=VALUE's is; another unit is still refused.
   a = parse_assignments({"beta", "half"});
@@ -99,11 +105,11 @@ TEST(CanToolNames, SetWordsTakeNameValueAsWellAsNameEqualsValue) {
   a = parse_assignments({"host_timeout", "500", "ms"});
   EXPECT_NE(a.error.find("unknown parameter 'ms'"), std::string::npos) << a.error;
   a = parse_assignments({"kp", "1"});
-  EXPECT_NE(a.error.find("kp[0] .. kp[3]"), std::string::npos) << a.error;
+  EXPECT_NE(a.error.find("kp[1] .. kp[4]"), std::string::npos) << a.error;
 }
 
 TEST(CanToolNames, ValuesPrintWithTheirUnit) {
-  EXPECT_EQ(format_value(*find_param("damping[3]"), 0.25f), "0.25 N.s/m");
+  EXPECT_EQ(format_value(*find_param("damping[4]"), 0.25f), "0.25 N.s/m");
   EXPECT_EQ(format_value(*find_param("beta"), 0.5f), "0.5");
   EXPECT_EQ(format_value(*find_param("telemetry_rate"), 400.0f), "400 Hz");
   EXPECT_EQ(format_value(*find_param("beta"), 0.1f), "0.1");  // the float's shortest decimal

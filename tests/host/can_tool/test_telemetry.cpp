@@ -76,7 +76,7 @@ TEST(CanToolTelemetry, AGapPastThirtyTwoBitsIsCountedNotConvertedOutOfRange) {
 TEST(CanToolTelemetry, ASampleWithAFrameMissingIsLost) {
   Feed f(400.0f);
   f.burst(0, 0.0000);
-  f.burst(1, 0.0025, 4);  // TelemetryTorques of joint 1 missing
+  f.burst(1, 0.0025, 4);  // slot 4 = 2 + 2 × 1, TelemetryMotion of joint 2 (wire index 1), missing
   f.burst(2, 0.0050);
   EXPECT_EQ(f.a.complete(), 2u);
   EXPECT_EQ(f.a.lost(), 1u);
@@ -129,14 +129,15 @@ TEST(CanToolTelemetry, TheBurstInProgressAtTheEndMayComplete) {
 TEST(CanToolTelemetry, CsvColumnsCarryUnits) {
   const auto c = telemetry_csv_columns();
   ASSERT_EQ(c.size(), 7u + 7u * 4u);
-  EXPECT_EQ(c[7], "tau_s0_Nm");
-  EXPECT_EQ(c[10], "eps0_Nm");
-  EXPECT_EQ(c[11], "duty0");
-  EXPECT_EQ(c[12], "q0_rad");
-  EXPECT_EQ(c[13], "qd0_rad_s");
-  EXPECT_EQ(c[7 + 21], "tau_s3_N");
-  EXPECT_EQ(c[7 + 21 + 5], "q3_m");
-  EXPECT_EQ(c[7 + 21 + 6], "qd3_m_s");
+  // Joints numbered 1-4 (yaw, pitch, roll, insertion), as in the simulator's signals.csv.
+  EXPECT_EQ(c[7], "tau_s1_Nm");
+  EXPECT_EQ(c[10], "eps1_Nm");
+  EXPECT_EQ(c[11], "duty1");
+  EXPECT_EQ(c[12], "q1_rad");
+  EXPECT_EQ(c[13], "qd1_rad_s");
+  EXPECT_EQ(c[7 + 21], "tau_s4_N");
+  EXPECT_EQ(c[7 + 21 + 5], "q4_m");
+  EXPECT_EQ(c[7 + 21 + 6], "qd4_m_s");
 }
 
 TEST(CanToolTelemetry, MonitorScreenShowsLossesAndJoints) {
@@ -152,6 +153,13 @@ TEST(CanToolTelemetry, MonitorScreenShowsLossesAndJoints) {
   EXPECT_NE(screen.find("lost 2"), std::string::npos) << screen;
   EXPECT_NE(screen.find("1.500"), std::string::npos) << screen;
   EXPECT_NE(screen.find("N, m, m/s"), std::string::npos) << screen;
+  // The insertion (index 3) is joint 4 on the screen, as in the CSV and the simulator: its row
+  // starts with "4" and carries the 1.5 N.
+  const auto row = screen.find("\n4 ");
+  ASSERT_NE(row, std::string::npos) << screen;
+  EXPECT_NE(screen.substr(row, screen.find('\n', row + 1) - row).find("1.500"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("\n1 "), std::string::npos) << screen;
+  EXPECT_EQ(screen.find("\n0 "), std::string::npos) << screen;
 }
 
 }  // namespace
