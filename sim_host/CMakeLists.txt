@@ -1,5 +1,6 @@
 # The host "board" (docs/architecture.md): the plant the firmware's law closes its loop on, the lockstep rig,
 # scenario files, the runner and the comanip-sim command.
+include(${PROJECT_SOURCE_DIR}/cmake/program_version.cmake)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(fmt REQUIRED)
@@ -40,6 +41,7 @@ comanip_sim_fast(comanip_runner)
 add_executable(comanip-sim app/comanip_sim.cpp)
 target_link_libraries(comanip-sim PRIVATE comanip_runner comanip_sim_bus CLI11::CLI11)
 comanip_warnings(comanip-sim)
+comanip_program_version(comanip-sim)
 comanip_sim_lto(comanip-sim)
 
 # The real-time factor benchmark (docs/simulation.md). Not a test: run it by hand.

@@ -1,12 +1,14 @@
 # The CAN protocol's host side: comanip-can-dbc, which generates the DBC and the docs' parameter
 # table from the codec (firmware/can/), and the tests that keep the committed copies in sync with
 # it; the transports (transport/) and the comanip-can tool (tool/).
+include(${PROJECT_SOURCE_DIR}/cmake/program_version.cmake)
 add_library(comanip_can_dbc_spec STATIC dbc_spec.cpp)
 comanip_warnings(comanip_can_dbc_spec)
 
 add_executable(comanip-can-dbc comanip_can_dbc.cpp)
 target_link_libraries(comanip-can-dbc PRIVATE comanip_can_dbc_spec CLI11::CLI11)
 comanip_warnings(comanip-can-dbc)
+comanip_program_version(comanip-can-dbc)
 
 # Debian's python3, the one python3-canmatrix is installed for (a python3 earlier on PATH may not
 # see it).

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "comanip_build_id.h"
 #include "firmware/can/can_messages.hpp"
 #include "firmware/can/can_telemetry.hpp"
 #include "host_tools/can/dbc_spec.hpp"
@@ -131,6 +132,9 @@ void print_samples(const std::vector<Sample>& samples) {
 
 int main(int argc, char** argv) {
   CLI::App app{"comanip-can-dbc: the CAN protocol's DBC, parameter table and sample frames, from the codec"};
+  // The program, the project's version (CMake's project(... VERSION)) and the git state built.
+  app.set_version_flag("--version", std::string("comanip-can-dbc ") + COMANIP_VERSION + " (git " + COMANIP_GIT_DESCRIBE + ")",
+                       "print the program, its version and git commit, and exit");
   int node = 1;
   std::string out;
   bool params = false, layouts = false, sample_mode = false;

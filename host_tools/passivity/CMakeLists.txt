@@ -1,4 +1,5 @@
 # comanip-passivity: the passivity gate (firmware/passivity/) on a gain set. See ../README.md.
+include(${PROJECT_SOURCE_DIR}/cmake/program_version.cmake)
 add_library(comanip_gains_file STATIC gains_file.cpp)
 target_link_libraries(comanip_gains_file PUBLIC tomlplusplus::tomlplusplus)
 comanip_warnings(comanip_gains_file)
@@ -6,6 +7,7 @@ comanip_warnings(comanip_gains_file)
 add_executable(comanip-passivity main.cpp)
 target_link_libraries(comanip-passivity PRIVATE comanip_gains_file CLI11::CLI11)
 comanip_warnings(comanip-passivity)
+comanip_program_version(comanip-passivity)
 
 # Command-line tests: the exit code (0 passive, 1 not, 2 bad input) and a line of the output.
 set(check ${PROJECT_SOURCE_DIR}/cmake/check_exit.cmake)

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <string>
 
+#include "comanip_build_id.h"
 #include "firmware/law/rcm_law.hpp"
 #include "firmware/passivity/rcm_passivity.hpp"
 #include "host_tools/passivity/gains_file.hpp"
@@ -177,6 +178,9 @@ int main(int argc, char** argv) {
   CLI::App app{"comanip-passivity: is a gain set of the comanipulation law passive (Y_u and Y_e positive real,\n"
                "with the low-pass G(s) in the loop), over the reference arm's workspace? Defaults: reference_rcm_params().\n"
                "Exit 0 passive, 1 not passive, 2 bad input."};
+  // The program, the project's version (CMake's project(... VERSION)) and the git state built.
+  app.set_version_flag("--version", std::string("comanip-passivity ") + COMANIP_VERSION + " (git " + COMANIP_GIT_DESCRIBE + ")",
+                       "print the program, its version and git commit, and exit");
   std::string gains_file, kp, ki, damping, cutoff, grid = "board", scalar = "double";
   double beta = std::nan(""), rate = std::nan(""), vcut = std::nan("");
   bool no_two_port = false, no_sampled = false, verbose = false;

@@ -16,6 +16,7 @@
 #include <fstream>
 #include <thread>
 
+#include "comanip_build_id.h"
 #include "sim_host/runner/exit_codes.hpp"
 #include "sim_host/app/progress_bar.hpp"
 #include "sim_host/runner/sweep.hpp"
@@ -259,6 +260,9 @@ int main(int argc, char** argv) {
   CLI::App app{"comanip-sim: the firmware's control law on the simulated arm, in simulated time"};
   app.require_subcommand(1);
   app.footer(kExitCodes);
+  // The program, the project's version (CMake's project(... VERSION)) and the git state built.
+  app.set_version_flag("--version", std::string("comanip-sim ") + COMANIP_VERSION + " (git " + COMANIP_GIT_DESCRIBE + ")",
+                       "print the program, its version and git commit, and exit");
   Common c;
   bool plots = true;
   int plot_joint = 0;

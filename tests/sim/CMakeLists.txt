@@ -44,3 +44,13 @@ sim_cli_test(sim_cli_check_refuses 3 "passivity gate refuses these gains" check 
 sim_cli_test(sim_cli_help_exit_codes 0 "Exit codes: 0 ran.*3 the passivity gate refused" --help)
 comanip_test(test_run_metrics unit run_metrics_test.cpp)
 target_link_libraries(test_run_metrics PRIVATE comanip_runner)
+
+# Every program's --version: its name, the project's version (project(... VERSION) of the top
+# CMakeLists.txt) and the git commit it was built from (`git describe`, "unknown" outside git), exit 0.
+string(REPLACE "." "\\." version_regex "${PROJECT_VERSION}")
+foreach(program comanip-sim comanip-can comanip-passivity comanip-can-dbc)
+  add_test(NAME version_${program}
+           COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:${program}> -DARGS=--version -DEXPECT=0
+                   "-DREGEX=^${program} ${version_regex} \\(git ([0-9a-f]+(-dirty)?|unknown)\\)\n$" -P ${sim_check})
+  set_tests_properties(version_${program} PROPERTIES LABELS unit)
+endforeach()

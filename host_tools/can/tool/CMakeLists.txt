@@ -1,6 +1,7 @@
 # comanip-can, the host tuning tool (docs/can-tool.md): the library comanip_can_client (board
 # client, parameters by name, telemetry assembly, candump decoding, the configuration file and its
 # transfer, the commands) and the executable. Tests: tests/host/can_tool.
+include(${PROJECT_SOURCE_DIR}/cmake/program_version.cmake)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -31,3 +32,4 @@ if(TARGET comanip_can_transport)
   target_compile_definitions(comanip-can PRIVATE COMANIP_HAVE_CAN_TRANSPORT=1)
 endif()
 comanip_warnings(comanip-can)
+comanip_program_version(comanip-can)

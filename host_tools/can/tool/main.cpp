@@ -11,6 +11,7 @@
 
 #include <unistd.h>
 
+#include "comanip_build_id.h"
 #include "host_tools/can/tool/board_client.hpp"
 #include "host_tools/can/tool/commands.hpp"
 #include "host_tools/can/tool/duration.hpp"
@@ -62,6 +63,9 @@ int main(int argc, char** argv) {
   CLI::App app{"comanip-can: tune and watch a comanip joint-controller board over CAN "
                "(docs/can-tool.md; protocol: docs/can-protocol.md). Values are SI, in the units `get all` shows."};
   app.footer(exit_code_help());
+  // The program, the project's version (CMake's project(... VERSION)) and the git state built.
+  app.set_version_flag("--version", std::string("comanip-can ") + COMANIP_VERSION + " (git " + COMANIP_GIT_DESCRIBE + ")",
+                       "print the program, its version and git commit, and exit");
   app.require_subcommand(1);
 
   std::string iface = "can0", socketcand, bus = "can0", timeout = "100ms";
