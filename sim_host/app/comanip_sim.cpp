@@ -2,21 +2,25 @@
 //   comanip-sim run SCENARIO.toml [--out DIR]       one experiment: CSV, summary (JSON + table), plots
 //   comanip-sim sweep SCENARIO.toml --stiffness … --beta … --kp …   a grid on all cores, one table
 //   comanip-sim check SCENARIO.toml                 load and gate only: what is wrong, or the verdict
-//   comanip-sim serve SCENARIO.toml [--boards N] [--port P] [--realtime]   boards on a CAN bus, for
-//                                                   comanip-can (socketcand on TCP loopback)
+//   comanip-sim serve SCENARIO.toml [--boards N] [--port P] [--realtime] [--log FILE]   boards on a
+//                                                   CAN bus for comanip-can (socketcand on TCP loopback)
 // Exit codes: sim_host/runner/exit_codes.hpp.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <string>
 #include <thread>
 
 #include "comanip_build_id.h"
+#include "host_tools/can/tool/candump_log.hpp"
 #include "sim_host/runner/exit_codes.hpp"
 #include "sim_host/app/progress_bar.hpp"
 #include "sim_host/runner/sweep.hpp"
@@ -194,13 +198,31 @@ int sweep_command(const Common& c, const SweepGrid& grid, int threads) {
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
-int serve_command(const Common& c, const BusOptions& options, const std::string& port_file) {
+int serve_command(const Common& c, BusOptions options, const std::string& port_file, const std::string& log_file) {
   Scenario s;
   if (!load(c, s)) return exit_code::kBadInput;
   const PassivityVerdict verdict = passivity_verdict(s);
   if (!verdict.passive && !c.allow_non_passive) {
     print_gate_refusal(verdict);
     return exit_code::kNotPassive;
+  }
+  // --log: every frame on the bus in candump's log format (`candump -l`), which `comanip-can
+  // decode` reads; times are the wall clock at the start plus the simulated time since, so a
+  // realtime session's log reads like one taken on a bench.
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> log(nullptr, &std::fclose);
+  if (!log_file.empty()) {
+    log.reset(std::fopen(log_file.c_str(), "w"));
+    if (!log) {
+      std::fprintf(stderr, "comanip-sim serve: --log %s: cannot write the file\n", log_file.c_str());
+      return exit_code::kOutputError;
+    }
+    const double epoch0_s =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    std::FILE* out = log.get();
+    options.on_frame = [out, epoch0_s, bus = options.bus](double t_s, const comanip::can::CanFrame& f) {
+      const std::string line = comanip::can_tool::candump_log_line(epoch0_s + t_s, bus, f) + "\n";
+      std::fwrite(line.data(), 1, line.size(), out);
+    };
   }
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
@@ -230,6 +252,15 @@ int serve_command(const Common& c, const BusOptions& options, const std::string&
   if (port_file_failed) {
     std::fprintf(stderr, "comanip-sim serve: cannot write %s\n", port_file.c_str());
     return exit_code::kOutputError;
+  }
+  if (log) {
+    const bool written = std::ferror(log.get()) == 0 && std::fclose(log.release()) == 0;
+    if (!written) {
+      std::fprintf(stderr, "comanip-sim serve: --log %s: writing failed\n", log_file.c_str());
+      return exit_code::kOutputError;
+    }
+    std::printf("comanip-sim serve: the bus in candump format: %s (read it with `comanip-can decode %s`)\n",
+                log_file.c_str(), log_file.c_str());
   }
   return r.exit_code;
 }
@@ -300,7 +331,7 @@ int main(int argc, char** argv) {
   CLI::App* check = app.add_subcommand("check", "load a scenario and ask the passivity gate, without running it");
   add_common(check);
   BusOptions bus;
-  std::string port_file;
+  std::string port_file, log_file;
   CLI::App* serve = app.add_subcommand(
       "serve", "simulated boards on a CAN bus, served over socketcand (TCP) for comanip-can; the boards come up to "
                "idle and wait for the host (the scenario's beta schedule is not applied)");
@@ -309,6 +340,8 @@ int main(int argc, char** argv) {
   serve->add_option("--host", bus.host, "address to listen on")->capture_default_str();
   serve->add_option("--port", bus.port, "TCP port (0: any free port, printed)")->capture_default_str();
   serve->add_option("--port-file", port_file, "write the chosen port to this file once listening");
+  serve->add_option("--log", log_file, "write every frame on the bus to FILE in candump's log format "
+                                       "(`candump -l`), for `comanip-can decode FILE`");
   serve->add_option("--bus", bus.bus, "the bus name clients open")->capture_default_str();
   serve->add_option("--iface", bus.iface, "also attach to this SocketCAN interface (e.g. vcan0), where the kernel has AF_CAN");
   serve->add_flag("--realtime", bus.realtime, "pace simulated time to the wall clock (interactive use)");
@@ -324,6 +357,6 @@ int main(int argc, char** argv) {
   }
   if (*run) return run_command(c, plots, plot_joint);
   if (*sweep) return sweep_command(c, grid, threads);
-  if (*serve) return serve_command(c, bus, port_file);
+  if (*serve) return serve_command(c, bus, port_file, log_file);
   return check_command(c);
 }

@@ -92,8 +92,10 @@ BusReport run_bus(const Scenario& scenario, const BusOptions& options, const std
       while (iface->receive(sf, 0) == host_can::TransportStatus::kOk) from_host.push_back(sf.frame);
     }
     report.frames_from_host += from_host.size();
-    for (const can::CanFrame& f : from_host)
+    for (const can::CanFrame& f : from_host) {
+      if (options.on_frame) options.on_frame(t - t0, f);
       for (auto& b : boards) b->receive(f);
+    }
 
     // One round of simulated time; the boards' frames out as they are queued.
     for (int k = 0; k < steps_per_round; ++k) {
@@ -103,6 +105,7 @@ BusReport run_bus(const Scenario& scenario, const BusOptions& options, const std
         while (b->pop_tx(f)) {
           server->broadcast(f, b->time_s());
           if (iface) iface->send(f);
+          if (options.on_frame) options.on_frame(b->time_s() - t0, f);
           ++report.frames_to_host;
         }
       }

@@ -16,6 +16,7 @@
 #include <functional>
 #include <string>
 
+#include "host_tools/can/transport/can_transport.hpp"  // can::CanFrame
 #include "sim_host/scenario/scenario.hpp"
 
 namespace comanip::sim {
@@ -28,6 +29,10 @@ struct BusOptions {
   std::string iface;               // also attach to this SocketCAN interface ("": none)
   bool realtime = false;
   double duration_s = 0.0;         // simulated seconds from t = 0; 0: until stopped
+  // Every frame on the bus, in bus order, with its time in simulated seconds since the bus
+  // started (host frames when the boards receive them, at a round's start; the boards' as they
+  // send them): what a candump on the bus would see (`serve --log`). Empty: none.
+  std::function<void(double t_s, const can::CanFrame& f)> on_frame;
 };
 
 struct BusReport {

@@ -20,6 +20,11 @@ add_test(NAME protocol_python_can_dbc_client
 add_test(NAME protocol_readme_live_tuning
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_live_tuning.sh ${PROJECT_SOURCE_DIR}/README.md
                  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/readme)
-set_tests_properties(protocol_comanip_can_end_to_end protocol_python_can_dbc_client protocol_readme_live_tuning PROPERTIES
+# `comanip-sim serve --log` in candump format, read back by `comanip-can decode`.
+add_test(NAME protocol_serve_log
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_log.sh $<TARGET_FILE:comanip-sim> $<TARGET_FILE:comanip-can>
+                 ${serve_scenario} ${CMAKE_CURRENT_BINARY_DIR}/serve_log)
+set_tests_properties(protocol_comanip_can_end_to_end protocol_python_can_dbc_client protocol_readme_live_tuning
+                     protocol_serve_log PROPERTIES
                      LABELS protocol TIMEOUT 300 SKIP_RETURN_CODE 77)
 # Each starts its own simulated board on its own port: they may run in parallel.

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <istream>
 #include <ostream>
 #include <sstream>
@@ -107,6 +108,14 @@ LogLine parse_candump_line(const std::string& line) {
     l.frame.data[i] = static_cast<std::uint8_t>(b);
   }
   return l;
+}
+
+std::string candump_log_line(double time_s, const std::string& iface, const can::CanFrame& f) {
+  // Whole microseconds, as candump's struct timeval: no rounding up to "x.1000000".
+  const auto us = static_cast<long long>(std::llround(time_s * 1e6));
+  std::string s = fmt::format("({}.{:06}) {} {:03X}#", us / 1000000, us % 1000000, iface, f.id);
+  for (std::size_t i = 0; i < f.len && i < f.data.size(); ++i) s += fmt::format("{:02X}", f.data[i]);
+  return s;
 }
 
 DecodeCounts decode_candump(std::istream& in, const std::string& name, std::ostream& out, std::ostream& err) {

@@ -2,6 +2,7 @@
 // candump's output, read back: the log format of `candump -l` ("(1700000000.123456) can0
 // 041#0102") and the default screen format ("  can0  041   [2]  01 02", with or without a
 // "(time)" in front from -t a). `comanip-can decode` prints each frame decoded with the protocol.
+// And written: candump_log_line, the one writer of the log format (`comanip-sim serve --log`).
 #include <cstdint>
 #include <iosfwd>
 #include <optional>
@@ -24,6 +25,11 @@ struct LogLine {
 };
 
 LogLine parse_candump_line(const std::string& line);
+
+// One line of `candump -l`'s log for frame `f` received at `time_s` (seconds since the epoch, as
+// candump writes them: microseconds, 6 decimals) on `iface`: "(1700000000.123456) can0 041#0102",
+// no newline. parse_candump_line reads it back to the same frame.
+std::string candump_log_line(double time_s, const std::string& iface, const can::CanFrame& f);
 
 struct DecodeCounts {
   std::size_t frames = 0, malformed_lines = 0;

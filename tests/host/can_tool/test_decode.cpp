@@ -35,6 +35,28 @@ std::vector<std::string> lines_of(const std::string& s) {
   return v;
 }
 
+// The writer of the log format (`comanip-sim serve --log`): candump -l's line, by hand.
+TEST(CanToolDecode, TheLogLineWriterWritesWhatCandumpWritesAndTheReaderReadsIt) {
+  can::CanFrame f;
+  f.id = 0x041;
+  f.len = 2;
+  f.data[0] = 0x01;
+  f.data[1] = 0x07;
+  EXPECT_EQ(candump_log_line(1700000000.25, "can0", f), "(1700000000.250000) can0 041#0107");
+  // Microseconds, never "x.1000000": 0.9999996 s rounds to the next second.
+  EXPECT_EQ(candump_log_line(12.9999996, "vcan0", f), "(13.000000) vcan0 041#0107");
+  can::CanFrame empty;
+  empty.id = 0x04E;
+  EXPECT_EQ(candump_log_line(1.000001, "can0", empty), "(1.000001) can0 04E#");
+  const LogLine l = parse_candump_line(candump_log_line(1700000000.000100, "can0", f));
+  ASSERT_EQ(l.kind, LogLine::Kind::kFrame) << l.error;
+  EXPECT_EQ(*l.time, "1700000000.000100");
+  EXPECT_EQ(l.iface, "can0");
+  EXPECT_EQ(l.frame.id, 0x041);
+  EXPECT_EQ(l.frame.len, 2);
+  EXPECT_EQ(l.frame.data[1], 0x07);
+}
+
 TEST(CanToolDecode, HandWrittenLog) {
   std::ostringstream out, err;
   const std::string log = std::string(CAN_TOOL_TESTDATA) + "/bench.log";
