@@ -87,8 +87,15 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
   const Eigen::Matrix<double, 3, 4>& J2v = K.Jv2;
   M.noalias() += hand_mass_kg() * (J2v.transpose() * J2v);
   const Eigen::Vector4d h = chain_.inverse_dynamics(K.frames, qd_, Eigen::Vector4d::Zero(), true);
-  // Forces at O1 and O2 (no moments): τ = J_vᵀ f.
-  const Eigen::Vector4d tau_ext = K.Jv1.transpose() * F.organ.force_on_instrument_N + J2v.transpose() * F.hand_N;
+  // Forces at O1 and O2: τ = J_vᵀ f; the hand's pure moment, if any: J_ωᵀ m.
+  Eigen::Vector4d tau_ext = K.Jv1.transpose() * F.organ.force_on_instrument_N + J2v.transpose() * F.hand_N;
+  const Eigen::Vector3d hand_moment = hand_moment_Nm();
+  const bool twisting = !hand_moment.isZero(0.0);
+  Eigen::Matrix<double, 3, 4> Jw = Eigen::Matrix<double, 3, 4>::Zero();
+  if (twisting) {
+    Jw = angular_jacobian();
+    tau_ext.noalias() += Jw.transpose() * hand_moment;
+  }
   // M is symmetric positive definite (a physical inertia plus the rotors' and the hand's).
   const Eigen::Vector4d qdd = RcmChain::solve_spd(M, tau_drive + tau_stop + tau_ext - h);
   handle_accel_ = J2v * qdd;
@@ -97,6 +104,7 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
   energy_.drive_work += tau_drive.dot(qd_) * dt;
   energy_.organ_work += F.organ.force_on_instrument_N.dot(F.v1) * dt;
   energy_.surgeon_work += F.hand_N.dot(F.v2) * dt;
+  if (twisting) energy_.surgeon_work += hand_moment.dot(Jw * qd_) * dt;
 
   // Semi-implicit (symplectic) Euler: velocity first, then position with the new velocity.
   qd_ += dt * qdd;
@@ -129,6 +137,7 @@ PlantTruth RcmPlant::truth() const {
   t.organ_force_N = F.organ.force_on_instrument_N;
   t.surgeon_force_N = surgeon_force_N(F);
   t.tau_s = kin_.Jv2.transpose() * t.surgeon_force_N;
+  if (const Eigen::Vector3d m = hand_moment_Nm(); !m.isZero(0.0)) t.tau_s += angular_jacobian().transpose() * m;
   t.tau_e = -(kin_.Jv1.transpose() * t.organ_force_N);
   t.indentation_m = F.organ.indentation_m;
   t.in_contact = F.organ.in_contact;
@@ -160,9 +169,15 @@ law::RawSample<4> RcmPlant::sample(std::uint32_t tick) {
   Eigen::Matrix3d R1, R2;
   const Eigen::Matrix3d& R1_ref = sensor1_mount_identity_ ? R_ins : (R1 = R_ins * p_.arm.sensor1_in_instrument);
   const Eigen::Matrix3d& R2_ref = sensor2_mount_identity_ ? R_ins : (R2 = R_ins * p_.arm.sensor2_in_instrument);
-  // Pure forces (no moments at O1 and O2).
+  // Pure forces at O1 and O2, and the hand's moment, if any, at O2 (a couple: the same about O2).
   s.sensor1_counts = sensor1_.counts_of_force(F.organ.force_on_instrument_N, R1_ref, p_.arm.gravity_mps2, rng_);
-  s.sensor2_counts = sensor2_.counts_of_force(surgeon_force_N(F), R2_ref, p_.arm.gravity_mps2, rng_);
+  if (const Eigen::Vector3d m = hand_moment_Nm(); !m.isZero(0.0)) {
+    Eigen::Matrix<double, 6, 1> w;
+    w << surgeon_force_N(F), m;
+    s.sensor2_counts = sensor2_.counts(w, R2_ref, p_.arm.gravity_mps2, rng_);
+  } else {
+    s.sensor2_counts = sensor2_.counts_of_force(surgeon_force_N(F), R2_ref, p_.arm.gravity_mps2, rng_);
+  }
   for (std::size_t j = 0; j < 4; ++j) {
     const auto& d = p_.drives[j];
     const auto i = static_cast<Eigen::Index>(j);

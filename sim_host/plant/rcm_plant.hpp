@@ -113,6 +113,13 @@ class RcmPlant {
   void update_kinematics();
   bool hand_on() const { return t_ >= p_.surgeon.grasp_time_s; }
   double hand_mass_kg() const { return hand_on() ? p_.surgeon.mass_kg : 0.0; }
+  // The hand's pure moment on the handle now (N·m, F_r): zero before the grasp.
+  Eigen::Vector3d hand_moment_Nm() const { return hand_on() ? p_.surgeon.moment_Nm : Eigen::Vector3d::Zero(); }
+  // J_ω of the instrument (the body that carries the handle): the revolute joints' axes, 0 for the
+  // insertion. A moment m on it loads the joints with J_ωᵀ m.
+  Eigen::Matrix<double, 3, 4> angular_jacobian() const {
+    return chain_.point_jacobian(kin_.frames, 3, kin_.handle).bottomRows<3>();
+  }
   // The organ's and the hand's forces at the present state. Evaluated once per state and kept:
   // the sample (through truth()) and the integration step that follows both need them, and the
   // state does not change in between. The cache is dropped when the state moves

@@ -2,7 +2,7 @@
 // The surgeon's hand on the handle (docs/simulation.md): an impedance that tracks an intended handle
 // motion, F = K (x_i − x_O2) + D (ẋ_i − ẋ_O2), with the hand's mass riding on the handle (the plant
 // adds it to the arm's inertia at O2), plus an optional constant push, plus physiological tremor
-// (8–12 Hz, 50–200 µm RMS) added to the intended motion. A stiff hand holds the handle where the
+// (8–12 Hz, 50–200 µm RMS) added to the intended motion, and optionally a constant pure moment. A stiff hand holds the handle where the
 // surgeon intends, so what the surgeon keeps constant is the instrument's position — hence the
 // organ's indentation and torque — while the force it takes follows from the law.
 #include <Eigen/Core>
@@ -28,6 +28,11 @@ struct SurgeonParams {
   // A push on the handle on top of the impedance (N, in F_r): a force-controlled surgeon is
   // stiffness 0 with a push.
   Eigen::Vector3d push_N = Eigen::Vector3d::Zero();
+  // A pure moment of the hand on the handle (N·m, in F_r), on top of its force: the surgeon
+  // twisting the instrument or levering it with the wrist. A couple, so the same about every
+  // point: its joint torques are J_ωᵀ m (each revolute joint takes m along its axis, the
+  // insertion none), and sensor 2 measures it with the force.
+  Eigen::Vector3d moment_Nm = Eigen::Vector3d::Zero();
   // Tremor: a sinusoid along a direction (intended-motion frame, F_r).
   double tremor_rms_m = 0.0;
   double tremor_frequency_Hz = 10.0;

@@ -34,6 +34,7 @@ PlantSetup resolve_plant(const Scenario& s) {
   for (const HandWaypointSpec& w : s.hand_waypoints)
     p.surgeon.waypoints.push_back({w.t_s, w.offset_m + w.axial_m * axis});
   p.surgeon.push_N += s.push_axial_N * axis;
+  p.surgeon.moment_Nm += s.moment_axial_Nm * axis;
   p.surgeon.grasp_time_s = 0.0;  // the scenario's t = 0: after the board's bring-up and tare
   if (s.tremor_along_instrument) p.surgeon.tremor_direction = axis;
   out.params = p;

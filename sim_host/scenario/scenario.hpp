@@ -68,6 +68,10 @@ struct Scenario {
   std::vector<OrganMotionPoint> organ_motion;
   std::vector<HandWaypointSpec> hand_waypoints;
   double push_axial_N = 0.0;  // on top of plant.surgeon.push_N, along the instrument axis (into)
+  // On top of plant.surgeon.moment_Nm: a moment about the instrument axis at the start (N·m,
+  // right-handed about the axis pointing from the fulcrum to the tip), the surgeon twisting the
+  // instrument.
+  double moment_axial_Nm = 0.0;
   bool tremor_along_instrument = false;  // tremor along the instrument's axis at the start instead
 
   // Steady-state window for the summary: the last this-many seconds of each β phase (at most a

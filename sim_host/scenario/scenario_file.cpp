@@ -95,6 +95,13 @@ void read_plant(TomlFields& f, Scenario& s) {
     d.current_noise_A_rms = current_noise(j);
   }
   f.number("max_substep_s", p.max_substep_s, 1e-7, 1e-3);
+  // |O2O1|, the handle (sensor 2's point O2) up the instrument from the tip O1: the arm's and the
+  // board's model of it alike (the board is configured with the arm's figure, arm.handle_to_tip_m
+  // of `comanip-can load-config`).
+  double handle_to_tip_m = p.arm.handle_to_tip_m;
+  f.number("handle_to_tip_m", handle_to_tip_m, 0.01, 1.0);
+  p.arm.handle_to_tip_m = handle_to_tip_m;
+  s.law.config.arm.handle_to_tip_m = static_cast<float>(handle_to_tip_m);
   f.finish();
 }
 
@@ -141,6 +148,9 @@ void read_surgeon(const std::string& file, TomlFields& f, Scenario& s, std::opti
   f.number("mass_kg", h.mass_kg, 0.0, 5.0);
   f.vec3("push_N", h.push_N, -50.0, 50.0);
   f.number("push_axial_N", s.push_axial_N, -50.0, 50.0);
+  // A pure moment on the handle (N·m): as a vector in F_r, and/or about the instrument's axis.
+  f.vec3("moment_Nm", h.moment_Nm, -5.0, 5.0);
+  f.number("moment_axial_Nm", s.moment_axial_Nm, -5.0, 5.0);
   f.number("tremor_rms_m", h.tremor_rms_m, 0.0, 0.005);
   f.number("tremor_frequency_Hz", h.tremor_frequency_Hz, 0.1, 100.0);
   f.boolean("tremor_along_instrument", s.tremor_along_instrument);
@@ -213,7 +223,18 @@ ScenarioOrError parse(const toml::table& doc, const std::string& file) {
   if (const toml::table* t = root.table("controller")) {
     TomlFields f(file, *t, "controller", error);
     f.number("control_rate_Hz", s.law.config.control_rate_Hz, 500.0, 40000.0);
-    f.number("velocity_cutoff_Hz", s.law.config.velocity_cutoff_Hz, 1.0, 10000.0);
+    // The law's range for the velocity estimate's low-pass depends on the rate (at most
+    // control_rate_Hz / 4, law::validate): checked here, with the range, rather than left to the
+    // law's refusal of the whole set, which knows no file, line or range.
+    const double vmax = static_cast<double>(s.law.config.control_rate_Hz) / 4.0;
+    f.number("velocity_cutoff_Hz", s.law.config.velocity_cutoff_Hz, 1.0, vmax);
+    if (t->get("velocity_cutoff_Hz") == nullptr && static_cast<double>(s.law.config.velocity_cutoff_Hz) > vmax) {
+      f.fail("control_rate_Hz",
+             fmt::format("{:g} Hz puts velocity_cutoff_Hz ({:g} Hz, its default) out of its range [1, {:g}] "
+                         "(at most control_rate_Hz / 4): give controller.velocity_cutoff_Hz",
+                         static_cast<double>(s.law.config.control_rate_Hz),
+                         static_cast<double>(s.law.config.velocity_cutoff_Hz), vmax));
+    }
     f.finish();
     s.law.config.tick_rate_Hz = s.law.config.control_rate_Hz;
   }

@@ -211,6 +211,79 @@ TEST(RcmPlant, EnergyBalance) {
   EXPECT_GE(e.electrical_in, e.drive_work - 1e-9);
 }
 
+// The hand's pure moment m (a couple) loads each joint with the power it does per unit joint rate:
+// m·z_i for a revolute joint of axis z_i, nothing on the insertion (τ = J_ωᵀ m). The chain's axes
+// by hand (sim_host/plant/rcm_arm_chain.hpp): yaw z_r = (0, 0, 1); pitch the yawed x axis
+// (cos q1, sin q1, 0); roll the instrument axis a = Rz(q1) Rx(φ + π) z = (−sin q1 sin φ,
+// cos q1 sin φ, −cos φ), φ = θ0 + q2. So, with |m| = M:
+//   about the instrument axis (m = M a): τ = M (−cos φ, 0, 1, 0) — the roll joint's M and the
+//     yaw's share, the vertical yaw axis's projection on the tilted instrument (none on the
+//     pitch axis, which is perpendicular to both);
+//   about the yaw axis (m = M z_r):      τ = M (1, 0, −cos φ, 0);
+//   about the pitch axis:                τ = M (0, 1, 0, 0).
+// The hand's force is zero here (no stiffness, damping, mass or push), so τ_s is the moment's alone.
+TEST(RcmPlant, AHandsPureMomentLoadsEachJointAlongItsAxis) {
+  RcmPlantParams p = quiet_params();
+  p.surgeon.mass_kg = 0.0;
+  const Eigen::Vector4d q(0.1, 0.2, 0.3, 0.08);
+  const double M = 0.05, phi = p.arm.pitch_tilt_rad + q(1);
+  const Eigen::Vector3d yaw_axis(0.0, 0.0, 1.0), pitch_axis(std::cos(q(0)), std::sin(q(0)), 0.0);
+  const Eigen::Vector3d instrument(-std::sin(q(0)) * std::sin(phi), std::cos(q(0)) * std::sin(phi), -std::cos(phi));
+  const auto tau_of = [&](const Eigen::Vector3d& moment) {
+    RcmPlantParams pm = p;
+    pm.surgeon.moment_Nm = moment;
+    return RcmPlant(pm, q).truth().tau_s;
+  };
+  const Eigen::Vector4d about_axis = tau_of(M * instrument);
+  EXPECT_NEAR(about_axis(0), -M * std::cos(phi), 1e-12);
+  EXPECT_NEAR(about_axis(1), 0.0, 1e-12);
+  EXPECT_NEAR(about_axis(2), M, 1e-12);
+  EXPECT_EQ(about_axis(3), 0.0);
+  const Eigen::Vector4d about_yaw = tau_of(M * yaw_axis);
+  EXPECT_NEAR(about_yaw(0), M, 1e-12);
+  EXPECT_NEAR(about_yaw(1), 0.0, 1e-12);
+  EXPECT_NEAR(about_yaw(2), -M * std::cos(phi), 1e-12);
+  EXPECT_EQ(about_yaw(3), 0.0);
+  const Eigen::Vector4d about_pitch = tau_of(M * pitch_axis);
+  EXPECT_NEAR(about_pitch(0), 0.0, 1e-12);
+  EXPECT_NEAR(about_pitch(1), M, 1e-12);
+  EXPECT_NEAR(about_pitch(2), 0.0, 1e-12);
+  EXPECT_EQ(about_pitch(3), 0.0);
+  // No moment, no torque: the hand's force alone (here zero).
+  EXPECT_EQ(tau_of(Eigen::Vector3d::Zero()), Eigen::Vector4d::Zero());
+}
+
+// The moment does work on the arm: the energy balance holds with a twisting, levering hand (the
+// moment's power m·ω counted as the surgeon's), as it does with forces alone (EnergyBalance's
+// run, with a moment added). The moment's work is more than the balance's tolerance, so leaving
+// it out of the bookkeeping, or out of the dynamics, would fail the balance.
+TEST(RcmPlant, EnergyBalanceWithAHandMoment) {
+  const auto run = [](const Eigen::Vector3d& moment) {
+    RcmPlantParams p;
+    p.drives[0].coulomb_friction = 0.0;
+    p.organ.stiffness = 0.0;
+    p.surgeon.stiffness_N_per_m = 2000.0;
+    p.surgeon.damping_Ns_per_m = 10.0;
+    p.surgeon.waypoints = {{0.0, Eigen::Vector3d::Zero()}, {1.0, Eigen::Vector3d(0.004, 0.0, -0.006)}};
+    p.surgeon.moment_Nm = moment;
+    RcmPlant plant(p, Eigen::Vector4d(0.1, 0.2, 0.0, 0.08));
+    const double E0 = plant.energy().stored;
+    for (int k = 0; k < 20000; ++k) {
+      const float d = static_cast<float>(0.05 * std::sin(6.0 * k * 1e-4));
+      plant.step({d, -d, 0.5f * d, 0.2f * d}, 1e-4);
+    }
+    PlantEnergy e = plant.energy();
+    e.stored -= E0;
+    return e;
+  };
+  const PlantEnergy with = run(Eigen::Vector3d(0.2, -0.1, 0.3)), without = run(Eigen::Vector3d::Zero());
+  const double flow = std::fabs(with.drive_work) + std::fabs(with.surgeon_work);
+  const double balance = with.stored - (with.drive_work + with.organ_work + with.surgeon_work);
+  EXPECT_LT(std::fabs(balance), 0.01 * flow) << "stored " << with.stored << " flow " << flow;
+  EXPECT_GT(std::fabs(with.surgeon_work - without.surgeon_work), 0.05 * flow)
+      << with.surgeon_work << " vs " << without.surgeon_work;
+}
+
 // The organ's and hand's forces are evaluated once per state and kept; moving the organ between
 // steps (as the runner does) must still be seen at once, and an integration step moves them on.
 TEST(RcmPlant, ForcesFollowTheOrganAndTheState) {

@@ -184,6 +184,45 @@ TEST(ScenarioFile, SetsTheLawRefusesAsAWhole) {
   expect_error("[scenario]\noutput_rate_Hz = 3000\n", 0, "scenario.output_rate_Hz", "must divide the control rate");
 }
 
+// The velocity estimate's cutoff is refused with the law's range, which follows the control rate
+// (at most control_rate_Hz / 4: 10000 / 4 = 2500, 1000 / 4 = 250), at its key and line like every
+// other key; a rate that puts the default (150 Hz) out of range says so at the rate's line.
+TEST(ScenarioFile, TheVelocityCutoffIsRefusedWithItsRange) {
+  expect_error("[controller]\nvelocity_cutoff_Hz = 5000\n", 2, "controller.velocity_cutoff_Hz",
+               "5000 is out of range [1, 2500]");
+  expect_error("[controller]\ncontrol_rate_Hz = 1000\nvelocity_cutoff_Hz = 300\n", 3, "controller.velocity_cutoff_Hz",
+               "300 is out of range [1, 250]");
+  expect_error("[controller]\nvelocity_cutoff_Hz = 0.5\n", 2, "controller.velocity_cutoff_Hz",
+               "0.5 is out of range [1, 2500]");
+  expect_error("[controller]\ncontrol_rate_Hz = 500\n", 2, "controller.control_rate_Hz",
+               "out of its range [1, 125]");
+  EXPECT_EQ(scenario_of("[controller]\ncontrol_rate_Hz = 1000\nvelocity_cutoff_Hz = 250\n").law.config.velocity_cutoff_Hz,
+            250.0f);
+}
+
+// |O2O1| from [plant]: the arm's and the board's model alike; refused outside [0.01, 1] m.
+TEST(ScenarioFile, TheHandleToTipDistanceIsTheFiles) {
+  const Scenario s = scenario_of("[plant]\nhandle_to_tip_m = 0.3\n");
+  EXPECT_EQ(s.plant.arm.handle_to_tip_m, 0.3);
+  EXPECT_EQ(s.law.config.arm.handle_to_tip_m, 0.3f);
+  EXPECT_EQ(scenario_of("").plant.arm.handle_to_tip_m, 0.25);  // the reference arm's
+  expect_error("[plant]\nhandle_to_tip_m = 2\n", 2, "plant.handle_to_tip_m", "2 is out of range [0.01, 1]");
+}
+
+// The surgeon's pure moment: a vector in F_r plus one about the instrument axis at the start,
+// resolved when the plant is built (M a added, a the axis from the fulcrum to the tip).
+TEST(ScenarioFile, TheSurgeonsPureMoment) {
+  const Scenario s = scenario_of("[surgeon]\nmoment_Nm = [0.01, 0.0, -0.02]\nmoment_axial_Nm = 0.05\n");
+  EXPECT_EQ(s.plant.surgeon.moment_Nm, Eigen::Vector3d(0.01, 0.0, -0.02));
+  EXPECT_EQ(s.moment_axial_Nm, 0.05);
+  const PlantSetup built = resolve_plant(s);
+  EXPECT_NEAR(built.instrument_axis.norm(), 1.0, 1e-12);
+  const Eigen::Vector3d expected = Eigen::Vector3d(0.01, 0.0, -0.02) + 0.05 * built.instrument_axis;
+  EXPECT_LT((built.params.surgeon.moment_Nm - expected).norm(), 1e-15);
+  expect_error("[surgeon]\nmoment_axial_Nm = 6\n", 2, "surgeon.moment_axial_Nm", "6 is out of range [-5, 5]");
+  expect_error("[surgeon]\nmoment_Nm = [0, 0]\n", 2, "surgeon.moment_Nm", "expected a list of 3 numbers");
+}
+
 TEST(ScenarioFile, SyntaxErrorsAndMissingFiles) {
   const ScenarioError e = error_of("[gains]\nbeta = = 1\n");
   EXPECT_EQ(e.line, 2);
