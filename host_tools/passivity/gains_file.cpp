@@ -7,6 +7,8 @@
 #include <toml++/toml.h>
 #include <type_traits>
 
+#include "firmware/law/law_config_fields.hpp"
+
 namespace comanip::host {
 
 namespace {
@@ -76,6 +78,20 @@ std::string scalar_value(const std::string& path, const std::string& key, const 
   return {};
 }
 
+// A top-level key another tool reads from the same file (docs/scenarios.md, "One file for the
+// three tools"): the simulator's scenario tables, and the board's configuration that
+// `comanip-can load-config` loads (its top-level fields and [arm], [sensor1], [sensor2],
+// [[encoders]], [[motors]]). This tool analyses the reference arm: it reads none of them.
+bool other_tools_key(const std::string& k) {
+  for (const char* t : {"scenario", "plant", "organ", "surgeon", "beta_schedule"})
+    if (k == t) return true;
+  bool config = false;
+  law::walk_config_fields([&](const law::ConfigField& f, auto) {
+    config = config || k == (f.group[0] != '\0' ? f.group : f.name);
+  });
+  return config;
+}
+
 }  // namespace
 
 passivity::LoopGains<4, double> PassivityInput::loop_gains() const {
@@ -101,7 +117,12 @@ std::string load_gains_file(const std::string& path, PassivityInput& in) {
   auto& c = in.params.config;
   for (auto&& [key, node] : doc) {
     const std::string k(key.str());
-    if (k == "gains" || k == "config") {
+    if (other_tools_key(k)) continue;
+    if (k == "config")
+      return where(path, key.source().begin.line ? key.source() : node.source()) +
+             ": key 'config': the rates' table is [controller] (control_rate_Hz, velocity_cutoff_Hz), as in a "
+             "scenario";
+    if (k == "gains" || k == "controller") {
       const toml::table* t = node.as_table();
       if (!t) return where(path, node.source()) + ": key '" + k + "': expected a table [" + k + "]";
       for (auto&& [sub, value] : *t) {
@@ -132,6 +153,7 @@ std::string load_gains_file(const std::string& path, PassivityInput& in) {
             err = where(path, sub.source().begin.line ? sub.source() : value.source()) + ": unknown key '" + name +
                   "' (known: " + names + ")";
         } else {
+          // [controller]: the loop's rates, as a scenario's [controller] gives them.
           if (s == "control_rate_Hz") err = scalar_value(path, name, value, c.control_rate_Hz);
           else if (s == "velocity_cutoff_Hz") err = scalar_value(path, name, value, c.velocity_cutoff_Hz);
           else
@@ -142,7 +164,8 @@ std::string load_gains_file(const std::string& path, PassivityInput& in) {
       }
     } else {
       return where(path, key.source().begin.line ? key.source() : node.source()) + ": unknown key '" + k +
-             "' (known tables: [gains], [config])";
+             "' (known tables: [gains], [controller]; and the simulator's and comanip-can load-config's, "
+             "which this tool does not read)";
     }
   }
   // The rate's ticks follow the rate (the analysis does not use them).

@@ -24,7 +24,9 @@ struct PassivityInput {
 //   [gains]  every gain of the law's list (COMANIP_LAW_GAINS, firmware/law/law_params.hpp) by
 //            its name; per-joint values: one number for all joints, a list of 4, or for kp, ki,
 //            damping a 4×4 list of lists
-//   [config] control_rate_Hz, velocity_cutoff_Hz
+//   [controller] control_rate_Hz, velocity_cutoff_Hz
+// The tables other tools read from the same file (a scenario's, the board's configuration) are
+// left alone; anything else is refused (docs/scenarios.md, "One file for the three tools").
 std::string load_gains_file(const std::string& path, PassivityInput& in);
 
 // "1,1,0.1,10" or "5": one value for all joints or one per joint. Empty on success.

@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
   double beta = std::nan(""), rate = std::nan(""), vcut = std::nan("");
   bool no_two_port = false, no_sampled = false, verbose = false;
   int delay = 1;
-  app.add_option("--gains", gains_file, "TOML gains file ([gains], [config]; see host_tools/README.md)");
+  app.add_option("--gains", gains_file, "TOML gains file ([gains], [controller]; a scenario or a board configuration file too: see docs/scenarios.md)");
   app.add_option("--beta", beta, "force scale beta, (0, 1]");
   app.add_option("--kp", kp, "K_p: one value or 4 comma-separated (diagonal)");
   app.add_option("--ki", ki, "K_i in 1/s: one value or 4");

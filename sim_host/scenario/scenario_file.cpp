@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "firmware/can/can_params.hpp"
+#include "firmware/law/law_config_fields.hpp"
 #include "sim_host/plant/reference_plant.hpp"
 
 namespace comanip::sim {
@@ -262,6 +263,11 @@ ScenarioOrError parse(const toml::table& doc, const std::string& file) {
   std::vector<BetaChange> changes;
   if (const toml::array* a = root.table_array("beta_schedule"))
     read_beta_schedule(file, *a, static_cast<double>(s.law.gains.beta), s.duration_s, changes, error);
+  // The board's configuration, which `comanip-can load-config` loads from the same file (its
+  // top-level fields and [arm], [sensor1], [sensor2], [[encoders]], [[motors]]): the simulated
+  // board is the reference board with [controller]'s and [plant]'s changes, so it is not read here
+  // (docs/scenarios.md, "One file for the three tools").
+  law::walk_config_fields([&root](const law::ConfigField& f, auto) { root.ignore(f.group[0] != '\0' ? f.group : f.name); });
   root.finish();
   if (error) return *error;
 

@@ -222,6 +222,7 @@ void TomlFields::finish() {
   if (error_) return;
   for (auto&& [key, node] : table_) {
     if (std::find(known_.begin(), known_.end(), key.str()) != known_.end()) continue;
+    if (std::find(ignored_.begin(), ignored_.end(), key.str()) != ignored_.end()) continue;
     std::string list;
     for (const std::string& k : known_) list += (list.empty() ? "" : ", ") + k;
     const int at = key.source().begin.line > 0 ? static_cast<int>(key.source().begin.line)

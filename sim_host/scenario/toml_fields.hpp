@@ -52,7 +52,11 @@ class TomlFields {
   // An array of tables ([[key]]), or null if absent.
   const toml::array* table_array(std::string_view key);
 
-  // After the last field: refuse every key that was not asked for.
+  // A key another tool reads from the same file: left alone, neither read nor refused (and not
+  // listed among the keys known here).
+  void ignore(std::string_view key) { ignored_.emplace_back(key); }
+
+  // After the last field: refuse every key that was not asked for (or ignored).
   void finish();
 
   // An error at this table's line (for checks across fields), or at a key's line if present.
@@ -73,6 +77,7 @@ class TomlFields {
   std::string prefix_;
   std::optional<ScenarioError>& error_;
   std::vector<std::string> known_;
+  std::vector<std::string> ignored_;
 };
 
 }  // namespace comanip::sim

@@ -28,6 +28,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace comanip;
   const std::string text(reinterpret_cast<const char*>(data), size);
   const can_tool::ConfigFileResult r = can_tool::parse_config_toml(text, "fuzz.toml");
+  if (!r.config && r.error.empty()) {  // a file of [gains] alone
+    FUZZ_CHECK(!r.gains.empty(), "neither a configuration, nor gains, nor an error");
+    return 0;
+  }
   if (!r.config) {
     FUZZ_CHECK(r.error.rfind("fuzz.toml", 0) == 0, "an error without the file's name: '%s'", r.error.c_str());
     return 0;

@@ -54,3 +54,10 @@ foreach(program comanip-sim comanip-can comanip-passivity comanip-can-dbc)
                    "-DREGEX=^${program} ${version_regex} \\(git ([0-9a-f]+(-dirty)?|unknown)\\)\n$" -P ${sim_check})
   set_tests_properties(version_${program} PROPERTIES LABELS unit)
 endforeach()
+
+# One gains file for the scenario, comanip-passivity --gains and comanip-can load-config.
+add_test(NAME one_gains_file_three_tools
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/one_gains_file.sh $<TARGET_FILE:comanip-sim>
+                 $<TARGET_FILE:comanip-passivity> $<TARGET_FILE:comanip-can> ${sim_data}/gains.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/one_gains_file)
+set_tests_properties(one_gains_file_three_tools PROPERTIES LABELS unit)

@@ -334,6 +334,16 @@ std::string loaded_field_name(std::uint16_t index) {
 }
 }  // namespace
 
+namespace {
+// The file's [gains] as one staged set: applied whole or not at all, validated by the board with
+// its configuration and asked of its passivity gate.
+int load_gains(BoardClient& c, const std::string& file, const std::vector<Assignment>& gains, CommandIo io) {
+  if (Status s = c.staged_set(gains); !s.ok()) return report(s, io);
+  io.out << fmt::format("{}: [gains], {} values applied together (staged set committed)\n", file, gains.size());
+  return 0;
+}
+}  // namespace
+
 int run_load_config(const Connect& connect, const std::string& file, const LoadConfigOptions& options, CommandIo io) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return report(Status::fail(ExitCode::kIoError, fmt::format("cannot read {}", file)), io);
@@ -342,6 +352,8 @@ int run_load_config(const Connect& connect, const std::string& file, const LoadC
   // A binary blob (it starts with the magic) is checked by decoding it; anything else is TOML.
   std::vector<std::uint8_t> blob(can::kConfigBlobLength);
   const bool binary = bytes.size() >= 4 && std::equal(bytes.begin(), bytes.begin() + 4, can::kConfigBlobMagic);
+  std::vector<Assignment> gains;  // the file's [gains]: one staged set after the configuration
+  bool has_config = true;
   if (binary) {
     law::RcmConfig c{};
     if (const can::BlobDecode d = can::decode_config_blob(bytes.data(), bytes.size(), c)) {
@@ -354,8 +366,23 @@ int run_load_config(const Connect& connect, const std::string& file, const LoadC
     blob = bytes;
   } else {
     const ConfigFileResult r = parse_config_toml(std::string(bytes.begin(), bytes.end()), file);
-    if (!r.config) return report(Status::fail(r.io_error ? ExitCode::kIoError : ExitCode::kUsage, r.error), io);
-    (void)can::encode_config_blob(*r.config, blob.data(), blob.size());
+    if (!r.ok()) return report(Status::fail(r.io_error ? ExitCode::kIoError : ExitCode::kUsage, r.error), io);
+    gains = r.gains;
+    has_config = r.config.has_value();
+    if (has_config) (void)can::encode_config_blob(*r.config, blob.data(), blob.size());
+  }
+  if (!has_config && !options.blob_out.empty())
+    return usage(fmt::format("{}: --blob: the file has no configuration, only [gains]", file), io);
+  if (!has_config) {
+    if (options.check_only) {
+      io.out << fmt::format("{}: [gains] only, {} values in range (the board validates the set again and asks "
+                            "the passivity gate)\n",
+                            file, gains.size());
+      return 0;
+    }
+    BoardClient* c = nullptr;
+    if (Status s = connect(c); !s.ok()) return report(s, io);
+    return load_gains(*c, file, gains, io);
   }
   if (!options.blob_out.empty()) {
     std::ofstream out(options.blob_out, std::ios::binary);
@@ -366,6 +393,7 @@ int run_load_config(const Connect& connect, const std::string& file, const LoadC
     io.out << fmt::format("{}: {} fields, valid alone (law::validate with the reference gains); blob {} bytes, "
                           "CRC-32 {:08x}. The board validates it again with its gains and the passivity gate.\n",
                           file, can::config_field_count(), blob.size(), can::crc32(blob.data(), blob.size()));
+    if (!gains.empty()) io.out << fmt::format("{}: and [gains]: {} values in range\n", file, gains.size());
     return 0;
   }
   BoardClient* c = nullptr;
@@ -400,7 +428,7 @@ int run_load_config(const Connect& connect, const std::string& file, const LoadC
                         "tare's biases were kept: tare again (`comanip-can tare`) after a new calibration or "
                         "carried weight. It is not saved to flash (`save` stores gains and link only)\n",
                         c->where(), blob.size(), rep.chunks, rep.sent, rep.rewinds);
-  return 0;
+  return gains.empty() ? 0 : load_gains(*c, file, gains, io);
 }
 
 int run_config_template(const std::string& file, CommandIo io) {

@@ -163,10 +163,77 @@ std::uint32_t line_of(const toml::table& doc, std::string key) {
   return 0;
 }
 
+// [gains]: the law's gains by name (the parameter table's law gains; a per-joint one as one number
+// or a list of 4), each in its range; an unknown key is refused with the names known.
+std::string read_gains(const toml::table& t, const std::string& file, std::vector<Assignment>& out) {
+  std::string names;
+  for (const ParamEntry& p : param_table()) {
+    if (!p.law_gain || p.joint > 0) continue;
+    names += (names.empty() ? "" : ", ") + p.name.substr(0, p.name.find('['));
+  }
+  for (auto&& [k, v] : t) {
+    const std::string key(k.str());
+    const std::string full = "gains." + key;
+    const auto line = k.source().begin.line ? k.source().begin.line : v.source().begin.line;
+    const auto at = [&](const toml::node& n) { return fmt::format("{}:{}: key '{}': ", file, n.source().begin.line, full); };
+    const ParamEntry* scalar = find_param(key);
+    const ParamEntry* first = find_param(key + "[1]");
+    if ((scalar == nullptr || !scalar->law_gain) && (first == nullptr || !first->law_gain))
+      return fmt::format("{}:{}: unknown key '{}' (known: {})", file, line, full, names);
+    std::vector<std::pair<const ParamEntry*, const toml::node*>> values;
+    if (scalar != nullptr) {
+      values.emplace_back(scalar, &v);
+    } else if (v.is_number()) {
+      for (int j = 1; j <= kJoints; ++j) values.emplace_back(find_param(fmt::format("{}[{}]", key, j)), &v);
+    } else if (const toml::array* a = v.as_array(); a != nullptr && a->size() == static_cast<std::size_t>(kJoints)) {
+      for (int j = 1; j <= kJoints; ++j)
+        values.emplace_back(find_param(fmt::format("{}[{}]", key, j)), &(*a)[static_cast<std::size_t>(j - 1)]);
+    } else {
+      return at(v) + fmt::format("expected a number (all joints) or a list of {} numbers (joints 1-{})", kJoints, kJoints);
+    }
+    for (const auto& [p, n] : values) {
+      double x = 0.0;
+      if (const auto* i = n->as_integer()) {
+        x = static_cast<double>(i->get());
+      } else if (const auto* f = n->as_floating_point()) {
+        x = f->get();
+      } else {
+        return at(*n) + fmt::format("{}: expected a number", p->name);
+      }
+      if (!std::isfinite(x) || x < static_cast<double>(p->min) || x > static_cast<double>(p->max))
+        return at(*n) + fmt::format("{}: {} is out of range [{}, {}]", p->name, x, p->min, p->max);
+      out.push_back({p, static_cast<float>(x)});
+    }
+  }
+  return {};
+}
+
 ConfigFileResult parse_doc(const toml::table& doc, const std::string& name) {
   Reader r(name);
-  r.walk(doc, "");
-  if (!r.error.empty()) return {std::nullopt, r.error, false};
+  // The top level: [gains] read here, the other tools' tables left to them, the rest the
+  // configuration's.
+  std::vector<Assignment> gains;
+  for (auto&& [k, v] : doc) {
+    const std::string key(k.str());
+    if (other_tools_table(key)) continue;
+    if (key == "gains") {
+      const toml::table* t = v.as_table();
+      if (t == nullptr) return {std::nullopt, fmt::format("{}:{}: key 'gains': expected a table [gains]", name, v.source().begin.line), false, {}};
+      if (std::string e = read_gains(*t, name, gains); !e.empty()) return {std::nullopt, e, false, {}};
+      continue;
+    }
+    r.walk(v, key);
+    if (!r.error.empty()) return {std::nullopt, r.error, false, {}};
+  }
+  bool any_config = false;
+  for (const auto& [key, e] : r.expected) any_config = any_config || e.seen;
+  if (!any_config && !gains.empty()) return {std::nullopt, {}, false, gains};
+  if (!any_config)
+    return {std::nullopt,
+            fmt::format("{}: nothing to load: neither the board's configuration (`comanip-can config-template` "
+                        "writes it) nor [gains]",
+                        name),
+            false, {}};
   std::vector<std::string> missing;
   for (const auto& [key, e] : r.expected)
     if (!e.seen) missing.push_back(key);
@@ -180,7 +247,7 @@ ConfigFileResult parse_doc(const toml::table& doc, const std::string& name) {
                         "them all)",
                         name, missing[first],
                         missing.size() > 1 ? fmt::format(" and {} more", missing.size() - 1) : std::string()),
-            false};
+            false, {}};
   }
   law::RcmParams p = law::reference_rcm_params();
   std::size_t k = 0;
@@ -193,9 +260,9 @@ ConfigFileResult parse_doc(const toml::table& doc, const std::string& name) {
     char key[96];
     law::format_error_name(e, key);
     return {std::nullopt, fmt::format("{}:{}: key '{}': {}", name, line_of(doc, key), key, law::describe(e.code)),
-            false};
+            false, {}};
   }
-  return {p.config, {}, false};
+  return {p.config, {}, false, gains};
 }
 
 std::string number_text(float v) {
@@ -240,6 +307,14 @@ const char* section_note(const std::string& group) {
 
 }  // namespace
 
+bool other_tools_table(const std::string& key) {
+  // The simulator's scenario tables and the rates comanip-passivity and the simulator take
+  // ([controller]: the board's own rates are this file's control_rate_Hz, velocity_cutoff_Hz).
+  for (const char* k : {"controller", "scenario", "plant", "organ", "surgeon", "beta_schedule"})
+    if (key == k) return true;
+  return false;
+}
+
 ConfigFileResult parse_config_toml(const std::string& text, const std::string& name) {
   toml::table doc;
   try {
@@ -248,17 +323,17 @@ ConfigFileResult parse_config_toml(const std::string& text, const std::string& n
     return {std::nullopt,
             fmt::format("{}:{}: not valid TOML (column {}): {}", name, e.source().begin.line, e.source().begin.column,
                         e.description()),
-            false};
+            false, {}};
   }
   return parse_doc(doc, name);
 }
 
 ConfigFileResult read_config_file(const std::string& path) {
   std::ifstream in(path);
-  if (!in) return {std::nullopt, fmt::format("cannot read {}", path), true};
+  if (!in) return {std::nullopt, fmt::format("cannot read {}", path), true, {}};
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) return {std::nullopt, fmt::format("reading {} failed", path), true};
+  if (in.bad()) return {std::nullopt, fmt::format("reading {} failed", path), true, {}};
   return parse_config_toml(text.str(), path);
 }
 

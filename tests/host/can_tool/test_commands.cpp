@@ -370,5 +370,27 @@ TEST(CanToolPlot, FiguresFromARecord) {
   std::remove(csv.c_str());
 }
 
+// load-config FILE with [gains] and no configuration (docs/scenarios.md, "One file for the three
+// tools"): the gains as one staged set. The file's beta 0.5, K_p 0.6 on every joint and the
+// insertion's damping 20 land at the protocol's indices (docs/can-protocol.md: beta 0, kp[j] at
+// 1 + 5 (j - 1), damping[j] at 3 + 5 (j - 1)); the [controller] and [scenario] tables are the other
+// tools' and are left alone.
+TEST(CanToolCommands, LoadConfigTakesAGainsFileAsOneStagedSet) {
+  Rig r;
+  const std::string path = ::testing::TempDir() + "comanip_gains_only.toml";
+  {
+    std::ofstream f(path);
+    f << "[gains]\nbeta = 0.5\nkp = 0.6\ndamping = [2.0, 2.0, 0.3, 20]\n\n[controller]\ncontrol_rate_Hz = 10000\n"
+         "\n[scenario]\nname = \"x\"\n";
+  }
+  ASSERT_EQ(run_load_config(r.connect, path, {}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.board.params[0], 0.5f);
+  for (int j = 1; j <= 4; ++j) EXPECT_EQ(r.board.params[static_cast<std::size_t>(1 + 5 * (j - 1))], 0.6f) << j;
+  EXPECT_EQ(r.board.params[3 + 5 * 3], 20.0f);
+  EXPECT_EQ(r.board.params[3 + 5 * 2], 0.3f);
+  EXPECT_NE(r.out.str().find("[gains], 9 values applied together"), std::string::npos) << r.out.str();
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace comanip::can_tool
