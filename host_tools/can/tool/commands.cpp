@@ -228,6 +228,7 @@ int run_monitor(const Connect& connect, const TelemetryOptions& o, CommandIo io)
   c->set_telemetry_sink([&assembler](const BoardClient::Frame& f) { assembler.on_frame(f.frame, f.time_s); });
   const double t0 = c->clock().now_s();
   constexpr double kRefresh_s = 0.2;
+  if (o.ansi) io.out << monitor_screen_begin();
   Status run;
   for (;;) {
     const double now = c->clock().now_s();
@@ -245,6 +246,8 @@ int run_monitor(const Connect& connect, const TelemetryOptions& o, CommandIo io)
   c->set_telemetry_sink(nullptr);
   c->set_stop(nullptr);
   const std::string restore = scope.end();
+  // Back on the user's screen: the last view, which the alternate screen took away, then the count.
+  if (o.ansi) io.out << monitor_screen_end() << render_monitor(m, false);
   io.out << fmt::format("\n{} samples, {} lost\n", assembler.complete(), assembler.lost());
   if (!restore.empty()) io.err << "comanip-can: " << restore << "\n";
   return report(run, io);

@@ -6,8 +6,38 @@
 
 namespace comanip::can_tool {
 
+namespace {
+// ECMA-48 / xterm sequences: CUP home, EL 0 (erase to the end of the line), ED 0 (erase below),
+// DECSET 1049 (the alternate screen, saving the cursor), DECTCEM 25 (cursor visible).
+constexpr const char* kHome = "\x1b[H";
+constexpr const char* kEraseLineEnd = "\x1b[K";
+constexpr const char* kEraseBelow = "\x1b[J";
+
+// The view in place: from the top left, each line written over the previous view's and cleared to
+// its end, the previous view's extra lines cleared below.
+std::string in_place(const std::string& view) {
+  std::string s = kHome;
+  for (const char c : view) {
+    if (c == '\n') s += kEraseLineEnd;
+    s += c;
+  }
+  return s + kEraseBelow;
+}
+
+std::string plain_view(const MonitorState& m);
+}  // namespace
+
+std::string monitor_screen_begin() { return "\x1b[?1049h\x1b[?25l\x1b[H\x1b[2J"; }
+std::string monitor_screen_end() { return "\x1b[?25h\x1b[?1049l"; }
+
 std::string render_monitor(const MonitorState& m, bool ansi) {
-  std::string s = ansi ? "\x1b[H\x1b[2J" : "";
+  const std::string view = plain_view(m);
+  return ansi ? in_place(view) : view;
+}
+
+namespace {
+std::string plain_view(const MonitorState& m) {
+  std::string s;
   s += fmt::format("comanip-can monitor: {}   {:.1f} s   (Ctrl-C quits)\n", m.where, m.elapsed_s);
   if (m.heartbeat) {
     s += fmt::format("board: {}{}   faults: {}   uptime {:.1f} s\n",
@@ -37,5 +67,6 @@ std::string render_monitor(const MonitorState& m, bool ansi) {
   }
   return s;
 }
+}  // namespace
 
 }  // namespace comanip::can_tool

@@ -1,7 +1,11 @@
 #pragma once
 // One screen of `comanip-can monitor`: the board's heartbeat (state, faults), the latest
 // telemetry sample per joint (τ_s, τ_e, τ_d, ε_τ, q, q̇), β, loop timing and the lost-sample
-// count, as plain text with ANSI clear-screen in front. A pure function, so it is testable.
+// count, as plain text. On a terminal the monitor runs in the alternate screen (what the user's
+// terminal held comes back untouched when it ends) and redraws each view in place: cursor home,
+// every line cleared to its end as it is written, then the rest of the screen cleared, never the
+// whole screen (no flicker). To a file or a pipe the views follow one another as plain text, no
+// escape sequence. Pure functions, so they are testable.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -24,6 +28,11 @@ struct MonitorState {
   float step_max_us = 0.0f;     // longest over the samples so far
 };
 
+// One view; `ansi`: to redraw in place on a terminal.
 std::string render_monitor(const MonitorState& m, bool ansi);
+// Around the views on a terminal: into the alternate screen, cleared once, the cursor hidden; and
+// back out (cursor shown, the user's screen restored).
+std::string monitor_screen_begin();
+std::string monitor_screen_end();
 
 }  // namespace comanip::can_tool

@@ -12,6 +12,7 @@
 #include "client_rig.hpp"
 #include "fake_board.hpp"
 #include "host_tools/can/tool/commands.hpp"
+#include "host_tools/can/tool/monitor_view.hpp"
 #include "host_tools/can/tool/telemetry_csv.hpp"
 
 namespace comanip::can_tool {
@@ -307,6 +308,33 @@ TEST(CanToolCommands, MonitorTurnsTelemetryOnAndKeepsTheHeartbeatGoing) {
     EXPECT_GE(n, 4u) << "window from " << w;
     EXPECT_LE(n, 6u) << "window from " << w;
   }
+}
+
+// On a terminal: into the alternate screen once at the start, each view redrawn in place (cursor
+// home, never a whole-screen erase after the first), out of it at the end, then the last view and
+// the count on the user's own screen.
+TEST(CanToolCommands, MonitorOnATerminalUsesTheAlternateScreen) {
+  Rig r;
+  r.board.params[22] = 100.0f;
+  TelemetryOptions o;
+  o.duration = "1s";
+  o.ansi = true;
+  EXPECT_EQ(run_monitor(r.connect, o, r.io), 0) << r.err.str();
+  const std::string out = r.out.str();
+  ASSERT_EQ(out.rfind(monitor_screen_begin(), 0), 0u);
+  const std::size_t end = out.find(monitor_screen_end());
+  ASSERT_NE(end, std::string::npos);
+  EXPECT_EQ(out.find(monitor_screen_end(), end + 1), std::string::npos);
+  const std::string views = out.substr(monitor_screen_begin().size(), end - monitor_screen_begin().size());
+  EXPECT_EQ(views.find("\x1b[2J"), std::string::npos);
+  std::size_t homes = 0;
+  for (std::size_t at = views.find("\x1b[H"); at != std::string::npos; at = views.find("\x1b[H", at + 1)) ++homes;
+  EXPECT_GE(homes, 4u);  // 1 s at 5 views a second
+  EXPECT_LE(homes, 6u);
+  const std::string after = out.substr(end + monitor_screen_end().size());
+  EXPECT_EQ(after.find('\x1b'), std::string::npos) << after;
+  EXPECT_NE(after.find("telemetry: 100 Hz"), std::string::npos) << after;
+  EXPECT_NE(after.find(" samples, 0 lost\n"), std::string::npos) << after;
 }
 
 TEST(CanToolCommands, MonitorKeepsARateInForceOrTheOneGiven) {

@@ -140,6 +140,37 @@ TEST(CanToolTelemetry, CsvColumnsCarryUnits) {
   EXPECT_EQ(c[7 + 21 + 6], "qd4_m_s");
 }
 
+// On a terminal a view is redrawn in place (ECMA-48): ESC [ H (cursor home) first, ESC [ K (erase
+// to the end of the line) before every newline, ESC [ J (erase below) last, and never ESC [ 2 J
+// (erase the whole screen, which flickers and wiped what else the terminal showed). The text
+// between is the plain view, which is what a file or a pipe gets, with no escape at all.
+TEST(CanToolTelemetry, MonitorRedrawsInPlaceOnATerminal) {
+  MonitorState m;
+  m.where = "node 1 on fake bus";
+  m.rate_Hz = 50.0f;
+  m.latest = TelemetrySample{};
+  const std::string plain = render_monitor(m, false);
+  const std::string tty = render_monitor(m, true);
+  EXPECT_EQ(plain.find('\x1b'), std::string::npos) << plain;
+  ASSERT_EQ(tty.rfind("\x1b[H", 0), 0u);
+  EXPECT_EQ(tty.find("\x1b[2J"), std::string::npos);
+  ASSERT_GE(tty.size(), 3u);
+  EXPECT_EQ(tty.substr(tty.size() - 3), "\x1b[J");
+  std::string stripped = tty.substr(3, tty.size() - 6);
+  std::size_t lines = 0;
+  for (std::size_t at = stripped.find('\n'); at != std::string::npos; at = stripped.find('\n', at + 1)) {
+    ASSERT_GE(at, 3u);
+    EXPECT_EQ(stripped.substr(at - 3, 3), "\x1b[K") << "line " << lines;
+    ++lines;
+  }
+  for (std::size_t at; (at = stripped.find("\x1b[K")) != std::string::npos;) stripped.erase(at, 3);
+  EXPECT_EQ(stripped, plain);
+  EXPECT_GE(lines, 9u);  // 4 lines of state, a blank, the header, 4 joints
+  // The alternate screen around the views, the cursor hidden while in it.
+  EXPECT_EQ(monitor_screen_begin(), "\x1b[?1049h\x1b[?25l\x1b[H\x1b[2J");
+  EXPECT_EQ(monitor_screen_end(), "\x1b[?25h\x1b[?1049l");
+}
+
 TEST(CanToolTelemetry, MonitorScreenShowsLossesAndJoints) {
   MonitorState m;
   m.where = "node 1 on fake bus";
