@@ -27,7 +27,11 @@ add_test(NAME protocol_scope_browser
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/with_sim_board.sh $<TARGET_FILE:comanip-sim> ${serve_scenario}
                  ${CMAKE_CURRENT_BINARY_DIR}/scope ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scope_browser.py
                  $<TARGET_FILE:comanip-can> ${CMAKE_CURRENT_BINARY_DIR}/scope ${PROJECT_SOURCE_DIR}/docs/can-tool.md)
+# `comanip-sim serve --log` in candump format, read back by `comanip-can decode`.
+add_test(NAME protocol_serve_log
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_log.sh $<TARGET_FILE:comanip-sim> $<TARGET_FILE:comanip-can>
+                 ${serve_scenario} ${CMAKE_CURRENT_BINARY_DIR}/serve_log)
 set_tests_properties(protocol_comanip_can_end_to_end protocol_python_can_dbc_client protocol_readme_live_tuning
-                     protocol_scope_browser PROPERTIES
+                     protocol_scope_browser protocol_serve_log PROPERTIES
                      LABELS protocol TIMEOUT 300 SKIP_RETURN_CODE 77)
 # Each starts its own simulated board on its own port: they may run in parallel.

@@ -6,6 +6,9 @@ comanip_test(test_scenario_file unit scenario_file_test.cpp)
 target_link_libraries(test_scenario_file PRIVATE comanip_runner)
 target_compile_definitions(test_scenario_file PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 comanip_test(test_signal_analysis unit signal_analysis_test.cpp)
+# A recording's column names (comanip-can record) against the simulator's signals.csv.
+comanip_test(test_joint_numbering unit joint_numbering_test.cpp)
+target_link_libraries(test_joint_numbering PRIVATE comanip_runner comanip_can_client)
 comanip_test(test_gaussian_noise unit gaussian_noise_test.cpp)
 # The law as a whole on samples that the simulator's device models make from known wrenches (a
 # sim test: it uses sim_host/plant, which a unit test may not, cmake/layers.json).
@@ -41,3 +44,20 @@ sim_cli_test(sim_cli_check_refuses 3 "passivity gate refuses these gains" check 
 sim_cli_test(sim_cli_help_exit_codes 0 "Exit codes: 0 ran.*3 the passivity gate refused" --help)
 comanip_test(test_run_metrics unit run_metrics_test.cpp)
 target_link_libraries(test_run_metrics PRIVATE comanip_runner)
+
+# Every program's --version: its name, the project's version (project(... VERSION) of the top
+# CMakeLists.txt) and the git commit it was built from (`git describe`, "unknown" outside git), exit 0.
+string(REPLACE "." "\\." version_regex "${PROJECT_VERSION}")
+foreach(program comanip-sim comanip-can comanip-passivity comanip-can-dbc)
+  add_test(NAME version_${program}
+           COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:${program}> -DARGS=--version -DEXPECT=0
+                   "-DREGEX=^${program} ${version_regex} \\(git ([0-9a-f]+(-dirty)?|unknown)\\)\n$" -P ${sim_check})
+  set_tests_properties(version_${program} PROPERTIES LABELS unit)
+endforeach()
+
+# One gains file for the scenario, comanip-passivity --gains and comanip-can load-config.
+add_test(NAME one_gains_file_three_tools
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/one_gains_file.sh $<TARGET_FILE:comanip-sim>
+                 $<TARGET_FILE:comanip-passivity> $<TARGET_FILE:comanip-can> ${sim_data}/gains.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/one_gains_file)
+set_tests_properties(one_gains_file_three_tools PROPERTIES LABELS unit)

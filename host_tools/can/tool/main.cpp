@@ -11,6 +11,7 @@
 
 #include <unistd.h>
 
+#include "comanip_build_id.h"
 #include "host_tools/can/tool/board_client.hpp"
 #include "host_tools/can/tool/commands.hpp"
 #include "host_tools/can/tool/duration.hpp"
@@ -63,6 +64,9 @@ int main(int argc, char** argv) {
   CLI::App app{"comanip-can: tune and watch a comanip joint-controller board over CAN "
                "(docs/can-tool.md; protocol: docs/can-protocol.md). Values are SI, in the units `get all` shows."};
   app.footer(exit_code_help());
+  // The program, the project's version (CMake's project(... VERSION)) and the git state built.
+  app.set_version_flag("--version", std::string("comanip-can ") + COMANIP_VERSION + " (git " + COMANIP_GIT_DESCRIBE + ")",
+                       "print the program, its version and git commit, and exit");
   app.require_subcommand(1);
 
   std::string iface = "can0", socketcand, bus = "can0", timeout = "100ms";
@@ -79,10 +83,10 @@ int main(int argc, char** argv) {
 
   auto* status = app.add_subcommand("status", "state, faults by name, flags, uptime, version and build id");
   std::vector<std::string> names;
-  auto* get = app.add_subcommand("get", "read parameters: `get beta kp[0]` or `get all` (with units and ranges)");
+  auto* get = app.add_subcommand("get", "read parameters: `get beta kp[1]` or `get all` (with units and ranges)");
   get->add_option("names", names, "parameter names, or `all`")->required();
   std::vector<std::string> assignments;
-  auto* set = app.add_subcommand("set", "write parameters: `set beta 0.5`, `set kp[0]=2.5 ki[0]=100`; several "
+  auto* set = app.add_subcommand("set", "write parameters: `set beta 0.5`, `set kp[1]=2.5 ki[1]=100`; several "
                                         "law gains are applied together through the staged set, whole or not at all");
   set->add_option("assignments", assignments, "NAME VALUE or NAME=VALUE, VALUE in the parameter's SI unit")
       ->required();

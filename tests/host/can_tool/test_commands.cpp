@@ -13,6 +13,7 @@
 #include "fake_board.hpp"
 #include "host_tools/can/tool/commands.hpp"
 #include "firmware/law/law_io.hpp"
+#include "host_tools/can/tool/monitor_view.hpp"
 #include "host_tools/can/tool/telemetry_csv.hpp"
 
 namespace comanip::can_tool {
@@ -35,11 +36,11 @@ struct Rig : test::ClientRig<40> {
 
 TEST(CanToolCommands, GetByNameWithUnits) {
   Rig r;
-  r.board.params[1] = 2.5f;    // kp[0]
-  r.board.params[18] = 0.2f;   // damping[3]
+  r.board.params[1] = 2.5f;    // kp[1], the yaw joint's (index 1 of docs/can-protocol.md)
+  r.board.params[18] = 0.2f;   // damping[4], the insertion's
   r.board.params[22] = 100.0f; // telemetry_rate
-  EXPECT_EQ(run_get(r.connect, {"kp[0]", "damping[3]", "telemetry_rate"}, r.io), 0) << r.err.str();
-  EXPECT_EQ(r.out.str(), "kp[0] = 2.5\ndamping[3] = 0.2 N.s/m\ntelemetry_rate = 100 Hz\n");
+  EXPECT_EQ(run_get(r.connect, {"kp[1]", "damping[4]", "telemetry_rate"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.out.str(), "kp[1] = 2.5\ndamping[4] = 0.2 N.s/m\ntelemetry_rate = 100 Hz\n");
 }
 
 TEST(CanToolCommands, GetAllListsEveryParameter) {
@@ -55,7 +56,7 @@ TEST(CanToolCommands, GetAllListsEveryParameter) {
 TEST(CanToolCommands, AnUnknownNameIsUsageAndTouchesNoBus) {
   Rig r;
   EXPECT_EQ(run_get(r.connect, {"kp[9]"}, r.io), 2);
-  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "ki[0]=fast"}, r.io), 2);
+  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "ki[1]=fast"}, r.io), 2);
   EXPECT_EQ(run_set(r.connect, {"beta=0.5", "beta=0.6"}, r.io), 2);
   EXPECT_FALSE(r.connected);
   EXPECT_TRUE(r.board.from_host.empty());
@@ -93,7 +94,7 @@ TEST(CanToolCommands, SetTakesNameAndValueAsTwoWords) {
 
 TEST(CanToolCommands, SetSeveralGainsGoesThroughTheStagedSet) {
   Rig r;
-  EXPECT_EQ(run_set(r.connect, {"kp[0]=2", "ki[0]=100", "telemetry_rate=50"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(run_set(r.connect, {"kp[1]=2", "ki[1]=100", "telemetry_rate=50"}, r.io), 0) << r.err.str();
   EXPECT_EQ(r.board.params[1], 2.0f);
   EXPECT_EQ(r.board.params[2], 100.0f);
   EXPECT_EQ(r.board.params[22], 50.0f);
@@ -112,12 +113,12 @@ TEST(CanToolCommands, SetSeveralGainsGoesThroughTheStagedSet) {
 TEST(CanToolCommands, AStagedSetIsAppliedWholeOrNotAtAll) {
   Rig r;
   const float kp0 = r.board.params[1], beta = r.board.params[0];
-  // kp[0] = 60 is beyond its range (0..50): the board nacks that staged write.
-  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "kp[0]=60"}, r.io), 6);
+  // kp[1] = 60 is beyond its range (0..50): the board nacks that staged write.
+  EXPECT_EQ(run_set(r.connect, {"beta=0.5", "kp[1]=60"}, r.io), 6);
   EXPECT_EQ(r.board.params[0], beta);  // beta, acked first, not applied either
   EXPECT_EQ(r.board.params[1], kp0);
   EXPECT_FALSE(r.board.session);       // aborted
-  EXPECT_NE(r.err.str().find("kp[0] = 60 refused"), std::string::npos) << r.err.str();
+  EXPECT_NE(r.err.str().find("kp[1] = 60 refused"), std::string::npos) << r.err.str();
   EXPECT_NE(r.err.str().find("out of range (out_of_range)"), std::string::npos) << r.err.str();
   EXPECT_NE(r.err.str().find("range 0 .. 50"), std::string::npos) << r.err.str();
 }
@@ -127,12 +128,12 @@ TEST(CanToolCommands, ARefusedCommitNamesTheParameterAndAppliesNothing) {
   r.board.refuse_commit = can::Reason::kNotPassive;
   r.board.refuse_commit_index = 1;
   const float kp0 = r.board.params[1];
-  EXPECT_EQ(run_set(r.connect, {"kp[0]=40", "ki[0]=10"}, r.io), 6);
+  EXPECT_EQ(run_set(r.connect, {"kp[1]=40", "ki[1]=10"}, r.io), 6);
   EXPECT_EQ(r.board.params[1], kp0);
   EXPECT_FALSE(r.board.session);
   EXPECT_NE(r.err.str().find("the passivity gate refuses the gain set (not_passive)"), std::string::npos)
       << r.err.str();
-  EXPECT_NE(r.err.str().find("kp[0]"), std::string::npos);
+  EXPECT_NE(r.err.str().find("kp[1]"), std::string::npos);
 }
 
 // A not_passive refusal passes on what binds (the board's gate detail: docs/can-protocol.md,
@@ -141,7 +142,7 @@ TEST(CanToolCommands, ANotPassiveRefusalSaysWhatBindsAndWhatToChange) {
   Rig r;
   r.board.refuse_write[1] = can::Reason::kNotPassive;
   r.board.gate_detail = can::GateDetail{2, true, 3}.byte();  // M Kp != Kp M at the organ's port, roll
-  EXPECT_EQ(run_set(r.connect, {"kp[0]=1.3"}, r.io), 6);
+  EXPECT_EQ(run_set(r.connect, {"kp[1]=1.3"}, r.io), 6);
   const std::string e = r.err.str();
   EXPECT_NE(e.find("binding: the organ's port (Y_e), joint 3: omega -> inf: M Kp != Kp M"), std::string::npos) << e;
   EXPECT_NE(e.find("give the joints the inertia couples the same kp"), std::string::npos) << e;
@@ -152,7 +153,7 @@ TEST(CanToolCommands, ANotPassiveRefusalSaysWhatBindsAndWhatToChange) {
   Rig r2;
   r2.board.refuse_commit = can::Reason::kNotPassive;
   r2.board.gate_detail = can::GateDetail{4, false, 4}.byte();
-  EXPECT_EQ(run_set(r2.connect, {"filter_cutoff[3]=200", "kp[3]=2"}, r2.io), 6);
+  EXPECT_EQ(run_set(r2.connect, {"filter_cutoff[4]=200", "kp[4]=2"}, r2.io), 6);
   EXPECT_NE(r2.err.str().find("binding: the surgeon's port (Y_u), joint 4: omega -> inf: 2B - b (K' Wc M + M Wc K')"),
             std::string::npos)
       << r2.err.str();
@@ -183,7 +184,7 @@ TEST(CanToolCommands, ALostStagedReplyRestartsTheSetAndCountsRight) {
   // The reply to Stage begin and the reply to the first staged write are lost.
   r.board.drop_replies_to[can::MsgType::kStage] = 1;
   r.board.drop_replies_to[can::MsgType::kParamWrite] = 1;
-  EXPECT_EQ(run_set(connected, {"kp[1]=3", "ki[1]=30"}, r.io), 0) << r.err.str();
+  EXPECT_EQ(run_set(connected, {"kp[2]=3", "ki[2]=30"}, r.io), 0) << r.err.str();
   EXPECT_EQ(r.board.params[6], 3.0f);
   EXPECT_EQ(r.board.params[7], 30.0f);
   // The commit that went through said 2 writes: no write was counted twice.
@@ -260,7 +261,7 @@ TEST(CanToolCommands, RecordWritesEverySampleAndCountsTheLostOne) {
   std::ifstream in(o.file);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_EQ(header.rfind("t_s,seq,lost_before,law_status,beta,step_time_max_us,overruns,tau_s0_Nm,", 0), 0u);
+  EXPECT_EQ(header.rfind("t_s,seq,lost_before,law_status,beta,step_time_max_us,overruns,tau_s1_Nm,", 0), 0u);
   int rows = 0, lost = 0;
   while (std::getline(in, line)) {
     ++rows;
@@ -347,6 +348,33 @@ TEST(CanToolCommands, MonitorTurnsTelemetryOnAndKeepsTheHeartbeatGoing) {
   }
 }
 
+// On a terminal: into the alternate screen once at the start, each view redrawn in place (cursor
+// home, never a whole-screen erase after the first), out of it at the end, then the last view and
+// the count on the user's own screen.
+TEST(CanToolCommands, MonitorOnATerminalUsesTheAlternateScreen) {
+  Rig r;
+  r.board.params[22] = 100.0f;
+  TelemetryOptions o;
+  o.duration = "1s";
+  o.ansi = true;
+  EXPECT_EQ(run_monitor(r.connect, o, r.io), 0) << r.err.str();
+  const std::string out = r.out.str();
+  ASSERT_EQ(out.rfind(monitor_screen_begin(), 0), 0u);
+  const std::size_t end = out.find(monitor_screen_end());
+  ASSERT_NE(end, std::string::npos);
+  EXPECT_EQ(out.find(monitor_screen_end(), end + 1), std::string::npos);
+  const std::string views = out.substr(monitor_screen_begin().size(), end - monitor_screen_begin().size());
+  EXPECT_EQ(views.find("\x1b[2J"), std::string::npos);
+  std::size_t homes = 0;
+  for (std::size_t at = views.find("\x1b[H"); at != std::string::npos; at = views.find("\x1b[H", at + 1)) ++homes;
+  EXPECT_GE(homes, 4u);  // 1 s at 5 views a second
+  EXPECT_LE(homes, 6u);
+  const std::string after = out.substr(end + monitor_screen_end().size());
+  EXPECT_EQ(after.find('\x1b'), std::string::npos) << after;
+  EXPECT_NE(after.find("telemetry: 100 Hz"), std::string::npos) << after;
+  EXPECT_NE(after.find(" samples, 0 lost\n"), std::string::npos) << after;
+}
+
 TEST(CanToolCommands, MonitorKeepsARateInForceOrTheOneGiven) {
   // Telemetry already on: the board's rate is used and nothing is written.
   Rig r;
@@ -424,6 +452,28 @@ TEST(CanToolPlot, FiguresFromARecordOfTheLoadedJointWithItsEvents) {
   EXPECT_NE(err.str().find("has no column t_s"), std::string::npos) << err.str();
   std::remove(csv.c_str());
   for (const char* suffix : {"_torques.png", "_error.png", "_plots.gp"}) std::remove((prefix + suffix).c_str());
+}
+
+// load-config FILE with [gains] and no configuration (docs/scenarios.md, "One file for the three
+// tools"): the gains as one staged set. The file's beta 0.5, K_p 0.6 on every joint and the
+// insertion's damping 20 land at the protocol's indices (docs/can-protocol.md: beta 0, kp[j] at
+// 1 + 5 (j - 1), damping[j] at 3 + 5 (j - 1)); the [controller] and [scenario] tables are the other
+// tools' and are left alone.
+TEST(CanToolCommands, LoadConfigTakesAGainsFileAsOneStagedSet) {
+  Rig r;
+  const std::string path = ::testing::TempDir() + "comanip_gains_only.toml";
+  {
+    std::ofstream f(path);
+    f << "[gains]\nbeta = 0.5\nkp = 0.6\ndamping = [2.0, 2.0, 0.3, 20]\n\n[controller]\ncontrol_rate_Hz = 10000\n"
+         "\n[scenario]\nname = \"x\"\n";
+  }
+  ASSERT_EQ(run_load_config(r.connect, path, {}, r.io), 0) << r.err.str();
+  EXPECT_EQ(r.board.params[0], 0.5f);
+  for (int j = 1; j <= 4; ++j) EXPECT_EQ(r.board.params[static_cast<std::size_t>(1 + 5 * (j - 1))], 0.6f) << j;
+  EXPECT_EQ(r.board.params[3 + 5 * 3], 20.0f);
+  EXPECT_EQ(r.board.params[3 + 5 * 2], 0.3f);
+  EXPECT_NE(r.out.str().find("[gains], 9 values applied together"), std::string::npos) << r.out.str();
+  std::remove(path.c_str());
 }
 
 }  // namespace

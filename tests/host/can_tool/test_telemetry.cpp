@@ -76,7 +76,7 @@ TEST(CanToolTelemetry, AGapPastThirtyTwoBitsIsCountedNotConvertedOutOfRange) {
 TEST(CanToolTelemetry, ASampleWithAFrameMissingIsLost) {
   Feed f(400.0f);
   f.burst(0, 0.0000);
-  f.burst(1, 0.0025, 4);  // TelemetryTorques of joint 1 missing
+  f.burst(1, 0.0025, 4);  // slot 4 = 2 + 2 × 1, TelemetryMotion of joint 2 (wire index 1), missing
   f.burst(2, 0.0050);
   EXPECT_EQ(f.a.complete(), 2u);
   EXPECT_EQ(f.a.lost(), 1u);
@@ -129,14 +129,46 @@ TEST(CanToolTelemetry, TheBurstInProgressAtTheEndMayComplete) {
 TEST(CanToolTelemetry, CsvColumnsCarryUnits) {
   const auto c = telemetry_csv_columns();
   ASSERT_EQ(c.size(), 7u + 7u * 4u);
-  EXPECT_EQ(c[7], "tau_s0_Nm");
-  EXPECT_EQ(c[10], "eps0_Nm");
-  EXPECT_EQ(c[11], "duty0");
-  EXPECT_EQ(c[12], "q0_rad");
-  EXPECT_EQ(c[13], "qd0_rad_s");
-  EXPECT_EQ(c[7 + 21], "tau_s3_N");
-  EXPECT_EQ(c[7 + 21 + 5], "q3_m");
-  EXPECT_EQ(c[7 + 21 + 6], "qd3_m_s");
+  // Joints numbered 1-4 (yaw, pitch, roll, insertion), as in the simulator's signals.csv.
+  EXPECT_EQ(c[7], "tau_s1_Nm");
+  EXPECT_EQ(c[10], "eps1_Nm");
+  EXPECT_EQ(c[11], "duty1");
+  EXPECT_EQ(c[12], "q1_rad");
+  EXPECT_EQ(c[13], "qd1_rad_s");
+  EXPECT_EQ(c[7 + 21], "tau_s4_N");
+  EXPECT_EQ(c[7 + 21 + 5], "q4_m");
+  EXPECT_EQ(c[7 + 21 + 6], "qd4_m_s");
+}
+
+// On a terminal a view is redrawn in place (ECMA-48): ESC [ H (cursor home) first, ESC [ K (erase
+// to the end of the line) before every newline, ESC [ J (erase below) last, and never ESC [ 2 J
+// (erase the whole screen, which flickers and wiped what else the terminal showed). The text
+// between is the plain view, which is what a file or a pipe gets, with no escape at all.
+TEST(CanToolTelemetry, MonitorRedrawsInPlaceOnATerminal) {
+  MonitorState m;
+  m.where = "node 1 on fake bus";
+  m.rate_Hz = 50.0f;
+  m.latest = TelemetrySample{};
+  const std::string plain = render_monitor(m, false);
+  const std::string tty = render_monitor(m, true);
+  EXPECT_EQ(plain.find('\x1b'), std::string::npos) << plain;
+  ASSERT_EQ(tty.rfind("\x1b[H", 0), 0u);
+  EXPECT_EQ(tty.find("\x1b[2J"), std::string::npos);
+  ASSERT_GE(tty.size(), 3u);
+  EXPECT_EQ(tty.substr(tty.size() - 3), "\x1b[J");
+  std::string stripped = tty.substr(3, tty.size() - 6);
+  std::size_t lines = 0;
+  for (std::size_t at = stripped.find('\n'); at != std::string::npos; at = stripped.find('\n', at + 1)) {
+    ASSERT_GE(at, 3u);
+    EXPECT_EQ(stripped.substr(at - 3, 3), "\x1b[K") << "line " << lines;
+    ++lines;
+  }
+  for (std::size_t at; (at = stripped.find("\x1b[K")) != std::string::npos;) stripped.erase(at, 3);
+  EXPECT_EQ(stripped, plain);
+  EXPECT_GE(lines, 9u);  // 4 lines of state, a blank, the header, 4 joints
+  // The alternate screen around the views, the cursor hidden while in it.
+  EXPECT_EQ(monitor_screen_begin(), "\x1b[?1049h\x1b[?25l\x1b[H\x1b[2J");
+  EXPECT_EQ(monitor_screen_end(), "\x1b[?25h\x1b[?1049l");
 }
 
 TEST(CanToolTelemetry, MonitorScreenShowsLossesAndJoints) {
@@ -152,6 +184,13 @@ TEST(CanToolTelemetry, MonitorScreenShowsLossesAndJoints) {
   EXPECT_NE(screen.find("lost 2"), std::string::npos) << screen;
   EXPECT_NE(screen.find("1.500"), std::string::npos) << screen;
   EXPECT_NE(screen.find("N, m, m/s"), std::string::npos) << screen;
+  // The insertion (index 3) is joint 4 on the screen, as in the CSV and the simulator: its row
+  // starts with "4" and carries the 1.5 N.
+  const auto row = screen.find("\n4 ");
+  ASSERT_NE(row, std::string::npos) << screen;
+  EXPECT_NE(screen.substr(row, screen.find('\n', row + 1) - row).find("1.500"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("\n1 "), std::string::npos) << screen;
+  EXPECT_EQ(screen.find("\n0 "), std::string::npos) << screen;
 }
 
 }  // namespace
