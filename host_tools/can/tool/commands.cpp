@@ -3,8 +3,12 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -260,6 +264,12 @@ int run_monitor(const Connect& connect, const TelemetryOptions& o, CommandIo io)
   return report(run, io);
 }
 
+std::string recording_meta_path(const std::string& csv) {
+  std::string p = csv;
+  if (p.size() > 4 && p.substr(p.size() - 4) == ".csv") p.resize(p.size() - 4);
+  return p + ".meta.json";
+}
+
 int run_record(const Connect& connect, const TelemetryOptions& o, CommandIo io) {
   int rc = 0;
   if (o.duration.empty()) return usage("record: give --duration (e.g. --duration 10s)", io);
@@ -284,11 +294,64 @@ int run_record(const Connect& connect, const TelemetryOptions& o, CommandIo io) 
     return fail_early(
         usage("telemetry is off on the board (telemetry_rate = 0): give --rate HZ (e.g. --rate 200)", io));
   }
+  // The metadata (FILE.meta.json): the parameters in force as the recording starts, read before it.
+  nlohmann::ordered_json meta;
+  const auto wall = std::chrono::system_clock::now();
+  {
+    const std::time_t t = std::chrono::system_clock::to_time_t(wall);
+    std::tm utc{};
+    gmtime_r(&t, &utc);
+    char iso[32];
+    std::strftime(iso, sizeof iso, "%Y-%m-%dT%H:%M:%SZ", &utc);
+    meta["start_utc"] = iso;
+    meta["start_unix_s"] = std::chrono::duration<double>(wall.time_since_epoch()).count();
+  }
+  meta["csv"] = o.file;
+  meta["tool"] = o.tool_version;
+  meta["board"]["where"] = c->where();
+  if (const auto& id = c->identity()) {
+    meta["board"]["firmware"] = fmt::format("{}.{}.{}", id->version.major, id->version.minor, id->version.patch);
+    meta["board"]["build_id"] = fmt::format("{:08x}", id->version.build_id);
+    meta["board"]["protocol"] = id->version.protocol;
+    meta["board"]["param_table_crc"] = fmt::format("{:08x}", id->info.param_table_crc);
+  }
+  meta["telemetry_rate_Hz"] = rate;
+  nlohmann::ordered_json params = nlohmann::ordered_json::object();
+  for (const ParamEntry& p : param_table()) {
+    float v = 0.0f;
+    if (Status s = c->read_param(p, v); !s.ok()) return fail_early(report(s, io));
+    params[p.name] = {{"value", v}, {"unit", p.unit}};
+  }
+  meta["parameters_at_start"] = params;
+  // β as the samples carry it: its changes (start of a step or a ramp, and where it settles).
+  nlohmann::ordered_json beta_changes = nlohmann::ordered_json::array();
+  std::optional<float> beta_prev;
+  double beta_change_start = 0.0;
+  float beta_from = 0.0f;
+  bool beta_moving = false;
+
   csv << telemetry_csv_header();
   std::optional<double> t0;
-  TelemetryAssembler assembler(rate, [&csv, &t0](const TelemetrySample& s) {
+  TelemetryAssembler assembler(rate, [&](const TelemetrySample& s) {
     if (!t0) t0 = s.time_s;
-    csv << telemetry_csv_row(s, *t0);
+    HeartbeatColumns hb;
+    if (const auto& last = c->presence().last()) {
+      hb.state = static_cast<int>(last->state);
+      hb.faults = last->faults;
+    }
+    csv << telemetry_csv_row(s, *t0, hb);
+    const double t = s.time_s - *t0;
+    const float beta = s.status.beta;
+    if (beta_prev) {
+      const bool moving = beta != *beta_prev;
+      if (moving && !beta_moving) {
+        beta_change_start = t;
+        beta_from = *beta_prev;
+      }
+      if (!moving && beta_moving) beta_changes.push_back({{"t_s", beta_change_start}, {"from", beta_from}, {"to", beta}, {"over_s", t - beta_change_start}});
+      beta_moving = moving;
+    }
+    beta_prev = beta;
   });
   c->set_telemetry_sink([&assembler](const BoardClient::Frame& f) { assembler.on_frame(f.frame, f.time_s); });
   const unsigned reboots = c->presence().reboots();
@@ -304,8 +367,22 @@ int run_record(const Connect& connect, const TelemetryOptions& o, CommandIo io) 
   c->set_stop(nullptr);
   const std::string restore = scope.end();
   csv.close();
-  io.out << fmt::format("{}: {} samples in {:.3f} s at {} Hz to {}; lost {} ({} never received, {} incomplete)\n",
-                        c->where(), assembler.complete(), elapsed, rate, o.file, assembler.lost(),
+  if (beta_moving) beta_changes.push_back({{"t_s", beta_change_start}, {"from", beta_from}, {"to", nullptr}, {"over_s", nullptr}});
+  meta["duration_s"] = elapsed;
+  meta["samples"] = assembler.complete();
+  meta["lost"] = assembler.lost();
+  meta["beta_at_end"] = beta_prev ? nlohmann::ordered_json(*beta_prev) : nlohmann::ordered_json(nullptr);
+  meta["beta_changes"] = beta_changes;
+  meta["columns"] = "docs/can-tool.md, record: t_s from the first sample; state and faults from the latest heartbeat";
+  const std::string meta_path = recording_meta_path(o.file);
+  {
+    std::ofstream mf(meta_path);
+    mf << meta.dump(2) << "\n";
+    if (!mf) return report(Status::fail(ExitCode::kIoError, fmt::format("cannot write {}", meta_path)), io);
+  }
+  io.out << fmt::format("{}: {} samples in {:.3f} s at {} Hz to {} (metadata {}); lost {} ({} never received, {} "
+                        "incomplete)\n",
+                        c->where(), assembler.complete(), elapsed, rate, o.file, meta_path, assembler.lost(),
                         assembler.gap_lost(), assembler.incomplete());
   if (!restore.empty()) io.err << "comanip-can: " << restore << "\n";
   if (!run.ok()) return report(run, io);

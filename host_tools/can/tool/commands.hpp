@@ -41,9 +41,15 @@ struct TelemetryOptions {
   std::string file;      // record
   std::function<bool()> stop;  // Ctrl-C
   bool ansi = true;            // monitor: clear the screen between views (off when not a terminal)
+  std::string tool_version;    // record: the tool's --version line, into the recording's metadata
 };
 int run_monitor(const Connect& connect, const TelemetryOptions& options, CommandIo io);
+// record FILE.csv --duration D: the samples, and beside them FILE.meta.json: when (UTC), the
+// board (node, transport, firmware, build id), the tool's version, the rate, every parameter in
+// force at the start and β at the end, the counts and the β changes seen.
 int run_record(const Connect& connect, const TelemetryOptions& options, CommandIo io);
+// The metadata file of a recording: FILE.csv → FILE.meta.json (FILE.meta.json for any other name).
+std::string recording_meta_path(const std::string& csv);
 
 struct LoadConfigOptions {
   bool check_only = false;  // --check: read and validate the file, no bus

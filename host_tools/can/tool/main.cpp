@@ -174,6 +174,7 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
   tm.stop = tr.stop = so.stop = [] { return g_stop.load(); };
   tm.ansi = isatty(STDOUT_FILENO) != 0;
+  tr.tool_version = std::string("comanip-can ") + COMANIP_VERSION + " (git " + COMANIP_GIT_DESCRIBE + ")";
 
   can_tool::SteadyClock clock;
   std::unique_ptr<host_can::CanTransport> transport;

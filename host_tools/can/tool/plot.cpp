@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -82,6 +83,7 @@ constexpr std::array<const char*, 6> kStateNames{"boot", "homing", "tare", "idle
 // One pass over the rows: the RMS of τ_s per joint and the events.
 struct Scan {
   std::array<double, 4> sum_sq{};
+  std::array<double, 4> eps_min{}, eps_max{};  // a flat ε_τ panel gets a range of its own
   long rows = 0;
   std::vector<PlotEvent> events;
   long events_dropped = 0;
@@ -93,8 +95,11 @@ Scan scan(std::ifstream& in, const Columns& cols) {
   const int c_t = cols("t_s") - 1, c_beta = cols("beta") - 1;
   const int c_status = (cols("law_status") != 0 ? cols("law_status") : cols("status")) - 1;
   const int c_state = cols("state") - 1, c_faults = cols("faults") - 1;
-  std::array<int, 4> c_tau{};
-  for (int j = 1; j <= kJoints; ++j) c_tau[static_cast<std::size_t>(j - 1)] = cols(column("tau_s", j)) - 1;
+  std::array<int, 4> c_tau{}, c_eps{};
+  for (int j = 1; j <= kJoints; ++j) {
+    c_tau[static_cast<std::size_t>(j - 1)] = cols(column("tau_s", j)) - 1;
+    c_eps[static_cast<std::size_t>(j - 1)] = cols(column("eps", j)) - 1;
+  }
   const auto add = [&s](double t, std::string what) {
     if (s.events.size() < kMaxEvents) {
       s.events.push_back({t, std::move(what)});
@@ -118,7 +123,12 @@ Scan scan(std::ifstream& in, const Columns& cols) {
     }
     if (k < v.size()) continue;  // a short (truncated) row
     const double t = v[static_cast<std::size_t>(c_t)];
-    for (std::size_t j = 0; j < 4; ++j) s.sum_sq[j] += v[static_cast<std::size_t>(c_tau[j])] * v[static_cast<std::size_t>(c_tau[j])];
+    for (std::size_t j = 0; j < 4; ++j) {
+      s.sum_sq[j] += v[static_cast<std::size_t>(c_tau[j])] * v[static_cast<std::size_t>(c_tau[j])];
+      const double e = v[static_cast<std::size_t>(c_eps[j])];
+      s.eps_min[j] = s.rows == 0 ? e : std::min(s.eps_min[j], e);
+      s.eps_max[j] = s.rows == 0 ? e : std::max(s.eps_max[j], e);
+    }
     ++s.rows;
     // β: a mark where it starts to move (a step, or the start of a ramp).
     const double beta = v[static_cast<std::size_t>(c_beta)];
@@ -231,6 +241,13 @@ Status plot_record(const std::string& csv, const PlotOptions& options, PlotFiles
      << "set xlabel ''\n";
   for (int j = 1; j <= kJoints; ++j) {
     if (j == kJoints) gp << "set xlabel 't (s)'\n";
+    // A constant ε_τ (a joint the run never loads) would leave gnuplot an empty range.
+    const auto k = static_cast<std::size_t>(j - 1);
+    if (sc.eps_max[k] - sc.eps_min[k] < 1e-9) {
+      gp << fmt::format("set yrange [{:.9g}:{:.9g}]\n", sc.eps_min[k] - 1e-3, sc.eps_max[k] + 1e-3);
+    } else {
+      gp << "set autoscale y\n";
+    }
     gp << "set ylabel '" << unit_of(j) << "'\nplot " << gp_quoted(csv) << " using 1:" << c("eps", j)
        << " skip 1 with lines lc rgb '#9467bd' title 'eps, joint " << j << "'\n";
   }

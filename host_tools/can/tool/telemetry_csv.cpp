@@ -24,6 +24,8 @@ std::vector<std::string> telemetry_csv_columns() {
   for (int j = 0; j < kJoints; ++j) {
     for (const char* s : {"tau_s", "tau_e", "tau_d", "eps", "duty", "q", "qd"}) c.push_back(joint_column(s, j));
   }
+  c.emplace_back("state");
+  c.emplace_back("faults");
   return c;
 }
 
@@ -33,7 +35,7 @@ std::string telemetry_csv_header() {
   return h + "\n";
 }
 
-std::string telemetry_csv_row(const TelemetrySample& s, double t0_s) {
+std::string telemetry_csv_row(const TelemetrySample& s, double t0_s, const HeartbeatColumns& hb) {
   // Shortest exact decimals of the decoded floats: the file carries what came off the bus.
   std::string r = fmt::format("{:.6f},{},{},{},{},{},{}", s.time_s - t0_s, s.seq, s.lost_before, s.status.law_status,
                               s.status.beta, s.status.step_time_us, s.status.overruns);
@@ -42,6 +44,7 @@ std::string telemetry_csv_row(const TelemetrySample& s, double t0_s) {
     const auto& m = s.motion[j];
     r += fmt::format(",{},{},{},{},{},{},{}", t.tau_s, t.tau_e, t.tau_d, m.eps, t.duty, m.q, m.qd);
   }
+  r += fmt::format(",{},{}", hb.state, hb.faults);
   return r + "\n";
 }
 

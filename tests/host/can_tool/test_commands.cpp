@@ -2,6 +2,7 @@
 // board (get/set by name, the staged set applied whole, refusals with their reason, record with
 // its loss count and CSV).
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -281,6 +282,48 @@ TEST(CanToolCommands, RecordWritesEverySampleAndCountsTheLostOne) {
   EXPECT_EQ(lost, 1);
   EXPECT_NE(r.out.str().find("lost 1 (0 never received, 1 incomplete)"), std::string::npos) << r.out.str();
   std::remove(o.file.c_str());
+}
+
+// FILE.meta.json beside the recording: when, the board, the tool, the rate, every parameter in
+// force at the start (the fake board's values), the counts; and each row's state and faults from
+// the heartbeats (the fake board is idle, no fault).
+TEST(CanToolCommands, RecordWritesItsMetadataAndTheBoardsState) {
+  Rig r;
+  r.board.params[1] = 0.75f;  // kp[1]
+  r.board.version.build_id = 0x6f91f1b0u;
+  TelemetryOptions o;
+  o.duration = "300ms";
+  o.rate_Hz = 100.0f;
+  o.file = temp_path("meta_run.csv");
+  o.tool_version = "comanip-can test";
+  ASSERT_EQ(run_record(r.connect, o, r.io), 0) << r.err.str();
+  const std::string meta_path = temp_path("meta_run.meta.json");
+  EXPECT_EQ(recording_meta_path(o.file), meta_path);
+  std::ifstream mf(meta_path);
+  ASSERT_TRUE(mf.good());
+  const nlohmann::json m = nlohmann::json::parse(mf);
+  EXPECT_EQ(m["tool"], "comanip-can test");
+  EXPECT_EQ(m["board"]["build_id"], "6f91f1b0");
+  EXPECT_EQ(m["telemetry_rate_Hz"], 100.0);
+  EXPECT_EQ(m["parameters_at_start"]["kp[1]"]["value"], 0.75);
+  EXPECT_EQ(m["parameters_at_start"]["beta"]["value"], static_cast<double>(r.board.params[0]));
+  EXPECT_EQ(m["parameters_at_start"].size(), r.board.params.size());
+  const std::string start = m["start_utc"];
+  EXPECT_EQ(start.size(), 20u) << start;  // 2026-12-23T22:13:09Z
+  EXPECT_EQ(start.back(), 'Z');
+  std::ifstream in(o.file);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_NE(header.find(",state,faults"), std::string::npos) << header;
+  long rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    EXPECT_EQ(line.substr(line.rfind(',', line.rfind(',') - 1) + 1), "3,0") << line;  // idle, no fault
+  }
+  EXPECT_EQ(m["samples"], rows);
+  EXPECT_NE(r.out.str().find("(metadata " + meta_path + ")"), std::string::npos) << r.out.str();
+  std::remove(o.file.c_str());
+  std::remove(meta_path.c_str());
 }
 
 TEST(CanToolCommands, RecordWithoutLossExitsZeroAndNeedsARate) {

@@ -128,7 +128,9 @@ TEST(CanToolTelemetry, TheBurstInProgressAtTheEndMayComplete) {
 
 TEST(CanToolTelemetry, CsvColumnsCarryUnits) {
   const auto c = telemetry_csv_columns();
-  ASSERT_EQ(c.size(), 7u + 7u * 4u);
+  ASSERT_EQ(c.size(), 7u + 7u * 4u + 2u);
+  EXPECT_EQ(c[35], "state");   // the latest heartbeat's
+  EXPECT_EQ(c[36], "faults");
   // Joints numbered 1-4 (yaw, pitch, roll, insertion), as in the simulator's signals.csv.
   EXPECT_EQ(c[7], "tau_s1_Nm");
   EXPECT_EQ(c[10], "eps1_Nm");
