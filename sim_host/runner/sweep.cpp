@@ -107,6 +107,9 @@ PointFigures figures(const SweepPoint& p) {
       f.ratio = last.joint[j].ratio;
     }
   }
+  // Without an organ (stiffness 0) τ_e is what the sensor reads of nothing — its noise and the
+  // carried weight's residue —, so τ_e/τ_s is no figure of the scaling: none is given.
+  if (!(p.stiffness > 0.0)) f.ratio = std::nan("");
   for (std::size_t j = 0; j < 4; ++j) {
     f.eps_rms = std::max(f.eps_rms, last.joint[j].eps_rms);
     f.peak = std::max(f.peak, p.summary.eps_peak[j]);

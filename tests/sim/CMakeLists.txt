@@ -36,6 +36,10 @@ sim_cli_test(sim_cli_run 0 "beta changes.*signals: .*signals.csv\nsummary: .*sum
 sim_cli_test(sim_cli_sweep 0 "4 points on 2 threads.*bounded.*refused \\(not passive\\).*sweep.csv"
              sweep ${sim_data}/short.toml --stiffness 100,1e4 --cutoff 2,20 -j 2 --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_sweep)
 sim_cli_test(sim_cli_bad_option 2 "" run ${sim_data}/short.toml --no-such-option)
+# Free space (no organ): no tau_e/tau_s ratio is printed, whatever beta (the surgeon's torque is
+# resolved at beta 0.1 here, the organ's is the sensor's noise).
+sim_cli_test(sim_cli_sweep_free_space 0 "0   0.10   0.5        2  passive +-  "
+             sweep ${sim_data}/short.toml --stiffness 0 --beta 1,0.1 --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_sweep_free)
 sim_cli_test(sim_cli_bad_beta 2 "--beta: 1.5 is outside \\[0.01, 1\\]" sweep ${sim_data}/short.toml --beta 1.5)
 sim_cli_test(sim_cli_sweep_word 2 "--stiffness: 'abc' is not a number" sweep ${sim_data}/short.toml --stiffness 1e3,abc)
 sim_cli_test(sim_cli_check_allow 0 "gains: NOT PASSIVE .*--allow-non-passive runs them anyway"
