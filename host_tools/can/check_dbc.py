@@ -8,8 +8,27 @@ usage: check_dbc.py DBC COMANIP_CAN_DBC
 """
 import json
 import math
+import re
+import struct
 import subprocess
 import sys
+import zlib
+
+
+def params_table(generator):
+    """The parameter table from `comanip-can-dbc --params` (Markdown rows)."""
+    out = subprocess.run([generator, "--params"], check=True, capture_output=True, text=True).stdout
+    rows = []
+    for line in out.splitlines():
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", line)[1:-1]]
+        if len(cells) < 5 or not cells[0].isdigit():
+            continue
+        name = cells[1].strip("`")
+        m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
+        rows.append({"index": int(cells[0]), "base": m.group(1) if m else name,
+                     "joint": int(m.group(2)) - 1 if m else -1,  # names count joints 1-4, the wire 0-3
+                     "unit": cells[2].replace("\\|", "|"), "min": float(cells[3]), "max": float(cells[4])})
+    return rows
 
 
 def main():
@@ -70,6 +89,28 @@ def main():
     f = db.frame_by_name("CommandReply")
     if f is None or f.signal_by_name("code").values.get(6) != "ramp_beta":
         errors.append("CommandReply.code: value 6 is not 'ramp_beta'")
+
+    # ParamWrite.value and ParamReply.value span the parameters' ranges (the table's min and max).
+    table = params_table(generator)
+    lo = min(r["min"] for r in table)
+    hi = max(r["max"] for r in table)
+    for name in ("ParamWrite", "ParamReply"):
+        sig = db.frame_by_name(name).signal_by_name("value")
+        if not (math.isclose(float(sig.min), lo) and math.isclose(float(sig.max), hi)):
+            errors.append(f"{name}.value: DBC range [{sig.min}|{sig.max}], the parameters span [{lo}|{hi}]")
+
+    # BoardInfo.param_table_crc by the algorithm docs/can-protocol.md states, computed here with
+    # zlib from the generated table: per entry the index u8, the joint i8 (the wire's 0-3, -1 for a
+    # scalar), the base name and the unit NUL-terminated, min and max as little-endian binary32.
+    stream = b""
+    for r in table:
+        stream += struct.pack("<Bb", r["index"], r["joint"])
+        stream += r["base"].encode() + b"\0" + r["unit"].encode() + b"\0"
+        stream += struct.pack("<ff", r["min"], r["max"])
+    want_crc = zlib.crc32(stream)
+    got_crc = int(subprocess.run([generator, "--param-table-crc"], check=True, capture_output=True, text=True).stdout, 16)
+    if want_crc != got_crc:
+        errors.append(f"param_table_crc: the codec's {got_crc:08x}, the documented algorithm's {want_crc:08x}")
 
     for e in errors:
         print("MISMATCH:", e)

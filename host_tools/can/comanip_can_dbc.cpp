@@ -2,6 +2,7 @@
 //   comanip-can-dbc [--node N] [-o FILE]   the DBC (host_tools/can/comanip.dbc is node 1's)
 //   comanip-can-dbc --params               the parameter table of docs/can-protocol.md (Markdown)
 //   comanip-can-dbc --layouts              the messages' layout table of docs/can-protocol.md
+//   comanip-can-dbc --param-table-crc      BoardInfo.param_table_crc of this build's table (hex)
 //   comanip-can-dbc --samples              sample frames encoded by the codec, one JSON object a
 //                                          line: {"id", "data" (hex), "signals": {name: value}}
 //                                          with the values the codec decodes; check_dbc.py decodes
@@ -17,6 +18,7 @@
 
 #include "comanip_build_id.h"
 #include "firmware/can/can_messages.hpp"
+#include "firmware/can/can_params.hpp"
 #include "firmware/can/can_telemetry.hpp"
 #include "host_tools/can/dbc_spec.hpp"
 
@@ -159,16 +161,21 @@ int main(int argc, char** argv) {
                        "print the program, its version and git commit, and exit");
   int node = 1;
   std::string out;
-  bool params = false, layouts = false, sample_mode = false;
+  bool params = false, layouts = false, sample_mode = false, table_crc = false;
   app.add_option("--node", node, "the board's node id, 1..31")->check(CLI::Range(1, 31));
   app.add_option("-o,--output", out, "write to this file instead of stdout");
   app.add_flag("--params", params, "the parameter table (Markdown)");
   app.add_flag("--layouts", layouts, "the messages' layouts (Markdown)");
   app.add_flag("--samples", sample_mode, "sample frames with the codec's values (JSON lines)");
+  app.add_flag("--param-table-crc", table_crc, "the parameter table's CRC-32 (BoardInfo.param_table_crc), in hex");
   CLI11_PARSE(app, argc, argv);
   const auto id = static_cast<std::uint8_t>(node);
   if (sample_mode) {
     print_samples(samples(id));
+    return 0;
+  }
+  if (table_crc) {
+    std::printf("%08x\n", static_cast<unsigned>(param_table_crc<dbc::kJoints>()));
     return 0;
   }
   const std::string text = params    ? comanip::can::dbc::params_markdown()
