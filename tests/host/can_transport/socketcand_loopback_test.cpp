@@ -367,7 +367,8 @@ TEST(SocketcandLoopback, StuckClientLosesFramesNotTheServer) {
   while (n < stuck_out) {
     const auto m = stuck.next();
     ASSERT_EQ(m.kind, sc::Kind::kFrame) << m.text << " after " << n;
-    const std::uint32_t seq = m.frame.data[0] | (m.frame.data[1] << 8) | (m.frame.data[2] << 16);
+    const auto byte = [&m](std::size_t i) { return static_cast<std::uint32_t>(m.frame.data[i]); };
+    const std::uint32_t seq = byte(0) | (byte(1) << 8) | (byte(2) << 16);
     if (n > 0) {
       EXPECT_GT(seq, last);
     }

@@ -335,7 +335,7 @@ TEST(JointController, SoftLimitRemovesOnlyTheOutwardTorque) {
       const auto b = bare.step(r.sample);
       for (std::size_t j = 0; j < 4; ++j) {
         const bool outward = j == 3 && b.telemetry.tau[j] > 0.0f;
-        ASSERT_EQ((r.last.limit_clamped >> j) & 1u, outward ? 1u : 0u) << k << " " << j;
+        ASSERT_EQ((static_cast<unsigned>(r.last.limit_clamped) >> j) & 1u, outward ? 1u : 0u) << k << " " << j;
         if (outward) {
           ASSERT_EQ(r.last.duty[j], 0.0f);
           clamped = true;

@@ -67,7 +67,8 @@ TEST(ConfigBlob, LengthAndHeaderByHand) {
   EXPECT_EQ(b[5], 0x00);
   EXPECT_EQ(b[6], 175u);  // field count 175 = 0x00AF
   EXPECT_EQ(b[7], 0x00);
-  EXPECT_EQ(b[8] | (b[9] << 8) | (b[10] << 16) | (static_cast<std::uint32_t>(b[11]) << 24), kConfigLayoutCrc);
+  const auto u = [&b](std::size_t i) { return static_cast<std::uint32_t>(b[i]); };
+  EXPECT_EQ(u(8) | (u(9) << 8) | (u(10) << 16) | (u(11) << 24), kConfigLayoutCrc);
   // control_rate_Hz = 10000 = 0x461C4000, little-endian.
   EXPECT_EQ(b[12], 0x00);
   EXPECT_EQ(b[13], 0x40);
