@@ -557,8 +557,8 @@ int run_plot(const std::string& file, PlotOptions options, CommandIo io) {
   PlotSummary summary;
   if (Status s = plot_record(file, options, &files, &summary); !s.ok()) return report(s, io);
   io.out << fmt::format("{}\n{}\n", files.torques, files.error);
-  io.out << fmt::format("joint {}{}; {} events marked", summary.joint, options.joint == 0 ? " (the loaded one)" : "",
-                        summary.events.size());
+  io.out << fmt::format("joint {}{}; {} event{} marked", summary.joint, options.joint == 0 ? " (the loaded one)" : "",
+                        summary.events.size(), summary.events.size() == 1 ? "" : "s");
   for (std::size_t i = 0; i < summary.events.size(); ++i)
     io.out << fmt::format("{} {} at {:.3f} s", i == 0 ? ":" : ",", summary.events[i].what, summary.events[i].t_s);
   io.out << "\n";
