@@ -196,7 +196,10 @@ Coupling<n> coupling(const RealMatrix<n, S>& M) {
         if (a != b) root[static_cast<std::size_t>(a > b ? a : b)] = a < b ? a : b;
       }
   Coupling<n> c;
-  std::array<int, static_cast<std::size_t>(n)> index;  // component of each root
+  // The component of each root. A root is the smallest index of its component, so the loop below
+  // writes index[r] before any member reads it; zero-initialised all the same, since GCC at -O1
+  // cannot see that and warns (-Wmaybe-uninitialized).
+  std::array<int, static_cast<std::size_t>(n)> index{};
   for (int i = 0; i < n; ++i) {
     const int r = find(i);
     int k;
