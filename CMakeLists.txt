@@ -11,12 +11,9 @@ include(cmake/warnings.cmake)
 include(cmake/sim_lto.cmake)
 include(cmake/layers.cmake)
 
-option(COMANIP_SANITIZE "Host build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(COMANIP_FUZZ "Host build of the libFuzzer harnesses of tests/fuzz (clang only: the preset fuzz)" OFF)
-if(COMANIP_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+# The sanitizers are the preset sanitize's flags (CMakePresets.json: clang-14, ASan + UBSan and
+# libFuzzer's edge coverage on every source), which also turns on the harnesses.
+option(COMANIP_FUZZ "Host build of the libFuzzer harnesses of tests/fuzz (clang only: the preset sanitize)" OFF)
 
 # Eigen 3.4, fixed-size only: any heap allocation inside Eigen is a bug (EIGEN_NO_MALLOC).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -1,10 +1,10 @@
 # libFuzzer harnesses (docs/fuzzing.md): one executable per target, each built with ASan and UBSan
-# (the fuzz preset compiles everything with -fsanitize=fuzzer-no-link,address,undefined and
+# (the sanitize preset compiles everything with -fsanitize=fuzzer-no-link,address,undefined and
 # -fno-sanitize-recover=undefined; the harnesses link libFuzzer's main with -fsanitize=fuzzer).
 # Each has a ctest (label fuzz) that runs a bounded smoke on its seed corpus, corpus/<target>/,
 # and one that replays the saved reproducers of crashes/<target>/ (regression tests).
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  message(FATAL_ERROR "COMANIP_FUZZ needs clang (libFuzzer): configure with `cmake --preset fuzz`")
+  message(FATAL_ERROR "COMANIP_FUZZ needs clang (libFuzzer): configure with `cmake --preset sanitize`")
 endif()
 
 set(COMANIP_FUZZ_SMOKE_SECONDS 25 CACHE STRING "seconds of each fuzz target's smoke run in ctest")
@@ -20,7 +20,7 @@ function(comanip_fuzz_target name source)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   # The project's warning set, as errors for the harnesses alone: COMANIP_WERROR is GCC's policy
   # (CI's host build); clang-14 reports more in code this build does not own (-Wpedantic on the
-  # law's explicit instantiations), so the fuzz preset leaves it off.
+  # law's explicit instantiations), so the sanitize preset leaves it off.
   comanip_warnings(fuzz_${name})
   target_compile_options(fuzz_${name} PRIVATE -Werror)
   add_dependencies(comanip_fuzz fuzz_${name})
@@ -41,7 +41,7 @@ comanip_fuzz_target(gains_file fuzz_gains_file.cpp comanip_gains_file)
 comanip_fuzz_target(config_file fuzz_config_file.cpp comanip_can_client comanip_can_codec comanip_law)
 comanip_fuzz_target(param_store fuzz_param_store.cpp comanip_app comanip_can_codec)
 
-# The seed generator of make_corpus.sh (not a harness; not built by the preset's build).
+# The seed generator of make_corpus.sh (not a harness; not built by the build preset fuzz).
 add_executable(fuzz_make_corpus EXCLUDE_FROM_ALL make_corpus.cpp)
 target_link_libraries(fuzz_make_corpus PRIVATE comanip_app comanip_law comanip_can_codec comanip_can_client)
 target_include_directories(fuzz_make_corpus PRIVATE ${PROJECT_SOURCE_DIR})
