@@ -2,24 +2,52 @@
 
 #include <fmt/format.h>
 
+#include <utility>
+
 namespace comanip::sim {
 
 BoardRig::BoardRig(const law::RcmParams& params, RcmPlant plant, const app::AppConfig& config)
-    : app_(config), plant_(std::move(plant)), period_s_(1.0 / static_cast<double>(params.config.control_rate_Hz)) {
+    : app_(config), plant_(std::move(plant)), period_s_(1.0 / static_cast<double>(params.config.control_rate_Hz)),
+      rate_Hz_(static_cast<double>(params.config.control_rate_Hz)), start_s_(std::as_const(plant_).time_s()) {
   const law::ParamError e = app_.configure(params);
   configured_ = !e;
   if (e) why_ = fmt::format("the board refused the parameter set: {} ({})", law::describe(e.code), e.name);
 }
 
+void BoardRig::set_faults(std::vector<FaultEvent> events) {
+  faults_ = FaultInjection(std::move(events));
+  if (faults_.has_host()) app_.set_host_timeout(static_cast<float>(kModelledHostTimeout_s));
+}
+
 const app::BoardOutputs& BoardRig::step() {
   ++tick_;
-  const law::RawSample<4> sample = plant_.sample(tick_);
+  const bool inject = !faults_.empty();
+  // The sample's instant on the plant's clock (scenario time), counted in ticks rather than read
+  // from the plant's accumulated time, so that an event at t_s = 1 s falls on the step at 1 s.
+  const double t = start_s_ + static_cast<double>(tick_ - 1u) / rate_Hz_;
+  if (inject) {
+    faults_.apply_to_plant(t, plant_);
+    if (!faults_.interrupt_runs(t)) {
+      // A missed interrupt: the timer's tick runs on, nothing samples or steps; the bridges keep
+      // the duty of the last step and the digital outputs stay as they were.
+      plant_.step(applied_duty_, period_s_);
+      if (faults_.host_sends(t, period_s_)) app_.host_alive();
+      app_.service();
+      return last_;
+    }
+  }
+  law::RawSample<4> sample = plant_.sample(tick_);
   app::BoardInputs in;
   if (app_.state() == app::State::kHoming) {
     in.absolute_mask = 0xF;
     for (std::size_t j = 0; j < 4; ++j) in.absolute_position[j] = static_cast<float>(plant_.q()(static_cast<Eigen::Index>(j)));
   }
+  if (inject) {
+    faults_.apply_to_sample(t, plant_, sample);
+    faults_.apply_to_inputs(t, in);
+  }
   last_ = app_.step(sample, in);
+  if (inject) faults_.on_outputs(t, last_.faults);
   // Digital outputs act now; the duties written this period drive the bridges from the next.
   plant_.set_brake(last_.brake_engaged);
   plant_.set_bridges_open(!last_.motor_enable && !last_.safe_state);
@@ -29,6 +57,8 @@ const app::BoardOutputs& BoardRig::step() {
   } else {
     applied_duty_.fill(0.0f);  // braking (low sides on) or open: no mean voltage
   }
+  // The main loop: a host frame received in this period, then the slow work.
+  if (inject && faults_.host_sends(t, period_s_)) app_.host_alive();
   app_.service();
   return last_;
 }

@@ -10,9 +10,11 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "firmware/app/joint_controller.hpp"
 #include "sim_host/plant/rcm_plant.hpp"
+#include "sim_host/runner/fault_injection.hpp"
 
 namespace comanip::sim {
 
@@ -25,7 +27,16 @@ class BoardRig {
   // False, with why(), if the board was not armed by then.
   bool bring_up(double until_s);
 
-  // One control period (interrupt, then the main loop's service()).
+  // Faults to inject (sim_host/runner/fault_injection.hpp), at scenario time = the plant's clock.
+  // With a host_silence event a host is modelled: its heartbeats reach the board's link
+  // (host_alive()) every 100 ms, with the board's host timeout at the CAN default. Call before
+  // bring_up().
+  void set_faults(std::vector<FaultEvent> events);
+  const FaultInjection& faults() const { return faults_; }
+
+  // One control period (interrupt, then the main loop's service()). While an injected fault
+  // makes the interrupt miss its period, the plant runs on under the outputs last written and
+  // the application is not stepped (last() stays the previous step's).
   const app::BoardOutputs& step();
   // A parameter write from the main loop (validated whole, swapped in at the next step).
   law::ParamError configure(const law::RcmParams& p, const law::BetaRampSpec& beta_ramp = {}) {
@@ -46,11 +57,14 @@ class BoardRig {
   app::JointController app_;
   RcmPlant plant_;
   double period_s_;
+  double rate_Hz_;
+  double start_s_;  // the plant's clock at construction
   std::uint32_t tick_ = 0;
   app::BoardOutputs last_{};
   std::array<float, 4> applied_duty_{};
   std::string why_;
   bool configured_ = false;
+  FaultInjection faults_;
 };
 
 // The names of the fault bits set in `faults`, comma-separated ("none").

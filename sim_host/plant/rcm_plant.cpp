@@ -89,6 +89,7 @@ void RcmPlant::substep(const std::array<float, 4>& duty, double dt) {
   const Eigen::Vector4d h = chain_.inverse_dynamics(K.frames, qd_, Eigen::Vector4d::Zero(), true);
   // Forces at O1 and O2: τ = J_vᵀ f; the hand's pure moment, if any: J_ωᵀ m.
   Eigen::Vector4d tau_ext = K.Jv1.transpose() * F.organ.force_on_instrument_N + J2v.transpose() * F.hand_N;
+  tau_ext += external_load_;
   const Eigen::Vector3d hand_moment = hand_moment_Nm();
   const bool twisting = !hand_moment.isZero(0.0);
   Eigen::Matrix<double, 3, 4> Jw = Eigen::Matrix<double, 3, 4>::Zero();
@@ -144,14 +145,16 @@ PlantTruth RcmPlant::truth() const {
   return t;
 }
 
-PlantEnergy RcmPlant::energy() const {
-  PlantEnergy e = energy_;
-  const auto& f = kin_.frames;
-  double T = chain_.kinetic_energy(f, qd_);
+double RcmPlant::kinetic_energy_J() const {
+  double T = chain_.kinetic_energy(kin_.frames, qd_);
   for (int j = 0; j < 4; ++j) T += 0.5 * reflected_inertia(p_.drives[static_cast<std::size_t>(j)]) * qd_(j) * qd_(j);
   const Eigen::Vector3d v2 = kin_.Jv2 * qd_;
-  T += 0.5 * hand_mass_kg() * v2.squaredNorm();
-  e.stored = T + chain_.potential_energy(f);
+  return T + 0.5 * hand_mass_kg() * v2.squaredNorm();
+}
+
+PlantEnergy RcmPlant::energy() const {
+  PlantEnergy e = energy_;
+  e.stored = kinetic_energy_J() + chain_.potential_energy(kin_.frames);
   return e;
 }
 

@@ -79,6 +79,8 @@ class RcmPlant {
   double time_s() const { return t_; }
   PlantTruth truth() const;
   PlantEnergy energy() const;
+  // The kinetic energy now (J): the arm's, the rotors' and the hand's mass.
+  double kinetic_energy_J() const;
   const Eigen::Vector4d& current_A() const { return current_A_; }
   // Where the hand took the handle (the surgeon's waypoints are offsets from it; before the grasp,
   // where the handle was at the start) and the tip's position.
@@ -88,8 +90,16 @@ class RcmPlant {
   RcmPlantParams& params() {
     forces_valid_ = false;
     sensor_mounts_known_ = false;
+    decay_dt_s_ = -1.0;  // a drive's R or L may change (an injected winding short)
     return p_;
   }
+  // Injected faults (sim_host/runner/fault_injection.hpp). A load on the joints from outside the
+  // arm's model (N·m, N), e.g. a cable snagging or an assistant leaning on the arm; not counted in
+  // energy(). And joint j's counter jumping by `counts` (noise on the encoder lines, a slipped
+  // disc): every later reading is shifted, as a real counter's would be.
+  void set_external_joint_load(const Eigen::Vector4d& load) { external_load_ = load; }
+  const Eigen::Vector4d& external_joint_load() const { return external_load_; }
+  void shift_encoder(std::size_t j, std::int64_t counts) { encoder_origin_[j] += counts; }
   Organ& organ() {
     forces_valid_ = false;
     return organ_;
@@ -141,6 +151,7 @@ class RcmPlant {
   bool grasped_ = false;  // handle_start_ is where the hand took the handle
   Eigen::Vector3d handle_accel_ = Eigen::Vector3d::Zero();  // last step's, for the hand's inertia
   std::array<std::int64_t, 4> encoder_origin_{};
+  Eigen::Vector4d external_load_ = Eigen::Vector4d::Zero();
   GaussianNoise rng_;
   double t_ = 0.0;
   PlantEnergy energy_{};

@@ -84,6 +84,14 @@ struct TremorSummary {
   double transmission = 0.0;        // organ / surgeon
 };
 
+// One injected fault ([[faults]]) and when the board's latched fault word first grew after it.
+struct InjectedFaultSummary {
+  std::string what;          // "encoder_jump (joint 2, +500 counts)"
+  double t_s = 0.0;
+  double detected_s = -1.0;  // < 0: nothing latched after it
+  std::string latched;       // the fault names that step latched
+};
+
 struct RunSummary {
   std::string name;
   std::string source;
@@ -104,6 +112,7 @@ struct RunSummary {
   std::uint32_t board_faults = 0;
   double first_fault_s = -1.0;
   std::string board_state = "armed";
+  std::vector<InjectedFaultSummary> injected_faults;
   PassivityVerdict passivity{};
   double wall_s = 0.0;  // host time the run took (for the real-time factor; not a result)
 };

@@ -30,6 +30,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
   PlantSetup setup = resolve_plant(s);
   setup.params.start_time_s = -kBringUp_s;
   BoardRig rig(s.law, RcmPlant(setup.params, s.initial_q));
+  rig.set_faults(s.faults);
   if (!rig.bring_up(0.0)) {
     result.error = rig.why();
     result.board_not_up = true;
@@ -119,6 +120,8 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
   result.summary.board_faults = rig.app().faults();
   result.summary.first_fault_s = first_fault_s;
   result.summary.board_state = app::state_name(rig.app().state());
+  for (const FaultReport& f : rig.faults().reports())
+    result.summary.injected_faults.push_back({describe(f.event), f.event.t_s, f.detected_s, fault_names(f.latched_then)});
   if (log.is_open() && !log.close() && result.error.empty())
     result.error = fmt::format("writing {} failed: {}", options.csv_path, std::strerror(errno));
   if (options.progress) options.progress(1.0);

@@ -23,6 +23,28 @@ nlohmann::json joints(const JointValues& v) {
 
 std::string margin_text(double m) { return std::isfinite(m) ? fmt::format("{:.3f}", m) : (m > 0 ? "inf" : "-inf"); }
 
+// The injected faults ([[faults]]) and their detection, for the table and the JSON.
+std::string injected_faults_text(const RunSummary& r) {
+  std::string s;
+  for (const InjectedFaultSummary& f : r.injected_faults) {
+    if (f.detected_s >= 0.0)
+      s += fmt::format("injected {} at t = {:.4f} s: detected at t = {:.4f} s (+{:.1f} ms): {}\n", f.what, f.t_s,
+                       f.detected_s, 1e3 * (f.detected_s - f.t_s), f.latched);
+    else
+      s += fmt::format("injected {} at t = {:.4f} s: NOT DETECTED (nothing latched after it)\n", f.what, f.t_s);
+  }
+  return s;
+}
+
+nlohmann::json injected_faults_json(const RunSummary& r) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const InjectedFaultSummary& f : r.injected_faults)
+    a.push_back({{"fault", f.what}, {"t_s", f.t_s},
+                 {"detected_s", f.detected_s >= 0.0 ? nlohmann::json(f.detected_s) : nlohmann::json()},
+                 {"latched", f.latched}});
+  return a;
+}
+
 }  // namespace
 
 nlohmann::json summary_json(const RunSummary& r) {
@@ -76,6 +98,7 @@ nlohmann::json summary_json(const RunSummary& r) {
   j["board"] = {{"state_at_end", r.board_state},
                 {"faults", fault_names(r.board_faults)},
                 {"first_fault_s", r.first_fault_s >= 0.0 ? nlohmann::json(r.first_fault_s) : nlohmann::json()}};
+  if (!r.injected_faults.empty()) j["injected_faults"] = injected_faults_json(r);
   const PassivityVerdict& v = r.passivity;
   if (v.evaluated) {
     j["passivity"] = {{"passive", v.passive},
@@ -162,6 +185,7 @@ std::string summary_table(const RunSummary& r) {
                    fault_names(r.board_faults), r.board_state);
   else
     fmt::format_to(out, "board: no fault latched, {} at the end\n", r.board_state);
+  s += injected_faults_text(r);
   return s;
 }
 

@@ -14,6 +14,7 @@
 #include "sim_host/plant/rcm_plant.hpp"
 #include "sim_host/plant/reference_plant.hpp"
 #include "sim_host/scenario/beta_schedule.hpp"
+#include "sim_host/scenario/fault_events.hpp"
 
 namespace comanip::sim {
 
@@ -77,6 +78,9 @@ struct Scenario {
   // Steady-state window for the summary: the last this-many seconds of each β phase (at most a
   // quarter of the phase).
   double steady_window_s = 2.0;
+
+  // Injected faults ([[faults]]), in file order.
+  std::vector<FaultEvent> faults;
 };
 
 }  // namespace comanip::sim

@@ -263,6 +263,8 @@ ScenarioOrError parse(const toml::table& doc, const std::string& file) {
   std::vector<BetaChange> changes;
   if (const toml::array* a = root.table_array("beta_schedule"))
     read_beta_schedule(file, *a, static_cast<double>(s.law.gains.beta), s.duration_s, changes, error);
+  if (const toml::array* a = root.table_array("faults"))
+    read_fault_events(file, *a, s.duration_s, static_cast<double>(s.law.config.control_rate_Hz), s.faults, error);
   // The board's configuration, which `comanip-can load-config` loads from the same file (its
   // top-level fields and [arm], [sensor1], [sensor2], [[encoders]], [[motors]]): the simulated
   // board is the reference board with [controller]'s and [plant]'s changes, so it is not read here

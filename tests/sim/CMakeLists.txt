@@ -65,3 +65,16 @@ add_test(NAME one_gains_file_three_tools
                  $<TARGET_FILE:comanip-passivity> $<TARGET_FILE:comanip-can> ${sim_data}/gains.toml
                  ${CMAKE_CURRENT_BINARY_DIR}/one_gains_file)
 set_tests_properties(one_gains_file_three_tools PROPERTIES LABELS unit)
+
+# Fault injection in closed loop: each [[faults]] kind detected within docs/safety.md's time, the
+# safe state, the latch, the force bounds at the hand and on the organ.
+comanip_test(test_fault_injection unit fault_injection_test.cpp)
+target_link_libraries(test_fault_injection PRIVATE comanip_runner)
+target_compile_definitions(test_fault_injection PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+# The shipped example: the summary names the injected fault and when it was detected; exit 5, the
+# board latched a fault (sim_host/runner/exit_codes.hpp).
+sim_cli_test(sim_cli_fault_encoder_jump 5
+             "injected encoder_jump \\(joint 2, \\+500 counts\\) at t = 1.0000 s: detected at t = 1.0000 s \\(\\+0.0 ms\\): encoder_jump"
+             run ${PROJECT_SOURCE_DIR}/scenarios/fault_encoder_jump.toml --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_fault)
+comanip_test(test_fault_events unit fault_events_test.cpp)
+target_link_libraries(test_fault_events PRIVATE comanip_scenario)

@@ -1,0 +1,71 @@
+#pragma once
+// Injected faults (docs/scenarios.md, `[[faults]]`; docs/safety.md, the catalogue each kind
+// exercises): what goes wrong outside the board, and when. The runner applies them to the plant,
+// the sensors' and encoders' outputs and the board's digital inputs (sim_host/runner/
+// fault_injection.hpp), never to the board's own state, so the board's application code has to
+// detect each one as it would on the bench.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "sim_host/scenario/toml_fields.hpp"
+
+namespace comanip::sim {
+
+enum class FaultKind : std::uint8_t {
+  kSensorSaturation,   // one gauge's input at a rail (an overload): sensor, gauge, rail
+  kCableOff,           // a sensor's cable unplugged: all six inputs pulled up, down or to mid-range
+  kGaugeStuck,         // one gauge's reading holds its last value: sensor, gauge
+  kSensorFrozen,       // all six gauges of a sensor hold (a dead ADC, a stopped DMA): sensor
+  kEncoderJump,        // a joint's counter jumps by `counts` (< 0: counts lost): joint, counts
+  kJointPush,          // an external load pushes a joint (a cable snag, an assistant leaning): joint, load
+  kWindingShort,       // a motor winding's resistance drops to resistance_ohm (shorted turns): joint
+  kDriverFault,        // a gate driver's nFAULT asserted: joint
+  kHostSilence,        // the host stops sending
+  kEstop,              // the e-stop pressed (its loop opened)
+  kBusUndervoltage,    // the motor bus sags to bus_V
+  kMissedInterrupts,   // the control interrupt does not run for `count` periods (the PWM keeps its duty)
+  kOverrun,            // the board's step measurement reports an overrun (one step)
+};
+inline constexpr int kFaultKindCount = 13;
+
+// The board's host-silence timeout when a host is modelled: the CAN link's default
+// (host_timeout, firmware/can/can_params.hpp), which the board boots with.
+extern const double kModelledHostTimeout_s;
+
+// The scenario-file name of a kind ("encoder_jump").
+const char* fault_kind_name(FaultKind k);
+
+struct FaultEvent {
+  double t_s = 0.0;         // when it starts (scenario time)
+  FaultKind kind = FaultKind::kEstop;
+  // How long the cause lasts (s); < 0: to the end of the run. An encoder jump is an event (its
+  // offset stays: the counts are gone), so it has none.
+  double duration_s = -1.0;
+  int sensor = 0;           // 0, 1 (the file counts from 1)
+  int gauge = 0;            // 0..5 (the file counts from 1)
+  int joint = 0;            // 0..3 (the file counts from 1)
+  bool rail_high = true;    // sensor_saturation: at full scale (true) or at 0
+  enum class Pull : std::uint8_t { kUp, kDown, kMid } pull = Pull::kUp;  // cable_off
+  std::int64_t counts = 0;  // encoder_jump
+  std::uint32_t count = 1;  // missed_interrupts
+  double load = 0.0;        // joint_push: N·m on a rotation, N on the insertion
+  double resistance_ohm = 0.0;  // winding_short
+  double bus_V = 0.0;       // bus_undervoltage
+  int line = 0;             // in the file, for messages
+
+  // Whether the cause is present at scenario time t.
+  bool active(double t) const { return t >= t_s && (duration_s < 0.0 || t < t_s + duration_s); }
+};
+
+// Reads `[[faults]]`: each entry checked (kind, its keys and only those, ranges, within the run;
+// a missed-interrupt stall shorter than the watchdog at `control_rate_Hz`),
+// the first error recorded in `error` with its file, line and key.
+void read_fault_events(const std::string& file, const toml::array& list, double duration_s, double control_rate_Hz,
+                       std::vector<FaultEvent>& out, std::optional<ScenarioError>& error);
+
+}  // namespace comanip::sim

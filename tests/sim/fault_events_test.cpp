@@ -1,0 +1,122 @@
+// [[faults]] in scenario files: each kind loads with its keys, and a bad entry is refused with the
+// file, the line and the key (docs/scenarios.md, "[[faults]]").
+#include <gtest/gtest.h>
+
+#include <string>
+#include <variant>
+
+#include "sim_host/scenario/scenario_file.hpp"
+
+namespace {
+
+using namespace comanip::sim;
+
+ScenarioError error_of(const std::string& text) {
+  auto r = parse_scenario(text, "test.toml");
+  if (std::holds_alternative<Scenario>(r)) {
+    ADD_FAILURE() << "accepted:\n" << text;
+    return {};
+  }
+  return std::get<ScenarioError>(r);
+}
+
+void expect_error(const std::string& text, int line, const std::string& key, const std::string& message) {
+  const ScenarioError e = error_of(text);
+  EXPECT_EQ(e.file, "test.toml");
+  EXPECT_EQ(e.line, line) << e.text();
+  EXPECT_EQ(e.key, key) << e.text();
+  EXPECT_NE(e.message.find(message), std::string::npos) << e.text();
+}
+
+std::vector<FaultEvent> faults_of(const std::string& text) {
+  auto r = parse_scenario(text, "test.toml");
+  if (const auto* e = std::get_if<ScenarioError>(&r)) {
+    ADD_FAILURE() << e->text();
+    return {};
+  }
+  return std::get<Scenario>(r).faults;
+}
+
+}  // namespace
+
+TEST(FaultEvents, EachKindLoadsWithItsKeysCountedFromOne) {
+  const auto f = faults_of(R"([scenario]
+duration_s = 5
+[[faults]]
+t_s = 1
+kind = "encoder_jump"
+joint = 2
+counts = -500
+[[faults]]
+t_s = 2
+kind = "sensor_saturation"
+sensor = 2
+gauge = 6
+rail = "low"
+duration_s = 0.5
+[[faults]]
+t_s = 3
+kind = "cable_off"
+sensor = 1
+pull = "mid"
+[[faults]]
+t_s = 0
+kind = "bus_undervoltage"
+bus_V = 8
+[[faults]]
+t_s = 4
+kind = "missed_interrupts"
+count = 30
+[[faults]]
+t_s = 4.5
+kind = "joint_push"
+joint = 4
+load = -20
+)");
+  ASSERT_EQ(f.size(), 6u);
+  EXPECT_EQ(f[0].kind, FaultKind::kEncoderJump);
+  EXPECT_EQ(f[0].joint, 1);
+  EXPECT_EQ(f[0].counts, -500);
+  EXPECT_EQ(f[0].line, 3);
+  EXPECT_EQ(f[1].kind, FaultKind::kSensorSaturation);
+  EXPECT_EQ(f[1].sensor, 1);
+  EXPECT_EQ(f[1].gauge, 5);
+  EXPECT_FALSE(f[1].rail_high);
+  EXPECT_TRUE(f[1].active(2.0));
+  EXPECT_TRUE(f[1].active(2.49));
+  EXPECT_FALSE(f[1].active(2.5));
+  EXPECT_EQ(f[2].pull, FaultEvent::Pull::kMid);
+  EXPECT_TRUE(f[2].active(4.9));  // no duration_s: to the end
+  EXPECT_DOUBLE_EQ(f[3].bus_V, 8.0);
+  EXPECT_EQ(f[4].count, 30u);
+  EXPECT_EQ(f[5].joint, 3);
+  EXPECT_DOUBLE_EQ(f[5].load, -20.0);
+}
+
+TEST(FaultEvents, ABadEntryIsRefusedWithItsLineAndKey) {
+  const std::string head = "[scenario]\nduration_s = 5\n[[faults]]\n";
+  expect_error(head + "t_s = 1\nkind = \"encoder_jmp\"\n", 5, "faults[1].kind", "\"encoder_jmp\" is not one of");
+  expect_error(head + "t_s = 1\n", 3, "faults[1].kind", "missing");
+  expect_error(head + "kind = \"estop\"\n", 3, "faults[1].t_s", "missing");
+  expect_error(head + "t_s = 5\nkind = \"estop\"\n", 4, "faults[1].t_s", "not before the end of the run");
+  // A key of another kind is unknown here.
+  expect_error(head + "t_s = 1\nkind = \"estop\"\njoint = 2\n", 6, "faults[1].joint", "unknown key");
+  expect_error(head + "t_s = 1\nkind = \"encoder_jump\"\njoint = 5\ncounts = 500\n", 6, "faults[1].joint",
+               "5 is out of range [1, 4]");
+  expect_error(head + "t_s = 1\nkind = \"encoder_jump\"\njoint = 2\n", 3, "faults[1].counts", "missing or 0");
+  expect_error(head + "t_s = 1\nkind = \"encoder_jump\"\njoint = 2\ncounts = 2.5\n", 7, "faults[1].counts",
+               "not a whole number");
+  // An event has no duration.
+  expect_error(head + "t_s = 1\nkind = \"encoder_jump\"\njoint = 2\ncounts = 500\nduration_s = 1\n", 8,
+               "faults[1].duration_s", "unknown key");
+  expect_error(head + "t_s = 1\nkind = \"gauge_stuck\"\nsensor = 1\n", 3, "faults[1].gauge", "missing");
+  expect_error(head + "t_s = 1\nkind = \"cable_off\"\nsensor = 1\npull = \"sideways\"\n", 7, "faults[1].pull",
+               "is not one of");
+  expect_error(head + "t_s = 1\nkind = \"bus_undervoltage\"\nbus_V = 80\n", 6, "faults[1].bus_V", "out of range");
+  // A stall that reaches the watchdog (68 ms = 680 periods at 10 kHz) would reset the board.
+  expect_error(head + "t_s = 1\nkind = \"missed_interrupts\"\ncount = 680\n", 6, "faults[1].count", "watchdog");
+  expect_error(head + "t_s = 1\nkind = \"winding_short\"\njoint = 1\n", 3, "faults[1].resistance_ohm", "missing");
+  expect_error(head + "t_s = 1\nkind = \"estop\"\n[[faults]]\nt_s = -1\nkind = \"estop\"\n", 7, "faults[2].t_s",
+               "out of range");
+  expect_error("faults = 3\n", 1, "faults", "expected a list of tables");
+}
