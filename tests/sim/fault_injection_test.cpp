@@ -209,10 +209,22 @@ Measured check(const Trace& tr, std::uint32_t expected_bit, double earliest_s, d
       EXPECT_NE(r.latched_then & expected_bit, 0u);
     }
   }
+  // Before the detection the law still drives (on the faulty reading, for the sensor faults):
+  // printed for the record, not bounded here (the bound above holds from the safe state on).
+  double hand_before = 0.0, organ_before = 0.0;
+  for (std::size_t k = static_cast<std::size_t>(std::lround(kInject_s * kRate_Hz)); k < d; ++k) {
+    hand_before = std::max(hand_before, tr.steps[k].hand_N.norm());
+    organ_before = std::max(organ_before, tr.steps[k].organ_N.norm());
+  }
   std::printf("  [%s] injected at %.4f s, detected at %.4f s (+%.1f ms, allowed +%.1f ms); "
-              "hand peak %.3f N (bound %.3f), organ peak %.3f N (bound %.3f)\n",
+              "hand peak %.3f N (bound %.3f), organ peak %.3f N (bound %.3f)",
               app::fault_name(expected_bit), kInject_s, m.detected_s, 1e3 * (m.detected_s - kInject_s),
               1e3 * (latest_s - kInject_s), m.hand_peak_N, m.bound.hand_N, m.organ_peak_N, m.bound.organ_N);
+  if (m.detected_s > kInject_s + 0.5 * kPeriod_s) {
+    std::printf("; before the detection: hand %.3f N, organ %.3f N\n", hand_before, organ_before);
+  } else {
+    std::printf("\n");
+  }
   return m;
 }
 
