@@ -1,6 +1,8 @@
 // comanip-sim: the firmware's control law on the simulated arm, in simulated time.
 //   comanip-sim run SCENARIO.toml [--out DIR]       one experiment: CSV, summary (JSON + table), plots
 //   comanip-sim sweep SCENARIO.toml --stiffness … --beta … --kp …   a grid on all cores, one table
+//   comanip-sim freqresp SCENARIO.toml [--stiffness …] [--beta …] [--freqs …]   τ_e/(β τ_s) over
+//                                                   frequency by stepped sines: CSV, Bode plot, figures
 //   comanip-sim check SCENARIO.toml                 load and gate only: what is wrong, or the verdict
 //   comanip-sim serve SCENARIO.toml [--boards N] [--port P] [--realtime] [--log FILE]   boards on a
 //                                                   CAN bus for comanip-can (socketcand on TCP loopback)
@@ -22,6 +24,7 @@
 #include "comanip_build_id.h"
 #include "host_tools/can/tool/candump_log.hpp"
 #include "sim_host/runner/exit_codes.hpp"
+#include "sim_host/runner/freqresp.hpp"
 #include "sim_host/app/progress_bar.hpp"
 #include "sim_host/runner/sweep.hpp"
 #include "sim_host/bus/bus_simulation.hpp"
@@ -195,6 +198,62 @@ int sweep_command(const Common& c, const SweepGrid& grid, int threads) {
   return unstable ? exit_code::kUnstable : exit_code::kOk;
 }
 
+int freqresp_command(const Common& c, const FreqRespGrid& grid, int threads, bool plots) {
+  Scenario s;
+  if (!load(c, s)) return exit_code::kBadInput;
+  std::string error;
+  auto cases = freqresp_cases(s, grid, c.allow_non_passive, &error);
+  if (!error.empty()) {
+    std::fprintf(stderr, "comanip-sim: %s\n", error.c_str());
+    return exit_code::kBadInput;
+  }
+  const std::string dir = c.out_dir.empty() ? (fs::path("out") / (s.name + "_freqresp")).string() : c.out_dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "comanip-sim: cannot create %s: %s\n", dir.c_str(), ec.message().c_str());
+    return exit_code::kOutputError;
+  }
+  const std::size_t freqs = grid.frequencies_Hz.empty() ? default_frequencies_Hz().size() : grid.frequencies_Hz.size();
+  const int n = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::printf("freqresp of %s: %zu case(s) x %zu frequencies, sine of %g mm on the intended handle motion, on %d threads\n",
+              s.name.c_str(), cases.size(), freqs, grid.amplitude_m * 1e3, n);
+  ProgressBar bar("freqresp");
+  run_freqresp(cases, grid, n, sweep_progress, &bar);
+  bar.done();
+  const std::string table = freqresp_table(cases);
+  std::fputs(table.c_str(), stdout);
+  const std::string csv_path = (fs::path(dir) / "freqresp.csv").string();
+  const std::string summary_path = (fs::path(dir) / "summary.txt").string();
+  std::ofstream csv(csv_path);
+  csv << freqresp_csv(cases);
+  std::ofstream summary(summary_path);
+  summary << "comanip-sim freqresp " << c.scenario << " (" << s.name << ")\n" << table;
+  csv.close();
+  summary.close();
+  if (!csv || !summary) {
+    std::fprintf(stderr, "comanip-sim: cannot write %s\n", dir.c_str());
+    return exit_code::kOutputError;
+  }
+  std::printf("\ntable: %s\nsummary: %s\n", csv_path.c_str(), summary_path.c_str());
+  if (plots) {
+    std::string png;
+    if (const std::string e = write_bode_plot(dir, s.name, cases, &png); !e.empty()) {
+      std::fprintf(stderr, "comanip-sim: %s\n", e.c_str());
+      return exit_code::kOutputError;
+    }
+    std::printf("bode:    %s\n", png.c_str());
+  }
+  bool unstable = false, fault = false;
+  for (const FreqRespCase& fc : cases)
+    for (const FreqRespPoint& p : fc.points) {
+      unstable = unstable || p.diverged;
+      fault = fault || p.board_faults != 0u || (!p.error.empty() && !p.diverged);
+    }
+  if (unstable) return exit_code::kUnstable;
+  return fault ? exit_code::kBoardFault : exit_code::kOk;
+}
+
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
@@ -328,6 +387,36 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(number_in(0.1, 200.0));
   sweep->add_option("-j,--jobs", threads, "threads (default: all cores)")->check(CLI::Range(1, 1024));
+  FreqRespGrid fr;
+  bool fr_plots = true;
+  double amplitude_mm = fr.amplitude_m * 1e3;
+  std::string direction = "all";
+  CLI::App* freqresp = app.add_subcommand(
+      "freqresp", "measure |tau_e / (beta tau_s)| and its delay over frequency (stepped sines on the hand's intended "
+                  "motion) over organ stiffness x beta x cutoff: CSV, Bode plot and the figures of merit (docs/feel.md)");
+  add_common(freqresp);
+  freqresp->add_option("--out", c.out_dir, "output directory (default out/<scenario name>_freqresp)");
+  freqresp->add_option("--stiffness", fr.stiffness, "organ stiffness values (N/m), comma-separated (default: the scenario's)")
+      ->delimiter(',')
+      ->check(number_in(1.0, 1e7));
+  freqresp->add_option("--beta", fr.beta, "constant beta values, comma-separated (default: the scenario's initial beta)")
+      ->delimiter(',')
+      ->check(number_in(0.01, 1.0));
+  freqresp->add_option("--cutoff", fr.cutoff_Hz, "G's cutoff values (Hz, all joints), comma-separated (default: the scenario's)")
+      ->delimiter(',')
+      ->check(number_in(0.1, 200.0));
+  freqresp->add_option("--freqs", fr.frequencies_Hz, "the sine's frequencies (Hz), comma-separated (default 0.1-30 Hz, 19 of them)")
+      ->delimiter(',')
+      ->check(number_in(0.05, 200.0));
+  freqresp->add_option("--amplitude-mm", amplitude_mm, "the sine's amplitude on the intended handle position, per direction (mm)")
+      ->check(number_in(0.001, 5.0))
+      ->capture_default_str();
+  freqresp->add_option("--direction", direction, "the sine along the instrument (axial: the insertion), across it "
+                                                 "(lateral: yaw and pitch) or all three")
+      ->check(CLI::IsMember({"axial", "lateral", "all"}))
+      ->capture_default_str();
+  freqresp->add_flag("!--no-plots", fr_plots, "do not run gnuplot");
+  freqresp->add_option("-j,--jobs", threads, "threads (default: all cores)")->check(CLI::Range(1, 1024));
   CLI::App* check = app.add_subcommand("check", "load a scenario and ask the passivity gate, without running it");
   add_common(check);
   BusOptions bus;
@@ -357,6 +446,12 @@ int main(int argc, char** argv) {
   }
   if (*run) return run_command(c, plots, plot_joint);
   if (*sweep) return sweep_command(c, grid, threads);
+  if (*freqresp) {
+    fr.amplitude_m = amplitude_mm * 1e-3;
+    fr.direction = direction == "axial" ? SineDirection::kAxial
+                   : direction == "lateral" ? SineDirection::kLateral : SineDirection::kAll;
+    return freqresp_command(c, fr, threads, fr_plots);
+  }
   if (*serve) return serve_command(c, bus, port_file, log_file);
   return check_command(c);
 }
