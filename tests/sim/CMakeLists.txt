@@ -65,3 +65,13 @@ add_test(NAME one_gains_file_three_tools
                  $<TARGET_FILE:comanip-passivity> $<TARGET_FILE:comanip-can> ${sim_data}/gains.toml
                  ${CMAKE_CURRENT_BINARY_DIR}/one_gains_file)
 set_tests_properties(one_gains_file_three_tools PROPERTIES LABELS unit)
+
+# comanip-sim freqresp: the sine fit against known sines, the insertion's measured response
+# against the linearised loop (tests/sim/linear_loop.hpp), in simulated time.
+comanip_test(test_freqresp_loop loop freqresp_loop_test.cpp)
+target_link_libraries(test_freqresp_loop PRIVATE comanip_runner)
+sim_cli_test(sim_cli_freqresp 0 "joint 4 \\(N\\): transparency 0-2 Hz: worst .* dB .*8-12 Hz: .* dB below beta tau_s.*freqresp.csv.*bode: .*bode.png"
+             freqresp ${sim_data}/short.toml --direction axial --freqs 1,10 --stiffness 800 -j 2
+             --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_freqresp)
+sim_cli_test(sim_cli_freqresp_bad_freq 2 "--freqs: 'x' is not a number" freqresp ${sim_data}/short.toml --freqs 1,x)
+sim_cli_test(sim_cli_freqresp_bad_beta 2 "--beta: 0 is outside \\[0.01, 1\\]" freqresp ${sim_data}/short.toml --beta 0)

@@ -1,0 +1,146 @@
+// `comanip-sim freqresp`'s measurement (sim_host/runner/freqresp.*) against numbers derived
+// without it: the least-squares sine fit on a known sine, and the measured τ_e/(β τ_s) of the
+// insertion joint against the linearised loop of tests/sim/linear_loop.hpp (docs/control-law.md's
+// equations written as transfer functions), in simulated time.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+
+#include "sim_host/runner/freqresp.hpp"
+#include "sim/linear_loop.hpp"
+
+namespace comanip::sim {
+namespace {
+
+constexpr double kTwoPi = 6.28318530717958647692;
+
+TEST(SineFit, RecoversAKnownSineOnTopOfAnOffsetAndATrend) {
+  // y = A sin(ωt + φ) + c + d t/T_w, sampled at 10 kHz over 3 whole periods of 1.5 Hz: the four
+  // terms are the model's own, so the fit must return them to rounding.
+  const double f = 1.5, A = 0.7, phi = 0.4, c = 2.0, d = 0.3, rate = 1e4, window = 3.0 / f;
+  SineFit<2> fit(f, window);
+  const long n = std::lround(window * rate);
+  for (long k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / rate;
+    fit.add(t, {A * std::sin(kTwoPi * f * t + phi) + c + d * t / window, -0.5 * A * std::cos(kTwoPi * f * t)});
+  }
+  const auto r = fit.solve();
+  EXPECT_NEAR(r[0].amplitude, A, 1e-9);
+  EXPECT_NEAR(r[0].phase_rad, phi, 1e-9);
+  EXPECT_NEAR(r[0].offset, c, 1e-9);
+  EXPECT_NEAR(r[0].residual_rms, 0.0, 1e-6);
+  // −cos = sin(ωt − π/2): amplitude 0.35, phase −π/2.
+  EXPECT_NEAR(r[1].amplitude, 0.5 * A, 1e-9);
+  EXPECT_NEAR(r[1].phase_rad, -0.5 * M_PI, 1e-9);
+}
+
+TEST(SineFit, AHarmonicAndNoiseLeaveTheFundamentalAlone) {
+  // Over whole periods the 3rd harmonic is orthogonal to sin, cos and the constant (not exactly
+  // to the trend: its projection on t is ∫ t sin(3ωt) dt ≠ 0, small). A 3rd harmonic of 20 % and
+  // a deterministic "noise" (a 2.37 kHz tone) move the amplitude by less than 0.5 %.
+  const double f = 2.0, A = 1.0, rate = 1e4, window = 4.0 / f;
+  SineFit<1> fit(f, window);
+  const long n = std::lround(window * rate);
+  for (long k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / rate;
+    fit.add(t, {A * std::sin(kTwoPi * f * t) + 0.2 * std::sin(3.0 * kTwoPi * f * t) + 0.1 * std::sin(kTwoPi * 2370.0 * t)});
+  }
+  const auto r = fit.solve();
+  EXPECT_NEAR(r[0].amplitude, A, 5e-3);
+  EXPECT_NEAR(r[0].phase_rad, 0.0, 5e-3);
+  // What is left: the harmonic's and the tone's RMS, √(0.2² + 0.1²)/√2 = 0.158.
+  EXPECT_NEAR(r[0].residual_rms, std::sqrt(0.2 * 0.2 + 0.1 * 0.1) / std::sqrt(2.0), 2e-3);
+}
+
+// A tremor-like setup without Coulomb friction (the one nonlinearity the linear model leaves
+// out; its effect is docs/feel.md's): the handle pushed 4 mm along the instrument over 2 s, a
+// Kelvin–Voigt organ, the stiff hand of scenarios/tremor.toml.
+Scenario insertion_scenario() {
+  Scenario s;
+  s.name = "freqresp_loop";
+  for (auto& d : s.plant.drives) d.coulomb_friction = 0.0;
+  s.plant.organ.law = ContactLaw::kKelvinVoigt;
+  s.plant.organ.damping = 1.0;
+  s.plant.organ.tangential_stiffness = 300.0;
+  s.plant.organ.friction_coefficient = 2.0;
+  s.plant.surgeon.stiffness_N_per_m = 5000.0;
+  s.plant.surgeon.damping_Ns_per_m = 20.0;
+  s.plant.surgeon.mass_kg = 0.3;
+  s.hand_waypoints = {HandWaypointSpec{0.0, Eigen::Vector3d::Zero(), 0.0}, HandWaypointSpec{2.0, Eigen::Vector3d::Zero(), 0.004}};
+  return s;
+}
+
+// The linear model's figures from the scenario's parameter values (data, not the classes).
+test::InsertionLoop model_of(const Scenario& s) {
+  const auto& d = s.plant.drives[3];
+  const auto& g = s.law.gains;
+  return {s.plant.arm.insertion_mass_kg + d.gear_ratio * d.gear_ratio * d.rotor_inertia_kgm2,
+          d.viscous_friction,
+          d.resistance_ohm,
+          d.inductance_H,
+          d.torque_constant_NmA,
+          d.gear_ratio,
+          s.plant.organ.stiffness,
+          s.plant.organ.damping,
+          static_cast<double>(g.beta),
+          static_cast<double>(g.kp[3]),
+          static_cast<double>(g.ki_per_s[3]),
+          static_cast<double>(g.damping[3]),
+          static_cast<double>(g.filter_cutoff_Hz[3]),
+          static_cast<double>(s.law.config.velocity_cutoff_Hz),
+          1.0 / static_cast<double>(s.law.config.control_rate_Hz)};
+}
+
+// Tolerances. What the linear model leaves out, and what it is worth here:
+//  - the sensors' noise (0.6 count RMS a gauge) and ADC steps (9.8 mN): white against the sine,
+//    the fit over ≥ 3 × 10⁴ samples averages them to ~√(2/n) ≈ 1 % of one sample's, < 0.02 dB;
+//  - the encoder's 3.1 µm steps in q̇_est (the sine moves the tip by ≥ 20 counts): a quantisation
+//    noise of the same kind;
+//  - the other joints: an axial sine leaves yaw and pitch at rest to first order (the Coriolis
+//    terms are quadratic in the speeds), and the plant's mass errors change only the constant
+//    gravity feedforward;
+//  - the law's recursions at z = e^{jωT} are exact; the plant's integration (semi-implicit Euler
+//    at 10 kHz) is not in the model, an error of order ωT (1.3 % at 20 Hz) at most.
+// Measured agreement (the test prints it) is within 0.06 dB and 0.05 ms at every point. The
+// tolerances, 0.12 dB (1.4 %) and 0.3 ms, are twice that and still fail a missing physical term:
+// without the drive's electrical term E (back-EMF through the lagged q̇_est, the winding's L) the
+// model moves by 0.42–0.57 dB at 10–20 Hz. The sampled-data details (the hold and delay H_d, the
+// velocity filter F_v) move it by under 0.1 dB here: the test does not resolve them.
+constexpr double kGainTolerance_dB = 0.12;
+constexpr double kDelayTolerance_ms = 0.3;
+
+void expect_matches_linear_loop(double stiffness, double beta, double cutoff_Hz) {
+  FreqRespGrid grid;
+  grid.stiffness = {stiffness};
+  grid.beta = {beta};
+  grid.cutoff_Hz = {cutoff_Hz};
+  grid.direction = SineDirection::kAxial;
+  std::string error;
+  auto cases = freqresp_cases(insertion_scenario(), grid, false, &error);
+  ASSERT_TRUE(error.empty()) << error;
+  ASSERT_EQ(cases.size(), 1u);
+  ASSERT_FALSE(cases[0].refused) << "the gate refuses the reference gains at beta " << beta;
+  const test::InsertionLoop model = model_of(cases[0].scenario);
+  for (const double f : {0.5, 1.5, 5.0, 10.0, 20.0}) {
+    const FreqRespPoint p = measure_frequency(cases[0].scenario, grid, f);
+    ASSERT_TRUE(p.error.empty()) << p.error;
+    const FreqRespJoint& r = p.joint[3];
+    ASSERT_TRUE(r.resolved) << f << " Hz";
+    const std::complex<double> h = test::organ_over_surgeon(model, f) / beta;
+    const double model_dB = 20.0 * std::log10(std::abs(h));
+    const double model_delay_ms = -std::arg(h) / (kTwoPi * f) * 1e3;
+    std::printf("k %g beta %g fc %g, %5.1f Hz: measured %+7.3f dB %+8.3f ms, linear loop %+7.3f dB %+8.3f ms\n", stiffness,
+                beta, cutoff_Hz, f, r.gain_dB, r.delay_ms, model_dB, model_delay_ms);
+    EXPECT_NEAR(r.gain_dB, model_dB, kGainTolerance_dB) << f << " Hz";
+    EXPECT_NEAR(r.delay_ms, model_delay_ms, kDelayTolerance_ms) << f << " Hz";
+  }
+}
+
+TEST(FreqRespLoop, SoftOrganBetaOneMatchesTheLinearisedLoop) { expect_matches_linear_loop(800.0, 1.0, 2.5); }
+
+TEST(FreqRespLoop, StiffOrganBetaLowMatchesTheLinearisedLoop) { expect_matches_linear_loop(1e4, 0.3, 2.0); }
+
+}  // namespace
+}  // namespace comanip::sim
