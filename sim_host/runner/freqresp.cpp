@@ -67,12 +67,41 @@ std::vector<FreqRespCase> freqresp_cases(const Scenario& base, const FreqRespGri
                                law::describe(e.code), name);
           return {};
         }
+        // The gap between the tip and the organ when the hand takes the handle: the board's
+        // bring-up moves the arm from the scenario's initial pose (the insertion drifts on its
+        // gravity feedforward, whose mass is the model's, not the plant's, and on what the law
+        // makes of the sensors' residue with this β), and the organ was placed at that pose.
+        double gap_m = 0.0;
+        {
+          PlantSetup setup = resolve_plant(s);
+          setup.params.start_time_s = -kBringUp_s;
+          const RcmPlant at_start(setup.params, s.initial_q);
+          BoardRig rig(s.law, RcmPlant(setup.params, s.initial_q));
+          if (rig.bring_up(0.0))
+            gap_m = -(rig.plant().tip_m() - at_start.tip_m()).dot(setup.instrument_axis) - s.organ_placement.initial_indentation_m;
+        }
+        // The operating point: the surgeon's static force along the axis stays the scenario's own
+        // (what sensor 2 must carry; at β = 0.1 the organ gets a tenth of it). Per metre of
+        // intended push past the gap, the hand K_h in series with the organ k through the law
+        // (τ_e = β τ_s): τ_s = k K_h / (k + β K_h) per metre. The axial push past the gap and the
+        // sine are scaled by the ratio, so that the sine's share of the indentation, hence the
+        // margin to losing contact, stays about the scenario's.
+        const double kh = base.plant.surgeon.stiffness_N_per_m;
+        const auto force_per_m = [kh](double k_organ, double b_) {
+          return k_organ > 0.0 && kh > 0.0 ? k_organ * kh / (k_organ + b_ * kh) : 0.0;
+        };
+        const double f_base = force_per_m(base.organ_placement.present ? base.plant.organ.stiffness : 0.0, base.beta.initial());
+        const double f_new = force_per_m(s.organ_placement.present ? s.plant.organ.stiffness : 0.0, beta);
+        if (f_base > 0.0 && f_new > 0.0) c.push_scale = f_base / f_new;
+        for (HandWaypointSpec& w : s.hand_waypoints)
+          if (w.axial_m > gap_m) w.axial_m = gap_m + (w.axial_m - gap_m) * c.push_scale;
         c.stiffness = s.organ_placement.present ? s.plant.organ.stiffness : 0.0;
         c.beta = beta;
         c.cutoff_Hz = static_cast<double>(s.law.gains.filter_cutoff_Hz[3]);
         s.name = fmt::format("{} k={:g} beta={:g} fc={:g}", base.name, c.stiffness, c.beta, c.cutoff_Hz);
         c.passivity = passivity_verdict(s);
         c.refused = !c.passivity.passive && !allow_non_passive;
+        c.gap_m = gap_m;
         c.scenario = std::move(s);
         cases.push_back(std::move(c));
       }
@@ -81,7 +110,7 @@ std::vector<FreqRespCase> freqresp_cases(const Scenario& base, const FreqRespGri
   return cases;
 }
 
-FreqRespPoint measure_frequency(const Scenario& s, const FreqRespGrid& grid, double f_Hz) {
+FreqRespPoint measure_frequency(const Scenario& s, const FreqRespGrid& grid, double f_Hz, double amplitude_scale) {
   FreqRespPoint pt;
   pt.frequency_Hz = f_Hz;
   PlantSetup setup = resolve_plant(s);
@@ -98,9 +127,10 @@ FreqRespPoint measure_frequency(const Scenario& s, const FreqRespGrid& grid, dou
   if (yaw_dir.norm() < 1e-6) yaw_dir = Eigen::Vector3d::UnitX();
   yaw_dir.normalize();
   const Eigen::Vector3d pitch_dir = axis.cross(yaw_dir).normalized();
+  const double a = grid.amplitude_m * amplitude_scale;
   Eigen::Vector3d amplitude = Eigen::Vector3d::Zero();
-  if (grid.direction != SineDirection::kLateral) amplitude += grid.amplitude_m * axis;
-  if (grid.direction != SineDirection::kAxial) amplitude += grid.amplitude_m * (yaw_dir + pitch_dir);
+  if (grid.direction != SineDirection::kLateral) amplitude += a * axis;
+  if (grid.direction != SineDirection::kAxial) amplitude += a * (yaw_dir + pitch_dir);
 
   // The push has settled kPushSettle_s after the last waypoint; the sine starts at the next zero
   // crossing of sin(ω t) (the hand's tremor term is evaluated on the plant's clock).
@@ -135,8 +165,10 @@ FreqRespPoint measure_frequency(const Scenario& s, const FreqRespGrid& grid, dou
         y[static_cast<std::size_t>(j + 4)] = truth.tau_e(j);
       }
       fit.add(t - pt.fit_from_s, y);
+      if (!truth.in_contact) pt.contact_lost = true;
     }
     const app::BoardOutputs& out = rig.step();
+    if (t >= pt.fit_from_s) pt.status_seen |= out.telemetry.status;
     if (out.faults != 0u) {
       pt.board_faults = out.faults;
       pt.error = fmt::format("the board latched a fault at t = {:.4f} s: {}", t, fault_names(out.faults));
@@ -149,6 +181,7 @@ FreqRespPoint measure_frequency(const Scenario& s, const FreqRespGrid& grid, dou
       return pt;
     }
   }
+  pt.limited = (pt.status_seen & (law::kTorqueLimited | law::kForceCeiling)) != 0u;
   const auto c = fit.solve();
   const double beta = s.beta.initial();
   const double se_factor = std::sqrt(2.0 / static_cast<double>(std::max(1L, fit.count())));
@@ -178,7 +211,7 @@ std::vector<FeelFigures> feel_figures(const std::vector<FreqRespPoint>& points) 
     bool any = false;
     for (const FreqRespPoint& p : points) {
       const FreqRespJoint& r = p.joint[static_cast<std::size_t>(j)];
-      if (!p.error.empty() || !r.resolved) continue;
+      if (!p.error.empty() || !r.resolved || p.limited || p.contact_lost) continue;
       any = true;
       if (p.frequency_Hz <= 2.0 + 1e-9) {
         if (!f.low_band || std::fabs(r.gain_dB) > std::fabs(f.worst_gain_dB)) {
@@ -225,7 +258,7 @@ void run_freqresp(std::vector<FreqRespCase>& cases, const FreqRespGrid& grid, in
   auto worker = [&] {
     for (std::size_t i = next++; i < jobs.size(); i = next++) {
       const Job& jb = jobs[i];
-      cases[jb.c].points[jb.f] = measure_frequency(cases[jb.c].scenario, grid, freqs[jb.f]);
+      cases[jb.c].points[jb.f] = measure_frequency(cases[jb.c].scenario, grid, freqs[jb.f], cases[jb.c].push_scale);
       const int d = ++done;
       if (progress) {
         std::lock_guard<std::mutex> lock(report);
@@ -252,7 +285,7 @@ std::string freqresp_csv(const std::vector<FreqRespCase>& cases) {
     for (int j = 0; j < 4; ++j) {
       for (const FreqRespPoint& p : c.points) {
         const FreqRespJoint& r = p.joint[static_cast<std::size_t>(j)];
-        const std::string outcome = p.error.empty() ? "ok" : p.error;
+        const std::string outcome = !p.error.empty() ? p.error : p.limited ? "limited" : p.contact_lost ? "contact lost" : "ok";
         s += fmt::format("{:g},{:g},{:g},{},{:g},{:.6g},{:.6g},{:.6g},{:.4f},{:.3f},{:.3f},{:d},{},{},{:.3g},{:.3g},\"{}\"\n",
                          c.stiffness, c.beta, c.cutoff_Hz, j + 1, p.frequency_Hz, r.tau_s_amplitude, r.tau_e_amplitude,
                          r.gain, r.gain_dB, r.phase_deg, r.delay_ms, r.resolved ? 1 : 0, p.periods_discarded, p.periods_fit,
@@ -268,14 +301,18 @@ std::string freqresp_table(const std::vector<FreqRespCase>& cases) {
   auto out = std::back_inserter(s);
   const char* unit[] = {"N.m", "N.m", "N.m", "N"};
   for (const FreqRespCase& c : cases) {
-    fmt::format_to(out, "\nstiffness {:g} N/m, beta {:g}, G cutoff {:g} Hz: gains {}\n", c.stiffness, c.beta, c.cutoff_Hz,
-                   c.passivity.passive ? "passive" : "NOT passive");
+    fmt::format_to(out, "\nstiffness {:g} N/m, beta {:g}, G cutoff {:g} Hz: gains {}; axial push past the {:.2f} mm gap, and the sine, x{:.3g} (the surgeon's static force kept)\n",
+                   c.stiffness, c.beta, c.cutoff_Hz, c.passivity.passive ? "passive" : "NOT passive", c.gap_m * 1e3, c.push_scale);
     if (c.refused) {
       fmt::format_to(out, "  refused by the passivity gate (--allow-non-passive measures it anyway)\n");
       continue;
     }
-    for (const FreqRespPoint& p : c.points)
+    for (const FreqRespPoint& p : c.points) {
       if (!p.error.empty()) fmt::format_to(out, "  {:g} Hz: {}\n", p.frequency_Hz, p.error);
+      if (p.limited)
+        fmt::format_to(out, "  {:g} Hz: limited ({}): not in the figures\n", p.frequency_Hz, status_names(p.status_seen));
+      if (p.contact_lost) fmt::format_to(out, "  {:g} Hz: the tip lost contact with the organ: not in the figures\n", p.frequency_Hz);
+    }
     fmt::format_to(out, "  f (Hz)");
     for (const FeelFigures& f : c.figures) fmt::format_to(out, "   joint {} |tau_e/(beta tau_s)|  delay", f.joint);
     fmt::format_to(out, "\n");
@@ -299,7 +336,8 @@ std::string freqresp_table(const std::vector<FreqRespCase>& cases) {
       else
         fmt::format_to(out, "transparency 0-2 Hz: no frequency measured");
       if (f.tremor_band)
-        fmt::format_to(out, "; 8-12 Hz: {:.1f} dB below beta tau_s (least, at {:g} Hz)", f.attenuation_dB, f.attenuation_at_Hz);
+        fmt::format_to(out, "; 8-12 Hz: {:.1f} dB {} beta tau_s (least attenuation, at {:g} Hz)", std::fabs(f.attenuation_dB),
+                       f.attenuation_dB >= 0.0 ? "below" : "ABOVE", f.attenuation_at_Hz);
       else
         fmt::format_to(out, "; 8-12 Hz: no frequency measured");
       fmt::format_to(out, "\n");
@@ -333,7 +371,7 @@ std::string write_bode_plot(const std::string& dir, const std::string& title, co
       d << "# k=" << c.stiffness << " beta=" << c.beta << " fc=" << c.cutoff_Hz << " joint " << f.joint << "\n";
       for (const FreqRespPoint& p : c.points) {
         const FreqRespJoint& r = p.joint[static_cast<std::size_t>(f.joint - 1)];
-        if (!p.error.empty() || !r.resolved) continue;
+        if (!p.error.empty() || !r.resolved || p.limited || p.contact_lost) continue;
         d << fmt::format("{:g} {:.4f} {:.3f}\n", p.frequency_Hz, r.gain_dB, r.delay_ms);
       }
       d << "\n\n";
@@ -352,7 +390,8 @@ std::string write_bode_plot(const std::string& dir, const std::string& title, co
          << quoted(titles[i]) << (i + 1 < titles.size() ? ", " : "\n");
   };
   gp << "# comanip-sim freqresp: Bode plot of tau_e / (beta tau_s) (docs/feel.md)\n"
-     << "set terminal pngcairo size 1000,820 font ',10' noenhanced\n"
+     // Room for the key: one line a curve in each panel.
+     << "set terminal pngcairo size 1100," << std::max<std::size_t>(820, 2 * (16 * titles.size() + 120)) << " font ',10' noenhanced\n"
      << "set output " << quoted(png) << "\n"
      << "set logscale x\nset grid xtics mxtics ytics\nset xrange [0.08:40]\nset key outside right\n"
      << "set multiplot layout 2,1 title " << quoted(title + ": organ torque over beta x surgeon torque") << "\n"

@@ -5,11 +5,18 @@
 // is how far |τ_e / (β τ_s)| and its delay are from 1 and 0 over frequency:
 //  - per (organ stiffness, β, G's cutoff) and frequency, one run: the scenario's push (its
 //    waypoints) is held until it has settled, then a sine of the chosen amplitude is added to the
-//    intended handle position, starting at a zero crossing;
+//    intended handle position, starting at a zero crossing. Where the grid changes the stiffness
+//    or β, the axial push past the tip's gap to the organ and the sine are scaled so that the
+//    surgeon's static force stays the scenario's own (a 4 mm push into 1e4 N/m would ask 13 N of the organ, past the law's 10 N
+//    ceiling; at β = 0.1 the hand's force for the same organ force would pass sensor 2's 20 N);
+//  - a point whose fit window saw the law limit a torque or clip τ_d at the organ-force ceiling
+//    is marked `limited`, one where the tip left the organ `contact lost`, and both are left out
+//    of the figures (neither is the loop's linear response);
 //  - the first `periods_discarded` periods are the loop's transient and are dropped: whole periods
-//    covering at least kTransient_s (five time constants of the loop's slowest mode, the PI
-//    integral's, τ ≈ (1 + K_p)/K_i = 0.3 s with the reference gains: e^-5 < 1 % left), and at
-//    least two;
+//    covering at least kTransient_s, and at least two. kTransient_s is five time constants of the
+//    loop's slowest mode over issue 16's range (organs 1e2–1e5 N/m, β 0.1–1, the reference gains
+//    and the shipped hand): the PI integral's, with the hand and the organ in series, ≈ 1.9 s at
+//    100 N/m and β = 0.1 (0.44 s at 800 N/m and β = 1, 0.31 s at 1e5 N/m), so e^-5 < 1 % is left;
 //  - over the next whole periods (at least kFit_s and three) each joint's true τ_s and τ_e are fit,
 //    by least squares on every control step, with a sin ωt + b cos ωt + c + d t (the offset is the
 //    push, the trend what is left of its settling); the ratio of the two phasors is the response.
@@ -83,7 +90,7 @@ class SineFit {
 };
 
 // The transient dropped and the window fit, per frequency (see above).
-inline constexpr double kTransient_s = 1.5;
+inline constexpr double kTransient_s = 10.0;
 inline constexpr double kFit_s = 2.0;
 // After the last waypoint, the push's own settling before the sine starts.
 inline constexpr double kPushSettle_s = 1.5;
@@ -124,6 +131,9 @@ struct FreqRespPoint {
   int periods_discarded = 0, periods_fit = 0;
   double sine_start_s = 0.0, fit_from_s = 0.0, fit_to_s = 0.0;
   std::array<FreqRespJoint, 4> joint{};
+  std::uint32_t status_seen = 0;  // the law's status bits over the fit window
+  bool limited = false;       // a torque limit or the organ-force ceiling acted in the window
+  bool contact_lost = false;  // the tip left the organ in the window
   std::string error;          // the run could not be done (the board did not come up, a fault)
   bool diverged = false;
   std::uint32_t board_faults = 0;
@@ -144,6 +154,8 @@ struct FeelFigures {
 
 struct FreqRespCase {
   double stiffness = 0.0, beta = 1.0, cutoff_Hz = 0.0;
+  double push_scale = 1.0;    // the axial push's (past the gap) and the sine's scale (the surgeon's static force kept)
+  double gap_m = 0.0;         // the tip above the organ when the hand takes the handle (after the bring-up)
   Scenario scenario;          // the variant run (constant β, the sine's start added at run time)
   PassivityVerdict passivity;
   bool refused = false;       // by the gate
@@ -155,7 +167,8 @@ struct FreqRespCase {
 std::vector<FreqRespCase> freqresp_cases(const Scenario& base, const FreqRespGrid& grid, bool allow_non_passive,
                                          std::string* error);
 // One frequency of one case.
-FreqRespPoint measure_frequency(const Scenario& s, const FreqRespGrid& grid, double f_Hz);
+// One frequency of one case, the sine's amplitude grid.amplitude_m × amplitude_scale.
+FreqRespPoint measure_frequency(const Scenario& s, const FreqRespGrid& grid, double f_Hz, double amplitude_scale = 1.0);
 // Every frequency of every case not refused, on `threads` threads; then the figures.
 void run_freqresp(std::vector<FreqRespCase>& cases, const FreqRespGrid& grid, int threads,
                   void (*progress)(int done, int total, void*), void* ctx);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 
 namespace comanip::sim {
 
@@ -269,7 +270,127 @@ RunSummary RunMetrics::finish(const PlantEnergy& end) const {
     t.surgeon_band_rms_N = band_rms(hand, s_.output_rate_Hz, 8.0, 12.0);
     t.transmission = t.surgeon_band_rms_N > 0.0 ? t.organ_band_rms_N / t.surgeon_band_rms_N : 0.0;
   }
+  r.feel = feel(sample_t, r.tremor);
   return r;
+}
+
+namespace {
+// Below these a joint's τ_s content is not resolved (N·m or N): the motion peak's amplitude, and
+// the tremor band's RMS (a sensor count at the joint is ≈ 1 mN·m, docs/control-law.md).
+constexpr double kMotionResolved = 5e-3;
+constexpr double kTremorResolved = 2e-3;
+constexpr double kTwoPi = 6.28318530717958647692;
+
+// x less its least-squares line, times a Hann window.
+std::vector<double> detrended_hann(std::vector<double> x) {
+  const std::size_t n = x.size();
+  if (n < 4) return x;
+  double st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i);
+    st += t;
+    sy += x[i];
+    stt += t * t;
+    sty += t * x[i];
+  }
+  const double m = static_cast<double>(n);
+  const double slope = (m * sty - st * sy) / (m * stt - st * st);
+  const double offset = (sy - slope * st) / m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = 0.5 - 0.5 * std::cos(kTwoPi * static_cast<double>(i) / static_cast<double>(n - 1));
+    x[i] = (x[i] - offset - slope * static_cast<double>(i)) * w;
+  }
+  return x;
+}
+
+// The windowed signal's Fourier transform at f (Hz), sampled at rate (Hz); amplitude-scaled so
+// that a sine of amplitude A at f gives |X| ≈ A (the Hann window's coherent gain is 1/2).
+std::complex<double> dtft(const std::vector<double>& x, double rate_Hz, double f_Hz) {
+  std::complex<double> acc = 0.0;
+  const double w = kTwoPi * f_Hz / rate_Hz;
+  for (std::size_t i = 0; i < x.size(); ++i) acc += x[i] * std::polar(1.0, -w * static_cast<double>(i));
+  return acc * (4.0 / static_cast<double>(x.size()));
+}
+}  // namespace
+
+FeelSummary RunMetrics::feel(const std::vector<double>& sample_t, const TremorSummary& tremor) const {
+  FeelSummary f;
+  f.to_s = s_.duration_s;
+  f.from_s = 0.5 * s_.duration_s;
+  const SurgeonParams& h = s_.plant.surgeon;
+  bool motion = false;
+  for (std::size_t i = 1; i < s_.hand_waypoints.size(); ++i) {
+    const HandWaypointSpec& a = s_.hand_waypoints[i - 1];
+    const HandWaypointSpec& b = s_.hand_waypoints[i];
+    const bool moves = (b.offset_m - a.offset_m).norm() > 0.0 || b.axial_m != a.axial_m;
+    if (moves && b.t_s > f.from_s && a.t_s < f.to_s) motion = true;
+  }
+  const bool trembles = h.tremor_rms_m > 0.0 && tremor.present;
+  if (!motion && !trembles) {
+    f.why_not = "no waypoint motion or tremor in the second half of the run";
+    return f;
+  }
+  for (const BetaChange& c : s_.beta.changes()) {
+    if (c.t_s < f.to_s && c.t_s + c.ramp_s > f.from_s) {
+      f.why_not = "beta changes in the second half of the run";
+      return f;
+    }
+  }
+  f.beta = s_.beta.at(f.from_s);
+  f.present = true;
+  for (std::size_t j = 0; j < 4; ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    FeelJoint& fj = f.joint[j];
+    if (motion) {
+      const auto [a, b] = span(sample_t, f.from_s, f.to_s);
+      std::vector<double> ts, te;
+      for (std::size_t k = a; k < b; ++k) {
+        ts.push_back(f.beta * samples_[k].tau_s(i));
+        te.push_back(samples_[k].tau_e(i));
+      }
+      ts = detrended_hann(std::move(ts));
+      te = detrended_hann(std::move(te));
+      // τ_s's spectrum on a 0.01 Hz grid over 0.1–2 Hz (the window's resolution is 2/T_w, the
+      // Hann main lobe's half-width; the grid only finds the peaks' tops).
+      std::vector<double> freq, mag;
+      for (double fr = 0.1; fr <= 2.0 + 1e-9; fr += 0.01) {
+        freq.push_back(fr);
+        mag.push_back(std::abs(dtft(ts, s_.output_rate_Hz, fr)));
+      }
+      double top = 0.0;
+      for (const double m : mag) top = std::max(top, m);
+      for (std::size_t k = 1; k + 1 < mag.size(); ++k) {
+        // A peak: a local maximum within a fifth of the band's highest, and resolved.
+        if (!(mag[k] >= mag[k - 1] && mag[k] > mag[k + 1]) || mag[k] < 0.2 * top || mag[k] < f.beta * kMotionResolved) continue;
+        const std::complex<double> ratio = dtft(te, s_.output_rate_Hz, freq[k]) / dtft(ts, s_.output_rate_Hz, freq[k]);
+        const double gain_dB = 20.0 * std::log10(std::abs(ratio));
+        const double delay_ms = -std::arg(ratio) / (kTwoPi * freq[k]) * 1e3;
+        if (fj.peaks == 0 || std::fabs(gain_dB) > std::fabs(fj.worst_gain_dB)) {
+          fj.worst_gain_dB = gain_dB;
+          fj.worst_gain_at_Hz = freq[k];
+        }
+        if (fj.peaks == 0 || std::fabs(delay_ms) > std::fabs(fj.worst_delay_ms)) {
+          fj.worst_delay_ms = delay_ms;
+          fj.worst_delay_at_Hz = freq[k];
+        }
+        ++fj.peaks;
+      }
+      fj.motion = fj.peaks > 0;
+    }
+    if (trembles) {
+      const auto [a, b] = span(sample_t, tremor.from_s - 0.5 / s_.output_rate_Hz, tremor.to_s);
+      std::vector<double> ts, te;
+      for (std::size_t k = a; k < b; ++k) {
+        ts.push_back(samples_[k].tau_s(i));
+        te.push_back(samples_[k].tau_e(i));
+      }
+      const double s_band = f.beta * band_rms(ts, s_.output_rate_Hz, 8.0, 12.0);
+      const double e_band = band_rms(te, s_.output_rate_Hz, 8.0, 12.0);
+      fj.tremor = s_band > f.beta * kTremorResolved && e_band > 0.0;
+      if (fj.tremor) fj.attenuation_dB = 20.0 * std::log10(s_band / e_band);
+    }
+  }
+  return f;
 }
 
 std::string status_names(std::uint32_t status) {

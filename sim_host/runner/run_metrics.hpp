@@ -11,7 +11,8 @@
 //    the steady window's envelope of ε_τ plus 2 % of |τ_d|; "not settled" (−1) if ε_τ's mean still
 //    drifts across the window by more than half that band;
 //  - tremor (if the surgeon has some): RMS in 8–12 Hz of the true organ and hand forces along the
-//    tremor direction over the second half of the run, trimmed to whole tremor periods.
+//    tremor direction over the second half of the run, trimmed to whole tremor periods;
+//  - the feel under motion: RunSummary::feel (run_summary.hpp).
 #include <Eigen/Core>
 #include <array>
 #include <utility>
@@ -54,6 +55,8 @@ class RunMetrics {
     double from_s, to_s;
   };
   std::vector<Window> phases() const;
+  // The feel under motion (run_summary.hpp's FeelSummary), from the samples.
+  FeelSummary feel(const std::vector<double>& sample_t, const TremorSummary& tremor) const;
   double change_end(std::size_t index) const;
   std::vector<double> change_end_s_;  // per change; < 0: not recorded
   // Steps [a, b) whose sample times k / rate lie in [from, to).

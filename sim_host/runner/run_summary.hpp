@@ -84,6 +84,32 @@ struct TremorSummary {
   double transmission = 0.0;        // organ / surgeon
 };
 
+// The feel under motion (docs/feel.md), from the run's own true torques over the second half of
+// the run, per loaded joint, the same two figures as `comanip-sim freqresp`:
+//  - transparency: where the hand's intended motion (its waypoints) moves in the window, the
+//    ratio τ_e / (β τ_s) at the peaks of τ_s's spectrum in 0.1–2 Hz (a Hann-windowed Fourier
+//    transform, after the mean and the linear trend are removed): the worst |gain| in dB and the
+//    worst |delay| over those peaks;
+//  - tremor: where the hand has tremor, 20 log10 of β τ_s's 8–12 Hz RMS over τ_e's (band_rms,
+//    over the tremor window): the dB by which the organ gets less than β times the tremor.
+// Only over a window of constant β.
+struct FeelJoint {
+  bool motion = false;            // τ_s has a resolved peak in 0.1–2 Hz
+  double worst_gain_dB = 0.0, worst_gain_at_Hz = 0.0;
+  double worst_delay_ms = 0.0, worst_delay_at_Hz = 0.0;
+  int peaks = 0;                  // the peaks the worst values are taken over
+  bool tremor = false;            // τ_s's 8–12 Hz content is resolved
+  double attenuation_dB = 0.0;    // > 0: τ_e's band RMS below β τ_s's
+};
+
+struct FeelSummary {
+  bool present = false;           // the run has motion or tremor in a window of constant β
+  std::string why_not;            // when not: why (no motion or tremor, β changes in the window)
+  double from_s = 0.0, to_s = 0.0;
+  double beta = 1.0;
+  std::array<FeelJoint, 4> joint{};
+};
+
 struct RunSummary {
   std::string name;
   std::string source;
@@ -98,6 +124,7 @@ struct RunSummary {
   EnergySummary energy{};
   StabilitySummary stability{};
   TremorSummary tremor{};
+  FeelSummary feel{};
   std::uint32_t status_seen = 0;  // OR of the law's status bits
   // The board's supervisor: the faults it latched during the run (the safe state followed), when
   // the first one latched (< 0: none), and its state at the end.

@@ -23,6 +23,41 @@ nlohmann::json joints(const JointValues& v) {
 
 std::string margin_text(double m) { return std::isfinite(m) ? fmt::format("{:.3f}", m) : (m > 0 ? "inf" : "-inf"); }
 
+// The feel under motion (RunSummary::feel): its lines in the table and its JSON.
+void feel_lines(const FeelSummary& f, std::back_insert_iterator<std::string> out) {
+  if (!f.present) return;
+  fmt::format_to(out, "feel under motion ({:.1f}-{:.1f} s, beta {:g}; docs/feel.md):\n", f.from_s, f.to_s, f.beta);
+  for (std::size_t j = 0; j < 4; ++j) {
+    const FeelJoint& fj = f.joint[j];
+    if (!fj.motion && !fj.tremor) continue;
+    fmt::format_to(out, "  joint {}:", j + 1);
+    if (fj.motion)
+      fmt::format_to(out, " tau_e/(beta tau_s) 0.1-2 Hz, worst {:+.2f} dB (at {:.2f} Hz), worst delay {:+.1f} ms (at {:.2f} Hz) over {} peak(s);",
+                     fj.worst_gain_dB, fj.worst_gain_at_Hz, fj.worst_delay_ms, fj.worst_delay_at_Hz, fj.peaks);
+    if (fj.tremor)
+      fmt::format_to(out, " 8-12 Hz: {:.1f} dB {} beta tau_s", std::fabs(fj.attenuation_dB), fj.attenuation_dB >= 0.0 ? "below" : "ABOVE");
+    fmt::format_to(out, "\n");
+  }
+}
+
+nlohmann::json feel_json(const FeelSummary& f) {
+  nlohmann::json j{{"present", f.present}, {"why_not", f.why_not}, {"from_s", f.from_s}, {"to_s", f.to_s}, {"beta", f.beta}};
+  j["joints"] = nlohmann::json::array();
+  for (const FeelJoint& fj : f.joint) {
+    nlohmann::json x{{"motion", fj.motion}, {"tremor", fj.tremor}};
+    if (fj.motion) {
+      x["worst_gain_dB"] = fj.worst_gain_dB;
+      x["worst_gain_at_Hz"] = fj.worst_gain_at_Hz;
+      x["worst_delay_ms"] = fj.worst_delay_ms;
+      x["worst_delay_at_Hz"] = fj.worst_delay_at_Hz;
+      x["peaks"] = fj.peaks;
+    }
+    if (fj.tremor) x["attenuation_8_12Hz_dB"] = fj.attenuation_dB;
+    j["joints"].push_back(x);
+  }
+  return j;
+}
+
 }  // namespace
 
 nlohmann::json summary_json(const RunSummary& r) {
@@ -72,6 +107,7 @@ nlohmann::json summary_json(const RunSummary& r) {
                    {"organ_8_12Hz_rms_N", r.tremor.organ_band_rms_N},
                    {"surgeon_8_12Hz_rms_N", r.tremor.surgeon_band_rms_N},
                    {"transmission", r.tremor.transmission}};
+  j["feel"] = feel_json(r.feel);
   j["status_seen"] = status_names(r.status_seen);
   j["board"] = {{"state_at_end", r.board_state},
                 {"faults", fault_names(r.board_faults)},
@@ -153,6 +189,7 @@ std::string summary_table(const RunSummary& r) {
     fmt::format_to(out, "tremor ({:g} Hz): 8-12 Hz RMS over {:.1f}-{:.1f} s: surgeon {:.2e} N, organ {:.2e} N, transmitted x{:.3f}\n",
                    r.tremor.frequency_Hz, r.tremor.from_s, r.tremor.to_s, r.tremor.surgeon_band_rms_N,
                    r.tremor.organ_band_rms_N, r.tremor.transmission);
+  feel_lines(r.feel, out);
   fmt::format_to(out, "stability: joint-speed RMS last quarter / previous x{:.2f}", r.stability.growth);
   if (r.stability.diverged_at_s >= 0.0) fmt::format_to(out, "; DIVERGED at t = {:.3f} s (run stopped)", r.stability.diverged_at_s);
   if (r.stability.non_finite) fmt::format_to(out, "; NON-FINITE values");

@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "sim_host/runner/freqresp.hpp"
+#include "sim_host/runner/scenario_run.hpp"
 #include "sim/linear_loop.hpp"
 
 namespace comanip::sim {
@@ -103,13 +104,16 @@ test::InsertionLoop model_of(const Scenario& s) {
 //    gravity feedforward;
 //  - the law's recursions at z = e^{jωT} are exact; the plant's integration (semi-implicit Euler
 //    at 10 kHz) is not in the model, an error of order ωT (1.3 % at 20 Hz) at most.
-// Measured agreement (the test prints it) is within 0.06 dB and 0.05 ms at every point. The
-// tolerances, 0.12 dB (1.4 %) and 0.3 ms, are twice that and still fail a missing physical term:
-// without the drive's electrical term E (back-EMF through the lagged q̇_est, the winding's L) the
-// model moves by 0.42–0.57 dB at 10–20 Hz. The sampled-data details (the hold and delay H_d, the
-// velocity filter F_v) move it by under 0.1 dB here: the test does not resolve them.
+// Measured agreement (the test prints it) is within 0.06 dB and 0.25 ms (0.04° at 0.5 Hz) at
+// every point. The tolerances: 0.12 dB (1.4 %), twice that; in delay 0.3 ms plus 0.25° of phase
+// (the noise's share of a phase is about its share of the amplitude, 0.02 dB ≈ 0.13°), i.e.
+// 1.7 ms at 0.5 Hz, 0.33 ms at 20 Hz. They still fail a missing physical term: without the drive's
+// electrical term E (back-EMF through the lagged q̇_est, the winding's L) the model moves by
+// 0.42–0.57 dB at 10–20 Hz and 0.8 ms at 5–10 Hz. The sampled-data details (the hold and delay
+// H_d, the velocity filter F_v) move it by under 0.1 dB and 0.14 ms here: the test does not
+// resolve them.
 constexpr double kGainTolerance_dB = 0.12;
-constexpr double kDelayTolerance_ms = 0.3;
+double delay_tolerance_ms(double f_Hz) { return 0.3 + 0.25 / 360.0 / f_Hz * 1e3; }
 
 void expect_matches_linear_loop(double stiffness, double beta, double cutoff_Hz) {
   FreqRespGrid grid;
@@ -124,7 +128,7 @@ void expect_matches_linear_loop(double stiffness, double beta, double cutoff_Hz)
   ASSERT_FALSE(cases[0].refused) << "the gate refuses the reference gains at beta " << beta;
   const test::InsertionLoop model = model_of(cases[0].scenario);
   for (const double f : {0.5, 1.5, 5.0, 10.0, 20.0}) {
-    const FreqRespPoint p = measure_frequency(cases[0].scenario, grid, f);
+    const FreqRespPoint p = measure_frequency(cases[0].scenario, grid, f, cases[0].push_scale);
     ASSERT_TRUE(p.error.empty()) << p.error;
     const FreqRespJoint& r = p.joint[3];
     ASSERT_TRUE(r.resolved) << f << " Hz";
@@ -134,13 +138,59 @@ void expect_matches_linear_loop(double stiffness, double beta, double cutoff_Hz)
     std::printf("k %g beta %g fc %g, %5.1f Hz: measured %+7.3f dB %+8.3f ms, linear loop %+7.3f dB %+8.3f ms\n", stiffness,
                 beta, cutoff_Hz, f, r.gain_dB, r.delay_ms, model_dB, model_delay_ms);
     EXPECT_NEAR(r.gain_dB, model_dB, kGainTolerance_dB) << f << " Hz";
-    EXPECT_NEAR(r.delay_ms, model_delay_ms, kDelayTolerance_ms) << f << " Hz";
+    EXPECT_NEAR(r.delay_ms, model_delay_ms, delay_tolerance_ms(f)) << f << " Hz";
   }
 }
 
 TEST(FreqRespLoop, SoftOrganBetaOneMatchesTheLinearisedLoop) { expect_matches_linear_loop(800.0, 1.0, 2.5); }
 
 TEST(FreqRespLoop, StiffOrganBetaLowMatchesTheLinearisedLoop) { expect_matches_linear_loop(1e4, 0.3, 2.0); }
+
+// `comanip-sim run`'s summary (RunSummary::feel) on a run with the motion and tremor of issue 16
+// (0.5 Hz and 1.5 Hz of 0.5 and 0.3 mm along the instrument on a 4 mm push, 10 Hz tremor of
+// 0.1 mm RMS): the worst transparency error over the motion's two peaks and the 8–12 Hz
+// attenuation against the linearised loop at those frequencies. The tolerances add to the loop
+// test's the summary's own approximations: the Hann window's leakage between the two peaks, 1 Hz
+// apart in a 10 s window (side lobes below −50 dB there: < 0.03 dB), and the waypoints' straight
+// segments every 10 ms (the sine's harmonics at 100 Hz and up, outside both bands).
+TEST(FeelSummary, RunFiguresMatchTheLinearisedLoop) {
+  Scenario s = insertion_scenario();
+  s.duration_s = 20.0;
+  s.plant.organ.stiffness = 800.0;
+  s.law.gains.filter_cutoff_Hz.fill(2.5f);
+  s.plant.surgeon.tremor_rms_m = 1e-4;
+  s.plant.surgeon.tremor_frequency_Hz = 10.0;
+  s.tremor_along_instrument = true;
+  for (double t = 3.0; t <= s.duration_s + 1e-9; t += 0.01) {
+    const double u = t - 3.0;
+    s.hand_waypoints.push_back(HandWaypointSpec{
+        t, Eigen::Vector3d::Zero(), 0.004 + 5e-4 * std::sin(kTwoPi * 0.5 * u) + 3e-4 * std::sin(kTwoPi * 1.5 * u)});
+  }
+  const RunResult r = run_scenario(s);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  const FeelSummary& f = r.summary.feel;
+  ASSERT_TRUE(f.present) << f.why_not;
+  const FeelJoint& j4 = f.joint[3];
+  ASSERT_TRUE(j4.motion);
+  ASSERT_TRUE(j4.tremor);
+  EXPECT_EQ(j4.peaks, 2);
+  const test::InsertionLoop model = model_of(s);
+  double worst_dB = 0.0, worst_ms = 0.0;
+  for (const double fr : {0.5, 1.5}) {
+    const std::complex<double> h = test::organ_over_surgeon(model, fr);
+    const double dB = 20.0 * std::log10(std::abs(h)), ms = -std::arg(h) / (kTwoPi * fr) * 1e3;
+    if (std::fabs(dB) > std::fabs(worst_dB)) worst_dB = dB;
+    if (std::fabs(ms) > std::fabs(worst_ms)) worst_ms = ms;
+  }
+  const double attenuation_dB = -20.0 * std::log10(std::abs(test::organ_over_surgeon(model, 10.0)));
+  std::printf("run summary: worst %+.3f dB (at %.2f Hz), worst delay %+.2f ms (at %.2f Hz), 8-12 Hz %.2f dB below; "
+              "linear loop: %+.3f dB, %+.2f ms, %.2f dB\n",
+              j4.worst_gain_dB, j4.worst_gain_at_Hz, j4.worst_delay_ms, j4.worst_delay_at_Hz, j4.attenuation_dB, worst_dB,
+              worst_ms, attenuation_dB);
+  EXPECT_NEAR(j4.worst_gain_dB, worst_dB, 0.15);
+  EXPECT_NEAR(j4.worst_delay_ms, worst_ms, delay_tolerance_ms(j4.worst_delay_at_Hz));
+  EXPECT_NEAR(j4.attenuation_dB, attenuation_dB, 0.15);
+}
 
 }  // namespace
 }  // namespace comanip::sim
