@@ -10,7 +10,7 @@
 
 #include "sim_host/runner/freqresp.hpp"
 #include "sim_host/runner/scenario_run.hpp"
-#include "sim/linear_loop.hpp"
+#include "tests/sim/linear_loop.hpp"
 
 namespace comanip::sim {
 namespace {
