@@ -229,13 +229,17 @@ int freqresp_command(const Common& c, const FreqRespGrid& grid, int threads, boo
   csv << freqresp_csv(cases);
   std::ofstream summary(summary_path);
   summary << "comanip-sim freqresp " << c.scenario << " (" << s.name << ")\n" << table;
+  const std::string json_path = (fs::path(dir) / "summary.json").string();
+  std::ofstream json(json_path);
+  json << freqresp_json(cases);
   csv.close();
   summary.close();
-  if (!csv || !summary) {
+  json.close();
+  if (!csv || !summary || !json) {
     std::fprintf(stderr, "comanip-sim: cannot write %s\n", dir.c_str());
     return exit_code::kOutputError;
   }
-  std::printf("\ntable: %s\nsummary: %s\n", csv_path.c_str(), summary_path.c_str());
+  std::printf("\ntable: %s\nsummary: %s, %s\n", csv_path.c_str(), summary_path.c_str(), json_path.c_str());
   if (plots) {
     std::string png;
     if (const std::string e = write_bode_plot(dir, s.name, cases, &png); !e.empty()) {

@@ -1,12 +1,14 @@
 #include "sim_host/runner/freqresp.hpp"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -294,6 +296,32 @@ std::string freqresp_csv(const std::vector<FreqRespCase>& cases) {
     }
   }
   return s;
+}
+
+std::string freqresp_json(const std::vector<FreqRespCase>& cases) {
+  nlohmann::json all = nlohmann::json::array();
+  for (const FreqRespCase& c : cases) {
+    nlohmann::json j{{"stiffness_N_per_m", c.stiffness}, {"beta", c.beta},        {"cutoff_Hz", c.cutoff_Hz},
+                     {"passive", c.passivity.passive}, {"refused", c.refused},  {"push_scale", c.push_scale},
+                     {"gap_m", c.gap_m}};
+    j["joints"] = nlohmann::json::array();
+    for (const FeelFigures& f : c.figures) {
+      nlohmann::json x{{"joint", f.joint}};
+      if (f.low_band) {
+        x["worst_gain_dB_0_2Hz"] = f.worst_gain_dB;
+        x["worst_gain_at_Hz"] = f.worst_gain_at_Hz;
+        x["worst_delay_ms_0_2Hz"] = f.worst_delay_ms;
+        x["worst_delay_at_Hz"] = f.worst_delay_at_Hz;
+      }
+      if (f.tremor_band) {
+        x["attenuation_dB_8_12Hz"] = f.attenuation_dB;
+        x["attenuation_at_Hz"] = f.attenuation_at_Hz;
+      }
+      j["joints"].push_back(x);
+    }
+    all.push_back(j);
+  }
+  return all.dump(2) + "\n";
 }
 
 std::string freqresp_table(const std::vector<FreqRespCase>& cases) {

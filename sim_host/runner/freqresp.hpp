@@ -175,6 +175,8 @@ void run_freqresp(std::vector<FreqRespCase>& cases, const FreqRespGrid& grid, in
 std::vector<FeelFigures> feel_figures(const std::vector<FreqRespPoint>& points);
 
 std::string freqresp_csv(const std::vector<FreqRespCase>& cases);
+// The figures of merit per case and joint, for scripts (summary.json).
+std::string freqresp_json(const std::vector<FreqRespCase>& cases);
 std::string freqresp_table(const std::vector<FreqRespCase>& cases);
 // The Bode plot: gnuplot's data and script in `dir`, then gnuplot. Empty on success.
 std::string write_bode_plot(const std::string& dir, const std::string& title, const std::vector<FreqRespCase>& cases,
