@@ -48,15 +48,14 @@ const app::BoardOutputs& BoardRig::step() {
   }
   last_ = app_.step(sample, in);
   if (inject) faults_.on_outputs(t, last_.faults);
-  // Digital outputs act now; the duties written this period drive the bridges from the next.
+  // Digital outputs act now; the duties written this period drive the bridges from the next. The
+  // bridges' braking (low sides on) or opening is a digital output too: no mean voltage from this
+  // period on, whatever the compares held.
   plant_.set_brake(last_.brake_engaged);
   plant_.set_bridges_open(!last_.motor_enable && !last_.safe_state);
+  if (!last_.motor_enable) applied_duty_.fill(0.0f);
   plant_.step(applied_duty_, period_s_);
-  if (last_.motor_enable) {
-    applied_duty_ = last_.duty;
-  } else {
-    applied_duty_.fill(0.0f);  // braking (low sides on) or open: no mean voltage
-  }
+  if (last_.motor_enable) applied_duty_ = last_.duty;
   // The main loop: a host frame received in this period, then the slow work.
   if (inject && faults_.host_sends(t, period_s_)) app_.host_alive();
   app_.service();

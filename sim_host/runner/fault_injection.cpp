@@ -198,8 +198,11 @@ void FaultInjection::on_outputs(double t, std::uint32_t latched) {
       latched_before_[i] = last_latched_;
       seen_[i] = true;
     }
+    // Detected when the fault this event should cause latches (expected_faults): a later fault
+    // of another cause is not its detection.
     const std::uint32_t grown = latched & ~latched_before_[i];
-    if (r.detected_s < 0.0 && grown != 0u) {
+    const std::uint32_t expected = expected_faults(r.event);
+    if (r.detected_s < 0.0 && (grown & (expected != 0u ? expected : ~0u)) != 0u) {
       r.detected_s = t;
       r.latched_then = grown;
     }

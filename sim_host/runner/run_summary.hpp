@@ -88,8 +88,9 @@ struct TremorSummary {
 struct InjectedFaultSummary {
   std::string what;          // "encoder_jump (joint 2, +500 counts)"
   double t_s = 0.0;
-  double detected_s = -1.0;  // < 0: nothing latched after it
+  double detected_s = -1.0;  // < 0: its fault (`expected`) never latched after it
   std::string latched;       // the fault names that step latched
+  std::string expected;      // the fault names it should latch (expected_faults)
 };
 
 // The feel under motion (docs/feel.md), from the run's own true torques over the second half of

@@ -31,7 +31,8 @@ std::string injected_faults_text(const RunSummary& r) {
       s += fmt::format("injected {} at t = {:.4f} s: detected at t = {:.4f} s (+{:.1f} ms): {}\n", f.what, f.t_s,
                        f.detected_s, 1e3 * (f.detected_s - f.t_s), f.latched);
     else
-      s += fmt::format("injected {} at t = {:.4f} s: NOT DETECTED (nothing latched after it)\n", f.what, f.t_s);
+      s += fmt::format("injected {} at t = {:.4f} s: NOT DETECTED ({} never latched after it)\n", f.what, f.t_s,
+                       f.expected);
   }
   return s;
 }

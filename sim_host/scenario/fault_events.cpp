@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "firmware/can/can_params.hpp"
 
@@ -60,6 +63,53 @@ const char* fault_kind_name(FaultKind k) {
   return "";
 }
 
+// Where events cannot be combined. A shorted winding or a bus sag sets a plant value and puts back
+// the one it replaced when it ends, so two on the same winding (or two sags) that overlap would
+// leave the fault in place after both; and stalls of the interrupt that follow one another
+// within a period are one stall, which must stay short of the watchdog like a single one.
+static void check_overlaps(const std::string& file, const std::vector<FaultEvent>& events, double period_s,
+                    std::optional<ScenarioError>& error) {
+  const auto end_of = [period_s](const FaultEvent& e) {
+    if (e.kind == FaultKind::kMissedInterrupts) return e.t_s + static_cast<double>(e.count) * period_s;
+    return e.duration_s < 0.0 ? std::numeric_limits<double>::infinity() : e.t_s + e.duration_s;
+  };
+  for (std::size_t b = 0; b < events.size(); ++b) {
+    const FaultEvent& eb = events[b];
+    for (std::size_t a = 0; a < b; ++a) {
+      const FaultEvent& ea = events[a];
+      const bool same_target = ea.kind == eb.kind && (eb.kind == FaultKind::kBusUndervoltage ||
+                                                      (eb.kind == FaultKind::kWindingShort && ea.joint == eb.joint));
+      if (same_target && eb.t_s < end_of(ea) && ea.t_s < end_of(eb)) {
+        error = ScenarioError{file, eb.line, fmt::format("faults[{}].t_s", b + 1),
+                              fmt::format("overlaps faults[{}] ({}): one such event at a time", a + 1,
+                                          eb.kind == FaultKind::kBusUndervoltage ? "the bus voltage" : "the same winding")};
+        return;
+      }
+    }
+  }
+  // The stalls, merged where one starts within a period of another's end.
+  std::vector<std::pair<double, double>> stalls;
+  for (const FaultEvent& e : events)
+    if (e.kind == FaultKind::kMissedInterrupts) stalls.emplace_back(e.t_s, end_of(e));
+  std::sort(stalls.begin(), stalls.end());
+  double from = 0.0, to = -1.0;
+  for (const auto& [t0, t1] : stalls) {
+    if (t0 > to + period_s) from = t0;
+    to = std::max(to, t1);
+    if (to - from >= kWatchdogMin_s) {
+      for (std::size_t n = 0; n < events.size(); ++n) {
+        if (events[n].kind == FaultKind::kMissedInterrupts && events[n].t_s == t0) {
+          error = ScenarioError{file, events[n].line, fmt::format("faults[{}].count", n + 1),
+                                fmt::format("with the stalls next to it the interrupt misses {:g} s, which reaches the "
+                                            "watchdog's 68 ms: the board would reset, which the simulator does not model",
+                                            to - from)};
+          return;
+        }
+      }
+    }
+  }
+}
+
 void read_fault_events(const std::string& file, const toml::array& list, double duration_s, double control_rate_Hz,
                        std::vector<FaultEvent>& out, std::optional<ScenarioError>& error) {
   const double period_s = 1.0 / control_rate_Hz;
@@ -73,7 +123,7 @@ void read_fault_events(const std::string& file, const toml::array& list, double 
     f.choice("kind", kind,
              {"sensor_saturation", "cable_off", "gauge_stuck", "sensor_frozen", "encoder_jump", "joint_push",
               "winding_short", "driver_fault", "host_silence", "estop", "bus_undervoltage", "missed_interrupts",
-              "overrun"});
+              "overrun"});  // kKinds' names, in its order
     const KindInfo* info = nullptr;
     for (const KindInfo& i : kKinds)
       if (kind == i.name) info = &i;
@@ -107,8 +157,10 @@ void read_fault_events(const std::string& file, const toml::array& list, double 
       case FaultKind::kSensorFrozen: index_key(f, "sensor", e.sensor, 2, true); break;
       case FaultKind::kEncoderJump: {
         index_key(f, "joint", e.joint, 4, true);
+        // Within half the smallest counter's span (16 bits, joints 2 and 3): a larger jump wraps
+        // and reads as another (65,536 counts as none at all).
         double counts = 0.0;
-        f.number("counts", counts, -1e9, 1e9);
+        f.number("counts", counts, -32767.0, 32767.0);
         if (f.failed()) return;
         if (counts == 0.0) return f.fail("counts", "missing or 0: how far the counter jumps (< 0: counts lost)");
         if (counts != std::floor(counts)) return f.fail("counts", fmt::format("{:g} is not a whole number of counts", counts));
@@ -152,6 +204,7 @@ void read_fault_events(const std::string& file, const toml::array& list, double 
     if (f.failed()) return;
     out.push_back(e);
   }
+  if (!error) check_overlaps(file, out, period_s, error);
 }
 
 }  // namespace comanip::sim

@@ -120,3 +120,93 @@ TEST(FaultEvents, ABadEntryIsRefusedWithItsLineAndKey) {
                "out of range");
   expect_error("faults = 3\n", 1, "faults", "expected a list of tables");
 }
+
+// Events that cannot be combined: two shorts of one winding (or two bus sags) that overlap, each
+// putting back what it replaced, would leave the fault after both; stalls within a period of each
+// other are one stall, which must stay short of the watchdog's 68 ms; an encoder jump beyond half
+// the 16-bit counters' span wraps into another.
+TEST(FaultEvents, OverlapsLongStallsAndWrappingJumpsAreRefused) {
+  expect_error(R"([scenario]
+duration_s = 5
+[[faults]]
+t_s = 1
+kind = "winding_short"
+joint = 2
+resistance_ohm = 0.1
+duration_s = 2
+[[faults]]
+t_s = 2
+kind = "winding_short"
+joint = 2
+resistance_ohm = 0.2
+duration_s = 2
+)",
+               9, "faults[2].t_s", "overlaps faults[1] (the same winding)");
+  // Other windings, or one after the other: accepted.
+  EXPECT_EQ(faults_of(R"([scenario]
+duration_s = 5
+[[faults]]
+t_s = 1
+kind = "winding_short"
+joint = 2
+resistance_ohm = 0.1
+duration_s = 1
+[[faults]]
+t_s = 1.5
+kind = "winding_short"
+joint = 3
+resistance_ohm = 0.1
+[[faults]]
+t_s = 2
+kind = "winding_short"
+joint = 2
+resistance_ohm = 0.1
+)").size(),
+            3u);
+  expect_error(R"([scenario]
+duration_s = 5
+[[faults]]
+t_s = 1
+kind = "bus_undervoltage"
+bus_V = 8
+[[faults]]
+t_s = 3
+kind = "bus_undervoltage"
+bus_V = 9
+)",
+               7, "faults[2].t_s", "overlaps faults[1] (the bus voltage)");
+  // 400 + 400 periods at 10 kHz, back to back: 80 ms, one stall past the watchdog.
+  expect_error(R"([scenario]
+duration_s = 5
+[[faults]]
+t_s = 1
+kind = "missed_interrupts"
+count = 400
+[[faults]]
+t_s = 1.04
+kind = "missed_interrupts"
+count = 400
+)",
+               7, "faults[2].count", "reaches the watchdog's 68 ms");
+  EXPECT_EQ(faults_of(R"([scenario]
+duration_s = 5
+[[faults]]
+t_s = 1
+kind = "missed_interrupts"
+count = 400
+[[faults]]
+t_s = 1.1
+kind = "missed_interrupts"
+count = 400
+)").size(),
+            2u);
+  expect_error(R"([scenario]
+duration_s = 5
+[[faults]]
+t_s = 1
+kind = "encoder_jump"
+joint = 2
+counts = 40000
+)",
+               7, "faults[1].counts", "out of range [-32767, 32767]");
+}

@@ -119,9 +119,13 @@ Trace run(Scenario s) {
 //     static deflection (undamped worst case), |Δq_j| ≤ 2 h_j / k_j;
 //   - the slip's, if the arm still moves: the brake then dissipates at least (h_j − L_j) per unit
 //     of slip, L_j the load it holds (the external load on the joint plus what the drive carried
-//     before the fault, k_t N |i_j|: gravity and the hand's and organ's shares), so a kinetic
-//     energy T_0 at the detection is spent within T_0 / (h_j − L_j) (the hand's and organ's
-//     springs only take more of it).
+//     before the fault, k_t N |i_j|: gravity and the hand's and organ's shares). What can make it
+//     slip is the kinetic energy T_0 at the detection and what the braked windings still give:
+//     with the low sides on, a winding has no source (0 = L i di/dt + R i² + e i), so the work
+//     its motor does from then on, ∫ e i dt, is at most its stored ½ L_w i², i the largest
+//     current after the detection (a shorted winding's current decays over L/R; its torque can
+//     exceed h_j meanwhile). So the slip is within (T_0 + Σ ½ L_w i²) / (h_j − L_j) (the hand's
+//     and organ's springs only take more of it).
 // Every rotation axis of the RCM arm passes through the fulcrum (the origin of F_r), so a rotation
 // Δq moves a point at distance r from the fulcrum by at most r |Δq|; the insertion moves every
 // point of the instrument by |Δq_4|. Hence the handle (distance r_h) and the tip (r_t) move by at
@@ -133,14 +137,18 @@ struct ReactionBound {
 };
 
 ReactionBound reaction_bound(const RcmPlantParams& p, const StepRecord& at_detection, const StepRecord& before_fault,
-                             const Eigen::Vector4d& external_load) {
+                             const Eigen::Vector4d& current_after_A, const Eigen::Vector4d& external_load) {
+  double windings_J = 0.0;
+  for (int j = 0; j < 4; ++j)
+    windings_J += 0.5 * p.drives[static_cast<std::size_t>(j)].inductance_H * current_after_A(j) * current_after_A(j);
   Eigen::Vector4d dq;
   for (int j = 0; j < 4; ++j) {
     const auto& d = p.drives[static_cast<std::size_t>(j)];
     const double load = std::fabs(external_load(j)) +
                         d.torque_constant_NmA * d.gear_ratio * std::fabs(before_fault.current_A(j));
     EXPECT_LT(load, p.brake_holding(j)) << "joint " << j + 1 << ": the bound assumes the brake holds its load";
-    dq(j) = 2.0 * p.brake_holding(j) / p.brake_stiffness(j) + at_detection.kinetic_J / (p.brake_holding(j) - load);
+    dq(j) = 2.0 * p.brake_holding(j) / p.brake_stiffness(j) +
+            (at_detection.kinetic_J + windings_J) / (p.brake_holding(j) - load);
   }
   // r at the detection, + 1 mm: the points move by δ_x (well under a millimetre) meanwhile.
   const double r_h = at_detection.handle_m.norm() + 1e-3;
@@ -195,7 +203,9 @@ Measured check(const Trace& tr, std::uint32_t expected_bit, double earliest_s, d
   EXPECT_EQ(tr.state_at_end, app::State::kFault);
   // (d) over the reaction.
   const auto before = static_cast<std::size_t>(std::lround(kInject_s * kRate_Hz)) - 1u;
-  m.bound = reaction_bound(tr.plant, tr.steps[d], tr.steps[before], tr.external_load);
+  Eigen::Vector4d current_after = Eigen::Vector4d::Zero();
+  for (std::size_t k = d; k < n; ++k) current_after = current_after.cwiseMax(tr.steps[k].current_A.cwiseAbs());
+  m.bound = reaction_bound(tr.plant, tr.steps[d], tr.steps[before], current_after, tr.external_load);
   for (std::size_t k = d; k < n; ++k) {
     m.hand_peak_N = std::max(m.hand_peak_N, tr.steps[k].hand_N.norm());
     m.organ_peak_N = std::max(m.organ_peak_N, tr.steps[k].organ_N.norm());
@@ -347,9 +357,11 @@ TEST(FaultInjection, JointPushedPastItsLimitLatchesWhenItCrossesTheMargin) {
   check(tr, app::kFaultJointLimit, first_near, first_beyond);
 }
 
-// Over-current: joint 2's winding shorted (2 Ω down to 0.1 Ω) under the duty that held the
+// Over-current: joint 2's winding shorted (4 Ω down to 0.1 Ω) under the duty that held the
 // pitch against gravity (0.7 A) draws more than the 3 A limit; latched in the step after the true
-// current first exceeds it (by one count of the current sense, 2.4 mA, its resolution).
+// current first exceeds it (by one count of the current sense, 2.4 mA, its resolution). Braked,
+// its 3 A push 6 N·m for a while, past the brake's 5 N·m: the bound (d) counts the winding's
+// stored energy for that.
 TEST(FaultInjection, ShortedWindingOverCurrentLatchesWithinAStepOfTheCurrentExceedingTheLimit) {
   Scenario s = base_scenario(1.0);
   FaultEvent e = event(FaultKind::kWindingShort);
@@ -416,7 +428,8 @@ TEST(FaultInjection, ReportedOverrunLatchesInItsStep) {
 }
 
 // The summary's report: the shipped example scenario's fault, and when it was detected.
-TEST(FaultInjection, TheShippedExampleIsDetectedInItsStep) {
+// (Its detection in its step is the CLI test sim_cli_fault_encoder_jump's.)
+TEST(FaultInjection, TheShippedExampleLoadsItsFault) {
   const ScenarioOrError loaded = load_scenario_file(COMANIP_SCENARIO_DIR "/fault_encoder_jump.toml");
   ASSERT_TRUE(std::holds_alternative<Scenario>(loaded)) << std::get<ScenarioError>(loaded).text();
   const Scenario& s = std::get<Scenario>(loaded);
