@@ -2,7 +2,9 @@
 // The surgeon's hand on the handle (docs/simulation.md): an impedance that tracks an intended handle
 // motion, F = K (x_i − x_O2) + D (ẋ_i − ẋ_O2), with the hand's mass riding on the handle (the plant
 // adds it to the arm's inertia at O2), plus an optional constant push, plus physiological tremor
-// (8–12 Hz, 50–200 µm RMS) added to the intended motion, and optionally a constant pure moment. A stiff hand holds the handle where the
+// (8–12 Hz, 50–200 µm RMS) added to the intended motion, and optionally a constant pure moment.
+// The intended motion is the waypoints' polyline plus slow sines (a surgeon's voluntary motion,
+// 0.5–2 Hz: what the feel's transparency figures are measured on, docs/feel.md). A stiff hand holds the handle where the
 // surgeon intends, so what the surgeon keeps constant is the instrument's position — hence the
 // organ's indentation and torque — while the force it takes follows from the law.
 #include <Eigen/Core>
@@ -16,6 +18,15 @@ struct HandWaypoint {
   Eigen::Vector3d offset_m;  // intended handle position relative to where it started
 };
 
+// A sine on the intended position: A sin(2π f (t − start)) along a unit direction, from start on
+// (before it, nothing). It starts at a zero crossing, so the intended position is continuous.
+struct HandSine {
+  double amplitude_m = 0.0;
+  double frequency_Hz = 1.0;
+  double start_s = 0.0;
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // in F_r, unit length
+};
+
 struct SurgeonParams {
   // The hand takes the handle at this time; before it nothing touches the handle (the board's
   // tare, at bring-up, is taken with the instrument free, as on the bench).
@@ -25,6 +36,7 @@ struct SurgeonParams {
   double mass_kg = 0.3;  // the part of the hand that moves with the handle
   // Intended motion: straight-line interpolation between waypoints (held after the last).
   std::vector<HandWaypoint> waypoints{};
+  std::vector<HandSine> sines{};  // added to the waypoints' motion
   // A push on the handle on top of the impedance (N, in F_r): a force-controlled surgeon is
   // stiffness 0 with a push.
   Eigen::Vector3d push_N = Eigen::Vector3d::Zero();
@@ -64,8 +76,14 @@ inline HandTarget hand_target(const SurgeonParams& s, const Eigen::Vector3d& sta
       }
     }
   }
+  constexpr double kTwoPi = 6.28318530717958647692;
+  for (const HandSine& m : s.sines) {
+    if (t < m.start_s) continue;
+    const double w_m = kTwoPi * m.frequency_Hz;
+    x += m.amplitude_m * std::sin(w_m * (t - m.start_s)) * m.direction;
+    v += m.amplitude_m * w_m * std::cos(w_m * (t - m.start_s)) * m.direction;
+  }
   if (s.tremor_rms_m > 0.0) {
-    constexpr double kTwoPi = 6.28318530717958647692;
     const double amplitude = s.tremor_rms_m * std::sqrt(2.0);  // RMS of a sinusoid is A/√2
     const double w_t = kTwoPi * s.tremor_frequency_Hz;
     x += amplitude * std::sin(w_t * t) * s.tremor_direction;

@@ -60,8 +60,9 @@ std::vector<FreqRespCase> freqresp_cases(const Scenario& base, const FreqRespGri
         s.law.gains.beta = static_cast<float>(beta);
         s.beta = BetaSchedule(beta, {});
         if (!std::isnan(fc)) s.law.gains.filter_cutoff_Hz.fill(static_cast<float>(fc));
-        // The scenario's own tremor would sit on the sine's band: the sine replaces it.
+        // The scenario's own tremor and sines would sit on the measured bands: the sine replaces them.
         s.plant.surgeon.tremor_rms_m = 0.0;
+        s.hand_sines.clear();
         if (const law::ParamError e = law::validate(s.law)) {
           char name[64];
           law::format_error_name(e, name);

@@ -33,6 +33,9 @@ PlantSetup resolve_plant(const Scenario& s) {
   p.surgeon.waypoints.clear();
   for (const HandWaypointSpec& w : s.hand_waypoints)
     p.surgeon.waypoints.push_back({w.t_s, w.offset_m + w.axial_m * axis});
+  p.surgeon.sines.clear();
+  for (const HandSineSpec& m : s.hand_sines)
+    p.surgeon.sines.push_back({m.amplitude_m, m.frequency_Hz, m.start_s, m.along_instrument ? axis : m.direction});
   p.surgeon.push_N += s.push_axial_N * axis;
   p.surgeon.moment_Nm += s.moment_axial_Nm * axis;
   p.surgeon.grasp_time_s = 0.0;  // the scenario's t = 0: after the board's bring-up and tare

@@ -325,9 +325,11 @@ FeelSummary RunMetrics::feel(const std::vector<double>& sample_t, const TremorSu
     const bool moves = (b.offset_m - a.offset_m).norm() > 0.0 || b.axial_m != a.axial_m;
     if (moves && b.t_s > f.from_s && a.t_s < f.to_s) motion = true;
   }
+  for (const HandSineSpec& m : s_.hand_sines)
+    if (m.amplitude_m > 0.0 && m.start_s < f.to_s) motion = true;
   const bool trembles = h.tremor_rms_m > 0.0 && tremor.present;
   if (!motion && !trembles) {
-    f.why_not = "no waypoint motion or tremor in the second half of the run";
+    f.why_not = "no waypoint or sine motion, nor tremor, in the second half of the run";
     return f;
   }
   for (const BetaChange& c : s_.beta.changes()) {

@@ -41,6 +41,16 @@ struct HandWaypointSpec {
   double axial_m = 0.0;
 };
 
+// A sine on the intended handle position ([[surgeon.sines]]): along `direction` (F_r, unit), or
+// along the instrument's axis at the start when `along_instrument` (> 0: deeper).
+struct HandSineSpec {
+  double amplitude_m = 0.0;
+  double frequency_Hz = 1.0;
+  double start_s = 0.0;
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
+  bool along_instrument = false;
+};
+
 inline RcmPlantParams with_sensor_noise(RcmPlantParams p, double noise_V_rms) {
   p.sensor1.noise_V_rms = p.sensor2.noise_V_rms = noise_V_rms;
   return p;
@@ -68,6 +78,7 @@ struct Scenario {
   OrganPlacement organ_placement{};
   std::vector<OrganMotionPoint> organ_motion;
   std::vector<HandWaypointSpec> hand_waypoints;
+  std::vector<HandSineSpec> hand_sines;
   double push_axial_N = 0.0;  // on top of plant.surgeon.push_N, along the instrument axis (into)
   // On top of plant.surgeon.moment_Nm: a moment about the instrument axis at the start (N·m,
   // right-handed about the axis pointing from the fulcrum to the tip), the surgeon twisting the

@@ -173,6 +173,26 @@ void read_surgeon(const std::string& file, TomlFields& f, Scenario& s, std::opti
       s.hand_waypoints.push_back(pt);
     }
   }
+  if (const toml::array* sines = f.table_array("sines")) {
+    for (std::size_t i = 0; i < sines->size() && !error; ++i) {
+      TomlFields m(file, *(*sines)[i].as_table(), fmt::format("surgeon.sines[{}]", i + 1), error);
+      HandSineSpec sine;
+      sine.amplitude_m = -1.0;
+      sine.frequency_Hz = -1.0;
+      m.number("amplitude_m", sine.amplitude_m, 0.0, 0.05);
+      m.number("frequency_Hz", sine.frequency_Hz, 0.01, 100.0);
+      m.number("start_s", sine.start_s, 0.0, kInf);
+      const bool has_direction = m.direction3("direction", sine.direction);
+      m.boolean("along_instrument", sine.along_instrument);
+      m.finish();
+      if (m.failed()) return;
+      if (sine.amplitude_m < 0.0) return m.fail("amplitude_m", "missing: the sine's amplitude (m)");
+      if (sine.frequency_Hz < 0.0) return m.fail("frequency_Hz", "missing: the sine's frequency (Hz)");
+      if (has_direction && sine.along_instrument)
+        return m.fail("along_instrument", "give direction or along_instrument = true, not both");
+      s.hand_sines.push_back(sine);
+    }
+  }
   f.finish();
 }
 

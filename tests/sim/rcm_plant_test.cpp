@@ -136,6 +136,28 @@ TEST(SurgeonHand, WaypointsAndTremor) {
   EXPECT_NEAR(std::sqrt(sq / 1000.0), 100e-6, 1e-7);
 }
 
+// A sine on the intended motion: nothing before its start, then A sin(2π f (t − start)) along its
+// direction, on top of the waypoints: a quarter period in, A along the direction at rest; at the
+// start, at the zero crossing, the speed A 2π f.
+TEST(SurgeonHand, SinesOnTopOfTheWaypoints) {
+  SurgeonParams s;
+  s.waypoints = {{0.0, Eigen::Vector3d::Zero()}, {1.0, Eigen::Vector3d(0.0, 0.0, -0.01)}};
+  const Eigen::Vector3d d = Eigen::Vector3d(1.0, 2.0, 2.0) / 3.0;
+  s.sines = {{0.5e-3, 0.5, 4.0, d}, {0.3e-3, 1.5, 4.0, Eigen::Vector3d::UnitZ()}};
+  const Eigen::Vector3d start(0.1, 0.0, 0.2), held = start + Eigen::Vector3d(0.0, 0.0, -0.01);
+  EXPECT_LT((hand_target(s, start, 3.9).position_m - held).norm(), 1e-15);
+  EXPECT_LT(hand_target(s, start, 3.9).velocity_mps.norm(), 1e-15);
+  constexpr double kPi = 3.14159265358979323846;
+  const HandTarget at_start = hand_target(s, start, 4.0);
+  EXPECT_LT((at_start.position_m - held).norm(), 1e-15);
+  EXPECT_LT((at_start.velocity_mps - (0.5e-3 * kPi * d + 0.3e-3 * 3.0 * kPi * Eigen::Vector3d::UnitZ())).norm(), 1e-15);
+  // At 4.5 s: the 0.5 Hz sine a quarter period in (its crest), the 1.5 Hz one three quarters in
+  // (its trough), both at rest.
+  const HandTarget later = hand_target(s, start, 4.5);
+  EXPECT_LT((later.position_m - (held + 0.5e-3 * d - 0.3e-3 * Eigen::Vector3d::UnitZ())).norm(), 1e-15);
+  EXPECT_LT(later.velocity_mps.norm(), 1e-15);
+}
+
 // The ADC's rounding (written out to avoid a libm call) is std::round clipped to the range:
 // halves away from zero, on exact halves, around them, below zero and at the top.
 TEST(Adc, CountsAreRoundedAndClipped) {

@@ -223,6 +223,35 @@ TEST(ScenarioFile, TheSurgeonsPureMoment) {
   expect_error("[surgeon]\nmoment_Nm = [0, 0]\n", 2, "surgeon.moment_Nm", "expected a list of 3 numbers");
 }
 
+// [[surgeon.sines]]: along a direction (normalised) or the instrument's axis at the start,
+// resolved when the plant is built; each key's range, the required ones, and not both ways.
+TEST(ScenarioFile, TheSurgeonsSines) {
+  const Scenario s = scenario_of(
+      "[[surgeon.sines]]\namplitude_m = 0.0005\nfrequency_Hz = 0.5\nstart_s = 4\ndirection = [0, 3, 4]\n"
+      "[[surgeon.sines]]\namplitude_m = 0.0003\nfrequency_Hz = 1.5\nalong_instrument = true\n");
+  ASSERT_EQ(s.hand_sines.size(), 2u);
+  const PlantSetup built = resolve_plant(s);
+  ASSERT_EQ(built.params.surgeon.sines.size(), 2u);
+  const HandSine& a = built.params.surgeon.sines[0];
+  EXPECT_EQ(a.amplitude_m, 0.0005);
+  EXPECT_EQ(a.frequency_Hz, 0.5);
+  EXPECT_EQ(a.start_s, 4.0);
+  EXPECT_LT((a.direction - Eigen::Vector3d(0.0, 0.6, 0.8)).norm(), 1e-15);
+  const HandSine& b = built.params.surgeon.sines[1];
+  EXPECT_EQ(b.start_s, 0.0);
+  EXPECT_LT((b.direction - built.instrument_axis).norm(), 1e-15);
+  expect_error("[[surgeon.sines]]\nfrequency_Hz = 1\n", 1, "surgeon.sines[1].amplitude_m", "missing");
+  expect_error("[[surgeon.sines]]\namplitude_m = 0.001\n", 1, "surgeon.sines[1].frequency_Hz", "missing");
+  expect_error("[[surgeon.sines]]\namplitude_m = 0.1\nfrequency_Hz = 1\n", 2, "surgeon.sines[1].amplitude_m",
+               "0.1 is out of range [0, 0.05]");
+  expect_error("[[surgeon.sines]]\namplitude_m = 0.001\nfrequency_Hz = 1\ndirection = [0, 0, 0]\n", 4,
+               "surgeon.sines[1].direction", "zero vector");
+  expect_error("[[surgeon.sines]]\namplitude_m = 0.001\nfrequency_Hz = 1\ndirection = [1, 0, 0]\nalong_instrument = true\n",
+               5, "surgeon.sines[1].along_instrument", "not both");
+  expect_error("[[surgeon.sines]]\namplitude_m = 0.001\nfrequency_Hz = 1\nphase = 1\n", 4, "surgeon.sines[1].phase",
+               "unknown key");
+}
+
 TEST(ScenarioFile, SyntaxErrorsAndMissingFiles) {
   const ScenarioError e = error_of("[gains]\nbeta = = 1\n");
   EXPECT_EQ(e.line, 2);
