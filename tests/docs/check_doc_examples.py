@@ -11,20 +11,22 @@ default bus). The test waits for the board to reach idle (a state, not a time) b
 
 Matching, token by token (whitespace is not significant, so a doc may wrap a long line):
   - `…` matches anything (within the output of that command);
-  - a decimal number matches any number (uptimes, times, live values);
-  - an integer, or a version (0.1.0), must be equal (a count of parameters, bytes, samples, an exit figure), unless the
-    block lists it in `example-any` (a count that varies run to run);
-  - every other token is equal.
+  - a number the block lists in `example-any` matches any number (an uptime, a receive time, a
+    live value: what varies run to run);
+  - every other token is equal, numbers included (a count of parameters, bytes, samples; a
+    value read back; a version).
 The doc's output must be found in the command's output (stdout and stderr together) as one run
-of tokens; the output may hold more before or after (a doc shows what matters). A command shown
-with no output must exit 0.
+of tokens; the output may hold more before or after (a doc shows what matters). The exit status
+follows the doc too: a command whose shown output has a line starting `comanip-…:` (the tools'
+prefix for their notes and errors) that says `refused`, `error` or `cannot` must fail, every
+other command must exit 0, and so must the `example-before` commands.
 
 HTML comments just before the fence (on the lines above it) steer a block, and stay invisible in
 the rendered doc:
   <!-- example: not checked: WHY -->  not run; WHY is printed (the block must say why)
   <!-- example-board: none -->        no simulated board (a command that needs none)
   <!-- example-before: COMMAND -->    run first, output not compared (may repeat; bash syntax)
-  <!-- example-any: 400 -->           integers that may differ run to run
+  <!-- example-any: 400 4.300 -->     numbers that may differ run to run
   <!-- example-cwd: DIR -->           run in DIR (relative to the source tree) instead of a fresh one
 
 Every block with a `$` line is either checked or says why not: a new example is checked from the
@@ -108,7 +110,7 @@ def parse(doc_path, rel):
     return blocks
 
 
-def pattern(expected, any_ints):
+def pattern(expected, any_numbers):
     """The regex a command's output must contain for the doc's expected lines."""
     parts = []
     for token in " ".join(expected).split():
@@ -116,17 +118,15 @@ def pattern(expected, any_ints):
             parts.append(r".*?")
             continue
         out, pos = "", 0
-        for m in re.finditer(r"…|\d+(?:\.\d+){2,}|\d+\.\d+|\d+", token):
+        for m in re.finditer(r"…|\d+(?:\.\d+)*", token):
             out += re.escape(token[pos:m.start()])
             text = m.group(0)
             if text == "…":
                 out += r".*?"
-            elif text.count(".") > 1:  # a version, 0.1.0: itself
-                out += re.escape(text)
-            elif "." in text or text in any_ints:
+            elif text in any_numbers:
                 out += NUMBER
             else:
-                # an integer is itself, not the head of a longer number (26 is not 260 or 26.5)
+                # a number is itself, not the head or tail of a longer one (26 is not 260 or 26.5)
                 out += r"(?<![\d.])" + re.escape(text) + r"(?![\d]|\.\d)"
             pos = m.end()
         parts.append(out + re.escape(token[pos:]))
@@ -137,6 +137,13 @@ class Board:
     """A simulated board for one block: comanip-sim serve, idle before the block runs."""
 
     def __init__(self, src, binary_dir, work, comanip_can):
+        try:
+            self._start(src, binary_dir, work, comanip_can)
+        except BaseException:
+            self.stop()  # never leave a board running behind a failed start
+            raise
+
+    def _start(self, src, binary_dir, work, comanip_can):
         self.port_file = os.path.join(work, "board.port")
         self.log = open(os.path.join(work, "board.log"), "w")
         self.proc = subprocess.Popen(
@@ -159,12 +166,15 @@ class Board:
         raise RuntimeError("the simulated board did not reach idle")
 
     def stop(self):
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            self.proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-        self.log.close()
+        proc = getattr(self, "proc", None)
+        if proc is not None and proc.poll() is None:
+            proc.send_signal(signal.SIGTERM)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+        if getattr(self, "log", None):
+            self.log.close()
 
 
 def run_block(block, src, binary_dir, work_root):
@@ -191,8 +201,16 @@ def run_block(block, src, binary_dir, work_root):
         cwd = os.path.join(src, block.directives["cwd"]) if "cwd" in block.directives else work
 
         def sh(command):
-            r = subprocess.run(["bash", "-c", command], cwd=cwd, env=env, capture_output=True,
-                               text=True, timeout=COMMAND_TIMEOUT_S)
+            # In a session of its own: a timeout kills the command's background children too.
+            proc = subprocess.Popen(["bash", "-c", command], cwd=cwd, env=env, stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True, start_new_session=True)
+            try:
+                stdout, stderr = proc.communicate(timeout=COMMAND_TIMEOUT_S)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.communicate()
+                raise
+            r = subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
             out = r.stdout + r.stderr
             if board:
                 out = out.replace(f"socketcand 127.0.0.1:{board.port} bus can0", "socketcan can0")
@@ -201,15 +219,20 @@ def run_block(block, src, binary_dir, work_root):
         for command in block.directives["before"]:
             rc, out = sh(command)
             print(f"  (before) $ {command}   -> exit {rc}")
+            if rc != 0:
+                return f"example-before `{command}` exited {rc}:\n{out}"
         for command, expected in block.steps:
             rc, out = sh(command)
             print(f"  $ {command}   -> exit {rc}")
             for line in out.rstrip("\n").split("\n"):
                 print(f"    | {line}")
             shown = [e for e in expected if e.strip()]
+            refused = any(re.match(r"^\s*comanip-[a-z-]+: .*\b(refused|error|cannot)\b", e) for e in shown)
+            if refused and rc == 0:
+                return f"`{command}`: the doc shows an error or a refusal, but it exited 0:\n{out}"
+            if not refused and rc != 0:
+                return f"`{command}` exited {rc}, and the doc shows no error:\n{out}"
             if not shown:
-                if rc != 0:
-                    return f"`{command}` shows no output in the doc but exited {rc}:\n{out}"
                 continue
             if not re.search(pattern(shown, block.directives["any"]), out, re.S):
                 return (f"`{command}`: the doc shows\n" + "\n".join("    " + e for e in shown) +
