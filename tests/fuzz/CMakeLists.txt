@@ -1,6 +1,7 @@
 # libFuzzer harnesses (docs/fuzzing.md): one executable per target, each built with ASan and UBSan
-# (the sanitize preset compiles everything with -fsanitize=fuzzer-no-link,address,undefined and
-# -fno-sanitize-recover=undefined; the harnesses link libFuzzer's main with -fsanitize=fuzzer).
+# (the sanitize preset compiles everything with -fsanitize=address,undefined,
+# -fno-sanitize-recover=undefined and libFuzzer's edge coverage, -fsanitize-coverage=
+# inline-8bit-counters,pc-table; the harnesses link libFuzzer's main with -fsanitize=fuzzer).
 # Each has a ctest (label fuzz) that runs a bounded smoke on its seed corpus, corpus/<target>/,
 # and one that replays the saved reproducers of crashes/<target>/ (regression tests).
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
