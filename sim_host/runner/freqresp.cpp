@@ -15,6 +15,7 @@
 #include "sim_host/lockstep/board_rig.hpp"
 #include "sim_host/runner/passivity_gate.hpp"
 #include "sim_host/runner/plant_setup.hpp"
+#include "sim_host/runner/plots.hpp"
 
 namespace comanip::sim {
 
@@ -375,13 +376,6 @@ std::string freqresp_table(const std::vector<FreqRespCase>& cases) {
   return s;
 }
 
-namespace {
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q + "'";
-}
-}  // namespace
 
 std::string write_bode_plot(const std::string& dir, const std::string& title, const std::vector<FreqRespCase>& cases,
                             std::string* png_path) {
@@ -415,15 +409,15 @@ std::string write_bode_plot(const std::string& dir, const std::string& title, co
   const auto plot_all = [&](int column) {
     gp << "plot ";
     for (std::size_t i = 0; i < titles.size(); ++i)
-      gp << (i == 0 ? quoted(data) : "''") << " index " << i << " using 1:" << column << " with linespoints lw 2 pt 7 ps 0.6 title "
-         << quoted(titles[i]) << (i + 1 < titles.size() ? ", " : "\n");
+      gp << (i == 0 ? gnuplot_quoted(data) : "''") << " index " << i << " using 1:" << column << " with linespoints lw 2 pt 7 ps 0.6 title "
+         << gnuplot_quoted(titles[i]) << (i + 1 < titles.size() ? ", " : "\n");
   };
   gp << "# comanip-sim freqresp: Bode plot of tau_e / (beta tau_s) (docs/feel.md)\n"
      // Room for the key: one line a curve in each panel.
      << "set terminal pngcairo size 1100," << std::max<std::size_t>(820, 2 * (16 * titles.size() + 120)) << " font ',10' noenhanced\n"
-     << "set output " << quoted(png) << "\n"
+     << "set output " << gnuplot_quoted(png) << "\n"
      << "set logscale x\nset grid xtics mxtics ytics\nset xrange [0.08:40]\nset key outside right\n"
-     << "set multiplot layout 2,1 title " << quoted(title + ": organ torque over beta x surgeon torque") << "\n"
+     << "set multiplot layout 2,1 title " << gnuplot_quoted(title + ": organ torque over beta x surgeon torque") << "\n"
      // The targets: ±1 dB and ≤ 10 ms below 2 Hz; ≥ 20 dB down over 8–12 Hz.
      << "set object 1 rect from 0.08,-1 to 2,1 fc rgb '#d8f0d8' fs solid 0.5 noborder behind\n"
      << "set object 2 rect from 8,-60 to 12,-20 fc rgb '#d8e0f8' fs solid 0.5 noborder behind\n"
@@ -436,11 +430,7 @@ std::string write_bode_plot(const std::string& dir, const std::string& title, co
   gp << "unset multiplot\n";
   gp.close();
   if (!gp) return fmt::format("cannot write {}", script);
-  std::string shell = "gnuplot '";
-  for (const char c : script) shell += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  shell += "'";
-  const int rc = std::system(shell.c_str());
-  if (rc != 0) return fmt::format("gnuplot failed (exit {}) on {}; is gnuplot-nox installed?", rc, script);
+  if (std::string why = run_gnuplot(script); !why.empty()) return why;
   if (png_path) *png_path = png;
   return {};
 }

@@ -12,14 +12,22 @@
 
 namespace comanip::sim {
 
-namespace {
-// gnuplot strings are single-quoted: a quote in a path is doubled.
-std::string quoted(const std::string& s) {
+std::string gnuplot_quoted(const std::string& s) {
   std::string q = "'";
   for (const char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
   return q + "'";
 }
-}  // namespace
+
+std::string run_gnuplot(const std::string& script) {
+  // The shell's single quotes escape a quote as '\''.
+  std::string shell = "gnuplot '";
+  for (const char c : script) shell += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  shell += "'";
+  const int rc = std::system(shell.c_str());
+  if (rc != 0) return fmt::format("gnuplot failed (exit {}) on {}; is gnuplot-nox installed?", rc, script);
+  return {};
+}
+
 
 std::string write_plots(const std::string& dir, const std::string& csv, const std::string& title, int joint,
                         PlotFiles* files) {
@@ -45,7 +53,7 @@ std::string write_plots(const std::string& dir, const std::string& csv, const st
                                                          int top_pads) {
     gp << "set autoscale y\nymin = 1e300; ymax = -1e300\n";  // stats keeps to the y range in force
     for (const std::string& c : cols) {
-      gp << "stats [0.2:*] " << quoted(gp_csv) << " using 1:" << col(c) << " nooutput\n"
+      gp << "stats [0.2:*] " << gnuplot_quoted(gp_csv) << " using 1:" << col(c) << " nooutput\n"
          << "ymin = STATS_min_y < ymin ? STATS_min_y : ymin; ymax = STATS_max_y > ymax ? STATS_max_y : ymax\n";
     }
     // Room above the data for the key.
@@ -58,22 +66,22 @@ std::string write_plots(const std::string& dir, const std::string& csv, const st
      << "set key autotitle columnhead\n"
      << "set terminal pngcairo size 1000,420 font ',10' noenhanced\n"
      << "set grid\nset key outside right\nset xlabel 't (s)'\n"
-     << "set output " << quoted(f.beta) << "\n"
-     << "set title " << quoted(fmt::format("{}: Figure 5, force-feedback gain beta", title)) << "\n"
+     << "set output " << gnuplot_quoted(f.beta) << "\n"
+     << "set title " << gnuplot_quoted(fmt::format("{}: Figure 5, force-feedback gain beta", title)) << "\n"
      << "set ylabel 'beta'\nset yrange [0:1.1]\n"
-     << "plot " << quoted(csv) << " using 1:" << col("beta") << " with lines lw 2 title 'beta (the law, as it ramps)'\n";
+     << "plot " << gnuplot_quoted(csv) << " using 1:" << col("beta") << " with lines lw 2 title 'beta (the law, as it ramps)'\n";
   // Figure 6: the surgeon's and the organ's torques as the plant has them, and the law's desired
   // torque τ_d = β G τ_s from the measured τ_s.
   gp << "set terminal pngcairo size 1000," << (panels ? 760 : 420) << " font ',10' noenhanced\n"
-     << "set output " << quoted(f.torques) << "\n"
+     << "set output " << gnuplot_quoted(f.torques) << "\n"
      << "set key inside top right\n";
   // One figure: a panel a joint (a multiplot) or the one joint; `plot(j, suffix)` writes a panel's
   // y range and plot line.
   const auto figure = [&](const std::string& what, const auto& plot) {
-    if (panels) gp << "set multiplot layout 2,2 title " << quoted(fmt::format("{}: {}", title, what)) << "\n";
+    if (panels) gp << "set multiplot layout 2,2 title " << gnuplot_quoted(fmt::format("{}: {}", title, what)) << "\n";
     for (const int j : joints) {
       gp << "set title "
-         << quoted(panels ? fmt::format("joint {} ({})", j + 1, joint_name[j])
+         << gnuplot_quoted(panels ? fmt::format("joint {} ({})", j + 1, joint_name[j])
                           : fmt::format("{}: {}, joint {} ({})", title, what, j + 1, joint_name[j]))
          << "\nset ylabel '" << unit[j] << "'\n";
       plot(suffix(j));
@@ -82,24 +90,19 @@ std::string write_plots(const std::string& dir, const std::string& csv, const st
   };
   figure("Figure 6, joint torques", [&](const std::string& ju) {
     y_range_after_start(gp, {"true_tau_s" + ju, "true_tau_e" + ju, "tau_d" + ju}, 5);
-    gp << "plot " << quoted(csv) << " using 1:" << col("true_tau_s" + ju) << " with lines title 'tau_s, surgeon (true)', "
+    gp << "plot " << gnuplot_quoted(csv) << " using 1:" << col("true_tau_s" + ju) << " with lines title 'tau_s, surgeon (true)', "
        << "'' using 1:" << col("true_tau_e" + ju) << " with lines title 'tau_e, organ (true)', "
        << "'' using 1:" << col("tau_d" + ju) << " with lines title 'tau_d, desired (the law, from the measured tau_s)'\n";
   });
   // Figure 7: ε_τ as the law has it (measured), per joint in its unit.
-  gp << "set output " << quoted(f.error) << "\n";
+  gp << "set output " << gnuplot_quoted(f.error) << "\n";
   figure("Figure 7, torque error eps = tau_d - tau_e (the law's, measured)", [&](const std::string& ju) {
     y_range_after_start(gp, {"eps" + ju}, 3);
-    gp << "plot " << quoted(csv) << " using 1:" << col("eps" + ju) << " with lines title 'eps (measured)'\n";
+    gp << "plot " << gnuplot_quoted(csv) << " using 1:" << col("eps" + ju) << " with lines title 'eps (measured)'\n";
   });
   gp.close();
   if (!gp) return fmt::format("cannot write {}", f.script);
-  // The shell's single quotes escape a quote as '\''.
-  std::string shell = "gnuplot '";
-  for (const char c : f.script) shell += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  shell += "'";
-  const int rc = std::system(shell.c_str());
-  if (rc != 0) return fmt::format("gnuplot failed (exit {}) on {}; is gnuplot-nox installed?", rc, f.script);
+  if (std::string why = run_gnuplot(f.script); !why.empty()) return why;
   if (files) *files = f;
   return {};
 }

@@ -13,6 +13,11 @@ struct PlotFiles {
   std::string beta, torques, error, script;
 };
 
+// gnuplot's single-quoted string of s (a quote doubled): for paths inside a script.
+std::string gnuplot_quoted(const std::string& s);
+// Runs gnuplot on a script file. Empty on success, else what went wrong.
+std::string run_gnuplot(const std::string& script);
+
 // Writes the script and runs gnuplot. Empty on success, else what went wrong.
 std::string write_plots(const std::string& dir, const std::string& csv, const std::string& title, int joint,
                         PlotFiles* files = nullptr);
