@@ -11,7 +11,11 @@ bash scripts/bootstrap.sh
 bash scripts/build.sh
 ctest --preset host -j "$jobs"
 # The sanitize build has its own flags (clang's warnings are not held as errors there: docs/fuzzing.md).
+# It builds only what its two test presets run (scripts/sanitize_targets.py): the loop and
+# virtual-board tests and the benchmarks ran in build/host above.
 cmake --preset sanitize -DCOMANIP_WERROR=OFF >/dev/null
-cmake --build --preset sanitize -j "$jobs"
+targets="$(python3 scripts/sanitize_targets.py build/sanitize sanitize fuzz)"
+mapfile -t sanitize_targets <<<"$targets"
+cmake --build build/sanitize -j "$jobs" --target "${sanitize_targets[@]}"
 ctest --preset sanitize -j "$jobs"
 ctest --preset fuzz -j "$jobs"
