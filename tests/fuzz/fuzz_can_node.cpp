@@ -10,11 +10,17 @@
 //   header   [0] bit 0: start at boot (no preamble); otherwise the harness brings the board to
 //                idle first (configure the reference set, home, tare): the fuzzer starts where
 //                Arm is accepted.
-//            [1..3] reserved
+//            [1] bit 0: the preamble configures the control (and tick) rate at 1 kHz instead of
+//                the board's 10 kHz: the same code in a tenth of the steps a simulated second,
+//                so that an input reaches the host timeout's expiry ten times sooner (the long
+//                runs' throughput, docs/fuzzing.md). A configuration transfer over the bus can
+//                set any rate in either case; time is counted at the rate in force.
+//            [2..3] reserved
 //   record   [0] op: low 2 bits 0 or 1: a frame; 2: control steps; 3: the board's inputs
 //     frame  [1..2] id (little-endian, all 16 bits: the node refuses > 0x7FF), [3] length (the
 //            low 4 bits, capped at 8 as the bxCAN driver caps its DLC), [4..11] data
-//     steps  1 + [1] + 256 × ([2] & 0x3F) steps at 10 kHz (the input's total is capped)
+//     steps  1 + [1] + 256 × ([2] & 0x3F) control steps at the rate in force (an input runs
+//            at most 1.2 s of simulated time and 12,000 steps)
 //     inputs [1] which: 0 e-stop ([4] bit 0), 1 driver fault mask ([4]), 2 bus voltage counts
 //            ([4..5]), 3 motor current counts of joint [4] & 3 ([5..6]), 4 sensor 1 gauge [4] % 6
 //            offset ([5..6], signed), 5 the same on sensor 2, 6 overrun flag ([4] bit 0),
@@ -60,8 +66,12 @@ constexpr std::uint8_t kNode = 1;
 constexpr std::uint16_t kMidRail = 2048;
 constexpr std::uint16_t kCurrentZero = 2048;
 constexpr std::uint16_t kBus24V = 2708;  // 24 V / (3.3 · 11 / 4096), as tests/unit/app/app_rig.hpp
-constexpr std::uint32_t kMaxSteps = 12000;  // 1.2 s simulated per input (the default host timeout is 0.5 s): bounds an input's run time
-constexpr float kControlRate_Hz = 10000.0f;
+// An input's run is bounded by both: 1.2 s simulated (the default host timeout is 0.5 s, so that it
+// can expire), and 12,000 steps (1.2 s at the board's 10 kHz).
+constexpr double kMaxSimulated_s = 1.2;
+constexpr std::uint32_t kMaxSteps = 12000;
+constexpr float kBoardRate_Hz = 10000.0f;      // the board's control rate (the reference set's)
+constexpr float kCompressedRate_Hz = 1000.0f;  // header [1] bit 0
 
 bool is_safe(const BoardOutputs& o) {
   for (float d : o.duty) {
@@ -133,11 +143,12 @@ struct Board {
   app::BoardInputs in{};
   std::array<std::uint16_t, 6> base1{}, base2{};
   std::uint32_t k = 0;  // steps taken
+  double t_s = 0.0;     // simulated time: each step one period of the rate in force
   BoardOutputs last{};
 
   // The harness's own record, to judge the invariants by.
   bool clear_seen = false;             // a ClearFault reached the node since a bit last latched
-  std::uint32_t last_host_step = 0;    // the step count when the last host frame arrived
+  double last_host_s = 0.0;            // the simulated time when the last host frame arrived
   bool armed = false;
   float timeout_at_arm_s = 0.0f;
 
@@ -154,11 +165,16 @@ struct Board {
     node = std::make_unique<app::CanNode>(ctrl, cfg);
   }
 
-  std::uint32_t now_ms() const { return k / 10u; }
+  std::uint32_t now_ms() const { return static_cast<std::uint32_t>(t_s * 1000.0); }
+
+  // The rate the board steps at: the configured set's, or the board's before any configuration.
+  float rate_Hz() const { return ctrl.configured() ? ctrl.law().active_params().config.control_rate_Hz : kBoardRate_Hz; }
+
+  bool out_of_time() const { return k >= kMaxSteps || t_s >= kMaxSimulated_s; }
 
   void receive(const CanFrame& f) {
     if (is_host_frame(f)) {
-      last_host_step = k;
+      last_host_s = t_s;
       can::Command c;
       if (static_cast<can::MsgType>(can::type_of(f.id)) == can::MsgType::kCommand &&
           can::decode(f, c) == can::DecodeStatus::kOk && c.code == can::CommandCode::kClearFault)
@@ -179,7 +195,8 @@ struct Board {
 
   void step() {
     ++k;
-    sample.tick = k;
+    t_s += 1.0 / static_cast<double>(rate_Hz());
+    sample.tick = k;  // the preamble's sets have one tick a step
     for (std::size_t g = 0; g < 6; ++g) {
       // ±2 counts of period 5 (app_rig.hpp): live gauges, never frozen.
       const int n = static_cast<int>((k * 7u + g * 3u) % 5u) - 2;
@@ -228,16 +245,20 @@ struct Board {
                  "step %u: armed with the host timeout %g s at arming, now %g s (off)", k,
                  static_cast<double>(timeout_at_arm_s), static_cast<double>(timeout_s));
       if (timeout_s > 0.0f) {
-        const auto limit = static_cast<std::uint32_t>(timeout_s * kControlRate_Hz) + 2u;
-        FUZZ_CHECK(k - last_host_step <= limit, "step %u: armed %u steps after the last host frame (timeout %g s)",
-                   k, k - last_host_step, static_cast<double>(timeout_s));
+        // The board counts the timeout in its steps (rounded), so two periods of slack.
+        const double limit_s = static_cast<double>(timeout_s) + 2.0 / static_cast<double>(rate_Hz());
+        FUZZ_CHECK(t_s - last_host_s <= limit_s + 1e-9, "step %u: armed %.6f s after the last host frame (timeout %g s)",
+                   k, t_s - last_host_s, static_cast<double>(timeout_s));
       }
     }
   }
 
-  // The preamble: the reference set, homed at the index positions, tared: idle, Arm accepted.
-  void to_idle() {
-    if (ctrl.configure(law::reference_rcm_params())) return;
+  // The preamble: the reference set (at the board's rate or the compressed one), homed at the index
+  // positions, tared: idle, Arm accepted.
+  void to_idle(bool compressed) {
+    law::RcmParams p = law::reference_rcm_params();
+    if (compressed) p.config.control_rate_Hz = p.config.tick_rate_Hz = kCompressedRate_Hz;
+    if (ctrl.configure(p)) return;
     step();
     in.absolute_mask = 0xF;
     in.absolute_position = config.index_position;
@@ -278,10 +299,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // A new board for every input: nothing carries over from the previous one (a crash reproduces
   // from its input alone). On the heap: the board and its parameter sets are tens of KB.
   auto b = std::make_unique<Board>();
-  if ((data[0] & 1u) == 0u) b->to_idle();
+  if ((data[0] & 1u) == 0u) b->to_idle((data[1] & 1u) != 0u);
   std::size_t at = 4;
   constexpr std::size_t kRecord = 12;
-  for (; at + kRecord <= size && b->k < kMaxSteps; at += kRecord) {
+  for (; at + kRecord <= size && !b->out_of_time(); at += kRecord) {
     const std::uint8_t* r = data + at;
     switch (r[0] & 3u) {
       case 0:
@@ -295,7 +316,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
       case 2: {
         const std::uint32_t n = 1u + r[1] + 256u * (r[2] & 0x3Fu);
-        for (std::uint32_t i = 0; i < n && b->k < kMaxSteps; ++i) {
+        for (std::uint32_t i = 0; i < n && !b->out_of_time(); ++i) {
           b->ctrl.service();
           b->step();
         }
@@ -308,8 +329,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const bool verbose = std::getenv("FUZZ_VERBOSE") != nullptr;
   if (verbose) {
     const auto c = b->node->counters();
-    std::fprintf(stderr, "steps %u, state %s, faults 0x%04X, host timeout %g s, frames received %u, malformed %u\n",
-                 b->k, app::state_name(b->last.state), b->last.faults, static_cast<double>(b->ctrl.host_timeout()),
+    std::fprintf(stderr, "steps %u (%.4f s at %g Hz), state %s, faults 0x%04X, host timeout %g s, frames received %u, malformed %u\n",
+                 b->k, b->t_s, static_cast<double>(b->rate_Hz()), app::state_name(b->last.state), b->last.faults, static_cast<double>(b->ctrl.host_timeout()),
                  c.received, c.malformed);
   }
   return 0;

@@ -39,9 +39,14 @@ void write(const std::string& target, const std::string& name, const Bytes& b) {
 // ---- can_node: a 4-byte header, then 12-byte records (tests/fuzz/fuzz_can_node.cpp) ---------
 constexpr std::uint8_t kNode = 1;
 
+// Each seed is written twice: at the board's 10 kHz and with the preamble at the harness's
+// compressed 1 kHz (header [1] bit 0), its waits in milliseconds either way.
 struct Script {
   Bytes b;
-  explicit Script(bool from_boot) { b = {static_cast<std::uint8_t>(from_boot ? 1 : 0), 0, 0, 0}; }
+  std::uint32_t steps_per_ms;
+  Script(bool from_boot, bool compressed) : steps_per_ms(compressed ? 1u : 10u) {
+    b = {static_cast<std::uint8_t>(from_boot ? 1 : 0), static_cast<std::uint8_t>(compressed ? 1 : 0), 0, 0};
+  }
   Script& frame(const can::CanFrame& f) {
     b.insert(b.end(), {0, static_cast<std::uint8_t>(f.id & 0xFF), static_cast<std::uint8_t>(f.id >> 8), f.len});
     b.insert(b.end(), f.data.begin(), f.data.end());
@@ -57,6 +62,7 @@ struct Script {
     b.insert(b.end(), 8, 0);
     return *this;
   }
+  Script& ms(std::uint32_t t) { return steps(t * steps_per_ms); }
   Script& input(std::uint8_t which, std::initializer_list<std::uint8_t> values) {
     b.insert(b.end(), {3, which, 0, 0});
     Bytes v(values);
@@ -64,24 +70,27 @@ struct Script {
     b.insert(b.end(), v.begin(), v.end());
     return *this;
   }
-  // 100 ms of host heartbeats, one every 10 ms … as a host sends them every 100 ms: n periods.
+  // A host heartbeat every 100 ms, as a host sends them: n periods.
   Script& alive(int periods) {
-    for (int i = 0; i < periods; ++i) send(can::HostHeartbeat{static_cast<std::uint8_t>(i)}).steps(1000);
+    for (int i = 0; i < periods; ++i) send(can::HostHeartbeat{static_cast<std::uint8_t>(i)}).ms(100);
     return *this;
   }
 };
 
-void can_node_seeds() {
+void can_node_seeds(bool compressed) {
   const std::string t = "can_node";
+  const std::string rate = compressed ? "_1kHz" : "";
+  const auto put = [&](const std::string& name, const Bytes& b) { write(t, name + rate, b); };
+  const auto script = [&](bool from_boot) { return Script(from_boot, compressed); };
   const can::Command arm{can::CommandCode::kArm, 1};
   // Armed, the host alive for 0.3 s, then silent: the host-silence fault; cleared, armed again.
-  write(t, "arm_then_host_silent",
-        Script(false).send(can::HostHeartbeat{0}).send(arm).steps(10).alive(3).steps(8000)
+  put("arm_then_host_silent",
+        script(false).send(can::HostHeartbeat{0}).send(arm).steps(10).alive(3).ms(800)
             .send(can::Command{can::CommandCode::kClearFault, 2}).steps(10).send(can::Command{can::CommandCode::kArm, 3})
             .alive(2).send(can::Command{can::CommandCode::kDisarm, 4}).steps(10).b);
   // Every parameter read (in force and staged) and written to its own value, immediately.
   {
-    Script s(false);
+    auto s = script(false);
     s.send(can::HostHeartbeat{0});
     const app::CanParamSet set{law::reference_rcm_params().gains, can::LinkParams{}};
     can::for_each_param<app::kJoints>(set, [&](std::uint8_t i, const law::GainSpec&, const float& v, int) {
@@ -89,18 +98,18 @@ void can_node_seeds() {
       s.send(can::ParamWrite{i, can::WriteMode::kImmediate, v}).steps(2);
     });
     s.send(can::ParamRead{26, can::ParamSource::kInForce}).send(can::ParamWrite{26, can::WriteMode::kImmediate, 1.0f});
-    write(t, "param_read_write_all", s.steps(100).b);
+    put("param_read_write_all", s.steps(100).b);
   }
   // Telemetry on while armed, β written (ramped), host timeout changed, saved when idle.
-  write(t, "telemetry_beta_save",
-        Script(false).send(can::ParamWrite{22, can::WriteMode::kImmediate, 100.0f}).send(arm).steps(5)
+  put("telemetry_beta_save",
+        script(false).send(can::ParamWrite{22, can::WriteMode::kImmediate, 100.0f}).send(arm).steps(5)
             .send(can::ParamWrite{0, can::WriteMode::kImmediate, 0.5f}).alive(3)
             .send(can::RampBeta{0.2f, 500, 7}).alive(3).send(can::ParamWrite{23, can::WriteMode::kImmediate, 1.0f})
             .alive(2).send(can::Command{can::CommandCode::kDisarm, 2}).steps(5)
             .send(can::Command{can::CommandCode::kSave, 3}).steps(5).send(can::VersionRequest{}, 0).steps(5).b);
   // A staged gain set: begin, writes, commit; another begun and aborted; a read of the staged set.
-  write(t, "staged_session",
-        Script(false).send(can::Stage{can::StageOp::kBegin, 0}).send(can::ParamWrite{1, can::WriteMode::kStaged, 0.6f})
+  put("staged_session",
+        script(false).send(can::Stage{can::StageOp::kBegin, 0}).send(can::ParamWrite{1, can::WriteMode::kStaged, 0.6f})
             .send(can::ParamWrite{6, can::WriteMode::kStaged, 4.0f}).send(can::ParamRead{1, can::ParamSource::kStaged})
             .send(can::Stage{can::StageOp::kCommit, 2}).steps(5).send(can::Stage{can::StageOp::kBegin, 0})
             .send(can::ParamWrite{0, can::WriteMode::kStaged, 0.3f}).send(can::Stage{can::StageOp::kAbort, 0}).steps(5).b);
@@ -108,28 +117,30 @@ void can_node_seeds() {
   // board) and when idle.
   for (const bool boot : {true, false}) {
     std::vector<std::uint8_t> blob(can::kConfigBlobLength);
-    can::encode_config_blob(law::reference_rcm_params().config, blob.data(), blob.size());
+    law::RcmConfig config = law::reference_rcm_params().config;
+    if (compressed) config.control_rate_Hz = config.tick_rate_Hz = 1000.0f;
+    can::encode_config_blob(config, blob.data(), blob.size());
     const std::uint32_t crc = can::crc32(blob.data(), blob.size());
-    Script s(boot);
+    auto s = script(boot);
     s.send(can::ConfigControl{can::ConfigOp::kBegin, 0, static_cast<std::uint16_t>(blob.size()), crc});
     for (std::size_t k = 0; k < can::config_chunk_count(blob.size()); ++k)
       s.send(can::config_chunk(blob.data(), blob.size(), static_cast<std::uint16_t>(k)));
     s.send(can::ConfigControl{can::ConfigOp::kCommit, 0, static_cast<std::uint16_t>(blob.size()), crc}).steps(20);
     // Homed at the index positions (an absolute position for one sample), tared, armed.
     s.input(7, {}).steps(50).send(can::Command{can::CommandCode::kArm, 1}).alive(2);
-    write(t, boot ? "config_transfer_at_boot" : "config_transfer_idle", s.b);
+    put(boot ? "config_transfer_at_boot" : "config_transfer_idle", s.b);
   }
   // The board's inputs while armed: a push on sensor 2 (duties), over-current, bus undervoltage,
   // the e-stop, a driver fault, an overrun.
-  write(t, "inputs_while_armed",
-        Script(false).send(arm).steps(5).input(5, {2, 0x00, 0x40}).alive(2).input(3, {1, 0xFF, 0x0F}).alive(1)
+  put("inputs_while_armed",
+        script(false).send(arm).steps(5).input(5, {2, 0x00, 0x40}).alive(2).input(3, {1, 0xFF, 0x0F}).alive(1)
             .send(can::Command{can::CommandCode::kClearFault, 2}).input(3, {1, 0x00, 0x08}).steps(20)
             .send(can::Command{can::CommandCode::kClearFault, 3}).steps(5).send(can::Command{can::CommandCode::kArm, 4})
             .input(2, {0x00, 0x02}).alive(1).input(2, {0x94, 0x0A}).input(0, {1}).steps(10).input(0, {0})
             .send(can::Command{can::CommandCode::kClearFault, 5}).input(1, {4}).steps(5).input(6, {1}).steps(5).b);
   // From boot: requests before any configuration, before homing.
-  write(t, "boot_requests",
-        Script(true).send(can::VersionRequest{}).send(arm).send(can::Command{can::CommandCode::kTare, 1})
+  put("boot_requests",
+        script(true).send(can::VersionRequest{}).send(arm).send(can::Command{can::CommandCode::kTare, 1})
             .send(can::ParamWrite{0, can::WriteMode::kImmediate, 0.5f}).steps(200).b);
 }
 
@@ -223,7 +234,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   g_dir = argv[1];
-  can_node_seeds();
+  can_node_seeds(false);
+  can_node_seeds(true);
   can_codec_seeds();
   socketcand_seeds();
   param_store_seeds();
