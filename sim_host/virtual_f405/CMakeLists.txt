@@ -12,6 +12,7 @@ add_library(comanip_virtual_f405 STATIC
   adc_model.cpp
   dma_model.cpp
   exti_model.cpp
+  bxcan_model.cpp
   virtual_f405.cpp
   # The host backend of board/stm32f405/cortex_m4.hpp: the board layer builds only for the target,
   # so its host half is compiled with the virtual MCU it attaches to.

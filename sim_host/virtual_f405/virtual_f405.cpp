@@ -1,12 +1,18 @@
 #include "sim_host/virtual_f405/virtual_f405.hpp"
 
 #include <sys/mman.h>
+#include <sys/personality.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <initializer_list>
+#include <iterator>
+#include <string>
+#include <vector>
 
 namespace comanip::sim::vf405 {
 namespace {
@@ -15,9 +21,35 @@ namespace reg_host = drivers::stm32f4::reg_host;
 
 // Maps `bytes` of zeroed memory at `base` in this process, once: the chip's addresses are free in
 // a position-independent Linux process (and below ASan's shadow, under the sanitize preset).
+// The heap of a non-PIE process (the tests that give DMA 32-bit addresses) starts at a random
+// place up to 1 GB above the program on Linux 6.x x86-64 (brk randomisation), and so now and then
+// covers 0x0800 0000 or 0x4000 0000. Then the process runs itself again once without address
+// randomisation, its heap right after its data.
+[[noreturn]] void rerun_without_randomisation() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::string> args;
+  for (std::size_t at = 0; at < all.size();) {
+    const std::size_t end = all.find('\0', at);
+    args.push_back(all.substr(at, end == std::string::npos ? std::string::npos : end - at));
+    if (end == std::string::npos) break;
+    at = end + 1;
+  }
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  personality(static_cast<unsigned long>(personality(0xFFFFFFFF)) | ADDR_NO_RANDOMIZE);
+  execv("/proc/self/exe", argv.data());
+  std::fprintf(stderr, "virtual_f405: re-running without address randomisation failed: %s\n", std::strerror(errno));
+  std::abort();
+}
+
 void* map_at(std::uintptr_t base, std::size_t bytes) {
   void* want = reinterpret_cast<void*>(base);
   void* p = mmap(want, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED_NOREPLACE, -1, 0);
+  if (p == MAP_FAILED && errno == EEXIST && (personality(0xFFFFFFFF) & ADDR_NO_RANDOMIZE) == 0) {
+    rerun_without_randomisation();
+  }
   if (p != want) {
     std::fprintf(stderr, "virtual_f405: cannot map 0x%08lx..+0x%lx at the chip's addresses: %s\n",
                  static_cast<unsigned long>(base), static_cast<unsigned long>(bytes),
@@ -67,6 +99,7 @@ VirtualF405::VirtualF405(const VirtualF405Config& config)
       adc_(*this, violations_),
       dma2_("DMA2", {56, 57, 58, 59, 60, 68, 69, 70}, *this, core_, violations_),
       exti_(core_),
+      can1_(clock_, violations_, core_, rcc_),
       blocks_(kPeripheralBytes / kBlockBytes) {
   if (reg_host::attached() != nullptr || board::cortex_m4::host::attached() != nullptr) {
     std::fprintf(stderr, "virtual_f405: another register bus is attached (one virtual MCU at a time)\n");
@@ -93,6 +126,7 @@ VirtualF405::VirtualF405(const VirtualF405Config& config)
   map(0x40010000u, &tim1_, "TIM1", gate(2, 0));  // APB2ENR TIM1EN 0, TIM8EN 1 (§7.3.14)
   map(0x40010400u, &tim8_, "TIM8", gate(2, 1));
   map(0x40011000u, &usart1_, "USART1", gate(2, 4));
+  map(BxCanModel::kBase, &can1_, "CAN1", gate(1, BxCanModel::kApb1EnBit));  // APB1ENR CAN1EN
   map(AdcModel::kBase, &adc_, "ADC", gate(2, 8));  // ADC1EN (ADC2EN 9 and ADC3EN 10 not checked)
   map(0x40013800u, &syscfg_, "SYSCFG", gate(2, 14));
   map(0x40013C00u, &exti_, "EXTI", -1);
@@ -164,6 +198,7 @@ unsigned VirtualF405::run_interrupts() {
       unhandled_.push_back(e);
     }
     core_.done();
+    can1_.reassert_lines();  // a level line still high pends again at the handler's return
   }
   return n;
 }
@@ -251,6 +286,7 @@ void VirtualF405::step() noexcept {
     return;
   }
   flash_.update();
+  can1_.update();
 }
 
 void VirtualF405::check_clock_rules() noexcept {
@@ -360,6 +396,7 @@ void VirtualF405::reset(ResetCause cause) {
   exti_.reset();
   syscfg_.reset();
   usart1_.reset();
+  can1_.reset();
   dbgmcu_[1] = dbgmcu_[2] = dbgmcu_[3] = 0;
   core_synced_ = clock_.now();
   core_remainder_ = 0;

@@ -26,6 +26,7 @@
 #include "board/stm32f405/cortex_m4_host.hpp"
 #include "drivers/stm32f4/registers/reg_host.hpp"
 #include "sim_host/virtual_f405/adc_model.hpp"
+#include "sim_host/virtual_f405/bxcan_model.hpp"
 #include "sim_host/virtual_f405/core_model.hpp"
 #include "sim_host/virtual_f405/dma_model.hpp"
 #include "sim_host/virtual_f405/exti_model.hpp"
@@ -120,6 +121,7 @@ class VirtualF405 final : public drivers::stm32f4::reg_host::Bus,
   ExtiModel& exti() noexcept { return exti_; }
   SyscfgModel& syscfg() noexcept { return syscfg_; }
   UsartModel& usart1() noexcept { return usart1_; }
+  BxCanModel& can1() noexcept { return can1_; }
   std::uint32_t dbgmcu(unsigned word) const noexcept { return dbgmcu_[word & 3u]; }
 
   // Reset and power (see the top of this file).
@@ -177,6 +179,7 @@ class VirtualF405 final : public drivers::stm32f4::reg_host::Bus,
   ExtiModel exti_;
   SyscfgModel syscfg_;
   UsartModel usart1_;
+  BxCanModel can1_;
   std::uint32_t dbgmcu_[4] = {0, 0, 0, 0};
   double pin_volts_[9][16] = {};
   std::array<Handler, 16 + CoreModel::kIrqs> handlers_{};

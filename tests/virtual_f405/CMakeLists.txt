@@ -60,6 +60,7 @@ add_executable(test_virtual_plant_loop
   plant_loop_test.cpp
   f405_rig.cpp
   ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/board_io.cpp
+  ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/can_link.cpp  # F405Rig::enable_can (unused there)
   ${PROJECT_SOURCE_DIR}/board/stm32f405/fault_latch.cpp
 )
 target_link_libraries(test_virtual_plant_loop PRIVATE comanip_runner comanip_firmware comanip_test_support GTest::gtest_main
@@ -71,4 +72,36 @@ target_link_options(test_virtual_plant_loop PRIVATE -no-pie)
 foreach(t ${plant_loop_tests})
   add_test(NAME test_virtual_plant_loop.${t} COMMAND test_virtual_plant_loop --gtest_brief=1 --gtest_filter=VirtualPlantLoop.${t})
   set_tests_properties(test_virtual_plant_loop.${t} PROPERTIES LABELS virtual_board)
+endforeach()
+
+# The board's CAN path (drivers/stm32f4/bxcan.cpp, board/joint_ctrl_f405/can_link.cpp, the
+# protocol's CanNode) on the virtual bxCAN1, bare and in the plant loop (F405Rig::enable_can).
+# One test per process (the board's state is static); non-PIE for the DMA's 32-bit addresses.
+set(can_tests
+  BringUpReachesNormalModeAtOneMegabit
+  AnInitRequestNeverAcknowledgedEndsInTheBoundedWait
+  ABusStuckDominantNeverLetsTheNodeJoin
+  TheHeartbeatReachesTheHostEvery100ms
+  AParamReadIsAnsweredWithTheValueInForce
+  AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs
+  AFourthFrameBeforeTheInterruptIsAFifoOverrunTheBoardCounts
+  BusOffIsCountedAndAbomRejoinsAfter128x11RecessiveBits
+  ABusOffLongerThanTheHostTimeoutWhileArmedEndsInHostSilent
+)
+add_executable(test_virtual_can
+  can_test.cpp
+  f405_rig.cpp
+  ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/board_io.cpp
+  ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/can_link.cpp
+  ${PROJECT_SOURCE_DIR}/board/stm32f405/fault_latch.cpp
+)
+target_link_libraries(test_virtual_can PRIVATE comanip_runner comanip_firmware comanip_test_support GTest::gtest_main
+                      comanip_virtual_f405 comanip_drivers_stm32f4 comanip_app)
+target_compile_definitions(test_virtual_can PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+comanip_warnings(test_virtual_can)
+set_target_properties(test_virtual_can PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+target_link_options(test_virtual_can PRIVATE -no-pie)
+foreach(t ${can_tests})
+  add_test(NAME test_virtual_can.${t} COMMAND test_virtual_can --gtest_brief=1 --gtest_filter=VirtualCan.${t})
+  set_tests_properties(test_virtual_can.${t} PROPERTIES LABELS virtual_board)
 endforeach()

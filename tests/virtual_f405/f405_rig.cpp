@@ -4,6 +4,8 @@
 #include <utility>
 
 #include "board/joint_ctrl_f405/board_io.hpp"
+#include "board/joint_ctrl_f405/can_link.hpp"
+#include "firmware/can/can_messages.hpp"
 #include "board/joint_ctrl_f405/pin_map.hpp"
 #include "tests/virtual_f405/board_wiring.hpp"
 
@@ -37,7 +39,20 @@ F405Rig::F405Rig(const law::RcmParams& params, RcmPlant plant, const F405Wiring&
   vm_.set_handler(16 + 56, DMA2_Stream0_IRQHandler);  // RM0090 Table 61: DMA2 stream 0 = IRQ 56
   vm_.set_handler(16 + 1, PVD_IRQHandler);
   vm_.set_handler(16 + 8, EXTI2_IRQHandler);
+  vm_.set_handler(16 + board::kCanRx0Irq, CAN1_RX0_IRQHandler);
 }
+
+bool F405Rig::can_host_send(const can::CanFrame& f) {
+  vf405::CanBusFrame b{};
+  b.id = f.id;
+  b.dlc = f.len;
+  b.data = f.data;
+  const bool taken = vm_.can1().inject(b);
+  if (taken) last_host_frame_s_ = vm_.now_s();
+  return taken;
+}
+
+std::vector<vf405::CanBusFrame> F405Rig::can_host_take() { return vm_.can1().take_transmitted(); }
 
 app::JointController& F405Rig::app() { return board::controller(); }
 bool F405Rig::commit_pending() const { return board::controller().law().commit_pending(); }
@@ -46,9 +61,10 @@ law::ParamError F405Rig::configure(const law::RcmParams& p, const law::BetaRampS
 }
 
 bool F405Rig::bring_up(double until_s) {
-  // main.cpp's order (steps 1-8), bxCAN left out (not modelled).
+  // main.cpp's order (steps 1-8); CAN1 only with enable_can().
   const board::BringUpResult steps[] = {board::early_init(), board::bring_up_clocks(), board::bring_up_peripherals(),
-                                        board::bring_up_supply_monitor()};
+                                        board::bring_up_supply_monitor(),
+                                        can_node_id_ != 0u ? board::bring_up_can(can_node_id_) : board::BringUpResult{}};
   for (const board::BringUpResult& r : steps) {
     if (!r.ok()) {
       why_ = std::string("bring-up failed at ") + board::bring_up_step_name(r.step);
@@ -58,6 +74,15 @@ bool F405Rig::bring_up(double until_s) {
   if (const law::ParamError e = board::controller().configure(params_)) {
     why_ = std::string("the board refused the parameter set: ") + law::describe(e.code);
     return false;
+  }
+  if (can_node_id_ != 0u) {
+    // main.cpp's step 7: the node (reference link parameters: no stored set), attached to the
+    // control interrupt for telemetry.
+    app::CanNodeConfig c{};
+    c.node = can_node_id_;
+    can_node_.emplace(board::controller(), c);
+    board::attach_can_node(&*can_node_);
+    next_host_heartbeat_s_ = vm_.now_s();
   }
   vm_.drive_pin(port_index(pins::kEstop.port), pins::kEstop.pin, vf405::PinLevel::kLow);  // the loop closed
   board::start_control_loop();
@@ -139,7 +164,15 @@ void F405Rig::step() {
   vm_.run_interrupts();
   read_outputs();
   plant_.step(applied_duty_, period_s_);
-  // main.cpp's loop: the slow work, the watchdog fed when the application allows it.
+  // The host's heartbeat (broadcast, every 100 ms).
+  if (can_node_ && host_heartbeats_ && vm_.now_s() >= next_host_heartbeat_s_) {
+    can_host_send(can::encode(can::kBroadcastNode, can::HostHeartbeat{host_counter_++}));
+    next_host_heartbeat_s_ += 0.1;
+    vm_.run_interrupts();  // CAN1_RX0
+  }
+  // main.cpp's loop: CAN (frames in, service, frames out), the slow work, the watchdog fed when
+  // the application allows it.
+  if (can_node_) board::can_pump(*can_node_, board::millis());
   app().service();
   if (app().watchdog_may_feed()) board::feed_watchdog();
 }

@@ -18,17 +18,26 @@
 //             (gate enable) low opens the bridges; PG0 (brake release) low engages the brake;
 //   plant:    steps one period under those;
 //   main loop: JointController::service() and the watchdog feed, as main.cpp's loop does.
-// main.cpp itself is not run (no Reset_Handler; bxCAN is not modelled): the rig calls its
-// bring-up steps and its main-loop duties. Homing: at the first homing period each encoder is
+// main.cpp itself is not run (no Reset_Handler): the rig calls its bring-up steps and its
+// main-loop duties. With enable_can() it also brings up bxCAN1 (board/joint_ctrl_f405/can_link.cpp
+// on the virtual bxCAN), builds the protocol's CanNode as main.cpp does, attaches it to the control
+// interrupt (telemetry) and pumps it each period (can_link's can_pump); a CAN host on the bridge
+// (the test) reads what the board sends (can_host_take) and sends to it (can_host_send); with
+// host heartbeats on, the rig's host sends a broadcast HostHeartbeat every 100 ms
+// (docs/can-protocol.md), as a connected host does. Homing: at the first homing period each encoder is
 // passed through its index mark (counted to the count of AppConfig::index_position, the index
 // pulse, counted back), as a homing sweep does, without moving the plant.
 //
 // The board's state is static (board_io.cpp): one rig per process.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "firmware/app/can_node.hpp"
 #include "firmware/app/joint_controller.hpp"
+#include "firmware/can/can_frame.hpp"
 #include "sim_host/plant/rcm_plant.hpp"
 #include "sim_host/virtual_f405/virtual_f405.hpp"
 
@@ -52,6 +61,20 @@ class F405Rig {
   bool bring_up(double until_s);
   // One control period.
   void step();
+
+  // CAN (before bring_up): bxCAN1 brought up for `node`, the CanNode built and pumped.
+  void enable_can(std::uint8_t node, bool host_heartbeats = true) {
+    can_node_id_ = node;
+    host_heartbeats_ = host_heartbeats;
+  }
+  void set_host_heartbeats(bool on) { host_heartbeats_ = on; }
+  app::CanNode* can_node() { return can_node_ ? &*can_node_ : nullptr; }
+  // The host's side of the bridge: a frame onto the bus now (true if the board's FIFO 0 took it);
+  // the frames the board sent since the last call.
+  bool can_host_send(const can::CanFrame& f);
+  std::vector<vf405::CanBusFrame> can_host_take();
+  // The virtual time of the last host frame the board's FIFO 0 took.
+  double last_host_frame_s() const { return last_host_frame_s_; }
 
   law::ParamError configure(const law::RcmParams& p, const law::BetaRampSpec& beta_ramp = {});
   bool commit_pending() const;
@@ -79,6 +102,12 @@ class F405Rig {
   std::array<float, 4> applied_duty_{};
   std::uint32_t periods_ = 0;
   std::string why_;
+  std::uint8_t can_node_id_ = 0;  // 0: no CAN
+  bool host_heartbeats_ = true;
+  std::optional<app::CanNode> can_node_;
+  double next_host_heartbeat_s_ = 0.0;
+  std::uint8_t host_counter_ = 0;
+  double last_host_frame_s_ = -1.0;
 };
 
 }  // namespace comanip::sim

@@ -1,0 +1,304 @@
+// The board's CAN path on the virtual bxCAN1 (sim_host/virtual_f405/bxcan_model.hpp): the driver
+// (drivers/stm32f4/bxcan.cpp) and the board's link (board/joint_ctrl_f405/can_link.cpp), both
+// unmodified, with the protocol's node (firmware/app/can_node.cpp) in the plant loop of F405Rig.
+// The expectations are the manual's and the protocol's numbers: 1 Mbit/s from APB1 = 42 MHz
+// (docs/can-protocol.md "Physical layer"; the bit time (BRP + 1)(3 + TS1 + TS2) / f_PCLK1 of
+// RM0090 §32.7.7), identifiers node << 6 | type and the message layouts of docs/can-protocol.md,
+// a heartbeat every 100 ms ± 10 ms, host_timeout 0.5 s by default, bus-off left after
+// 128 × 11 recessive bits (RM0090 §32.7.6), docs/safety.md's "CAN bus-off" reaction.
+// Each test in its own process (the board's state is static).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "board/joint_ctrl_f405/board_io.hpp"
+#include "board/joint_ctrl_f405/can_link.hpp"
+#include "drivers/stm32f4/registers/memory_map.hpp"
+#include "firmware/app/faults.hpp"
+#include "firmware/can/can_messages.hpp"
+#include "sim_host/runner/plant_setup.hpp"
+#include "sim_host/scenario/scenario_file.hpp"
+#include "sim_host/virtual_f405/virtual_f405.hpp"
+#include "tests/virtual_f405/f405_rig.hpp"
+
+namespace {
+
+namespace app = comanip::app;
+namespace board = comanip::board;
+namespace can = comanip::can;
+namespace d = comanip::drivers::stm32f4;
+namespace mm = comanip::drivers::stm32f4::memory_map;
+namespace vf = comanip::sim::vf405;
+using comanip::sim::F405Rig;
+
+constexpr std::uint8_t kNode = 1;
+constexpr double kBit_s = 1e-6;                   // 1 Mbit/s (docs/can-protocol.md)
+constexpr double kRecovery_s = 128 * 11 * kBit_s;  // RM0090 §32.7.6: 128 × 11 recessive bits
+constexpr double kHostTimeout_s = 0.5;            // docs/can-protocol.md, parameter 23's default
+constexpr double kPeriod_s = 1e-4;                // the control period (10 kHz): one can_pump each
+
+// docs/can-protocol.md's identifiers: node << 6 | type.
+constexpr std::uint32_t id_of(std::uint8_t node, std::uint8_t type) { return (static_cast<std::uint32_t>(node) << 6) | type; }
+constexpr std::uint8_t kHeartbeat = 0x04, kParamRead = 0x06, kParamReply = 0x08, kVersionRequest = 0x0E, kVersion = 0x0F;
+
+// A CAN1 register as the driver sees it, through the register facade (the bus decodes it).
+std::uint32_t can1_reg(std::uint32_t offset) {
+  return static_cast<std::uint32_t>(*reinterpret_cast<d::Reg*>(mm::kCan1 + offset));
+}
+
+float f32_at(const vf::CanBusFrame& f, unsigned at) {
+  std::uint32_t u = 0;
+  for (unsigned k = 0; k < 4; ++k) u |= static_cast<std::uint32_t>(f.data[at + k]) << (8 * k);
+  float v;
+  static_assert(sizeof v == sizeof u);
+  __builtin_memcpy(&v, &u, sizeof v);
+  return v;
+}
+
+std::uint32_t u32_at(const vf::CanBusFrame& f, unsigned at) {
+  std::uint32_t u = 0;
+  for (unsigned k = 0; k < 4; ++k) u |= static_cast<std::uint32_t>(f.data[at + k]) << (8 * k);
+  return u;
+}
+
+std::vector<vf::CanBusFrame> with_id(const std::vector<vf::CanBusFrame>& all, std::uint32_t id) {
+  std::vector<vf::CanBusFrame> out;
+  for (const auto& f : all) {
+    if (f.id == id && !f.extended) out.push_back(f);
+  }
+  return out;
+}
+
+// The board's bring-up up to CAN1 on a bare virtual MCU (main.cpp's steps 1-5).
+board::BringUpResult bring_up_to_can() {
+  for (const board::BringUpResult& r : {board::early_init(), board::bring_up_clocks(), board::bring_up_peripherals()}) {
+    if (!r.ok()) return r;
+  }
+  return board::bring_up_can(kNode);
+}
+
+// The plant loop with CAN: the paper's scenario's setup, brought up and armed by the host's side.
+struct CanRig {
+  comanip::sim::Scenario scenario;
+  comanip::sim::PlantSetup setup;
+  F405Rig rig;
+  static comanip::sim::Scenario load() {
+    auto loaded = comanip::sim::load_scenario_file(COMANIP_SCENARIO_DIR "/paper_beta_switch.toml");
+    return std::get<comanip::sim::Scenario>(loaded);
+  }
+  static comanip::sim::PlantSetup plant(const comanip::sim::Scenario& s) {
+    comanip::sim::PlantSetup p = comanip::sim::resolve_plant(s);
+    p.params.start_time_s = -0.5;
+    return p;
+  }
+  CanRig() : scenario(load()), setup(plant(scenario)), rig(scenario.law, comanip::sim::RcmPlant(setup.params, scenario.initial_q)) {
+    rig.enable_can(kNode);
+  }
+  void run_s(double seconds) {
+    const auto n = static_cast<long>(std::lround(seconds / kPeriod_s));
+    for (long k = 0; k < n; ++k) rig.step();
+  }
+};
+
+// ---- bring-up ----------------------------------------------------------------------------------
+
+TEST(VirtualCan, BringUpReachesNormalModeAtOneMegabit) {
+  vf::VirtualF405 vm;
+  const board::BringUpResult r = bring_up_to_can();
+  ASSERT_TRUE(r.ok()) << board::bring_up_step_name(r.step) << " " << static_cast<int>(r.error);
+  EXPECT_EQ(vm.can1().mode(), vf::BxCanModel::Mode::kNormal);
+  const std::uint32_t msr = can1_reg(0x004);
+  EXPECT_EQ(msr & 3u, 0u) << "INAK and SLAK both clear: normal mode (RM0090 §32.4)";
+  // RM0090 §32.7.7: bit time = (BRP + 1) · (1 + (TS1 + 1) + (TS2 + 1)) / f_PCLK1, at 42 MHz.
+  const std::uint32_t btr = can1_reg(0x01C);
+  const double tq = static_cast<double>((btr & 0x3FFu) + 1u) / 42e6;
+  const double bit = tq * static_cast<double>(1u + (((btr >> 16) & 0xFu) + 1u) + (((btr >> 20) & 7u) + 1u));
+  EXPECT_NEAR(bit, kBit_s, 1e-12);
+  EXPECT_EQ(btr & 0xC0000000u, 0u) << "neither loopback nor silent: on the bus";
+  EXPECT_NE(can1_reg(0x000) & (1u << 6), 0u) << "ABOM: the automatic bus-off recovery docs/safety.md relies on";
+  EXPECT_NE(can1_reg(0x014) & (1u << 1), 0u) << "FMPIE0: FIFO 0's message-pending interrupt";
+  EXPECT_TRUE(vm.core().enabled(vf::BxCanModel::kRx0Irq)) << "CAN1_RX0 (IRQ 20) enabled in the NVIC";
+  EXPECT_TRUE(vm.violations().empty()) << vm.violations().front();
+  EXPECT_TRUE(vm.unmodelled_accesses().empty());
+}
+
+TEST(VirtualCan, AnInitRequestNeverAcknowledgedEndsInTheBoundedWait) {
+  vf::VirtualF405 vm;
+  vm.can1().ignore_init_request();
+  for (const board::BringUpResult& r : {board::early_init(), board::bring_up_clocks(), board::bring_up_peripherals()}) {
+    ASSERT_TRUE(r.ok());
+  }
+  const double t0 = vm.now_s();
+  const board::BringUpResult r = board::bring_up_can(kNode);
+  const double waited = vm.now_s() - t0;
+  EXPECT_EQ(r.step, board::BringUpStep::kCan);
+  EXPECT_EQ(r.error, d::DriverError::kCanEnterInitTimeout);
+  EXPECT_STREQ(board::bring_up_step_name(r.step), "CAN1");  // what main.cpp's fault path prints
+  // Bounded: well inside the 100 ms watchdog main.cpp starts later, and not an instant give-up
+  // (INAK needs a few APB1 cycles on the chip).
+  EXPECT_LT(waited, 0.1);
+  EXPECT_GT(waited, 1e-4);
+  EXPECT_EQ(vm.can1().mode(), vf::BxCanModel::Mode::kSleep);
+}
+
+TEST(VirtualCan, ABusStuckDominantNeverLetsTheNodeJoin) {
+  vf::VirtualF405 vm;
+  vm.can1().set_bus_fault(vf::CanBusFault::kStuckDominant);  // no 11 recessive bits ever (RM0090 §32.4.1)
+  const board::BringUpResult r = bring_up_to_can();
+  EXPECT_EQ(r.step, board::BringUpStep::kCan);
+  EXPECT_EQ(r.error, d::DriverError::kCanLeaveInitTimeout);
+  EXPECT_EQ(vm.can1().mode(), vf::BxCanModel::Mode::kInit);
+}
+
+// ---- frames both ways ------------------------------------------------------------------------
+
+TEST(VirtualCan, TheHeartbeatReachesTheHostEvery100ms) {
+  CanRig c;
+  ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  c.run_s(1.0);
+  const auto all = c.rig.can_host_take();
+  const auto hb = with_id(all, id_of(kNode, kHeartbeat));
+  ASSERT_GE(hb.size(), 14u);  // 1.5 s since the node started (bring-up 0.5 s + 1 s)
+  for (std::size_t k = 1; k < hb.size(); ++k) {
+    const double dt = vf::ps_to_seconds(hb[k].end_ps - hb[k - 1].end_ps);
+    EXPECT_NEAR(dt, 0.1, 0.01) << "heartbeat " << k;
+    EXPECT_NEAR(static_cast<double>(u32_at(hb[k], 4) - u32_at(hb[k - 1], 4)) * 1e-3, 0.1, 0.01) << "uptime";
+  }
+  const vf::CanBusFrame& last = hb.back();
+  EXPECT_EQ(last.dlc, 8u);
+  EXPECT_EQ(last.data[0], 4u) << "BoardState armed";
+  EXPECT_NE(last.data[1] & 1u, 0u) << "flag 0: host present (the rig's host heartbeats)";
+  EXPECT_EQ(last.data[2] | last.data[3], 0u) << "no fault latched";
+  EXPECT_EQ(with_id(all, id_of(kNode, kVersion)).size(), 1u) << "Version once at boot";
+  EXPECT_TRUE(c.rig.mcu().violations().empty()) << c.rig.mcu().violations().front();
+}
+
+TEST(VirtualCan, AParamReadIsAnsweredWithTheValueInForce) {
+  CanRig c;
+  ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  (void)c.rig.can_host_take();
+  const std::uint32_t received = c.rig.can_node()->counters().received;
+  can::CanFrame req{};
+  req.id = static_cast<std::uint16_t>(id_of(kNode, kParamRead));
+  req.len = 2;
+  req.data[0] = 23;  // host_timeout
+  req.data[1] = 0;   // the value in force
+  ASSERT_TRUE(c.rig.can_host_send(req)) << "the node's filter takes its own ParamRead";
+  c.run_s(0.01);
+  const auto replies = with_id(c.rig.can_host_take(), id_of(kNode, kParamReply));
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_EQ(replies[0].dlc, 8u);
+  EXPECT_EQ(replies[0].data[0], 23u);
+  EXPECT_EQ(replies[0].data[2], 0u) << "result ok";
+  EXPECT_EQ(f32_at(replies[0], 4), 0.5f) << "host_timeout's default";
+  EXPECT_GT(c.rig.can_node()->counters().received, received);
+  const board::CanLinkStats k = board::can_link_stats();
+  EXPECT_EQ(k.rx_ring_dropped, 0u);
+  EXPECT_EQ(k.rx_fifo_overruns, 0u);
+  EXPECT_EQ(k.tx_errors, 0u);
+}
+
+TEST(VirtualCan, AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs) {
+  CanRig c;
+  ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  (void)c.rig.can_host_take();
+  const std::uint32_t received = c.rig.can_node()->counters().received;
+  const unsigned rejected = c.rig.mcu().can1().rejected_by_filters();
+  can::CanFrame other{};
+  other.id = static_cast<std::uint16_t>(id_of(2, kParamRead));
+  other.len = 2;
+  other.data[0] = 23;
+  EXPECT_FALSE(c.rig.can_host_send(other)) << "node 2's ParamRead: bank 0 passes node 1 and broadcast only";
+  EXPECT_EQ(c.rig.mcu().can1().rejected_by_filters(), rejected + 1u);
+  c.run_s(0.01);
+  EXPECT_TRUE(with_id(c.rig.can_host_take(), id_of(kNode, kParamReply)).empty());
+  // A host heartbeat of the rig's may have arrived meanwhile; none of node 2's frames did.
+  EXPECT_LE(c.rig.can_node()->counters().received, received + 1u);
+
+  can::CanFrame version{};
+  version.id = static_cast<std::uint16_t>(id_of(0, kVersionRequest));
+  version.len = 0;
+  EXPECT_TRUE(c.rig.can_host_send(version)) << "broadcast: node 0";
+  c.run_s(0.01);
+  EXPECT_EQ(with_id(c.rig.can_host_take(), id_of(kNode, kVersion)).size(), 1u);
+}
+
+TEST(VirtualCan, AFourthFrameBeforeTheInterruptIsAFifoOverrunTheBoardCounts) {
+  CanRig c;
+  ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  const board::CanLinkStats before = board::can_link_stats();
+  c.rig.set_host_heartbeats(false);
+  can::CanFrame hb = can::encode(can::kBroadcastNode, can::HostHeartbeat{7});
+  // Four frames with no interrupt taken in between: FIFO 0 holds three (RM0090 §32.7.5).
+  for (int k = 0; k < 3; ++k) EXPECT_TRUE(c.rig.can_host_send(hb));
+  EXPECT_NE(can1_reg(0x00C) & (1u << 3), 0u) << "FULL0";
+  EXPECT_FALSE(c.rig.can_host_send(hb));
+  EXPECT_NE(can1_reg(0x00C) & (1u << 4), 0u) << "FOVR0";
+  c.rig.mcu().run_interrupts();
+  const board::CanLinkStats after = board::can_link_stats();
+  EXPECT_EQ(after.rx_frames - before.rx_frames, 3u);
+  EXPECT_EQ(after.rx_fifo_overruns - before.rx_fifo_overruns, 1u);
+  EXPECT_EQ(can1_reg(0x00C) & 3u, 0u) << "FMP0: the interrupt emptied FIFO 0";
+}
+
+// ---- bus-off (docs/safety.md "CAN bus-off") ---------------------------------------------------
+
+TEST(VirtualCan, BusOffIsCountedAndAbomRejoinsAfter128x11RecessiveBits) {
+  CanRig c;
+  ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  c.run_s(0.05);
+  (void)c.rig.can_host_take();
+  const double t0 = c.rig.mcu().now_s();
+  c.rig.mcu().can1().inject_bus_off();
+  c.rig.step();
+  EXPECT_EQ(board::can_link_stats().status.state, d::CanBusState::kBusOff) << "the main loop read BOFF";
+  EXPECT_EQ(board::can_link_stats().bus_off_events, 1u);
+  c.run_s(0.01);
+  EXPECT_EQ(c.rig.mcu().can1().bus_off_recoveries(), 1u);
+  EXPECT_NEAR(vf::ps_to_seconds(c.rig.mcu().can1().last_recovery_ps()) - t0, kRecovery_s, 2 * kBit_s);
+  EXPECT_EQ(board::can_link_stats().status.state, d::CanBusState::kActive);
+  EXPECT_EQ(board::can_link_stats().status.tec, 0u);
+  // No fault latched; the board stays armed (1.4 ms is far below host_timeout) and its heartbeats
+  // go out again.
+  c.run_s(0.3);
+  EXPECT_EQ(c.rig.app().state(), app::State::kArmed);
+  EXPECT_EQ(c.rig.app().faults(), 0u);
+  const auto hb = with_id(c.rig.can_host_take(), id_of(kNode, kHeartbeat));
+  EXPECT_GE(hb.size(), 3u);
+  for (const auto& f : hb) EXPECT_GT(vf::ps_to_seconds(f.end_ps), t0 + kRecovery_s);
+}
+
+TEST(VirtualCan, ABusOffLongerThanTheHostTimeoutWhileArmedEndsInHostSilent) {
+  CanRig c;
+  ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  c.run_s(0.05);
+  ASSERT_EQ(c.rig.app().state(), app::State::kArmed);
+  // The bus shorted: every frame the board sends fails (TEC + 8), bus-off after 32, ABOM rejoins
+  // after 128 × 11 bits, and again; the host's heartbeats never arrive.
+  c.rig.mcu().can1().inject_bus_off();
+  c.rig.mcu().can1().set_bus_fault(vf::CanBusFault::kShortedRecessive);
+  const double last_host = c.rig.last_host_frame_s();
+  double latched_at = -1.0;
+  for (int k = 0; k < 10000 && latched_at < 0.0; ++k) {
+    c.rig.step();
+    if ((c.rig.app().faults() & app::kFaultHostSilent) != 0u) latched_at = c.rig.mcu().now_s();
+  }
+  ASSERT_GT(latched_at, 0.0) << "host_silent never latched";
+  EXPECT_NEAR(latched_at - last_host, kHostTimeout_s, 3 * kPeriod_s);
+  EXPECT_NE(c.rig.app().state(), app::State::kArmed);
+  EXPECT_GE(board::can_link_stats().bus_off_events, 2u) << "bus-off, recovery, bus-off again";
+  EXPECT_GE(c.rig.mcu().can1().bus_off_recoveries(), 1u);
+  // The short removed: the next recovery, then the heartbeat says host_silent (bit 13 of faults).
+  c.rig.mcu().can1().set_bus_fault(vf::CanBusFault::kNone);
+  (void)c.rig.can_host_take();
+  c.run_s(0.3);
+  const auto hb = with_id(c.rig.can_host_take(), id_of(kNode, kHeartbeat));
+  ASSERT_FALSE(hb.empty());
+  const std::uint16_t faults = static_cast<std::uint16_t>(hb.back().data[2] | (hb.back().data[3] << 8));
+  EXPECT_NE(faults & (1u << 13), 0u) << "host_silent";
+  EXPECT_EQ(hb.back().data[0], 5u) << "BoardState fault";
+}
+
+}  // namespace
