@@ -81,6 +81,7 @@ set(can_tests
   BringUpReachesNormalModeAtOneMegabit
   AnInitRequestNeverAcknowledgedEndsInTheBoundedWait
   ABusStuckDominantNeverLetsTheNodeJoin
+  FilterScalesModesPriorityAndMatchIndexFollowTheManual
   TheHeartbeatReachesTheHostEvery100ms
   AParamReadIsAnsweredWithTheValueInForce
   AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs

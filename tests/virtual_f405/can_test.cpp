@@ -152,6 +152,55 @@ TEST(VirtualCan, ABusStuckDominantNeverLetsTheNodeJoin) {
   EXPECT_EQ(vm.can1().mode(), vf::BxCanModel::Mode::kInit);
 }
 
+void can1_write(std::uint32_t offset, std::uint32_t value) { *reinterpret_cast<d::Reg*>(mm::kCan1 + offset) = value; }
+
+// RM0090 §32.7.4 on the model itself, with banks the board does not use written register by
+// register: 32-bit list and mask filters beside the board's 16-bit bank 0, the priority rules
+// (32-bit before 16-bit, list before mask) and the filter match index (FIFO 0's banks numbered in
+// order, an inactive bank counted, a FIFO 1 bank not).
+TEST(VirtualCan, FilterScalesModesPriorityAndMatchIndexFollowTheManual) {
+  vf::VirtualF405 vm;
+  ASSERT_TRUE(bring_up_to_can().ok());
+  const auto std32 = [](std::uint32_t id) { return id << 21; };
+  can1_write(0x200, 0x2A1C0E01u);        // FMR: FINIT, CAN2SB 14
+  can1_write(0x20C, 0b1111110u);         // FS1R: banks 1..6 32-bit
+  can1_write(0x204, (1u << 1) | (1u << 6));  // FM1R: banks 1 and 6 list
+  can1_write(0x214, 1u << 5);            // FFA1R: bank 5 to FIFO 1
+  can1_write(0x240 + 8 * 1, std32(0x123));  can1_write(0x244 + 8 * 1, std32(0x124));  // list: filters 2, 3
+  can1_write(0x240 + 8 * 2, std32(0x000));  can1_write(0x244 + 8 * 2, std32(0x700));  // mask 0x000..0x0FF: 4
+  can1_write(0x240 + 8 * 3, std32(0x120));  can1_write(0x244 + 8 * 3, std32(0x7F0));  // mask 0x120..0x12F: 5
+  can1_write(0x240 + 8 * 4, std32(0x7FF));  can1_write(0x244 + 8 * 4, std32(0x7FF));  // inactive: 6
+  can1_write(0x240 + 8 * 5, 0u);            can1_write(0x244 + 8 * 5, 0u);            // FIFO 1, everything
+  can1_write(0x240 + 8 * 6, std32(0x7FE));  can1_write(0x244 + 8 * 6, std32(0x7FD));  // list: 7, 8
+  can1_write(0x21C, 0b1101111u);         // FA1R: banks 0..3, 5, 6 (bank 4 inactive)
+  can1_write(0x200, 0x2A1C0E00u);        // FINIT off
+  ASSERT_TRUE(vm.violations().empty()) << vm.violations().front();
+  struct Case {
+    std::uint32_t id;
+    bool stored;
+    unsigned fmi;
+  };
+  const Case cases[] = {
+      {0x045, true, 4},   // bank 0's 16-bit filter 0 (node 1) and bank 2's 32-bit mask: 32-bit first
+      {0x005, true, 4},   // broadcast: 16-bit filter 1 and bank 2 again
+      {0x105, false, 0},  // neither bank 0 nor the 32-bit FIFO 0 banks; bank 5 takes it to FIFO 1
+      {0x123, true, 2},   // bank 1's list and bank 3's mask: list first
+      {0x12A, true, 5},   // bank 3's mask alone
+      {0x7FD, true, 8},   // bank 6's second id: numbered after inactive bank 4, FIFO 1's bank 5 skipped
+  };
+  for (const Case& k : cases) {
+    vf::CanBusFrame f{};
+    f.id = k.id;
+    f.dlc = 1;
+    EXPECT_EQ(vm.can1().inject(f), k.stored) << std::hex << k.id;
+    if (!k.stored) continue;
+    EXPECT_EQ(can1_reg(0x1B0) >> 21, k.id) << "RIR.STID";
+    EXPECT_EQ((can1_reg(0x1B4) >> 8) & 0xFFu, k.fmi) << std::hex << k.id;
+    can1_write(0x00C, 1u << 5);  // RFOM0
+    EXPECT_EQ(can1_reg(0x00C) & 3u, 0u);
+  }
+}
+
 // ---- frames both ways ------------------------------------------------------------------------
 
 TEST(VirtualCan, TheHeartbeatReachesTheHostEvery100ms) {
@@ -203,6 +252,7 @@ TEST(VirtualCan, AParamReadIsAnsweredWithTheValueInForce) {
 TEST(VirtualCan, AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs) {
   CanRig c;
   ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  c.rig.set_host_heartbeats(false);  // only the test's frames on the bus (0.02 s: within host_timeout)
   (void)c.rig.can_host_take();
   const std::uint32_t received = c.rig.can_node()->counters().received;
   const unsigned rejected = c.rig.mcu().can1().rejected_by_filters();
@@ -214,8 +264,7 @@ TEST(VirtualCan, AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs) {
   EXPECT_EQ(c.rig.mcu().can1().rejected_by_filters(), rejected + 1u);
   c.run_s(0.01);
   EXPECT_TRUE(with_id(c.rig.can_host_take(), id_of(kNode, kParamReply)).empty());
-  // A host heartbeat of the rig's may have arrived meanwhile; none of node 2's frames did.
-  EXPECT_LE(c.rig.can_node()->counters().received, received + 1u);
+  EXPECT_EQ(c.rig.can_node()->counters().received, received);
 
   can::CanFrame version{};
   version.id = static_cast<std::uint16_t>(id_of(0, kVersionRequest));
