@@ -86,6 +86,7 @@ set(can_tests
   AParamReadIsAnsweredWithTheValueInForce
   AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs
   AFourthFrameBeforeTheInterruptIsAFifoOverrunTheBoardCounts
+  ANodeAloneOnTheBusGoesErrorPassiveAndNeverBusOff
   BusOffIsCountedAndAbomRejoinsAfter128x11RecessiveBits
   ABusOffLongerThanTheHostTimeoutWhileArmedEndsInHostSilent
 )

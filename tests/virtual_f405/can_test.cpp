@@ -292,6 +292,32 @@ TEST(VirtualCan, AFourthFrameBeforeTheInterruptIsAFifoOverrunTheBoardCounts) {
   EXPECT_EQ(can1_reg(0x00C) & 3u, 0u) << "FMP0: the interrupt emptied FIFO 0";
 }
 
+// can_link.hpp: "Error passive: the mailboxes keep retransmitting (a bus without another node
+// never acknowledges)". ISO 11898-1's fault confinement: +8 for each ACK error up to error passive
+// (TEC 128 after 16), none after it, so the lone node never reaches bus-off.
+TEST(VirtualCan, ANodeAloneOnTheBusGoesErrorPassiveAndNeverBusOff) {
+  CanRig c;
+  ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  c.rig.set_host_heartbeats(false);  // no other node: no host either (0.3 s, within host_timeout)
+  c.rig.mcu().can1().set_bus_fault(vf::CanBusFault::kNoAcknowledge);
+  (void)c.rig.can_host_take();
+  c.run_s(0.3);
+  const board::CanLinkStats k = board::can_link_stats();
+  EXPECT_EQ(k.status.state, d::CanBusState::kPassive);
+  EXPECT_EQ(k.status.tec, 128u);
+  EXPECT_EQ(k.status.lec, 3u) << "ACK error";
+  EXPECT_EQ(k.passive_events, 1u);
+  EXPECT_EQ(k.bus_off_events, 0u);
+  EXPECT_TRUE(c.rig.can_host_take().empty()) << "nothing acknowledged, nothing delivered";
+  EXPECT_GT(c.rig.mcu().can1().transmit_attempts(), 100u) << "the mailbox keeps retransmitting";
+  // A node acknowledging again: the waiting frames go out, each success TEC − 1.
+  c.rig.mcu().can1().set_bus_fault(vf::CanBusFault::kNone);
+  c.run_s(0.01);
+  EXPECT_FALSE(c.rig.can_host_take().empty());
+  EXPECT_LT(board::can_link_stats().status.tec, 128u);
+  EXPECT_EQ(board::can_link_stats().status.state, d::CanBusState::kWarning);
+}
+
 // ---- bus-off (docs/safety.md "CAN bus-off") ---------------------------------------------------
 
 TEST(VirtualCan, BusOffIsCountedAndAbomRejoinsAfter128x11RecessiveBits) {
