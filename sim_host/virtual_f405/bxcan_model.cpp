@@ -235,20 +235,17 @@ void BxCanModel::write_mcr(std::uint32_t value) {
   if ((before & (kMcrInrq | kMcrSleep)) == (mcr_ & (kMcrInrq | kMcrSleep))) return;
   if (inrq && !sleep) {
     if (ignore_inrq_) return;  // injected: INAK never follows
-    if (mode_ != Mode::kInit) {
-      target_ = Mode::kInit;
-      wants_recessive_ = false;
-      // A frame on the bus ends first (§32.4.1: "waits until the current CAN activity ... is finished").
-      transition_at_ = on_bus_ >= 0 ? attempt_end_ : now;
-    } else {
-      transition_at_ = kNever;
-    }
+    target_ = Mode::kInit;
+    wants_recessive_ = false;
+    // A frame on the bus ends first (§32.4.1: the cell waits for the current activity to end);
+    // already in initialisation, a pending change back to normal is cancelled.
+    transition_at_ = mode_ == Mode::kInit ? kNever : on_bus_ >= 0 ? attempt_end_ : now;
     if (bus_off()) recovery_armed_ = true;
   } else if (sleep) {
-    if (!inrq && mode_ != Mode::kSleep) {
+    if (!inrq) {
       target_ = Mode::kSleep;
       wants_recessive_ = false;
-      transition_at_ = on_bus_ >= 0 ? attempt_end_ : now;
+      transition_at_ = mode_ == Mode::kSleep ? kNever : on_bus_ >= 0 ? attempt_end_ : now;
     }
   } else {  // both clear: normal mode after 11 recessive bits
     if (mode_ != Mode::kNormal) {

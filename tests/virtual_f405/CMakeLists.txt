@@ -82,6 +82,8 @@ set(can_tests
   AnInitRequestNeverAcknowledgedEndsInTheBoundedWait
   ABusStuckDominantNeverLetsTheNodeJoin
   FilterScalesModesPriorityAndMatchIndexFollowTheManual
+  MailboxesLeaveByIdentifierOrInRequestOrderAtTheFrameLength
+  WithTxfpTheMailboxesLeaveInRequestOrder
   TheHeartbeatReachesTheHostEvery100ms
   AParamReadIsAnsweredWithTheValueInForce
   AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs

@@ -201,6 +201,55 @@ TEST(VirtualCan, FilterScalesModesPriorityAndMatchIndexFollowTheManual) {
   }
 }
 
+// RM0090 §32.7.1's transmit priority with the driver's can_transmit: by identifier (TXFP clear)
+// or in request order (TXFP, the board's setting); each frame then takes its length on the wire,
+// a CAN 2.0A data frame of n bytes being 44 + 8n bits plus the 3-bit intermission before the next
+// (ISO 11898-1; stuff bits not modelled), 111 µs at 1 Mbit/s for 8 bytes.
+void transmit_three_and_start(bool request_order, std::vector<vf::CanBusFrame>& out) {
+  vf::VirtualF405 vm;
+  for (const board::BringUpResult& r : {board::early_init(), board::bring_up_clocks(), board::bring_up_peripherals()}) {
+    ASSERT_TRUE(r.ok());
+  }
+  d::CanRegs& regs = mm::at<d::CanRegs>(mm::kCan1);
+  ASSERT_EQ(d::can_init(regs, d::CanConfig{}), d::DriverError::kOk);  // 1 Mbit/s at 42 MHz, TXFP
+  if (!request_order) can1_write(0x000, can1_reg(0x000) & ~(1u << 2));
+  for (std::uint16_t id : {std::uint16_t{0x300}, std::uint16_t{0x100}, std::uint16_t{0x200}}) {
+    d::CanFrame f{};
+    f.id = id;
+    f.dlc = 8;
+    ASSERT_EQ(d::can_transmit(regs, f).error, d::DriverError::kOk);  // queued: nothing leaves in initialisation
+  }
+  EXPECT_EQ(d::can_free_tx_mailboxes(regs), 0u);
+  const double t0 = vm.now_s();
+  ASSERT_EQ(d::can_start(regs), d::DriverError::kOk);
+  vm.advance_s(1e-3);
+  out = vm.can1().take_transmitted();
+  ASSERT_EQ(out.size(), 3u);
+  // The first starts once the node has joined (11 recessive bits) and ends 111 bits later.
+  EXPECT_NEAR(vf::ps_to_seconds(out[0].end_ps) - t0, (11 + 111) * kBit_s, 1e-6);
+  for (std::size_t k = 1; k < 3; ++k) EXPECT_NEAR(vf::ps_to_seconds(out[k].end_ps - out[k - 1].end_ps), 111 * kBit_s, 1e-9);
+  EXPECT_EQ(d::can_free_tx_mailboxes(regs), 3u);
+  EXPECT_EQ(can1_reg(0x008) & 0x00030303u, 0x00030303u) << "RQCP and TXOK of each mailbox";
+}
+
+TEST(VirtualCan, MailboxesLeaveByIdentifierOrInRequestOrderAtTheFrameLength) {
+  std::vector<vf::CanBusFrame> by_id;
+  transmit_three_and_start(false, by_id);
+  ASSERT_EQ(by_id.size(), 3u);
+  EXPECT_EQ(by_id[0].id, 0x100u);
+  EXPECT_EQ(by_id[1].id, 0x200u);
+  EXPECT_EQ(by_id[2].id, 0x300u);
+}
+
+TEST(VirtualCan, WithTxfpTheMailboxesLeaveInRequestOrder) {
+  std::vector<vf::CanBusFrame> in_order;
+  transmit_three_and_start(true, in_order);
+  ASSERT_EQ(in_order.size(), 3u);
+  EXPECT_EQ(in_order[0].id, 0x300u);
+  EXPECT_EQ(in_order[1].id, 0x100u);
+  EXPECT_EQ(in_order[2].id, 0x200u);
+}
+
 // ---- frames both ways ------------------------------------------------------------------------
 
 TEST(VirtualCan, TheHeartbeatReachesTheHostEvery100ms) {
