@@ -86,6 +86,7 @@ set(can_tests
   WithTxfpTheMailboxesLeaveInRequestOrder
   TheHeartbeatReachesTheHostEvery100ms
   AParamReadIsAnsweredWithTheValueInForce
+  ABroadcastArmIsRefusedAndAnAddressedArmArmsTheBoard
   AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs
   AFourthFrameBeforeTheInterruptIsAFifoOverrunTheBoardCounts
   ANodeAloneOnTheBusGoesErrorPassiveAndNeverBusOff

@@ -298,6 +298,42 @@ TEST(VirtualCan, AParamReadIsAnsweredWithTheValueInForce) {
   EXPECT_EQ(k.tx_errors, 0u);
 }
 
+// docs/can-protocol.md: "A broadcast arm is refused by every board with broadcast (18) and arms
+// none"; an Arm addressed to the node (id 0x041) arms it, answered by a CommandReply (0x042:
+// code, token, result, state).
+TEST(VirtualCan, ABroadcastArmIsRefusedAndAnAddressedArmArmsTheBoard) {
+  CanRig c;
+  c.rig.set_arm_on_idle(false);
+  ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  ASSERT_EQ(c.rig.app().state(), app::State::kIdle);
+  (void)c.rig.can_host_take();
+  constexpr std::uint8_t kCommand = 0x01, kCommandReply = 0x02, kArm = 1;
+  can::CanFrame arm{};
+  arm.id = static_cast<std::uint16_t>(id_of(0, kCommand));
+  arm.len = 2;
+  arm.data = {kArm, 0x11, 0, 0, 0, 0, 0, 0};
+  ASSERT_TRUE(c.rig.can_host_send(arm));
+  c.run_s(0.02);
+  auto replies = with_id(c.rig.can_host_take(), id_of(kNode, kCommandReply));
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_EQ(replies[0].dlc, 4u);
+  EXPECT_EQ(replies[0].data[0], kArm);
+  EXPECT_EQ(replies[0].data[1], 0x11u) << "token";
+  EXPECT_EQ(replies[0].data[2], 18u) << "broadcast";
+  EXPECT_EQ(c.rig.app().state(), app::State::kIdle);
+
+  arm.id = static_cast<std::uint16_t>(id_of(kNode, kCommand));
+  arm.data[1] = 0x12;
+  ASSERT_TRUE(c.rig.can_host_send(arm));
+  c.run_s(0.02);
+  replies = with_id(c.rig.can_host_take(), id_of(kNode, kCommandReply));
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_EQ(replies[0].data[1], 0x12u);
+  EXPECT_EQ(replies[0].data[2], 0u) << "ok";
+  EXPECT_EQ(replies[0].data[3], 4u) << "BoardState armed";
+  EXPECT_EQ(c.rig.app().state(), app::State::kArmed);
+}
+
 TEST(VirtualCan, AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs) {
   CanRig c;
   ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();

@@ -99,7 +99,12 @@ bool F405Rig::bring_up(double until_s) {
       why_ = "the board latched a fault while coming up: " + std::to_string(app().faults());
       return false;
     }
-    if (app().state() == app::State::kIdle && !arm_posted) arm_posted = app().post(app::Command::kArm) != 0u;
+    if (arm_on_idle_ && app().state() == app::State::kIdle && !arm_posted) arm_posted = app().post(app::Command::kArm) != 0u;
+  }
+  if (!arm_on_idle_) {
+    if (app().state() == app::State::kIdle) return true;
+    why_ = std::string("not idle (state ") + app::state_name(app().state()) + ")";
+    return false;
   }
   if (app().state() != app::State::kArmed) {
     why_ = std::string("not armed (state ") + app::state_name(app().state()) + ")";

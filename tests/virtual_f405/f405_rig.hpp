@@ -68,6 +68,9 @@ class F405Rig {
     host_heartbeats_ = host_heartbeats;
   }
   void set_host_heartbeats(bool on) { host_heartbeats_ = on; }
+  // bring_up arms once idle (default), or leaves the arming to a CAN host: then it returns true
+  // once idle.
+  void set_arm_on_idle(bool on) { arm_on_idle_ = on; }
   app::CanNode* can_node() { return can_node_ ? &*can_node_ : nullptr; }
   // The host's side of the bridge: a frame onto the bus now (true if the board's FIFO 0 took it);
   // the frames the board sent since the last call.
@@ -104,6 +107,7 @@ class F405Rig {
   std::string why_;
   std::uint8_t can_node_id_ = 0;  // 0: no CAN
   bool host_heartbeats_ = true;
+  bool arm_on_idle_ = true;
   std::optional<app::CanNode> can_node_;
   double next_host_heartbeat_s_ = 0.0;
   std::uint8_t host_counter_ = 0;
