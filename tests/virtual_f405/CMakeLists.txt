@@ -87,6 +87,7 @@ set(can_tests
   TheHeartbeatReachesTheHostEvery100ms
   AParamReadIsAnsweredWithTheValueInForce
   ABroadcastArmIsRefusedAndAnAddressedArmArmsTheBoard
+  AParamWriteOfTheTelemetryRateStartsTheBurstsAtThatRate
   AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs
   AFourthFrameBeforeTheInterruptIsAFifoOverrunTheBoardCounts
   ANodeAloneOnTheBusGoesErrorPassiveAndNeverBusOff

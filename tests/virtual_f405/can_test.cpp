@@ -334,6 +334,54 @@ TEST(VirtualCan, ABroadcastArmIsRefusedAndAnAddressedArmArmsTheBoard) {
   EXPECT_EQ(c.rig.app().state(), app::State::kArmed);
 }
 
+// docs/can-protocol.md "Telemetry": at telemetry_rate (parameter 22) one sample a period of the
+// rate, a burst of 1 + 2·4 frames (TelemetryStatus 0x20, then TelemetryTorques/Motion j at
+// 0x21 + 2j/0x22 + 2j) with one sequence number, incremented by one a sample; the duty sent is the
+// one the bridges were given (i8 × 0.01 in TelemetryTorques byte 7), β at 2·10⁻⁵ (bytes 3..4).
+TEST(VirtualCan, AParamWriteOfTheTelemetryRateStartsTheBurstsAtThatRate) {
+  CanRig c;
+  ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
+  (void)c.rig.can_host_take();
+  can::CanFrame w{};
+  w.id = static_cast<std::uint16_t>(id_of(kNode, 0x07));  // ParamWrite
+  w.len = 6;
+  w.data[0] = 22;  // telemetry_rate
+  w.data[1] = 0;   // immediate
+  const float rate_Hz = 100.0f;
+  std::uint32_t u = 0;
+  __builtin_memcpy(&u, &rate_Hz, sizeof u);
+  for (unsigned k = 0; k < 4; ++k) w.data[2 + k] = static_cast<std::uint8_t>(u >> (8 * k));
+  ASSERT_TRUE(c.rig.can_host_send(w));
+  c.run_s(0.01);
+  const auto replies = with_id(c.rig.can_host_take(), id_of(kNode, kParamReply));
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_EQ(replies[0].data[1], 2u) << "op: write immediate";
+  EXPECT_EQ(replies[0].data[2], 0u) << "ok";
+  EXPECT_EQ(f32_at(replies[0], 4), rate_Hz);
+  c.run_s(0.5);
+  const auto all = c.rig.can_host_take();
+  const auto status = with_id(all, id_of(kNode, 0x20));
+  ASSERT_GE(status.size(), 48u);
+  ASSERT_LE(status.size(), 51u) << "100 Hz over 0.5 s";
+  for (std::size_t k = 1; k < status.size(); ++k) {
+    EXPECT_EQ(static_cast<std::uint8_t>(status[k].data[0] - status[k - 1].data[0]), 1u) << "seq";
+    EXPECT_NEAR(vf::ps_to_seconds(status[k].end_ps - status[k - 1].end_ps), 0.01, 1e-3);
+  }
+  for (std::uint8_t type = 0x21; type <= 0x28; ++type) {
+    const auto frames = with_id(all, id_of(kNode, type));
+    ASSERT_EQ(frames.size(), status.size()) << "type 0x" << std::hex << int{type};
+    EXPECT_EQ(frames.back().data[0], status.back().data[0]) << "one sequence number a burst";
+  }
+  const double beta = static_cast<double>(status.back().data[3] | (status.back().data[4] << 8)) * 2e-5;
+  EXPECT_NEAR(beta, static_cast<double>(c.scenario.law.gains.beta), 2e-5);
+  for (std::size_t j = 0; j < 4; ++j) {
+    const auto torques = with_id(all, id_of(kNode, static_cast<std::uint8_t>(0x21 + 2 * j)));
+    const double duty = static_cast<double>(static_cast<std::int8_t>(torques.back().data[7])) * 0.01;
+    // Half the 0.01 step, the compares' 2/4200 and a period's change of the duty.
+    EXPECT_NEAR(duty, static_cast<double>(c.rig.applied_duty()[j]), 0.01) << "joint " << j;
+  }
+}
+
 TEST(VirtualCan, AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs) {
   CanRig c;
   ASSERT_TRUE(c.rig.bring_up(0.0)) << c.rig.why();
