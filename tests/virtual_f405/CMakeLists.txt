@@ -82,6 +82,7 @@ set(can_tests
   AnInitRequestNeverAcknowledgedEndsInTheBoundedWait
   ABusStuckDominantNeverLetsTheNodeJoin
   FilterScalesModesPriorityAndMatchIndexFollowTheManual
+  WritesTheManualForbidsAreIgnoredAndReported
   MailboxesLeaveByIdentifierOrInRequestOrderAtTheFrameLength
   WithTxfpTheMailboxesLeaveInRequestOrder
   TheHeartbeatReachesTheHostEvery100ms

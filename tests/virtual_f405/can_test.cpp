@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "board/joint_ctrl_f405/board_io.hpp"
@@ -199,6 +200,30 @@ TEST(VirtualCan, FilterScalesModesPriorityAndMatchIndexFollowTheManual) {
     can1_write(0x00C, 1u << 5);  // RFOM0
     EXPECT_EQ(can1_reg(0x00C) & 3u, 0u);
   }
+}
+
+// RM0090 §32.9: BTR "can only be accessed by the software when the CAN hardware is in
+// initialization mode", the filter configuration only with FINIT, a bank's registers only while it
+// is inactive or FINIT set, a mailbox only while empty. Each such write is ignored and reported.
+TEST(VirtualCan, WritesTheManualForbidsAreIgnoredAndReported) {
+  vf::VirtualF405 vm;
+  ASSERT_TRUE(bring_up_to_can().ok());
+  ASSERT_TRUE(vm.violations().empty());
+  const std::uint32_t btr = can1_reg(0x01C);
+  can1_write(0x01C, btr + 1u);  // normal mode
+  EXPECT_EQ(can1_reg(0x01C), btr);
+  const std::uint32_t fm1r = can1_reg(0x204);
+  can1_write(0x204, fm1r | 1u);  // FINIT clear
+  EXPECT_EQ(can1_reg(0x204), fm1r);
+  const std::uint32_t fr1 = can1_reg(0x240);
+  can1_write(0x240, ~fr1);  // bank 0 active
+  EXPECT_EQ(can1_reg(0x240), fr1);
+  can1_write(0x184, 8u);  // TDT0R of mailbox 0 while it is empty: allowed
+  EXPECT_EQ(can1_reg(0x184) & 0xFu, 8u);
+  ASSERT_EQ(vm.violations().size(), 3u);
+  EXPECT_NE(vm.violations()[0].find("BTR"), std::string::npos);
+  EXPECT_NE(vm.violations()[1].find("FINIT"), std::string::npos);
+  EXPECT_NE(vm.violations()[2].find("bank 0"), std::string::npos);
 }
 
 // RM0090 §32.7.1's transmit priority with the driver's can_transmit: by identifier (TXFP clear)
