@@ -19,8 +19,6 @@ namespace {
 
 namespace reg_host = drivers::stm32f4::reg_host;
 
-// Maps `bytes` of zeroed memory at `base` in this process, once: the chip's addresses are free in
-// a position-independent Linux process (and below ASan's shadow, under the sanitize preset).
 // The heap of a non-PIE process (the tests that give DMA 32-bit addresses) starts at a random
 // place up to 1 GB above the program on Linux 6.x x86-64 (brk randomisation), and so now and then
 // covers 0x0800 0000 or 0x4000 0000. Then the process runs itself again once without address
@@ -44,6 +42,8 @@ namespace reg_host = drivers::stm32f4::reg_host;
   std::abort();
 }
 
+// Maps `bytes` of zeroed memory at `base` in this process, once: the chip's addresses are free in
+// a position-independent Linux process (and below ASan's shadow, under the sanitize preset).
 void* map_at(std::uintptr_t base, std::size_t bytes) {
   void* want = reinterpret_cast<void*>(base);
   void* p = mmap(want, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED_NOREPLACE, -1, 0);
