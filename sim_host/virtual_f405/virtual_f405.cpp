@@ -20,9 +20,9 @@ namespace {
 namespace reg_host = drivers::stm32f4::reg_host;
 
 // The heap of a non-PIE process (the tests that give DMA 32-bit addresses) starts at a random
-// place up to 1 GB above the program on Linux 6.x x86-64 (brk randomisation), and so now and then
-// covers 0x0800 0000 or 0x4000 0000. Then the process runs itself again once without address
-// randomisation, its heap right after its data.
+// place above the program (brk randomisation), and now and then covers 0x0800 0000 (seen once in
+// about a dozen runs of test_virtual_can on Linux 6.18, x86-64). Then the process runs itself
+// again, once, without address randomisation: its heap right after its data.
 [[noreturn]] void rerun_without_randomisation() {
   std::ifstream in("/proc/self/cmdline", std::ios::binary);
   const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
