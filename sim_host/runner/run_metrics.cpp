@@ -8,6 +8,8 @@
 #include <cmath>
 #include <complex>
 
+#include <fmt/format.h>
+
 namespace comanip::sim {
 
 namespace {
@@ -47,7 +49,7 @@ void RunMetrics::on_step(const law::Telemetry<4>& tm) {
 void RunMetrics::on_sample(double t_s, const law::Telemetry<4>& tm, const PlantTruth& truth,
                            const Eigen::Vector4d& qd, double stored_J) {
   Sample x{t_s, truth.tau_s, truth.tau_e, Eigen::Vector4d::Zero(), qd,
-           truth.organ_force_N.dot(tremor_direction_), truth.surgeon_force_N.dot(tremor_direction_)};
+           truth.organ_force_N.dot(tremor_direction_), truth.surgeon_force_N.dot(tremor_direction_), truth.in_contact};
   for (int j = 0; j < 4; ++j) x.tau_d(j) = static_cast<double>(tm.tau_d[static_cast<std::size_t>(j)]);
   if (!x.tau_s.allFinite() || !x.tau_e.allFinite() || !qd.allFinite() || !std::isfinite(stored_J)) non_finite_ = true;
   samples_.push_back(x);
@@ -347,9 +349,26 @@ FeelSummary RunMetrics::feel(const std::vector<double>& sample_t, const TremorSu
     f.why_not = "no waypoint or sine motion, nor tremor, in the second half of the run";
     return f;
   }
+  f.wanted = true;
+  if (!s_.organ_placement.present) {
+    f.why_not = "the scenario has no organ";
+    return f;
+  }
   for (const BetaChange& c : s_.beta.changes()) {
     if (c.t_s < f.to_s && c.t_s + c.ramp_s > f.from_s) {
       f.why_not = "beta changes in the second half of the run";
+      return f;
+    }
+  }
+  // The ratio τ_e / (β τ_s) is the feel only while the tip stays on the organ: where it lifts off
+  // τ_e is zero (and the ratio's dB −∞), which says the contact was lost, not how the organ feels.
+  {
+    const auto [a, b] = span(sample_t, f.from_s, f.to_s);
+    std::size_t off = 0;
+    for (std::size_t k = a; k < b; ++k) off += samples_[k].in_contact ? 0u : 1u;
+    if (off > 0) {
+      f.why_not = fmt::format("the tip is off the organ in {} of the {} samples of {:.1f}-{:.1f} s", off, b - a,
+                              f.from_s, f.to_s);
       return f;
     }
   }

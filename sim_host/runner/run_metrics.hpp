@@ -50,6 +50,7 @@ class RunMetrics {
     double t_s;
     Eigen::Vector4d tau_s, tau_e, tau_d, qd;
     double organ_along_tremor_N, hand_along_tremor_N;  // true forces along the tremor direction
+    bool in_contact;                                    // the tip on the organ (the plant's truth)
   };
   struct Window {
     double from_s, to_s;

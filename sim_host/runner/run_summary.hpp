@@ -116,8 +116,9 @@ struct FeelJoint {
 };
 
 struct FeelSummary {
-  bool present = false;           // the run has motion or tremor in a window of constant β
-  std::string why_not;            // when not: why (no motion or tremor, β changes in the window)
+  bool wanted = false;            // the run has motion or tremor in its second half
+  bool present = false;           // ... in a window of constant β, the tip on the organ throughout
+  std::string why_not;            // when not: why (no motion or tremor, β changes, contact lost)
   double from_s = 0.0, to_s = 0.0;
   double beta = 1.0;
   std::array<FeelJoint, 4> joint{};

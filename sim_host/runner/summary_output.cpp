@@ -48,6 +48,7 @@ nlohmann::json injected_faults_json(const RunSummary& r) {
 
 // The feel under motion (RunSummary::feel): its lines in the table and its JSON.
 void feel_lines(const FeelSummary& f, std::back_insert_iterator<std::string> out) {
+  if (f.wanted && !f.present) fmt::format_to(out, "feel under motion: not measured: {} (docs/feel.md)\n", f.why_not);
   if (!f.present) return;
   fmt::format_to(out, "feel under motion ({:.1f}-{:.1f} s, beta {:g}; docs/feel.md):\n", f.from_s, f.to_s, f.beta);
   for (std::size_t j = 0; j < 4; ++j) {

@@ -14,6 +14,7 @@
 
 #include "sim_host/runner/freqresp.hpp"
 #include "sim_host/runner/scenario_run.hpp"
+#include "sim_host/runner/summary_output.hpp"
 #include "sim_host/scenario/scenario_file.hpp"
 #include "tests/sim/linear_loop.hpp"
 
@@ -245,6 +246,19 @@ void expect_feel_matches_linear_loop(const Scenario& s) {
 }
 
 TEST(FeelSummary, RunFiguresMatchTheLinearisedLoop) { expect_feel_matches_linear_loop(feel_scenario(800.0, 0.004)); }
+
+// The same motion on a push of 0.2 mm: the motion's 0.8 mm of peak pulls the hand back past the
+// organ's surface, so the tip lifts off each cycle and τ_e is zero there. The summary then gives no
+// ratio (it would be −∞ dB at the lift-offs' samples) and says why, in the text and the JSON.
+TEST(FeelSummary, ARunWhoseTipLiftsOffReportsNoFeelAndSaysWhy) {
+  const RunResult r = run_scenario(feel_scenario(800.0, 0.0002));
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  const FeelSummary& f = r.summary.feel;
+  EXPECT_TRUE(f.wanted);
+  EXPECT_FALSE(f.present);
+  EXPECT_NE(f.why_not.find("the tip is off the organ in "), std::string::npos) << f.why_not;
+  EXPECT_NE(summary_table(r.summary).find("feel under motion: not measured: the tip is off the organ"), std::string::npos);
+}
 
 // The design range's soft end (issue targets: organs of 1e2 to 1e5 N/m): the shipped scenario
 // tremor_motion_soft_organ.toml as it is, but for the drives' Coulomb friction (the one
