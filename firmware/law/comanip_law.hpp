@@ -49,6 +49,7 @@
 #include "firmware/law/law_io.hpp"
 #include "firmware/law/law_params.hpp"
 #include "firmware/math/scalar.hpp"
+#include "firmware/math/static_for.hpp"
 #include "firmware/sensing/ft_sensor.hpp"
 
 namespace comanip::law {
@@ -165,7 +166,8 @@ class ComanipLaw {
       inv_dt_s = dticks == 0 ? c.inv_period_s : 1.0f / (static_cast<float>(dticks) * c.tick_period_s);
     }
     JointVector q, qd;
-    for (std::size_t j = 0; j < N; ++j) {
+    math::static_for<N>([&](auto j_) {
+      const std::size_t j = j_;
       const auto i = static_cast<Eigen::Index>(j);
       const encoders::JointEncoder::Reading e =
           encoders_[j].step(s.encoder_counts[j], c.encoder[j].shift, c.encoder[j].per_count, inv_dt_s, c.velocity_alpha);
@@ -173,7 +175,7 @@ class ComanipLaw {
       qd(i) = e.velocity;
       t.q[j] = e.position;
       t.qd[j] = e.velocity;
-    }
+    });
     const typename Arm::Pose pose = c.arm.pose(q);
     const sensing::Mat3f& R = pose.R_instrument;
 
@@ -198,13 +200,14 @@ class ComanipLaw {
     const JointVector tau_s = c.arm.joint_torques(pose, f_u, m_u);
     const JointVector tau_e =
         c.arm.joint_torques(pose, -organ.wrench_ins.template head<3>(), -organ.wrench_ins.template tail<3>());
-    for (std::size_t r = 0; r < 3; ++r) {
+    math::static_for<3>([&](auto r_) {
+      const std::size_t r = r_;
       const auto i = static_cast<Eigen::Index>(r);
       t.organ_on_instrument[r] = organ.wrench_ins(i);
       t.organ_on_instrument[3 + r] = organ.wrench_ins(3 + i);
       t.surgeon_on_instrument[r] = f_u(i);
       t.surgeon_on_instrument[3 + r] = m_u(i);
-    }
+    });
 
     // Step 4, eq. 5–6: τ_d = β G(s) τ_s per joint (β as the ramp has it this step) ...
     // During a bumpless β ramp (law/beta_ramp.hpp) the integral takes c of each step's change of
@@ -214,18 +217,20 @@ class ComanipLaw {
     // (Two loops: out of a transfer the step pays one comparison for it, not one a joint.)
     JointVector tau_d;
     if (transfer == 0.0f) {
-      for (std::size_t j = 0; j < N; ++j) {
+      math::static_for<N>([&](auto j_) {
+        const std::size_t j = j_;
         const auto i = static_cast<Eigen::Index>(j);
         tau_d(i) = math::to_float(channels_[j].desired(math::from_float<S>(tau_s(i)), beta, c.joint[j].gains.alpha_G));
-      }
+      });
     } else {
       const S share = math::from_float<S>(transfer);
-      for (std::size_t j = 0; j < N; ++j) {
+      math::static_for<N>([&](auto j_) {
+        const std::size_t j = j_;
         const auto i = static_cast<Eigen::Index>(j);
         const S filtered_before = channels_[j].filtered_tau_s();
         tau_d(i) = math::to_float(channels_[j].desired(math::from_float<S>(tau_s(i)), beta, c.joint[j].gains.alpha_G));
         channels_[j].shift_integral(share * (filtered_before - channels_[j].filtered_tau_s()), c.joint[j].gains.integral_bound);
-      }
+      });
     }
     // ... then the organ-force ceiling (docs/control-law.md "Organ-force ceiling"): τ_d scaled so
     // that the tip force it commands, f_d = (J_v J_vᵀ)⁻¹ J_v τ_d, stays within the limit; zero
@@ -251,7 +256,8 @@ class ComanipLaw {
     const float bus_for_range_V = undervoltage ? 0.0f : bus_V;
     const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
     bool nonfinite = false;
-    for (std::size_t j = 0; j < N; ++j) {
+    math::static_for<N>([&](auto j_) {
+      const std::size_t j = j_;
       const auto i = static_cast<Eigen::Index>(j);
       const JointPath& jp = c.joint[j];
       const control::TorqueRange range =
@@ -275,7 +281,7 @@ class ComanipLaw {
       t.current_A[j] = current_A;
       t.duty[j] = duty;
       out.duty[j] = duty;
-    }
+    });
     if (nonfinite) status |= kNonFinite;
     if (nonfinite || undervoltage) {
       out.duty.fill(0.0f);

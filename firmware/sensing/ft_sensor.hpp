@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "firmware/math/geometry.hpp"
+#include "firmware/math/static_for.hpp"
 
 namespace comanip::sensing {
 
@@ -88,12 +89,12 @@ inline FtReading read_wrench(const FtSensorConfig& c, const GaugeCounts& counts,
 // same accuracy as the volts form), the carried weight from g_ins with m and m S c. read_wrench's
 // result in F_r is diag(R_ins, R_ins) w_ins. The saturation test is one unsigned comparison a gauge.
 struct FoldedSensor {
-  Mat6f gain;                  // A
-  Vec6f bias_counts;           // b / k
-  float carried_mass_kg;       // m
-  Vec3f carried_moment_kgm;    // m S c: the carried body's first moment about O_i, in F_ins
-  std::uint32_t first_ok;      // rail_margin + 1: counts − first_ok wraps below the lower rail band
-  std::uint32_t ok_width;      // full_scale − 2 rail_margin − 1: the gauge is fine iff counts − first_ok < ok_width
+  std::array<std::array<float, 6>, 6> gain;  // A by columns: gain[i][r] = A(r, i)
+  std::array<float, 6> bias_counts;          // b / k
+  float carried_mass_kg;                     // m
+  Vec3f carried_moment_kgm;                  // m S c: the carried body's first moment about O_i, in F_ins
+  std::uint32_t first_ok;  // rail_margin + 1: counts − first_ok wraps below the lower rail band
+  std::uint32_t ok_width;  // full_scale − 2 rail_margin − 1: the gauge is fine iff counts − first_ok < ok_width
 };
 
 inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_instrument) {
@@ -101,8 +102,12 @@ inline FoldedSensor fold_sensor(const FtSensorConfig& c, const Mat3f& sensor_in_
   Mat6f rot = Mat6f::Zero();
   rot.topLeftCorner<3, 3>() = sensor_in_instrument;
   rot.bottomRightCorner<3, 3>() = sensor_in_instrument;
-  f.gain = rot * c.calibration * c.volts_per_count;
-  f.bias_counts = c.bias_V / c.volts_per_count;
+  const Mat6f A = rot * c.calibration * c.volts_per_count;
+  for (Eigen::Index i = 0; i < 6; ++i) {
+    const auto column = static_cast<std::size_t>(i);
+    for (Eigen::Index r = 0; r < 6; ++r) f.gain[column][static_cast<std::size_t>(r)] = A(r, i);
+    f.bias_counts[column] = c.bias_V(i) / c.volts_per_count;
+  }
   f.carried_mass_kg = c.carried_mass_kg;
   f.carried_moment_kgm = c.carried_mass_kg * (sensor_in_instrument * c.carried_com_m);
   f.first_ok = static_cast<std::uint32_t>(c.rail_margin_counts) + 1u;
@@ -118,19 +123,20 @@ struct FoldedReading {
 // The external wrench at O_i in F_ins and the saturation flag: read_wrench(c, counts, R_ins S, g)
 // is [R_ins f; R_ins m] of it, up to float rounding; gravity_ins = R_insᵀ g.
 inline FoldedReading read_folded(const FoldedSensor& f, const GaugeCounts& counts, const Vec3f& gravity_ins) {
-  // −[m g_ins; (m S c) × g_ins], then A's columns times each gauge's centred count, summed in a
-  // local built element by element (summed in the result or built with Eigen's comma initialiser,
-  // the six sums go through memory at every gauge: docs/target-benchmarks.md §1).
+  // −[m g_ins; (m S c) × g_ins], then A's columns times each gauge's centred count, summed in six
+  // floats (the gauges and rows written out by static_for: in registers, where an Eigen vector
+  // summed column by column goes through memory at every gauge, docs/target-benchmarks.md §1).
   const Vec3f weight_N = f.carried_mass_kg * gravity_ins;
   const Vec3f weight_moment_Nm = f.carried_moment_kgm.cross(gravity_ins);
-  Vec6f w_ins(-weight_N(0), -weight_N(1), -weight_N(2), -weight_moment_Nm(0), -weight_moment_Nm(1), -weight_moment_Nm(2));
+  std::array<float, 6> w{-weight_N(0), -weight_N(1), -weight_N(2), -weight_moment_Nm(0), -weight_moment_Nm(1), -weight_moment_Nm(2)};
   bool saturated = false;
-  for (int i = 0; i < 6; ++i) {
-    const std::uint32_t n = counts[static_cast<std::size_t>(i)];
+  math::static_for<6>([&](auto i) {
+    const std::uint32_t n = counts[i];
     saturated |= n - f.first_ok >= f.ok_width;
-    w_ins += f.gain.col(i) * (static_cast<float>(n) - f.bias_counts(i));
-  }
-  return {w_ins, saturated};
+    const float centred = static_cast<float>(n) - f.bias_counts[i];
+    math::static_for<6>([&](auto r) { w[r] += f.gain[i][r] * centred; });
+  });
+  return {Vec6f(w[0], w[1], w[2], w[3], w[4], w[5]), saturated};
 }
 
 }  // namespace comanip::sensing
