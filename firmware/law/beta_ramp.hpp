@@ -40,6 +40,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "firmware/math/static_for.hpp"
+
 namespace comanip::law {
 
 // What a stage() asks of β (docs/can-protocol.md "β ramps").
@@ -170,14 +172,17 @@ class BetaRamp {
   void observe(const std::array<float, static_cast<std::size_t>(n)>& eps, const BetaRampPlan<n>& plan) {
     if (left_.load(std::memory_order_relaxed) != 0u) {
       if (!bounded_) return;
-      float worst = 0.0f;
-      for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+      // The worst joint's r = |filtered ε_τ − mean| / allowed; a NaN r anywhere gives the slowest
+      // rate: every r is ≥ 0 or NaN, so their sum is NaN exactly when one of them is.
+      float worst = 0.0f, sum = 0.0f;
+      math::static_for<static_cast<std::size_t>(n)>([&](auto j) {
         eps_filtered_[j] += eps_alpha_ * (eps[j] - eps_filtered_[j]);
         const float r = std::fabs(eps_filtered_[j] - eps_mean_[j]) * inv_allowed_[j];
-        worst = (r > worst || r != r) ? r : worst;  // a NaN stays (the comparison after it is false)
-      }
-      const float rate = 1.0f - worst;  // NaN → the slowest
-      rate_ = rate > kSlowestRate ? rate : kSlowestRate;
+        worst = r > worst ? r : worst;
+        sum += r;
+      });
+      const float rate = 1.0f - worst;
+      rate_ = rate > kSlowestRate && sum == sum ? rate : kSlowestRate;
       return;
     }
     // Each joint every kStatsEvery steps, two consecutive samples: the mean from the second, the
