@@ -143,7 +143,7 @@ class ComanipLaw {
   // or copied after; the control interrupt passes its own). `out` must not alias the law.
   void step(const Sample& s, Out& __restrict out) {
     Telemetry<n>& t = out.telemetry;
-    swap_in_committed_set();
+    if (pending_.load(std::memory_order_acquire)) swap_in_committed_set();
     beta_ramp_.advance();
     if (!(configured_ && referenced_)) {
       out = Out{};
@@ -165,12 +165,15 @@ class ComanipLaw {
       status |= kTickIrregular;
       inv_dt_s = dticks == 0 ? c.inv_period_s : 1.0f / (static_cast<float>(dticks) * c.tick_period_s);
     }
+    // (Values read in every joint's code are taken into locals: the state the step writes lives
+    // in the same object as the parameter set, which the compiler would otherwise read again.)
+    const float velocity_alpha = c.velocity_alpha;
     JointVector q, qd;
     math::static_for<N>([&](auto j_) {
       const std::size_t j = j_;
       const auto i = static_cast<Eigen::Index>(j);
       const encoders::JointEncoder::Reading e =
-          encoders_[j].step(s.encoder_counts[j], c.encoder[j].shift, c.encoder[j].per_count, inv_dt_s, c.velocity_alpha);
+          encoders_[j].step(s.encoder_counts[j], c.encoder[j].shift, c.encoder[j].per_count, inv_dt_s, velocity_alpha);
       q(i) = e.position;
       qd(i) = e.velocity;
       t.q[j] = e.position;
@@ -255,21 +258,22 @@ class ComanipLaw {
     if (undervoltage) status |= kBusUndervoltage;
     const float bus_for_range_V = undervoltage ? 0.0f : bus_V;
     const float inv_bus_V = undervoltage ? 0.0f : 1.0f / bus_V;
-    bool nonfinite = false;
+    const float duty_limit = c.duty_limit;
+    float tau_sum = 0.0f;  // Σ τ: NaN if a τ is (below)
     math::static_for<N>([&](auto j_) {
       const std::size_t j = j_;
       const auto i = static_cast<Eigen::Index>(j);
       const JointPath& jp = c.joint[j];
       const control::TorqueRange range =
-          control::reachable_torque(jp.motor, qd(i), bus_for_range_V, c.duty_limit, jp.torque_limit);
+          control::reachable_torque(jp.motor, qd(i), bus_for_range_V, duty_limit, jp.torque_limit);
       const control::JointCommand<S> cmd = channels_[j].command(
           math::from_float<S>(tau_d(i)), math::from_float<S>(tau_e(i)), math::from_float<S>(qd(i)),
           math::from_float<S>(feedforward(i)), math::from_float<S>(range.lo), math::from_float<S>(range.hi), jp.gains);
       if (cmd.limited) status |= kTorqueLimited;
       const float tau = math::to_float(cmd.tau);
       // A NaN τ reaches the duty (q̇ and 1/V_bus are finite); the clamp bounds everything else.
-      nonfinite |= !(tau == tau);
-      const float duty = math::clamp_abs(control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V), c.duty_limit);
+      tau_sum += tau;
+      const float duty = math::clamp_abs(control::duty_for_torque(jp.motor, tau, qd(i), inv_bus_V), duty_limit);
       // The motor's measured current, against its limit.
       const float current_A = (static_cast<float>(s.motor_current_counts[j]) - jp.current_zero_counts) * jp.amps_per_count;
       if (std::fabs(current_A) > jp.current_limit_A) status |= kOverCurrent;
@@ -282,6 +286,9 @@ class ComanipLaw {
       t.duty[j] = duty;
       out.duty[j] = duty;
     });
+    // Every τ is NaN or within its reachable range (finite ends, torques far inside the float
+    // range), so their sum is NaN exactly when one of them is.
+    const bool nonfinite = !(tau_sum == tau_sum);
     if (nonfinite) status |= kNonFinite;
     if (nonfinite || undervoltage) {
       out.duty.fill(0.0f);
@@ -303,9 +310,9 @@ class ComanipLaw {
   const Arm& arm() const { return sets_[active_.load(std::memory_order_relaxed)].arm; }
 
  private:
-  // The committed set in force from this step on, and β's ramp (or step) towards its β.
+  // The committed set in force from this step on, and β's ramp (or step) towards its β (step()
+  // calls it when a commit is pending).
   void swap_in_committed_set() {
-    if (!pending_.load(std::memory_order_acquire)) return;
     active_.store(1u - active_.load(std::memory_order_relaxed), std::memory_order_relaxed);
     const Compiled& next = sets_[active_.load(std::memory_order_relaxed)];
     beta_ramp_.start(next.params.gains.beta, next.beta_ramp, !configured_);
