@@ -30,9 +30,10 @@ endforeach()
 set(COMANIP_QEMU_STEPS 1000 CACHE STRING "Control steps the emulated image runs before it exits")
 # ctest target_step_instructions fails when the worst step of the bench's path-coverage set takes
 # more (docs/target-benchmarks.md §1 has the figures; 0 turns the check off). The product's budget
-# is 1,100; the plain C++ step measures 1,542 at its worst, so until the step is cut to the budget
-# the limit stands just above that, as a guard against regressions, not as the budget.
-set(COMANIP_STEP_INSTRUCTION_LIMIT 1600 CACHE STRING
+# is 1,100; the step measures 1,318 at its worst (every joint at its limit), so until the step is
+# cut to the budget the limit stands just above that, as a guard against regressions, not as the
+# budget.
+set(COMANIP_STEP_INSTRUCTION_LIMIT 1330 CACHE STRING
     "If > 0, the benchmark image fails when the worst control step takes more instructions than this")
 
 set(image comanip_qemu_netduinoplus2)
