@@ -38,9 +38,15 @@ target_link_libraries(comanip_runner PUBLIC nlohmann_json::nlohmann_json fmt::fm
 comanip_warnings(comanip_runner)
 comanip_sim_fast(comanip_runner)
 
+add_subdirectory(virtual_f405)
+add_subdirectory(board_f405)
+
 add_executable(comanip-sim app/comanip_sim.cpp)
-target_link_libraries(comanip-sim PRIVATE comanip_runner comanip_sim_bus CLI11::CLI11)
+target_link_libraries(comanip-sim PRIVATE comanip_runner comanip_sim_bus comanip_board_f405_sim CLI11::CLI11)
 comanip_warnings(comanip-sim)
+# `run --board f405` runs the board's code on the virtual STM32F405 (sim_host/board_f405): non-PIE,
+# as comanip_board_f405_sim's interface says.
+set_target_properties(comanip-sim PROPERTIES POSITION_INDEPENDENT_CODE OFF)
 comanip_program_version(comanip-sim)
 comanip_sim_lto(comanip-sim)
 
@@ -54,4 +60,3 @@ if(benchmark_FOUND)
   comanip_sim_lto(comanip-sim-bench)
 endif()
 add_subdirectory(bus)
-add_subdirectory(virtual_f405)

@@ -1,5 +1,7 @@
 // comanip-sim: the firmware's control law on the simulated arm, in simulated time.
 //   comanip-sim run SCENARIO.toml [--out DIR]       one experiment: CSV, summary (JSON + table), plots
+//                 [--board f405]                    ... through the board's own code on the virtual
+//                                                   STM32F405 (docs/virtual-board.md)
 //   comanip-sim sweep SCENARIO.toml --stiffness … --beta … --kp …   a grid on all cores, one table
 //   comanip-sim freqresp SCENARIO.toml [--stiffness …] [--beta …] [--freqs …]   τ_e/(β τ_s) over
 //                                                   frequency by stepped sines: CSV, Bode plot, figures
@@ -26,6 +28,7 @@
 #include "sim_host/runner/exit_codes.hpp"
 #include "sim_host/runner/freqresp.hpp"
 #include "sim_host/app/progress_bar.hpp"
+#include "sim_host/board_f405/f405_scenario_rig.hpp"
 #include "sim_host/runner/sweep.hpp"
 #include "sim_host/bus/bus_simulation.hpp"
 #include "sim_host/runner/passivity_gate.hpp"
@@ -75,7 +78,7 @@ void print_gate_refusal(const PassivityVerdict& v) {
   std::fprintf(stderr, "  (run with --allow-non-passive to see what these gains do)\n");
 }
 
-int run_command(const Common& c, bool plots, int plot_joint) {
+int run_command(const Common& c, bool plots, int plot_joint, const std::string& board) {
   Scenario s;
   if (!load(c, s)) return exit_code::kBadInput;
   const PassivityVerdict verdict = passivity_verdict(s);
@@ -95,17 +98,21 @@ int run_command(const Common& c, bool plots, int plot_joint) {
   options.csv_path = csv;
   ProgressBar bar(s.name);
   options.progress = [&bar](double f) { bar.update(f); };
+  if (board == "f405") options.rig = make_f405_rig;
   RunResult r = run_scenario(s, options);
   bar.done();
   r.summary.passivity = verdict;
   if (!r.error.empty()) {
     std::fprintf(stderr, "comanip-sim: %s\n", r.error.c_str());
+    if (r.rig_refused) return exit_code::kBadInput;
     return r.board_not_up ? exit_code::kBoardFault : exit_code::kOutputError;
   }
   std::fputs(summary_table(r.summary).c_str(), stdout);
   const std::string json_path = (fs::path(dir) / "summary.json").string();
   std::ofstream json(json_path);
-  json << summary_json(r.summary).dump(2) << "\n";
+  nlohmann::json summary = summary_json(r.summary);
+  summary["rig"] = board == "f405" ? "board_f405" : "law_level";  // which rig ran it (--board)
+  json << summary.dump(2) << "\n";
   json.close();
   if (!json) {
     std::fprintf(stderr, "comanip-sim: cannot write %s\n", json_path.c_str());
@@ -360,6 +367,7 @@ int main(int argc, char** argv) {
   Common c;
   bool plots = true;
   int plot_joint = 0;
+  std::string board = "law";
   SweepGrid grid;
   int threads = 0;
 
@@ -376,6 +384,11 @@ int main(int argc, char** argv) {
   run->add_option("--plot-joint", plot_joint,
                   "one joint in Figures 6 and 7 (1 yaw, 2 pitch, 3 roll, 4 insertion; 0: a panel for each)")
       ->check(CLI::Range(0, 4))
+      ->capture_default_str();
+  run->add_option("--board", board,
+                  "the rig: law (the application against the plant, default) or f405 (the board's own code on the "
+                  "virtual STM32F405, docs/virtual-board.md)")
+      ->check(CLI::IsMember({"law", "f405"}))
       ->capture_default_str();
   CLI::App* sweep = app.add_subcommand("sweep", "run a scenario over a grid of stiffness x beta x kp x cutoff on all cores");
   add_common(sweep);
@@ -448,7 +461,7 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : exit_code::kBadInput;
   }
-  if (*run) return run_command(c, plots, plot_joint);
+  if (*run) return run_command(c, plots, plot_joint, board);
   if (*sweep) return sweep_command(c, grid, threads);
   if (*freqresp) {
     fr.amplitude_m = amplitude_mm * 1e-3;

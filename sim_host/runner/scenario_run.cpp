@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <memory>
+#include <utility>
 
 #include "firmware/law/rcm_law.hpp"
 #include "sim_host/lockstep/board_rig.hpp"
@@ -22,6 +24,27 @@ constexpr double kDivergedSpeed = 1e3;
 // The board comes up (configured, homed, tared at rest with the brake on, armed) before the
 // scenario's t = 0; the plant's clock starts this much earlier.
 constexpr double kBringUp_s = 0.5;
+
+class LawLevelRig final : public ScenarioRig {
+ public:
+  LawLevelRig(const Scenario& s, RcmPlant plant, const app::AppConfig& board) : rig_(s.law, std::move(plant), board) {
+    rig_.set_faults(s.faults);
+  }
+  bool bring_up(double until_s) override { return rig_.bring_up(until_s); }
+  const std::string& why() const override { return rig_.why(); }
+  const app::BoardOutputs& step() override { return rig_.step(); }
+  law::ParamError configure(const law::RcmParams& p, const law::BetaRampSpec& beta_ramp) override {
+    return rig_.configure(p, beta_ramp);
+  }
+  bool commit_pending() const override { return rig_.commit_pending(); }
+  app::JointController& app() override { return rig_.app(); }
+  RcmPlant& plant() override { return rig_.plant(); }
+  const std::array<float, 4>& applied_duty() const override { return rig_.applied_duty(); }
+  const FaultInjection& faults() const override { return rig_.faults(); }
+
+ private:
+  BoardRig rig_;
+};
 }  // namespace
 
 RunResult run_scenario(const Scenario& s, const RunOptions& options) {
@@ -33,8 +56,14 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
   // sensors' true offsets unless [plant.sensorN] says otherwise (docs/calibration.md).
   app::AppConfig board;
   board.tare_bias_known = true;
-  BoardRig rig(s.law, RcmPlant(setup.params, s.initial_q), board);
-  rig.set_faults(s.faults);
+  std::unique_ptr<ScenarioRig> made =
+      options.rig ? options.rig(s, RcmPlant(setup.params, s.initial_q), board, result.error)
+                  : std::make_unique<LawLevelRig>(s, RcmPlant(setup.params, s.initial_q), board);
+  if (!made) {
+    result.rig_refused = true;
+    return result;
+  }
+  ScenarioRig& rig = *made;
   if (!rig.bring_up(0.0)) {
     result.error = rig.why();
     result.board_not_up = true;

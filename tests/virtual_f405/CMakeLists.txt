@@ -56,19 +56,14 @@ set(plant_loop_tests
   AnInvertedEncoderMakesTheLoopVisiblyWrong
   SwappedMotorLeadsMakeTheLoopVisiblyWrong
 )
-add_executable(test_virtual_plant_loop
-  plant_loop_test.cpp
-  f405_rig.cpp
-  ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/board_io.cpp
-  ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/can_link.cpp  # F405Rig::enable_can (unused there)
-  ${PROJECT_SOURCE_DIR}/board/stm32f405/fault_latch.cpp
-)
-target_link_libraries(test_virtual_plant_loop PRIVATE comanip_runner comanip_firmware comanip_test_support GTest::gtest_main
-                      comanip_virtual_f405 comanip_drivers_stm32f4 comanip_app)
+# F405Rig and the board's code: comanip_board_f405_sim (sim_host/board_f405), whose interface
+# links non-PIE with JointController::step wrapped.
+add_executable(test_virtual_plant_loop plant_loop_test.cpp)
+target_link_libraries(test_virtual_plant_loop PRIVATE comanip_board_f405_sim comanip_runner comanip_firmware
+                      comanip_test_support GTest::gtest_main)
 target_compile_definitions(test_virtual_plant_loop PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 comanip_warnings(test_virtual_plant_loop)
 set_target_properties(test_virtual_plant_loop PROPERTIES POSITION_INDEPENDENT_CODE OFF)
-target_link_options(test_virtual_plant_loop PRIVATE -no-pie)
 foreach(t ${plant_loop_tests})
   add_test(NAME test_virtual_plant_loop.${t} COMMAND test_virtual_plant_loop --gtest_brief=1 --gtest_filter=VirtualPlantLoop.${t})
   set_tests_properties(test_virtual_plant_loop.${t} PROPERTIES LABELS virtual_board)
@@ -95,20 +90,20 @@ set(can_tests
   BusOffIsCountedAndAbomRejoinsAfter128x11RecessiveBits
   ABusOffLongerThanTheHostTimeoutWhileArmedEndsInHostSilent
 )
-add_executable(test_virtual_can
-  can_test.cpp
-  f405_rig.cpp
-  ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/board_io.cpp
-  ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/can_link.cpp
-  ${PROJECT_SOURCE_DIR}/board/stm32f405/fault_latch.cpp
-)
-target_link_libraries(test_virtual_can PRIVATE comanip_runner comanip_firmware comanip_test_support GTest::gtest_main
-                      comanip_virtual_f405 comanip_drivers_stm32f4 comanip_app)
+add_executable(test_virtual_can can_test.cpp)
+target_link_libraries(test_virtual_can PRIVATE comanip_board_f405_sim comanip_runner comanip_firmware comanip_test_support
+                      GTest::gtest_main)
 target_compile_definitions(test_virtual_can PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 comanip_warnings(test_virtual_can)
 set_target_properties(test_virtual_can PROPERTIES POSITION_INDEPENDENT_CODE OFF)
-target_link_options(test_virtual_can PRIVATE -no-pie)
 foreach(t ${can_tests})
   add_test(NAME test_virtual_can.${t} COMMAND test_virtual_can --gtest_brief=1 --gtest_filter=VirtualCan.${t})
   set_tests_properties(test_virtual_can.${t} PROPERTIES LABELS virtual_board)
 endforeach()
+
+# comanip-sim run --board f405: the paper's scenario through the board's code, its summary against
+# the law-level run's within docs/virtual-board.md's tolerances; a scenario with faults refused.
+add_test(NAME comanip_sim_run_board_f405
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/board_run_test.py $<TARGET_FILE:comanip-sim>
+                 ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/board_run)
+set_tests_properties(comanip_sim_run_board_f405 PROPERTIES LABELS virtual_board)

@@ -23,7 +23,7 @@
 #include "drivers/stm32f4/peripheral_clocks.hpp"
 #include "drivers/stm32f4/registers/memory_map.hpp"
 #include "sim_host/virtual_f405/virtual_f405.hpp"
-#include "tests/virtual_f405/board_wiring.hpp"
+#include "sim_host/board_f405/board_wiring.hpp"
 
 extern "C" void SysTick_Handler() noexcept;
 extern "C" void PVD_IRQHandler() noexcept;
@@ -36,7 +36,7 @@ namespace board = comanip::board;
 namespace d = comanip::drivers::stm32f4;
 namespace mm = comanip::drivers::stm32f4::memory_map;
 namespace pins = comanip::board::pins;
-namespace w = comanip::test::wiring;
+namespace w = comanip::sim::wiring;
 using comanip::sim::vf405::PinLevel;
 using comanip::sim::vf405::VirtualF405;
 

@@ -22,7 +22,7 @@
 #include "sim_host/runner/plant_setup.hpp"
 #include "sim_host/scenario/scenario_file.hpp"
 #include "sim_host/virtual_f405/virtual_f405.hpp"
-#include "tests/virtual_f405/f405_rig.hpp"
+#include "sim_host/board_f405/f405_rig.hpp"
 
 namespace {
 

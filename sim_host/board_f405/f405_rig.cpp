@@ -1,4 +1,4 @@
-#include "tests/virtual_f405/f405_rig.hpp"
+#include "sim_host/board_f405/f405_rig.hpp"
 
 #include <cmath>
 #include <utility>
@@ -7,17 +7,34 @@
 #include "board/joint_ctrl_f405/can_link.hpp"
 #include "firmware/can/can_messages.hpp"
 #include "board/joint_ctrl_f405/pin_map.hpp"
-#include "tests/virtual_f405/board_wiring.hpp"
+#include "drivers/stm32f4/gpio.hpp"  // Port, the pin map's port type
+#include "sim_host/board_f405/board_wiring.hpp"
 
 extern "C" void SysTick_Handler() noexcept;
 extern "C" void PVD_IRQHandler() noexcept;
 extern "C" void EXTI2_IRQHandler() noexcept;
 
+// The link seam (f405_rig.hpp): JointController::step(const Sample&, const BoardInputs&),
+// mangled, the member's `this` first. Only the board's control interrupt calls it in a process
+// that runs this rig.
+namespace {
+comanip::app::BoardOutputs g_last_outputs{};
+}  // namespace
+extern "C" comanip::app::BoardOutputs
+__real__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11BoardInputsE(
+    comanip::app::JointController* self, const comanip::app::Sample& s, const comanip::app::BoardInputs& in);
+extern "C" comanip::app::BoardOutputs
+__wrap__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11BoardInputsE(
+    comanip::app::JointController* self, const comanip::app::Sample& s, const comanip::app::BoardInputs& in) {
+  g_last_outputs = __real__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11BoardInputsE(self, s, in);
+  return g_last_outputs;
+}
+
 namespace comanip::sim {
 
 namespace {
 namespace pins = comanip::board::pins;
-namespace w = comanip::test::wiring;
+namespace w = comanip::sim::wiring;
 constexpr double kVrefVolts = 3.3;   // the virtual ADC's VREF+ (adc_model.cpp)
 constexpr double kFullScale = 4095.0;
 constexpr std::uint32_t kWatchdogTimeoutMs = 100;  // main.cpp's
@@ -145,7 +162,9 @@ void F405Rig::pass_index_marks() {
   }
 }
 
-void F405Rig::step() {
+const app::BoardOutputs& F405Rig::last() const { return g_last_outputs; }
+
+const app::BoardOutputs& F405Rig::step() {
   ++periods_;
   const law::RawSample<4> s = plant_.sample(periods_);
   // Each count back to the voltage the virtual ADC converts to it: round(V / VREF+ · 4095) = c.
@@ -180,6 +199,7 @@ void F405Rig::step() {
   if (can_node_) board::can_pump(*can_node_, board::millis());
   app().service();
   if (app().watchdog_may_feed()) board::feed_watchdog();
+  return g_last_outputs;
 }
 
 void F405Rig::read_outputs() {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace comanip::test::wiring {
+namespace comanip::sim::wiring {
 
 struct PinName {
   unsigned port;  // 0 = A
@@ -37,4 +37,4 @@ inline constexpr std::array<std::array<LegName, 2>, 4> kLegs{{
 inline std::uint16_t counts_for(PinName p) { return static_cast<std::uint16_t>(211u + 97u * p.port + 13u * p.pin); }
 inline double volts_for(PinName p) { return counts_for(p) * 3.3 / 4095.0; }
 
-}  // namespace comanip::test::wiring
+}  // namespace comanip::sim::wiring

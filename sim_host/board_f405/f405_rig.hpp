@@ -28,7 +28,12 @@
 // passed through its index mark (counted to the count of AppConfig::index_position, the index
 // pulse, counted back), as a homing sweep does, without moving the plant.
 //
-// The board's state is static (board_io.cpp): one rig per process.
+// The board's state is static (board_io.cpp): one rig per process. The outputs of each step are
+// observed at JointController::step, the one call between the board's code and the application,
+// through a link seam: whatever links this library links with -Wl,--wrap of that symbol (an
+// INTERFACE option of comanip_board_f405_sim), and the wrapper calls the real step and keeps its
+// outputs. Linked without PIE: the DMA model writes the board's buffers at the 32-bit addresses
+// the board gives it (M0AR), which only a non-PIE image's data has.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -59,8 +64,10 @@ class F405Rig {
   // the stall monitor, the watchdog), then periods until the plant's clock reaches `until_s`,
   // arming once idle as BoardRig::bring_up does. False, with why(), if not armed by then.
   bool bring_up(double until_s);
-  // One control period.
-  void step();
+  // One control period; the outputs of the last JointController::step the board's control
+  // interrupt ran (the previous period's if none ran in this one, as BoardRig::last()).
+  const app::BoardOutputs& step();
+  const app::BoardOutputs& last() const;
 
   // CAN (before bring_up): bxCAN1 brought up for `node`, the CanNode built and pumped.
   void enable_can(std::uint8_t node, bool host_heartbeats = true) {

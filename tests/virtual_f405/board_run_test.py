@@ -1,0 +1,64 @@
+#!/usr/bin/env python3
+"""`comanip-sim run SCENARIO --board f405` against the law-level `comanip-sim run SCENARIO`
+(docs/virtual-board.md, "comanip-sim run --board f405"): the same scenario through the board's own
+code on the virtual STM32F405 agrees with the law-level run within the tolerances that page
+derives (the duty's quantisation, 1/4200 per leg, is 0.4% of the drive voltage at the run's duty
+RMS; 1% is allowed on the organ's force and on |tau_e|/|tau_s|), follows the paper's eq. (7)
+(tau_e = beta tau_s within the 5% / 2.5% the plant's model error leaves, docs/simulation.md),
+writes the same outputs, and a scenario with fault events is refused by name.
+
+  board_run_test.py COMANIP_SIM SCENARIO_DIR WORK_DIR
+"""
+import json
+import os
+import subprocess
+import sys
+
+sim, scenarios, work = sys.argv[1:4]
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+    print(("ok   " if ok else "FAIL ") + what)
+
+
+def run(out, *extra):
+    p = subprocess.run([sim, "run", os.path.join(scenarios, "paper_beta_switch.toml"), "--no-plots", "--out", out,
+                        *extra], capture_output=True, text=True)
+    print(p.stdout[:300])
+    check(p.returncode == 0, f"comanip-sim run {' '.join(extra)} exits 0 (got {p.returncode}: {p.stderr.strip()})")
+    with open(os.path.join(out, "summary.json"), encoding="utf-8") as f:
+        return json.load(f)
+
+
+law = run(os.path.join(work, "law"))
+board = run(os.path.join(work, "f405"), "--board", "f405")
+check(law["rig"] == "law_level" and board["rig"] == "board_f405", "summary.json names the rig")
+check(board["board"]["state_at_end"] == "armed" and board["board"]["faults"] == "none",
+      f"the board ends armed with no fault: {board['board']}")
+check(board["steps"] == law["steps"], f"same number of control steps ({board['steps']} vs {law['steps']})")
+rows = [sum(1 for _ in open(os.path.join(work, d, "signals.csv"), encoding="utf-8")) for d in ("law", "f405")]
+check(rows[0] == rows[1] and rows[0] > 1000, f"signals.csv has the same rows ({rows})")
+
+INSERTION = 3  # joint 4 (index 3): the organ's force along the instrument, N
+for p_law, p_board in zip(law["phases"], board["phases"]):
+    beta = p_law["beta"]
+    jl, jb = p_law["joints"][INSERTION], p_board["joints"][INSERTION]
+    for key in ("tau_e", "ratio"):
+        rel = abs(jb[key] - jl[key]) / abs(jl[key])
+        check(rel < 0.01, f"beta {beta}: joint 4 {key} {jb[key]:.5f} vs law level {jl[key]:.5f} ({100 * rel:.2f}% < 1%)")
+    check(jb["tau_e"] > 1.0, f"beta {beta}: in contact, pushed ({jb['tau_e']:.3f} N)")
+    tol = 0.05 if beta >= 1.0 else 0.025
+    check(abs(jb["ratio"] - beta) < tol, f"beta {beta}: eq. (7) tau_e/tau_s {jb['ratio']:.4f} within {tol} of beta")
+    for j in (0, 1):  # the loaded rotations
+        a, b = p_law["joints"][j]["ratio"], p_board["joints"][j]["ratio"]
+        check(abs(a - b) < 0.01 * abs(a), f"beta {beta}: joint {j + 1} ratio {b:.5f} vs {a:.5f}")
+
+p = subprocess.run([sim, "run", os.path.join(scenarios, "fault_encoder_jump.toml"), "--no-plots", "--out",
+                    os.path.join(work, "faults"), "--board", "f405"], capture_output=True, text=True)
+check(p.returncode == 2 and "fault events" in p.stderr,
+      f"a scenario with fault events is refused (exit {p.returncode}: {p.stderr.strip()})")
+
+sys.exit(1 if failures else 0)
