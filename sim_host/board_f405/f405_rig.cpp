@@ -20,6 +20,12 @@ extern "C" void EXTI2_IRQHandler() noexcept;
 namespace {
 comanip::app::BoardOutputs g_last_outputs{};
 }  // namespace
+// A C++ type returned with C linkage: the symbols are C++ ones under their mangled names, called
+// only from C++ (clang warns; GCC does not).
+#if defined(__clang__)
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wreturn-type-c-linkage"
+#endif
 extern "C" comanip::app::BoardOutputs
 __real__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11BoardInputsE(
     comanip::app::JointController* self, const comanip::app::Sample& s, const comanip::app::BoardInputs& in);
@@ -29,6 +35,9 @@ __wrap__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11B
   g_last_outputs = __real__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11BoardInputsE(self, s, in);
   return g_last_outputs;
 }
+#if defined(__clang__)
+#pragma clang diagnostic pop
+#endif
 
 namespace comanip::sim {
 
