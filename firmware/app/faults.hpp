@@ -9,7 +9,11 @@
 // internal failure no valid input provokes) was folded into `board_fault` with the code
 // kBoardCodeTareRefused. The
 // names are the ones the CAN protocol and the logs use; the table below is the one place that
-// lists them.
+// lists them. sensor_residual (the sensors against the arm's dynamics) is bit 16 of the board's
+// word, beyond what the heartbeat carries: can_fault_word() folds it onto tare_under_load's bit 14,
+// the other fault that says "the sensors read a wrench the model does not explain" (the one at rest
+// in the tare's window, this one while armed), with the same reaction; the telemetry, the
+// simulator's logs and first_fault() keep it apart.
 #include <array>
 #include <cstdint>
 
@@ -35,9 +39,19 @@ enum FaultBit : std::uint32_t {
                                       // payload model do not explain: something touches
                                       // (sensing/tare.hpp tare_load_check, docs/calibration.md)
   kFaultBoard = 1u << 15,             // the board latched a CPU fault or a bring-up failure
+  kFaultSensorResidual = 1u << 16,    // armed: the arm's momentum observer sees a joint torque the
+                                      // motors, the sensors and the model do not explain, beyond its
+                                      // threshold for its persistence (sensor_residual_detector.hpp)
 };
-inline constexpr int kFaultCount = 16;
+inline constexpr int kFaultCount = 17;
 inline constexpr std::uint32_t kAllFaults = (1u << kFaultCount) - 1u;
+// The heartbeat's 16 bits (can::Heartbeat::faults): bits 0..15 as they are, sensor_residual folded
+// onto bit 14 (above).
+inline constexpr int kCanFaultCount = 16;
+constexpr std::uint16_t can_fault_word(std::uint32_t word) {
+  const std::uint32_t folded = (word & kFaultSensorResidual) != 0u ? kFaultTareUnderLoad : 0u;
+  return static_cast<std::uint16_t>((word | folded) & 0xFFFFu);
+}
 
 struct FaultInfo {
   std::uint32_t bit;
@@ -61,6 +75,7 @@ inline constexpr std::array<FaultInfo, kFaultCount> kFaultTable{{
     {kFaultHostSilent, "host_silent"},
     {kFaultTareUnderLoad, "tare_under_load"},
     {kFaultBoard, "board_fault"},
+    {kFaultSensorResidual, "sensor_residual"},
 }};
 
 // kFaultBoard's code when the tare's own solve or its parameter set was refused (the board's CPU

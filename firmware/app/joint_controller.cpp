@@ -65,6 +65,8 @@ BoardOutputs JointController::step(const Sample& s, const BoardInputs& in) noexc
   out.homed_mask = homed_ ? kAllJoints : homed_mask_;
   out.stuck_gauges = causes.stuck_gauges;
   out.encoder_jumped = causes.encoder_jumped;
+  out.sensor_residual = residual_.residual();
+  out.residual_joints = causes.residual_joints;
   for (std::size_t j = 0; j < kJointCount; ++j) {
     if (i2t_[j].energy_A2s() >= config_.i2t[j].limit_A2s()) out.i2t_motors |= static_cast<std::uint8_t>(1u << j);
   }
@@ -185,6 +187,23 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
     bus_under_ = !(bus_V >= cfg.bus_undervoltage_V);
     if (state_ == State::kArmed && bus_under_) c.now |= kFaultBusUndervoltage;
 
+    // The sensors against the arm's dynamics, while the law drives a referenced arm: the momentum
+    // observer's residual beyond its threshold for the persistence (sensor_residual_detector.hpp).
+    // The clear takes the tare again: a sensor whose offset drifted is re-zeroed there, under the
+    // touch check, before the board may be armed again.
+    {
+      const law::Telemetry<kJoints>& tm = lo.telemetry;
+      const SensorResidualDetector::Inputs ri{&tm.q, &tm.qd, &tm.current_A, &tm.tau_s, &tm.tau_e};
+      // law_.arm(): the model of the set in force, which this step's law swapped in.
+      c.residual_joints = residual_.update(law_.arm(), cfg.motors, ri, period_s, config_.residual_gain_per_s,
+                                           config_.residual_threshold, steps_for(config_.residual_persistence_s),
+                                           state_ == State::kArmed && homed_);
+      if (c.residual_joints != 0u) {
+        c.now |= kFaultSensorResidual;
+        tared_ = false;
+      }
+    }
+
     // Hard joint limits: the soft limit (the arm's range) plus the margin.
     if (homed_) {
       for (std::size_t j = 0; j < kJointCount; ++j) {
@@ -223,7 +242,7 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
     }
   }
   // A condition present now refuses a clear, except the one-shot reports.
-  c.blocking |= c.now & ~(kFaultTareUnderLoad | kFaultBoard | kFaultI2t);
+  c.blocking |= c.now & ~(kFaultTareUnderLoad | kFaultBoard | kFaultI2t | kFaultSensorResidual);
   return c;
 }
 

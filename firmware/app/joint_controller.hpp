@@ -27,6 +27,7 @@
 #include "firmware/app/faults.hpp"
 #include "firmware/app/persistent_faults.hpp"
 #include "firmware/app/protection.hpp"
+#include "firmware/app/sensor_residual_detector.hpp"
 #include "firmware/app/stuck_gauge_detector.hpp"
 #include "firmware/encoders/joint_encoder.hpp"
 #include "firmware/law/rcm_law.hpp"
@@ -99,6 +100,11 @@ struct BoardOutputs {
   // The causes behind sensorN_frozen and encoder_jump at this step (not latched):
   std::array<std::uint8_t, 2> stuck_gauges{};  // bit g: gauge g of sensor 1, 2 stuck among live ones
   std::uint8_t encoder_jumped = 0;             // bit j: joint j's counter jumped at this step
+  // The momentum observer's residual r at this step (sensor_residual_detector.hpp; 0 unless armed),
+  // N·m on the rotations, N on the insertion, and the joints past their threshold for the
+  // persistence (bit j), behind sensor_residual.
+  JointArray sensor_residual{};
+  std::uint8_t residual_joints = 0;
   law::Telemetry<kJoints> telemetry{};
 };
 
@@ -133,6 +139,17 @@ struct AppConfig {
   // 24 V with its threshold at 10 V (docs/control-law.md); 8 V is an assumption of the same kind as
   // the motors' figures: under it the bridges are taken as not rated to drive.
   float bus_undervoltage_floor_V = 8.0f;
+  // The sensors against the arm's dynamics (SensorResidualDetector, sensor_residual_detector.hpp;
+  // docs/safety.md "The two sensors disagreeing" derives the figures): while armed, the momentum
+  // observer's residual |r_j| above residual_threshold[j] for residual_persistence_s latches
+  // kFaultSensorResidual. K_O = residual_gain_per_s (the residual's bandwidth, rad/s). The
+  // thresholds (N·m, N) are the reference arm's error budget rounded up: unmodelled friction, the
+  // gravity model's error under ±10 % masses and ±5–10 mm centres of mass, ±5 % k_t and half a
+  // current count (SensorResidual.TheThresholdsCoverTheModelsErrorBudget recomputes it). A joint
+  // whose threshold is 0 is not checked; all 0 turns the detector off.
+  float residual_gain_per_s = 20.0f;
+  JointArray residual_threshold{0.09f, 0.55f, 0.015f, 0.85f};
+  float residual_persistence_s = 0.01f;
 };
 // The name of the first invalid field, or nullptr.
 const char* config_error(const AppConfig& c);
@@ -229,6 +246,7 @@ class JointController {
     std::uint32_t blocking = 0;  // conditions that refuse a clear
     std::array<std::uint8_t, 2> stuck_gauges{};  // BoardOutputs::stuck_gauges
     std::uint8_t encoder_jumped = 0;             // BoardOutputs::encoder_jumped
+    std::uint8_t residual_joints = 0;            // BoardOutputs::residual_joints
   };
 
   Causes evaluate(const Sample& s, const BoardInputs& in, const law::Outputs<kJoints>& lo) noexcept;
@@ -261,6 +279,7 @@ class JointController {
   std::array<FrozenDetector, 2> frozen_{};
   std::array<StuckGaugeDetector, 2> stuck_{};
   std::array<EncoderJumpDetector, kJointCount> encoder_jump_{};
+  SensorResidualDetector residual_{};
   bool bus_under_ = false;
   bool have_tick_ = false;
   std::uint32_t last_tick_ = 0;

@@ -62,6 +62,12 @@ const char* config_error(const AppConfig& c) {
   }
   if (!finite_in(c.host_timeout_s, 0.0f, 3600.0f)) return "host_timeout_s";
   if (!finite_in(c.bus_undervoltage_floor_V, 1.0f, 100.0f)) return "bus_undervoltage_floor_V";
+  // K_O: the observer's forward Euler needs K_O · period ≪ 1 (1000 rad/s is 0.1 at 10 kHz).
+  if (!finite_in(c.residual_gain_per_s, 0.1f, 1000.0f)) return "residual_gain_per_s";
+  for (const float t : c.residual_threshold) {
+    if (!finite_in(t, 0.0f, 1000.0f)) return "residual_threshold";
+  }
+  if (!finite_in(c.residual_persistence_s, 0.0f, 1.0f)) return "residual_persistence_s";
   return nullptr;
 }
 

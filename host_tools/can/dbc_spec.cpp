@@ -90,7 +90,7 @@ std::vector<std::string> bit_names_of(const std::string& message, const std::str
   if (message == "Heartbeat" && signal == "flags") {
     for (const char* n : kHeartbeatFlagNames) names.emplace_back(n);
   } else if (message == "Heartbeat" && signal == "faults") {
-    for (int b = 0; b < app::kFaultCount; ++b) names.emplace_back(app::fault_name(1u << b));
+    for (int b = 0; b < app::kCanFaultCount; ++b) names.emplace_back(app::fault_name(1u << b));
   } else if (message == "TelemetryStatus" && signal == "law_status") {
     for (const char* n : law::kStatusBitNames) names.emplace_back(n);
   }

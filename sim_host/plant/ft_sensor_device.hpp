@@ -46,11 +46,19 @@ class FtSensorDevice {
     return counts_of_wrench(w, noise);
   }
   const FtSensorDeviceParams& params() const { return p_; }
+  // An injected reading error (sim_host/runner/fault_injection.hpp, `sensor_offset`): from now on
+  // the sensor reads `gain` times the wrench on it plus `offset` (sensor frame, [f; m], N and N·m)
+  // as if it were the true one: a drifted bridge offset or gain, a loosened mount. Before the
+  // noise and the ADC, as a real drift would be. gain 1 and offset 0 put it back.
+  void set_reading_error(double gain, const Eigen::Matrix<double, 6, 1>& offset) {
+    error_gain_ = gain;
+    error_offset_ = offset;
+  }
 
  private:
   // The wrench in the sensor frame (its weight included) → gauge volts → noise → counts.
   sensing::GaugeCounts counts_of_wrench(const Eigen::Matrix<double, 6, 1>& w, GaussianNoise& noise) const {
-    Eigen::Matrix<double, 6, 1> volts = volts_of_wrench_ * w + p_.offset_V;
+    Eigen::Matrix<double, 6, 1> volts = volts_of_wrench_ * (error_gain_ * w + error_offset_) + p_.offset_V;
     if (p_.noise_V_rms > 0.0) {
       double n[6];
       noise.fill(n, 6, p_.noise_V_rms);
@@ -65,6 +73,8 @@ class FtSensorDevice {
   FtSensorDeviceParams p_;
   Eigen::Matrix<double, 6, 6> volts_of_wrench_;
   double counts_per_volt_;
+  double error_gain_ = 1.0;
+  Eigen::Matrix<double, 6, 1> error_offset_ = Eigen::Matrix<double, 6, 1>::Zero();
 };
 
 }  // namespace comanip::sim

@@ -100,6 +100,11 @@ class RcmPlant {
   void set_external_joint_load(const Eigen::Vector4d& load) { external_load_ = load; }
   const Eigen::Vector4d& external_joint_load() const { return external_load_; }
   void shift_encoder(std::size_t j, std::int64_t counts) { encoder_origin_[j] += counts; }
+  // Sensor `i` (0: organ side, 1: handle) reads gain × its wrench + offset (FtSensorDevice::
+  // set_reading_error): a drift or a loosened mount; the sensor stays live and inside its rails.
+  void set_sensor_reading_error(std::size_t i, double gain, const Eigen::Matrix<double, 6, 1>& offset) {
+    (i == 0 ? sensor1_ : sensor2_).set_reading_error(gain, offset);
+  }
   Organ& organ() {
     forces_valid_ = false;
     return organ_;

@@ -22,6 +22,7 @@ std::uint32_t expected_faults(const FaultEvent& e) {
     case FaultKind::kBusUndervoltage: return app::kFaultBusUndervoltage;
     case FaultKind::kMissedInterrupts:
     case FaultKind::kOverrun: return app::kFaultOverrun;
+    case FaultKind::kSensorOffset: return app::kFaultSensorResidual;
   }
   return 0u;
 }
@@ -44,6 +45,10 @@ std::string describe(const FaultEvent& e) {
     case FaultKind::kDriverFault: what = fmt::format("joint {}", e.joint + 1); break;
     case FaultKind::kBusUndervoltage: what = fmt::format("{:g} V", e.bus_V); break;
     case FaultKind::kMissedInterrupts: what = fmt::format("{} periods", e.count); break;
+    case FaultKind::kSensorOffset:
+      what = fmt::format("sensor {}, force [{:g}, {:g}, {:g}] N", e.sensor + 1, e.force_N(0), e.force_N(1), e.force_N(2));
+      if (e.gain != 1.0) what += fmt::format(", gain {:g}", e.gain);
+      break;
     case FaultKind::kHostSilence:
     case FaultKind::kEstop:
     case FaultKind::kOverrun: break;
@@ -94,6 +99,16 @@ void FaultInjection::apply_to_plant(double t, RcmPlant& plant) {
         } else if (!on && applied_[i]) {
           plant.params().drives[j].resistance_ohm = restore_[i];
           applied_[i] = false;
+        }
+        break;
+      case FaultKind::kSensorOffset:
+        // The sensor's reading error from t_s to the end of the duration (then the true reading).
+        if (on != applied_[i]) {
+          Eigen::Matrix<double, 6, 1> offset = Eigen::Matrix<double, 6, 1>::Zero();
+          offset.head<3>() = e.force_N;
+          plant.set_sensor_reading_error(static_cast<std::size_t>(e.sensor), on ? e.gain : 1.0,
+                                         on ? offset : Eigen::Matrix<double, 6, 1>::Zero());
+          applied_[i] = on;
         }
         break;
       case FaultKind::kBusUndervoltage:

@@ -142,6 +142,9 @@ struct RunSummary {
   // The board's supervisor: the faults it latched during the run (the safe state followed), when
   // the first one latched (< 0: none), and its state at the end.
   std::uint32_t board_faults = 0;
+  // The largest |r_j| of the board's sensor-residual observer over the run (N·m, N; 0 where it
+  // never ran: it runs while armed), per joint (app::BoardOutputs::sensor_residual).
+  std::array<double, 4> sensor_residual_peak{};
   double first_fault_s = -1.0;
   std::string board_state = "armed";
   std::vector<InjectedFaultSummary> injected_faults;

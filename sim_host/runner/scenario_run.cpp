@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -58,6 +60,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
   const double rate = static_cast<double>(s.law.config.control_rate_Hz);
   const long steps = std::lround(s.duration_s * rate);
   const long per_row = std::lround(rate / s.output_rate_Hz);
+  std::array<double, 4> residual_peak{};
   const long per_progress = std::max(1L, steps / 200);
   RunMetrics metrics(s, setup.params.surgeon.tremor_direction);
   double first_fault_s = -1.0;
@@ -97,6 +100,8 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
     const std::array<float, 4> applied = rig.applied_duty();
     const app::BoardOutputs& out = rig.step();
     metrics.on_step(out.telemetry);
+    for (std::size_t j = 0; j < 4; ++j)
+      residual_peak[j] = std::max(residual_peak[j], std::fabs(static_cast<double>(out.sensor_residual[j])));
     if (ramping_change >= 0 && !rig.commit_pending() && !rig.app().law().beta_ramping()) {
       metrics.on_beta_change_end(static_cast<std::size_t>(ramping_change), t);  // β is at its target
       ramping_change = -1;
@@ -123,6 +128,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& options) {
   result.summary = metrics.finish(since_start(rig.plant().energy()));
   result.summary.stability.diverged_at_s = diverged;
   result.summary.board_faults = rig.app().faults();
+  result.summary.sensor_residual_peak = residual_peak;
   result.summary.first_fault_s = first_fault_s;
   result.summary.board_state = app::state_name(rig.app().state());
   for (const FaultReport& f : rig.faults().reports())

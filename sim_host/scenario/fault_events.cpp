@@ -35,6 +35,7 @@ constexpr std::array<KindInfo, kFaultKindCount> kKinds{{
     {FaultKind::kBusUndervoltage, "bus_undervoltage", true},
     {FaultKind::kMissedInterrupts, "missed_interrupts", false},
     {FaultKind::kOverrun, "overrun", false},
+    {FaultKind::kSensorOffset, "sensor_offset", true},
 }};
 
 // The largest stall the rig models without a reset: the board's IWDG resets it after 68 ms at the
@@ -123,7 +124,7 @@ void read_fault_events(const std::string& file, const toml::array& list, double 
     f.choice("kind", kind,
              {"sensor_saturation", "cable_off", "gauge_stuck", "sensor_frozen", "encoder_jump", "joint_push",
               "winding_short", "driver_fault", "host_silence", "estop", "bus_undervoltage", "missed_interrupts",
-              "overrun"});  // kKinds' names, in its order
+              "overrun", "sensor_offset"});  // kKinds' names, in its order
     const KindInfo* info = nullptr;
     for (const KindInfo& i : kKinds)
       if (kind == i.name) info = &i;
@@ -196,6 +197,13 @@ void read_fault_events(const std::string& file, const toml::array& list, double 
         e.count = static_cast<std::uint32_t>(count);
         break;
       }
+      case FaultKind::kSensorOffset:
+        index_key(f, "sensor", e.sensor, 2, true);
+        f.vec3("force", e.force_N, -100.0, 100.0);
+        f.number("gain", e.gain, 0.0, 10.0);
+        if (!f.failed() && e.force_N.isZero(0.0) && e.gain == 1.0)
+          return f.fail("force", "missing: the reading's offset (N, sensor frame) or a gain other than 1");
+        break;
       case FaultKind::kHostSilence:
       case FaultKind::kEstop:
       case FaultKind::kOverrun: break;

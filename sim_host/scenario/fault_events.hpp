@@ -4,6 +4,7 @@
 // the sensors' and encoders' outputs and the board's digital inputs (sim_host/runner/
 // fault_injection.hpp), never to the board's own state, so the board's application code has to
 // detect each one as it would on the bench.
+#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -30,8 +31,9 @@ enum class FaultKind : std::uint8_t {
   kBusUndervoltage,    // the motor bus sags to bus_V
   kMissedInterrupts,   // the control interrupt does not run for `count` periods (the PWM keeps its duty)
   kOverrun,            // the board's step measurement reports an overrun (one step)
+  kSensorOffset,       // a sensor reads wrong, live and inside its rails: sensor, force (N), gain
 };
-inline constexpr int kFaultKindCount = 13;
+inline constexpr int kFaultKindCount = 14;
 
 // The board's host-silence timeout when a host is modelled: the CAN link's default
 // (host_timeout, firmware/can/can_params.hpp), which the board boots with.
@@ -56,6 +58,8 @@ struct FaultEvent {
   double load = 0.0;        // joint_push: N·m on a rotation, N on the insertion
   double resistance_ohm = 0.0;  // winding_short
   double bus_V = 0.0;       // bus_undervoltage
+  Eigen::Vector3d force_N = Eigen::Vector3d::Zero();  // sensor_offset: added to the reading (sensor frame)
+  double gain = 1.0;        // sensor_offset: the reading's gain on the true wrench
   int line = 0;             // in the file, for messages
 
   // Whether the cause is present at scenario time t.

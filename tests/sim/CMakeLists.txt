@@ -87,6 +87,9 @@ target_compile_definitions(test_fault_injection PRIVATE COMANIP_SCENARIO_DIR="${
 sim_cli_test(sim_cli_fault_encoder_jump 5
              "injected encoder_jump \\(joint 2, \\+500 counts\\) at t = 1.0000 s: detected at t = 1.0000 s \\(\\+0.0 ms\\): encoder_jump"
              run ${PROJECT_SOURCE_DIR}/scenarios/fault_encoder_jump.toml --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_fault)
+sim_cli_test(sim_cli_fault_sensor_offset 5
+             "injected sensor_offset \\(sensor 1, force \\[0, 0, 2\\] N\\) at t = 1.0000 s: detected at t = 1.0308 s \\(\\+30.8 ms\\): sensor_residual"
+             run ${PROJECT_SOURCE_DIR}/scenarios/fault_sensor_offset.toml --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_fault_offset)
 comanip_test(test_fault_events unit fault_events_test.cpp)
 target_link_libraries(test_fault_events PRIVATE comanip_scenario)
 # comanip-sim freqresp: the sine fit against known sines, the insertion's measured response
@@ -107,3 +110,8 @@ sim_cli_test(sim_cli_feel_soft_organ 0
              run ${PROJECT_SOURCE_DIR}/scenarios/tremor_motion_soft_organ.toml --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/sim_cli_feel_soft)
 sim_cli_test(sim_cli_freqresp_bad_freq 2 "--freqs: 'x' is not a number" freqresp ${sim_data}/short.toml --freqs 1,x)
 sim_cli_test(sim_cli_freqresp_bad_beta 2 "--beta: 0 is outside \\[0.01, 1\\]" freqresp ${sim_data}/short.toml --beta 0)
+# The sensor-residual detector over every shipped scenario without an injected fault (a sim test:
+# runs the scenarios).
+comanip_test(test_sensor_residual_scenarios unit sensor_residual_test.cpp)
+target_link_libraries(test_sensor_residual_scenarios PRIVATE comanip_runner)
+target_compile_definitions(test_sensor_residual_scenarios PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

@@ -78,13 +78,26 @@ struct Trace {
 
 // As run_scenario (sim_host/runner/scenario_run.cpp): the plant resolved from the scenario, the
 // board brought up from t = −0.5 s, then stepped; every step recorded with the plant's truth.
-Trace run(Scenario s) {
+// The organ is brought to the tip once the board has tared (0.5 mm clear of it until then): the
+// tare is taken with nothing touching, so the sensors' zero is the true one (a tare under the
+// organ's 2 N would leave sensor 1 reading 2 N short, a wrong sensor that sensor_residual catches).
+// The organ's place for the bring-up (0.5 mm clear of the tip): the surface it moves to after.
+Eigen::Vector3d organ_clear_for_the_tare(const Scenario& s, PlantSetup& setup) {
+  const Eigen::Vector3d surface = setup.params.organ.surface_point_m;
+  setup.params.organ.surface_point_m =
+      surface - (s.organ_placement.initial_indentation_m + 0.0005) * setup.organ_normal;
+  return surface;
+}
+
+Trace run(Scenario s, const app::AppConfig& config = app::AppConfig{}) {
   PlantSetup setup = resolve_plant(s);
   setup.params.start_time_s = -0.5;
-  BoardRig rig(s.law, RcmPlant(setup.params, s.initial_q));
+  const Eigen::Vector3d surface = organ_clear_for_the_tare(s, setup);
+  BoardRig rig(s.law, RcmPlant(setup.params, s.initial_q), config);
   rig.set_faults(s.faults);
   Trace tr;
   EXPECT_TRUE(rig.bring_up(0.0)) << rig.why();
+  rig.plant().organ().params().surface_point_m = surface;
   const long steps = std::lround(s.duration_s * kRate_Hz);
   for (long k = 0; k < steps; ++k) {
     StepRecord r;
@@ -291,7 +304,17 @@ TEST(FaultInjection, CableOffToARailSaturatesAndToMidRangeFreezes) {
   e.pull = FaultEvent::Pull::kDown;
   check(run_one(e), app::kFaultSensor2Saturated, kInject_s, kInject_s);
   e.pull = FaultEvent::Pull::kMid;
-  check(run_one(e), app::kFaultSensor2Frozen, kInject_s + kFrozen_s - kPeriod_s, kInject_s + kFrozen_s + kPeriod_s);
+  // Mid-range reads about the bias: sensor 2 then reports nearly no wrench (the surgeon's push and
+  // its carried weight gone), which the arm's dynamics do not show: sensor_residual latches first,
+  // and the frozen detector 50 ms after the jump.
+  const Trace mid = run_one(e);
+  check(mid, app::kFaultSensorResidual, kInject_s, kInject_s + kFrozen_s + kPeriod_s);
+  EXPECT_NE(mid.faults_at_end & app::kFaultSensor2Frozen, 0u);
+  app::AppConfig no_residual;
+  no_residual.residual_threshold = {0.0f, 0.0f, 0.0f, 0.0f};
+  Scenario s = base_scenario(1.0);
+  s.faults.push_back(e);
+  check(run(s, no_residual), app::kFaultSensor2Frozen, kInject_s + kFrozen_s - kPeriod_s, kInject_s + kFrozen_s + kPeriod_s);
 }
 
 // One gauge stuck among live ones: sensor_frozen frozen_time_s after its last change (at or
@@ -347,7 +370,21 @@ TEST(FaultInjection, JointPushedPastItsLimitLatchesWhenItCrossesTheMargin) {
   e.load = -20.0;  // N, pulling the instrument out
   e.duration_s = 0.3;
   s.faults.push_back(e);
-  const Trace tr = run(s);
+  // A load on a joint that the sensors do not see is what the sensor-residual observer catches
+  // first, before the joint moves far: |d| = 20 N against θ = 0.85 N, within
+  // ln(|d| / (|d| − 2θ)) / K_O + the persistence (as for sensor_offset below); the joint limit is
+  // checked here with that detector off.
+  const Trace caught = run(s);
+  {
+    const app::AppConfig c{};
+    const double th = static_cast<double>(c.residual_threshold[3]);
+    const double latest = kInject_s + std::log(20.0 / (20.0 - 2.0 * th)) / static_cast<double>(c.residual_gain_per_s) +
+                          static_cast<double>(c.residual_persistence_s) + kPeriod_s;
+    check(caught, app::kFaultSensorResidual, kInject_s, latest);
+  }
+  app::AppConfig no_residual;
+  no_residual.residual_threshold = {0.0f, 0.0f, 0.0f, 0.0f};
+  const Trace tr = run(s, no_residual);
   const double limit_m = 0.02 - 0.005, count_m = 2.0 * 3.07e-6;
   double first_beyond = -1.0, first_near = -1.0;
   for (const StepRecord& r : tr.steps) {
@@ -437,9 +474,11 @@ TEST(FaultInjection, AStalledInterruptIsCutByTheStallMonitorWithinTwoMillisecond
   s.faults.push_back(e);
   PlantSetup setup = resolve_plant(s);
   setup.params.start_time_s = -0.5;
+  const Eigen::Vector3d surface = organ_clear_for_the_tare(s, setup);
   BoardRig rig(s.law, RcmPlant(setup.params, s.initial_q));
   rig.set_faults(s.faults);
   ASSERT_TRUE(rig.bring_up(0.0)) << rig.why();
+  rig.plant().organ().params().surface_point_m = surface;
   const long steps = std::lround(s.duration_s * kRate_Hz);
   const long inject = std::lround(kInject_s * kRate_Hz);
   double cut_s = -1.0;
@@ -499,6 +538,65 @@ TEST(FaultInjection, ReportedOverrunLatchesInItsStep) {
   FaultEvent e = event(FaultKind::kOverrun);
   e.duration_s = -1.0;
   check(run_one(e), app::kFaultOverrun, kInject_s, kInject_s);
+}
+
+// A sensor that reads wrong but stays live and inside its rails (kind sensor_offset: a force
+// offset in the sensor's frame, or a gain): the momentum observer's residual r converges to −d, d
+// the joint torques the offset adds to what the sensors say acts on the arm (Jᵀ ΔF through the law's
+// own mapping: for sensor 1 at O1, for sensor 2 at O2 moved to O1 by T12). The fault-free part of r
+// stays within the thresholds θ (their budget, docs/safety.md), so |r| > θ_j once
+// |d_j| (1 − e^{−K_O t}) > 2 θ_j: within t = ln(|d_j| / (|d_j| − 2 θ_j)) / K_O of the injection, plus
+// the persistence, on the joint where that is shortest. The law drives on the faulty reading until
+// then (the test prints the forces meanwhile).
+namespace {
+double residual_latest_s(const Trace& tr, const FaultEvent& e) {
+  const app::AppConfig config{};
+  const law::RcmParams params = law::reference_rcm_params();
+  const law::RcmArm arm(params.config.arm);
+  const auto before = static_cast<std::size_t>(std::lround(e.t_s * kRate_Hz)) - 1u;
+  const auto& tq = tr.steps[before].out.telemetry.q;
+  const law::RcmArm::Pose pose = arm.pose(law::RcmArm::JointVector(tq[0], tq[1], tq[2], tq[3]));
+  const math::Vec3<float> f = e.force_N.cast<float>();
+  const float o2o1 = params.config.arm.handle_to_tip_m;
+  const math::Vec3<float> m = e.sensor == 0 ? math::Vec3<float>::Zero() : math::Vec3<float>(o2o1 * f(1), -o2o1 * f(0), 0.0f);
+  const law::RcmArm::JointVector d = arm.joint_torques(pose, f, m);
+  double t = 1e9;
+  for (int j = 0; j < 4; ++j) {
+    const double dj = std::fabs(static_cast<double>(d(j)));
+    const double th = static_cast<double>(config.residual_threshold[static_cast<std::size_t>(j)]);
+    if (dj > 2.0 * th) t = std::min(t, std::log(dj / (dj - 2.0 * th)) / static_cast<double>(config.residual_gain_per_s));
+  }
+  EXPECT_LT(t, 1.0) << "the offset is not above twice a threshold on any joint: no detection is promised";
+  return e.t_s + t + static_cast<double>(config.residual_persistence_s) + kPeriod_s;
+}
+}  // namespace
+
+TEST(FaultInjection, SensorOffsetLatchesSensorResidualWithinItsTime) {
+  struct Case {
+    int sensor;
+    Eigen::Vector3d force_N;
+  };
+  for (const Case& c : {Case{0, {0.0, 0.0, 3.0}}, Case{0, {0.0, 0.0, -3.0}}, Case{1, {0.0, 0.0, 3.0}},
+                        Case{1, {0.0, 0.0, -3.0}}, Case{0, {12.0, 0.0, 0.0}}, Case{1, {0.0, 10.0, 0.0}}}) {
+    FaultEvent e = event(FaultKind::kSensorOffset);
+    e.sensor = c.sensor;
+    e.force_N = c.force_N;
+    e.duration_s = 0.2;
+    const Trace tr = run_one(e);
+    std::printf("  sensor %d offset [%g, %g, %g] N:\n", c.sensor + 1, c.force_N(0), c.force_N(1), c.force_N(2));
+    check(tr, app::kFaultSensorResidual, kInject_s + kPeriod_s, residual_latest_s(tr, e));
+  }
+}
+
+// Below the thresholds a drift goes undetected (docs/safety.md says so): 0.3 N along the
+// instrument on the organ's sensor latches nothing in 1.5 s.
+TEST(FaultInjection, ASensorOffsetBelowTheThresholdIsNotDetected) {
+  FaultEvent e = event(FaultKind::kSensorOffset);
+  e.sensor = 0;
+  e.force_N = Eigen::Vector3d(0.0, 0.0, 0.3);
+  e.duration_s = -1.0;
+  const Trace tr = run_one(e, 2.0);
+  EXPECT_EQ(tr.faults_at_end, 0u) << fault_names(tr.faults_at_end);
 }
 
 // The summary's report: the shipped example scenario's fault, and when it was detected.

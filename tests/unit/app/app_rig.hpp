@@ -37,6 +37,11 @@ struct Rig {
   BoardOutputs last{};
 
   explicit Rig(const AppConfig& c = AppConfig{}) : config(c) {
+    // The synthetic samples obey no dynamics (the currents at zero hold nothing against gravity),
+    // so the momentum observer would read gravity as an unexplained torque and latch
+    // sensor_residual once armed: off here. It is tested on its own (test_app_sensor_residual)
+    // and in closed loop on the plant (test_fault_injection, test_sensor_residual_scenarios).
+    config.residual_threshold = {0.0f, 0.0f, 0.0f, 0.0f};
     base1.fill(kMidRail);
     base2.fill(kMidRail);
     sample.motor_current_counts.fill(kCurrentZero);
