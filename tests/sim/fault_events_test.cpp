@@ -210,3 +210,35 @@ counts = 40000
 )",
                7, "faults[1].counts", "out of range [-32767, 32767]");
 }
+
+// sensor_offset: its sensor (from 1), a force in the sensor's frame and a gain; an entry that
+// changes nothing (no force, gain 1) is refused on `force`.
+TEST(FaultEvents, SensorOffsetTakesAForceAndAGain) {
+  const auto f = faults_of(R"([scenario]
+duration_s = 5
+[[faults]]
+t_s = 1
+kind = "sensor_offset"
+sensor = 2
+force = [0.5, -1, 2]
+duration_s = 0.5
+[[faults]]
+t_s = 2
+kind = "sensor_offset"
+sensor = 1
+gain = 1.5
+)");
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f[0].kind, FaultKind::kSensorOffset);
+  EXPECT_EQ(f[0].sensor, 1);
+  EXPECT_EQ(f[0].force_N, Eigen::Vector3d(0.5, -1.0, 2.0));
+  EXPECT_EQ(f[0].gain, 1.0);
+  EXPECT_EQ(f[0].duration_s, 0.5);
+  EXPECT_EQ(f[1].sensor, 0);
+  EXPECT_TRUE(f[1].force_N.isZero(0.0));
+  EXPECT_EQ(f[1].gain, 1.5);
+  expect_error("[scenario]\nduration_s = 5\n[[faults]]\nt_s = 1\nkind = \"sensor_offset\"\nsensor = 1\n", 3, "faults[1].force",
+               "missing");
+  expect_error("[scenario]\nduration_s = 5\n[[faults]]\nt_s = 1\nkind = \"sensor_offset\"\nsensor = 1\nforce = [0, 0, 200]\n",
+               7, "faults[1].force", "out of range [-100, 100]");
+}
