@@ -49,7 +49,7 @@ inline constexpr std::uint32_t kAllFaults = (1u << kFaultCount) - 1u;
 // onto bit 14 (above).
 inline constexpr int kCanFaultCount = 16;
 constexpr std::uint16_t can_fault_word(std::uint32_t word) {
-  const std::uint32_t folded = (word & kFaultSensorResidual) != 0u ? kFaultTareUnderLoad : 0u;
+  const std::uint32_t folded = (word & kFaultSensorResidual) != 0u ? std::uint32_t{kFaultTareUnderLoad} : 0u;
   return static_cast<std::uint16_t>((word | folded) & 0xFFFFu);
 }
 

@@ -208,3 +208,12 @@ TEST(SensorResidual, TheThresholdsCoverTheModelsErrorBudget) {
     EXPECT_LE(config.residual_threshold[j], 1.25 * budget) << "joint " << j + 1 << ": the budget rounded up, no more";
   }
 }
+
+// The heartbeat's 16 bits: bits 0..15 as they are, sensor_residual (bit 16) folded onto bit 14.
+TEST(SensorResidual, TheHeartbeatFoldsItOntoTareUnderLoad) {
+  EXPECT_STREQ(app::fault_name(app::kFaultSensorResidual), "sensor_residual");
+  EXPECT_EQ(app::kFaultSensorResidual, 1u << 16);
+  EXPECT_EQ(app::can_fault_word(app::kFaultSensorResidual), app::kFaultTareUnderLoad);
+  EXPECT_EQ(app::can_fault_word(app::kFaultSensorResidual | app::kFaultEstop), app::kFaultTareUnderLoad | app::kFaultEstop);
+  for (int b = 0; b < app::kCanFaultCount; ++b) EXPECT_EQ(app::can_fault_word(1u << b), 1u << b) << b;
+}
