@@ -13,7 +13,7 @@ static_assert(static_cast<int>(can::BoardState::kFault) == static_cast<int>(Stat
                   static_cast<int>(can::BoardState::kHoming) == static_cast<int>(State::kHoming) &&
                   static_cast<int>(can::BoardState::kBoot) == static_cast<int>(State::kBoot),
               "the wire's BoardState is app::State");
-static_assert(kCanFaultCount <= 16, "Heartbeat carries the fault word in 16 bits");
+static_assert(kCanFaultCount == can::kHeartbeatFaultBits, "the heartbeat carries bits 0..23 of the fault word");
 
 namespace {
 
@@ -604,8 +604,8 @@ void CanNode::send_heartbeat(std::uint32_t now_ms) noexcept {
   if (link_.telemetry_rate_Hz > 0.0f) flags |= can::kFlagTelemetryOn;
   if (app_.law().beta_ramping()) flags |= can::kFlagBetaRamping;
   h.flags = flags;
-  h.faults = can_fault_word(app_.faults());  // sensor_residual folded onto bit 14 (faults.hpp)
-  h.uptime_ms = now_ms;
+  h.faults = app_.faults() & can::kHeartbeatFaultMask;  // every fault its own bit (faults.hpp)
+  h.uptime_10ms = can::uptime_counts(now_ms);
   queue(can::encode(config_.node, h));
 }
 

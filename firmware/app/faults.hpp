@@ -2,18 +2,13 @@
 // The supervisor's faults (docs/board-firmware.md has the table with causes and clear rules,
 // docs/safety.md the catalogue: detection, threshold, reaction, clearing, test). Each fault is one
 // bit of a 32-bit word: the latched word is what the board keeps across a watchdog reset
-// (persistent_faults.hpp) and what telemetry reports. The CAN heartbeat carries the word in 16
-// bits (can::Heartbeat::faults), so there are at most 16 faults: encoder_jump took bit 10 when the
-// tick check was folded into `overrun` (both say "the control step did not run on time"), and
-// tare_under_load took bit 14 when a tare the board's own solve or parameter check refuses (an
-// internal failure no valid input provokes) was folded into `board_fault` with the code
-// kBoardCodeTareRefused. The
-// names are the ones the CAN protocol and the logs use; the table below is the one place that
-// lists them. sensor_residual (the sensors against the arm's dynamics) is bit 16 of the board's
-// word, beyond what the heartbeat carries: can_fault_word() folds it onto tare_under_load's bit 14,
-// the other fault that says "the sensors read a wrench the model does not explain" (the one at rest
-// in the tare's window, this one while armed), with the same reaction; the telemetry, the
-// simulator's logs and first_fault() keep it apart.
+// (persistent_faults.hpp) and what telemetry reports. The CAN heartbeat carries bits 0..23 of the
+// word as they are (can::Heartbeat::faults, can::kHeartbeatFaultBits), so there are at most 24
+// faults: encoder_jump took bit 10 when the tick check was folded into `overrun` (both say "the
+// control step did not run on time"), and tare_under_load took bit 14 when a tare the board's own
+// solve or parameter check refuses (an internal failure no valid input provokes) was folded into
+// `board_fault` with the code kBoardCodeTareRefused. The names are the ones the CAN protocol and
+// the logs use; the table below is the one place that lists them.
 #include <array>
 #include <cstdint>
 
@@ -45,13 +40,9 @@ enum FaultBit : std::uint32_t {
 };
 inline constexpr int kFaultCount = 17;
 inline constexpr std::uint32_t kAllFaults = (1u << kFaultCount) - 1u;
-// The heartbeat's 16 bits (can::Heartbeat::faults): bits 0..15 as they are, sensor_residual folded
-// onto bit 14 (above).
-inline constexpr int kCanFaultCount = 16;
-constexpr std::uint16_t can_fault_word(std::uint32_t word) {
-  const std::uint32_t folded = (word & kFaultSensorResidual) != 0u ? std::uint32_t{kFaultTareUnderLoad} : 0u;
-  return static_cast<std::uint16_t>((word | folded) & 0xFFFFu);
-}
+// Every fault reaches the host as its own bit of the heartbeat (can::kHeartbeatFaultBits = 24).
+inline constexpr int kCanFaultCount = 24;
+static_assert(kFaultCount <= kCanFaultCount, "the heartbeat carries bits 0..23 of the fault word");
 
 struct FaultInfo {
   std::uint32_t bit;

@@ -69,9 +69,8 @@ inline constexpr SignalSpec kHeartbeat[] = {
     {"state", at(0), 8, K::kUnsigned, 1.0f, "", "BoardState"},
     {"flags", at(1), 8, K::kUnsigned, 1.0f, "", "",
      "bit 0 host present, 1 staging open, 2 transfer open, 3 unsaved, 4 telemetry on, 5 beta ramping, 6 configured"},
-    {"faults", at(2), 16, K::kUnsigned, 1.0f, "", "",
-     "latched fault word, app::FaultBit bits 0..15; sensor_residual (bit 16) folded onto bit 14"},
-    {"uptime", at(4), 32, K::kUnsigned, 1000.0f, "s", "", "time since boot, 1 ms a count"},
+    {"faults", at(2), 24, K::kUnsigned, 1.0f, "", "", "latched fault word, app::FaultBit bits 0..23"},
+    {"uptime", at(5), 24, K::kUnsigned, 100.0f, "s", "", "time since boot, 10 ms a count; wraps after 2^24 counts (46.6 h)"},
 };
 inline constexpr SignalSpec kHostHeartbeat[] = {{"counter", at(0), 8}};
 inline constexpr SignalSpec kParamRead[] = {

@@ -17,7 +17,8 @@
 
 namespace comanip::can {
 
-inline constexpr std::uint8_t kProtocolVersion = 1;
+// 2: the heartbeat's fault word 24 bits wide (bytes 2–4), its uptime 24 bits of 10 ms (bytes 5–7).
+inline constexpr std::uint8_t kProtocolVersion = 2;
 
 // Message types (6 bits). Within a node, a lower type wins arbitration.
 enum class MsgType : std::uint8_t {
@@ -193,9 +194,17 @@ struct Heartbeat {
   static constexpr std::uint8_t kLen = 8;
   BoardState state = BoardState::kBoot;
   std::uint8_t flags = 0;        // HeartbeatFlag
-  std::uint16_t faults = 0;      // latched app::FaultBit word (bits 0..15)
-  std::uint32_t uptime_ms = 0;   // since boot; wraps after 49.7 days
+  std::uint32_t faults = 0;      // latched app::FaultBit word, bits 0..23 (kHeartbeatFaultBits)
+  std::uint32_t uptime_10ms = 0; // since boot in 10 ms counts, 24 bits: wraps after 2^24 · 10 ms ≈ 46.6 h
 };
+// The heartbeat's fault word carries bits 0..23 of the board's; its uptime 24 bits of 10 ms.
+inline constexpr int kHeartbeatFaultBits = 24;
+inline constexpr std::uint32_t kHeartbeatFaultMask = (std::uint32_t{1} << kHeartbeatFaultBits) - 1u;
+inline constexpr std::uint32_t kUptimeMsPerCount = 10;
+inline constexpr std::uint32_t kUptimeCountsPerSecond = 1000 / kUptimeMsPerCount;
+inline constexpr std::uint32_t kUptimeWrap = std::uint32_t{1} << 24;  // counts: the field is 24 bits
+// A board clock in ms as the heartbeat carries it (modulo kUptimeWrap counts).
+constexpr std::uint32_t uptime_counts(std::uint32_t now_ms) { return (now_ms / kUptimeMsPerCount) % kUptimeWrap; }
 struct HostHeartbeat {
   static constexpr MsgType kType = MsgType::kHostHeartbeat;
   static constexpr std::uint8_t kLen = 1;
@@ -364,8 +373,8 @@ constexpr CanFrame encode(std::uint8_t node, const Heartbeat& m) {
   CanFrame f = detail::frame<Heartbeat>(node);
   put_u8(f, 0, detail::u8(m.state));
   put_u8(f, 1, m.flags);
-  put_u16(f, 2, m.faults);
-  put_u32(f, 4, m.uptime_ms);
+  put_u24(f, 2, m.faults);  // bits 0..23; put_u24 keeps the low 24
+  put_u24(f, 5, m.uptime_10ms);
   return f;
 }
 constexpr CanFrame encode(std::uint8_t node, const HostHeartbeat& m) {
@@ -527,8 +536,8 @@ constexpr DecodeStatus decode(const CanFrame& f, Heartbeat& m) {
   if (state >= kBoardStateNames.size()) return DecodeStatus::kBadField;
   m.state = static_cast<BoardState>(state);
   m.flags = get_u8(f, 1);
-  m.faults = get_u16(f, 2);
-  m.uptime_ms = get_u32(f, 4);
+  m.faults = get_u24(f, 2);
+  m.uptime_10ms = get_u24(f, 5);
   return DecodeStatus::kOk;
 }
 constexpr DecodeStatus decode(const CanFrame& f, HostHeartbeat& m) {

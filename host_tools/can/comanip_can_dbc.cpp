@@ -69,8 +69,8 @@ std::vector<Sample> samples(std::uint8_t node) {
       });
   add(s, node, RampBeta{0.37f, 65000, 250},
       [](const RampBeta& m) { return V{{"target", d(m.target)}, {"duration", m.duration_ms / 1000.0}, {"token", m.token}}; });
-  add(s, node, Heartbeat{BoardState::kIdle, 0x5A, 0x8001, 0xF0E1D2C3u}, [](const Heartbeat& m) {
-    return V{{"state", code(m.state)}, {"flags", m.flags}, {"faults", m.faults}, {"uptime", m.uptime_ms / 1000.0}};
+  add(s, node, Heartbeat{BoardState::kIdle, 0x5A, 0x818001u, 0xE1D2C3u}, [](const Heartbeat& m) {
+    return V{{"state", code(m.state)}, {"flags", m.flags}, {"faults", m.faults}, {"uptime", m.uptime_10ms / 100.0}};
   });
   add(s, node, ParamRead{23, ParamSource::kStaged}, [](const ParamRead& m) { return V{{"index", m.index}, {"source", code(m.source)}}; });
   add(s, node, ParamWrite{9, WriteMode::kStaged, -1234.5678f},

@@ -156,7 +156,7 @@ void can_codec_seeds() {
   frame(can::encode(3, can::Command{can::CommandCode::kArm, 9}));
   frame(can::encode(3, can::CommandReply{can::CommandCode::kRampBeta, 9, can::Reason::kFlash, can::BoardState::kFault}));
   frame(can::encode(3, can::RampBeta{0.25f, 1500, 4}));
-  frame(can::encode(3, can::Heartbeat{can::BoardState::kArmed, 0x7F, 0x2001, 123456}));
+  frame(can::encode(3, can::Heartbeat{can::BoardState::kArmed, 0x7F, 0x012001, 123456}));
   frame(can::encode(0, can::HostHeartbeat{17}));
   frame(can::encode(3, can::ParamRead{25, can::ParamSource::kStaged}));
   frame(can::encode(3, can::ParamWrite{1, can::WriteMode::kStaged, 0.5f}));

@@ -81,7 +81,7 @@ def main():
     bus.send(encode("VersionRequest_Broadcast"))
     v = wait_for("Version")
     print("Version:", v)
-    if int(v["protocol"]) != 1:
+    if int(v["protocol"]) != 2:
         print("FAIL: protocol version", v["protocol"])
         return 1
 
@@ -89,7 +89,17 @@ def main():
     # board's heartbeat to say idle (BoardState 3), not for a time.
     states = {int(k): v for k, v in by_name["Heartbeat"].signal_by_name("state").values.items()}
     h = wait_for("Heartbeat", seconds=120.0, pred=lambda v: states.get(int(v["state"])) == "idle")
-    print("Heartbeat:", {k: h[k] for k in ("state", "flags", "faults")})
+    print("Heartbeat:", {k: h[k] for k in ("state", "flags", "faults", "uptime")})
+    # Protocol 2: the fault word 24 bits at bytes 2..4 (every fault its own bit), the uptime 24 bits
+    # of 10 ms at bytes 5..7; an idle board that came up clean has no fault latched.
+    # Bit 16 (sensor_residual) in byte 4, 100 counts (1 s) in bytes 5..7, decoded by the DBC alone.
+    sample = {k: float(v.phys_value) for k, v in by_name["Heartbeat"].decode(bytearray([5, 0, 0, 0, 1, 100, 0, 0])).items()}
+    if sample["faults"] != float(1 << 16) or abs(sample["uptime"] - 1.0) > 1e-9:
+        print("FAIL: Heartbeat layout in the DBC", sample)
+        return 1
+    if int(h["faults"]) != 0 or not 0.0 < float(h["uptime"]) < 600.0:
+        print("FAIL: an idle board's heartbeat", h)
+        return 1
 
     bus.send(encode("ParamRead", index=0, source=0))
     r = wait_for("ParamReply", pred=lambda v: int(v["index"]) == 0)

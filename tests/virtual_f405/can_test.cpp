@@ -58,9 +58,9 @@ float f32_at(const vf::CanBusFrame& f, unsigned at) {
   return v;
 }
 
-std::uint32_t u32_at(const vf::CanBusFrame& f, unsigned at) {
+std::uint32_t u24_at(const vf::CanBusFrame& f, unsigned at) {
   std::uint32_t u = 0;
-  for (unsigned k = 0; k < 4; ++k) u |= static_cast<std::uint32_t>(f.data[at + k]) << (8 * k);
+  for (unsigned k = 0; k < 3; ++k) u |= static_cast<std::uint32_t>(f.data[at + k]) << (8 * k);
   return u;
 }
 
@@ -287,7 +287,8 @@ TEST(VirtualCan, TheHeartbeatReachesTheHostEvery100ms) {
   for (std::size_t k = 1; k < hb.size(); ++k) {
     const double dt = vf::ps_to_seconds(hb[k].end_ps - hb[k - 1].end_ps);
     EXPECT_NEAR(dt, 0.1, 0.01) << "heartbeat " << k;
-    EXPECT_NEAR(static_cast<double>(u32_at(hb[k], 4) - u32_at(hb[k - 1], 4)) * 1e-3, 0.1, 0.01) << "uptime";
+    // uptime: bytes 5..7, 10 ms a count
+    EXPECT_NEAR(static_cast<double>(u24_at(hb[k], 5) - u24_at(hb[k - 1], 5)) * 1e-2, 0.1, 0.01) << "uptime";
   }
   const vf::CanBusFrame& last = hb.back();
   EXPECT_EQ(last.dlc, 8u);
@@ -529,7 +530,7 @@ TEST(VirtualCan, ABusOffLongerThanTheHostTimeoutWhileArmedEndsInHostSilent) {
   c.run_s(0.3);
   const auto hb = with_id(c.rig.can_host_take(), id_of(kNode, kHeartbeat));
   ASSERT_FALSE(hb.empty());
-  const std::uint16_t faults = static_cast<std::uint16_t>(hb.back().data[2] | (hb.back().data[3] << 8));
+  const std::uint32_t faults = u24_at(hb.back(), 2);  // bytes 2..4
   EXPECT_NE(faults & (1u << 13), 0u) << "host_silent";
   EXPECT_EQ(hb.back().data[0], 5u) << "BoardState fault";
 }

@@ -94,7 +94,7 @@ int run_status(const Connect& connect, CommandIo io) {
   io.out << fmt::format("  state     {}\n", state_name(hb.state));
   io.out << fmt::format("  faults    {}\n", fault_names(hb.faults));
   io.out << fmt::format("  flags     {}\n", flag_names(hb.flags));
-  io.out << fmt::format("  uptime    {:.3f} s\n", hb.uptime_ms / 1000.0);
+  io.out << fmt::format("  uptime    {:.2f} s\n", hb.uptime_10ms / 100.0);
   io.out << fmt::format("  firmware  {}.{}.{}, build {:08x}, protocol {}\n", id.version.major, id.version.minor,
                         id.version.patch, id.version.build_id, id.version.protocol);
   io.out << fmt::format("  board     {} joints, {} parameters (table CRC-32 {:08x}, as this tool's), configuration "

@@ -126,8 +126,8 @@ std::string frame_text(const CanFrame& f) {
       break;
     case MsgType::kHeartbeat:
       body = as<can::Heartbeat>(f, "Heartbeat", [](const can::Heartbeat& m) {
-        return fmt::format("{} flags {} faults {} uptime {:.3f} s", state_name(m.state), flag_names(m.flags),
-                           fault_names(m.faults), m.uptime_ms / 1000.0);
+        return fmt::format("{} flags {} faults {} uptime {:.2f} s", state_name(m.state), flag_names(m.flags),
+                           fault_names(m.faults), m.uptime_10ms / 100.0);
       });
       break;
     case MsgType::kHostHeartbeat:

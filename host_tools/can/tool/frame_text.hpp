@@ -1,6 +1,6 @@
 #pragma once
 // One CAN frame as readable text, decoded with the protocol: "node 1 Command arm token 7",
-// "node 1 Heartbeat idle flags telemetry_on faults host_silent uptime 5.000 s". A frame the
+// "node 1 Heartbeat idle flags telemetry_on faults host_silent uptime 5.00 s". A frame the
 // protocol does not know (type, length or field) is shown raw with why.
 #include <cstdint>
 #include <string>

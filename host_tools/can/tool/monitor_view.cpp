@@ -43,7 +43,7 @@ std::string plain_view(const MonitorState& m) {
     s += fmt::format("board: {}{}   faults: {}   uptime {:.1f} s\n",
                      can::kBoardStateNames[static_cast<std::size_t>(m.heartbeat->state)],
                      m.board_present ? "" : " (LOST: no heartbeat for 350 ms)", fault_names(m.heartbeat->faults),
-                     m.heartbeat->uptime_ms / 1000.0);
+                     m.heartbeat->uptime_10ms / 100.0);
   } else {
     s += "board: no heartbeat yet\n";
   }

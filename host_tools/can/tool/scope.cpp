@@ -285,7 +285,7 @@ int run_scope(const Connect& connect, const ScopeOptions& o, CommandIo io) {
       s["faults"] = fault_names(hb->faults);
       s["faults_word"] = hb->faults;
       s["flags"] = flag_names(hb->flags);
-      s["uptime_s"] = hb->uptime_ms / 1000.0;
+      s["uptime_s"] = hb->uptime_10ms / 100.0;
     }
     const std::lock_guard<std::mutex> lock(shared.m);
     shared.state = std::move(s);

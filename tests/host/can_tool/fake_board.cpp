@@ -66,7 +66,7 @@ TransportStatus FakeBoard::send(const CanFrame& frame) {
 void FakeBoard::emit_due(double until) {
   // Heartbeats and telemetry bursts up to `until`, queued at their own times.
   while (!silent && next_heartbeat_s_ <= until) {
-    const auto uptime = static_cast<std::uint32_t>(std::lround((next_heartbeat_s_ - boot_s_) * 1000.0));
+    const auto uptime = static_cast<std::uint32_t>(std::lround((next_heartbeat_s_ - boot_s_) * can::kUptimeCountsPerSecond));
     const std::uint8_t f = static_cast<std::uint8_t>(flags | (params[22] > 0.0f ? can::kFlagTelemetryOn : 0) |
                                                      (session ? can::kFlagStagingOpen : 0));
     push(next_heartbeat_s_, can::encode(node_, can::Heartbeat{state, f, faults, uptime}));

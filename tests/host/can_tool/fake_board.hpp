@@ -49,7 +49,7 @@ class FakeBoard final : public host_can::CanTransport {
 
   // ---- the board's state ----
   can::BoardState state = can::BoardState::kIdle;
-  std::uint16_t faults = 0;
+  std::uint32_t faults = 0;
   std::uint8_t flags = 0;
   std::vector<float> params;  // the codec's table, can::param_count<4>() entries
   std::vector<float> staged;

@@ -59,10 +59,10 @@ TEST(CanToolClient, ABoardWithHeartbeatsButNoRepliesIsATimeout) {
 TEST(CanToolClient, VersionAndTableMismatchesAreRefused) {
   {
     Rig r;
-    r.board.version.protocol = 2;
+    r.board.version.protocol = 1;  // a board of before the 24-bit fault word; this tool speaks 2
     const Status s = r.client.connect();
     EXPECT_EQ(s.code, ExitCode::kMismatch);
-    EXPECT_NE(s.message.find("protocol version 2"), std::string::npos) << s.message;
+    EXPECT_NE(s.message.find("protocol version 1, this tool version 2"), std::string::npos) << s.message;
     EXPECT_NE(s.message.find("6f91f1b0"), std::string::npos) << s.message;
   }
   {
@@ -156,6 +156,20 @@ TEST(CanToolClient, HostHeartbeatEvery100msAndRebootDetected) {
   r.board.reboot();
   ASSERT_TRUE(r.client.pump(0.3).ok());
   EXPECT_EQ(r.client.presence().reboots(), 1u);
+}
+
+// The uptime is 24 bits of 10 ms: it wraps after 2^24 counts (46.6 h). A wrap advances it, modulo
+// 2^24, by the time between two heartbeats; a reboot by nearly the whole period.
+TEST(CanToolClient, TheUptimeWrapIsNotAReboot) {
+  BoardPresence p;
+  const std::uint32_t last = can::kUptimeWrap - 5u;  // 50 ms before the wrap
+  p.on_heartbeat(can::Heartbeat{can::BoardState::kIdle, 0, 0, last}, 100.0);
+  p.on_heartbeat(can::Heartbeat{can::BoardState::kIdle, 0, 0, 5u}, 100.1);  // 100 ms later: wrapped
+  EXPECT_EQ(p.reboots(), 0u);
+  p.on_heartbeat(can::Heartbeat{can::BoardState::kIdle, 0, 0, 15u}, 100.2);
+  // Back to 0 from 0.15 s: the modular advance is 2^24 − 15 counts (46.6 h) in 0.1 s of the host's.
+  p.on_heartbeat(can::Heartbeat{can::BoardState::kBoot, 0, 0, 0u}, 100.3);
+  EXPECT_EQ(p.reboots(), 1u);
 }
 
 TEST(CanToolClient, RampBetaFrameLayout) {

@@ -232,7 +232,20 @@ TEST(CanToolCommands, StatusNamesStateFaultsAndVersion) {
   const std::string o = r.out.str();
   EXPECT_NE(o.find("state     fault"), std::string::npos) << o;
   EXPECT_NE(o.find("faults    estop, host_silent"), std::string::npos) << o;
-  EXPECT_NE(o.find("firmware  1.2.3, build 6f91f1b0, protocol 1"), std::string::npos) << o;
+  EXPECT_NE(o.find("firmware  1.2.3, build 6f91f1b0, protocol 2"), std::string::npos) << o;
+}
+
+// sensor_residual (bit 16) and tare_under_load (bit 14) reach the host apart, each by its name.
+TEST(CanToolCommands, StatusNamesSensorResidualApartFromTareUnderLoad) {
+  for (const auto& [word, names] : {std::pair<std::uint32_t, const char*>{1u << 16, "faults    sensor_residual\n"},
+                                    {1u << 14, "faults    tare_under_load\n"},
+                                    {(1u << 14) | (1u << 16), "faults    tare_under_load, sensor_residual\n"}}) {
+    Rig r;
+    r.board.state = can::BoardState::kFault;
+    r.board.faults = word;
+    EXPECT_EQ(run_status(r.connect, r.io), 0) << r.err.str();
+    EXPECT_NE(r.out.str().find(names), std::string::npos) << r.out.str();
+  }
 }
 
 TEST(CanToolCommands, RampArgumentsAreCheckedFirst) {

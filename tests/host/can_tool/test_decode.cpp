@@ -1,9 +1,9 @@
 // `comanip-can decode` on a candump log written by hand from the layouts of
 // docs/can-protocol.md (testdata/bench.log); each expected line is worked out from the bytes:
-//   04F#01010203B0F1916F  Version: protocol 1, firmware 1.2.3, build id 0x6F91F1B0 (LE B0 F1 91 6F)
+//   04F#02010203B0F1916F  Version: protocol 2, firmware 1.2.3, build id 0x6F91F1B0 (LE B0 F1 91 6F)
 //   050#0418F00078563412  BoardInfo: 4 joints, 0x18 = 24 parameters, 0x00F0 = 240 bytes, CRC 0x12345678
-//   044#0310002088130000  Heartbeat: state 3 idle, flags 0x10 telemetry on, faults 0x2000 (bit 13,
-//                         host_silent), uptime 0x1388 = 5000 ms
+//   044#0310002000F40100  Heartbeat: state 3 idle, flags 0x10 telemetry on, faults 0x002000 (bit 13,
+//                         host_silent), uptime 0x0001F4 = 500 × 10 ms = 5 s
 //   042#01070A05          CommandReply: arm, token 7, result 10 fault_latched, state 5 fault
 //   047#00000000003F      ParamWrite: index 0 beta, immediate, 0x3F000000 = 0.5
 //   047#010100002040      ParamWrite: index 1 kp[1] (joint 1, wire index 0), staged, 0x40200000 = 2.5
@@ -63,12 +63,12 @@ TEST(CanToolDecode, HandWrittenLog) {
   EXPECT_EQ(run_decode(log, CommandIo{out, err}), 2);  // three malformed lines
   const std::vector<std::string> expected{
       "(1700000000.000100) can0 04E [0]  node 1 VersionRequest",
-      "(1700000000.001000) can0 04F [8] 01 01 02 03 B0 F1 91 6F  node 1 Version protocol 1 firmware 1.2.3 build "
+      "(1700000000.001000) can0 04F [8] 02 01 02 03 B0 F1 91 6F  node 1 Version protocol 2 firmware 1.2.3 build "
       "6f91f1b0",
       "(1700000000.001100) can0 050 [8] 04 18 F0 00 78 56 34 12  node 1 BoardInfo joints 4 parameters 24 config "
       "length 240 table crc 12345678",
-      "(1700000000.050000) can0 044 [8] 03 10 00 20 88 13 00 00  node 1 Heartbeat idle flags telemetry_on faults "
-      "host_silent uptime 5.000 s",
+      "(1700000000.050000) can0 044 [8] 03 10 00 20 00 F4 01 00  node 1 Heartbeat idle flags telemetry_on faults "
+      "host_silent uptime 5.00 s",
       "(1700000000.100000) can0 041 [2] 01 07  node 1 Command arm token 7",
       "(1700000000.100500) can0 042 [4] 01 07 0A 05  node 1 CommandReply arm token 7 refused fault_latched state "
       "fault",
@@ -119,6 +119,16 @@ TEST(CanToolDecode, FaultAndFlagNames) {
   EXPECT_EQ(fault_names(0), "none");
   EXPECT_EQ(fault_names((1u << 0) | (1u << 9) | (1u << 15)), "estop, i2t, board_fault");
   EXPECT_EQ(flag_names(0x41), "host_present, configured");
+  EXPECT_EQ(fault_names(1u << 16), "sensor_residual");
+  EXPECT_EQ(fault_names((1u << 14) | (1u << 16)), "tare_under_load, sensor_residual");
+}
+
+// A heartbeat with bit 16 set (byte 4 = 0x01): sensor_residual, not tare_under_load. Fault state 5,
+// uptime 0x000064 = 100 × 10 ms = 1 s.
+TEST(CanToolDecode, AHeartbeatWithBit16NamesSensorResidual) {
+  const LogLine l = parse_candump_line("(1.0) can0 044#0500000001640000");
+  ASSERT_EQ(l.kind, LogLine::Kind::kFrame);
+  EXPECT_EQ(frame_text(l.frame), "node 1 Heartbeat fault flags none faults sensor_residual uptime 1.00 s");
 }
 
 }  // namespace

@@ -181,7 +181,7 @@ TEST(CanNode, AnnouncesItselfAtBootAndSendsAHeartbeatEvery100ms) {
   ASSERT_EQ(version.size(), 1u);
   ASSERT_EQ(info.size(), 1u);
   EXPECT_EQ(version[0].id, (kNode << 6) | 0x0F);  // id = node × 64 + type
-  EXPECT_EQ(version[0].data[0], 1u);                // protocol version 1
+  EXPECT_EQ(version[0].data[0], 2u);                // protocol version 2 (24-bit fault word)
   can::BoardInfo bi;
   ASSERT_EQ(can::decode(info[0], bi), can::DecodeStatus::kOk);
   EXPECT_EQ(bi.joints, 4u);
@@ -194,13 +194,35 @@ TEST(CanNode, AnnouncesItselfAtBootAndSendsAHeartbeatEvery100ms) {
   can::Heartbeat h;
   ASSERT_EQ(can::decode(hb.back(), h), can::DecodeStatus::kOk);
   EXPECT_EQ(h.state, can::BoardState::kBoot);  // nothing configured
-  EXPECT_EQ(h.uptime_ms, 1000u);
+  EXPECT_EQ(h.uptime_10ms, 100u);  // 1000 ms at 10 ms a count
   EXPECT_EQ(h.flags & can::kFlagHostPresent, 0u);  // never heard a host
   // Requests with a VersionRequest, broadcast or to this node; another node's is not for us.
   const std::size_t before = b.sent.size();
   b.host(can::encode(can::kBroadcastNode, can::VersionRequest{}));
   b.host(can::encode(7, can::VersionRequest{}));
   EXPECT_EQ(b.of_type(can::MsgType::kVersion, before).size(), 1u);
+}
+
+// sensor_residual is bit 16 of the board's word: the heartbeat carries it there (byte 4, bit 0),
+// apart from tare_under_load (bit 14, byte 3 bit 6). Latched before a watchdog reset, restored.
+TEST(CanNode, ASensorResidualLatchReachesTheHostAsItsOwnBit) {
+  for (const std::uint32_t word : {std::uint32_t{kFaultSensorResidual}, std::uint32_t{kFaultTareUnderLoad},
+                                   std::uint32_t{kFaultSensorResidual | kFaultTareUnderLoad}}) {
+    Bench b;
+    store_faults(b.rig.record, {word, lowest_fault(word), 0u, 0u});
+    b.rig.reset();
+    b.node = std::make_unique<CanNode>(*b.rig.app, b.cfg);
+    b.steps(1000);
+    const auto hb = b.of_type(can::MsgType::kHeartbeat);
+    ASSERT_FALSE(hb.empty());
+    EXPECT_EQ(hb.back().data[2], 0x00u);
+    EXPECT_EQ(hb.back().data[3], (word & kFaultTareUnderLoad) != 0u ? 0x40u : 0x00u) << word;
+    EXPECT_EQ(hb.back().data[4], (word & kFaultSensorResidual) != 0u ? 0x01u : 0x00u) << word;
+    can::Heartbeat h;
+    ASSERT_EQ(can::decode(hb.back(), h), can::DecodeStatus::kOk);
+    EXPECT_EQ(h.faults, word);
+    EXPECT_EQ(h.state, can::BoardState::kFault);
+  }
 }
 
 TEST(CanNode, ReadsParametersInForceWithTheTableIndices) {

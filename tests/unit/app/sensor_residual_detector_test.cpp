@@ -209,11 +209,9 @@ TEST(SensorResidual, TheThresholdsCoverTheModelsErrorBudget) {
   }
 }
 
-// The heartbeat's 16 bits: bits 0..15 as they are, sensor_residual (bit 16) folded onto bit 14.
-TEST(SensorResidual, TheHeartbeatFoldsItOntoTareUnderLoad) {
+// sensor_residual is bit 16, named once; the heartbeat carries it as bit 16 (can_node_test.cpp,
+// ASensorResidualLatchReachesTheHostAsItsOwnBit).
+TEST(SensorResidual, IsBit16OfTheFaultWord) {
   EXPECT_STREQ(app::fault_name(app::kFaultSensorResidual), "sensor_residual");
   EXPECT_EQ(app::kFaultSensorResidual, 1u << 16);
-  EXPECT_EQ(app::can_fault_word(app::kFaultSensorResidual), app::kFaultTareUnderLoad);
-  EXPECT_EQ(app::can_fault_word(app::kFaultSensorResidual | app::kFaultEstop), app::kFaultTareUnderLoad | app::kFaultEstop);
-  for (int b = 0; b < app::kCanFaultCount; ++b) EXPECT_EQ(app::can_fault_word(1u << b), 1u << b) << b;
 }

@@ -111,8 +111,8 @@ TEST(CanMessageSpecs, EveryMessageOfTheCodecBitForBit) {
   });
   check(RampBeta{0.37f, 65000, 250},
         [](const RampBeta& m) { return Fields{{"target", d(m.target)}, {"duration", m.duration_ms / 1000.0}, {"token", m.token}}; });
-  check(Heartbeat{BoardState::kIdle, 0x5A, 0x8001, 0xF0E1D2C3u}, [](const Heartbeat& m) {
-    return Fields{{"state", code(m.state)}, {"flags", m.flags}, {"faults", m.faults}, {"uptime", m.uptime_ms / 1000.0}};
+  check(Heartbeat{BoardState::kIdle, 0x5A, 0x818001u, 0xE1D2C3u}, [](const Heartbeat& m) {
+    return Fields{{"state", code(m.state)}, {"flags", m.flags}, {"faults", m.faults}, {"uptime", m.uptime_10ms / 100.0}};
   });
   check(HostHeartbeat{77}, [](const HostHeartbeat& m) { return Fields{{"counter", m.counter}}; });
   check(ParamRead{23, ParamSource::kStaged}, [](const ParamRead& m) { return Fields{{"index", m.index}, {"source", code(m.source)}}; });

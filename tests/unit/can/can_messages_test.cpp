@@ -67,16 +67,24 @@ TEST(CanMessages, RampBeta) {
 }
 
 TEST(CanMessages, Heartbeats) {
-  // armed (4), flags host present | telemetry on = 0x11, faults 0x2001, uptime 123456789 ms =
-  // 0x075BCD15; node 1 type 4 = 0x044.
-  const CanFrame f = encode(1, Heartbeat{BoardState::kArmed, 0x11, 0x2001, 123456789u});
-  expect_frame(f, 0x044, {0x04, 0x11, 0x01, 0x20, 0x15, 0xCD, 0x5B, 0x07});
+  // armed (4), flags host present | telemetry on = 0x11, faults bits 0, 13 and 16 = 0x012001 in
+  // bytes 2..4, uptime 12345.67 s = 1234567 counts of 10 ms = 0x12D687 in bytes 5..7; node 1 type 4
+  // = 0x044.
+  const CanFrame f = encode(1, Heartbeat{BoardState::kArmed, 0x11, 0x012001u, 1234567u});
+  expect_frame(f, 0x044, {0x04, 0x11, 0x01, 0x20, 0x01, 0x87, 0xD6, 0x12});
   Heartbeat h{};
   ASSERT_EQ(decode(f, h), DecodeStatus::kOk);
   EXPECT_EQ(h.state, BoardState::kArmed);
   EXPECT_EQ(h.flags, 0x11);
-  EXPECT_EQ(h.faults, 0x2001);
-  EXPECT_EQ(h.uptime_ms, 123456789u);
+  EXPECT_EQ(h.faults, 0x012001u);
+  EXPECT_EQ(h.uptime_10ms, 1234567u);
+  // The highest fault bit the frame carries (23) and the last count before the wrap (2^24 − 1).
+  const CanFrame top = encode(1, Heartbeat{BoardState::kIdle, 0, 1u << 23, 0xFFFFFFu});
+  expect_frame(top, 0x044, {0x03, 0x00, 0x00, 0x00, 0x80, 0xFF, 0xFF, 0xFF});
+  // The board's clock in ms to counts: 10 ms a count, modulo 2^24 counts (2^24 · 10 ms = 167772160 ms).
+  EXPECT_EQ(uptime_counts(1000u), 100u);
+  EXPECT_EQ(uptime_counts(19u), 1u);
+  EXPECT_EQ(uptime_counts(167772160u + 50u), 5u);
   // The host's, broadcast: id 0x005, one byte.
   const CanFrame g = encode(kBroadcastNode, HostHeartbeat{200});
   expect_frame(g, 0x005, {0xC8});
