@@ -15,10 +15,11 @@ extern "C" void PVD_IRQHandler() noexcept;
 extern "C" void EXTI2_IRQHandler() noexcept;
 
 // The link seam (f405_rig.hpp): JointController::step(const Sample&, const BoardInputs&),
-// mangled, the member's `this` first. Only the board's control interrupt calls it in a process
-// that runs this rig.
+// mangled, the member's `this` first. In a process linked with this rig every call goes through
+// it, the law-level rigs' too: comanip-sim's sweep and freqresp run cases on several threads, so
+// the last outputs are the calling thread's own, and the wrapper returns its own call's result.
 namespace {
-comanip::app::BoardOutputs g_last_outputs{};
+thread_local comanip::app::BoardOutputs g_last_outputs{};
 }  // namespace
 // A C++ type returned with C linkage: the symbols are C++ ones under their mangled names, called
 // only from C++ (clang warns; GCC does not).
@@ -32,8 +33,10 @@ __real__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11B
 extern "C" comanip::app::BoardOutputs
 __wrap__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11BoardInputsE(
     comanip::app::JointController* self, const comanip::app::Sample& s, const comanip::app::BoardInputs& in) {
-  g_last_outputs = __real__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11BoardInputsE(self, s, in);
-  return g_last_outputs;
+  const comanip::app::BoardOutputs out =
+      __real__ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11BoardInputsE(self, s, in);
+  g_last_outputs = out;
+  return out;
 }
 #if defined(__clang__)
 #pragma clang diagnostic pop
