@@ -26,14 +26,11 @@
 // checked step, so each arming starts it afresh. The thresholds and their derivation are in
 // docs/safety.md; AppConfig::residual_threshold holds them.
 //
-// M depends on φ = q2 + θ0 and ρ = q4 + d4 only (RcmArm4::inertia's closed form), so n has two
-// non-zero entries:
-//     n2 = ½ ∂M11/∂φ q̇1² + ∂M12/∂φ q̇1 q̇2 + ∂M13/∂φ q̇1 q̇3,   n4 = m4 ρ (sin²φ q̇1² + q̇2²)
-// with ∂M11/∂φ = 2 (A_s − A_c) s c + A_sc (c² − s²), ∂M12/∂φ = m2 p_x (p_y c − p_z s),
-// ∂M13/∂φ = I∥ s: M and these from RcmArm4::inertia's closed form, written out here from the arm's
-// parameters (the arm keeps its coefficients private, and inertia() would take φ's sin/cos a
-// second time); SensorResidual.MomentumTermsAreHalfTheInertiasGradient checks M q̇ against
-// inertia() and n against its finite differences.
+// M̂ q̇ and n̂ come from the arm's model (RcmArm4::momentum_terms: inertia()'s closed form, in
+// which n has entries on q2 and q4 only), Ĝ from its feedforward at q̇ = 0; the detector adds the
+// rotors' N² J_r q̇.
+// SensorResidual.MomentumTermsAreHalfTheInertiasGradient checks M q̇ against inertia() and n
+// against its finite differences.
 //
 // Constant time (a fixed sequence of float operations: one pose, i.e. three sin/cos pairs, Ĝ, M's
 // closed form, four joints), no allocation; called from the control interrupt every step.
@@ -110,41 +107,14 @@ class SensorResidualDetector {
     JointVector momentum, gravity, velocity_product;
   };
   static Terms terms(const Arm& arm, const Motors& motors, const JointVector& q, const JointVector& qd) noexcept {
-    const auto& p = arm.params();
-    JointVector reflected;
-    for (int j = 0; j < n; ++j) {
-      const control::MotorConfig& m = motors[static_cast<std::size_t>(j)];
-      reflected(j) = m.gear_ratio * m.gear_ratio * m.rotor_inertia_kgm2;
-    }
-    // One pose (three sin/cos pairs) serves Ĝ and M: φ's pair is the pose's (cp, sp).
     const Arm::Pose pose = arm.pose(q);
-    Terms t;
+    const Arm::MomentumTerms m = arm.momentum_terms(pose, qd);
     // Ĝ: the feedforward at q̇ = 0 is Ĝ_g(q) alone.
-    t.gravity = arm.feedforward_torque(pose, JointVector::Zero());
-    // M and ∂M/∂q2, ∂M/∂q4 from RcmArm4::inertia's closed form (its comment has the terms).
-    const float s = pose.sp, c = pose.cp;
-    const float rho = q(3) + p.insertion_com_from_tip_m;
-    const auto& pc = p.pitch_com_m;
-    const auto& pi = p.pitch_inertia_kgm2;
-    const float m2 = p.pitch_mass_kg, m3 = p.roll_mass_kg, m4 = p.insertion_mass_kg;
-    const float d3 = p.roll_com_on_axis_m;
-    const float perp = p.roll_inertia_perp_kgm2 + p.insertion_inertia_perp_kgm2;
-    const float axial = p.roll_inertia_axial_kgm2 + p.insertion_inertia_axial_kgm2;
-    const float a_s = m2 * pc(2) * pc(2) + pi(1) + m3 * d3 * d3 + m4 * rho * rho;
-    const float a_c = m2 * pc(1) * pc(1) + pi(2) + axial - perp;
-    const float a_sc = -2.0f * m2 * pc(1) * pc(2);
-    const float m11 = p.yaw_inertia_kgm2 + m2 * pc(0) * pc(0) + perp + a_s * s * s + a_c * c * c + a_sc * s * c;
-    const float m22 = m2 * (pc(1) * pc(1) + pc(2) * pc(2)) + pi(0) + m3 * d3 * d3 + m4 * rho * rho + perp;
-    const float m12 = m2 * pc(0) * (pc(1) * s + pc(2) * c);
-    const float m13 = -axial * c;
-    const float v1 = qd(0), v2 = qd(1), v3 = qd(2), v4 = qd(3);
-    t.momentum << (m11 + reflected(0)) * v1 + m12 * v2 + m13 * v3, m12 * v1 + (m22 + reflected(1)) * v2,
-        m13 * v1 + (axial + reflected(2)) * v3, (m4 + reflected(3)) * v4;
-    const float dM11 = 2.0f * (a_s - a_c) * s * c + a_sc * (c * c - s * s);
-    const float dM12 = m2 * pc(0) * (pc(1) * c - pc(2) * s);
-    const float dM13 = axial * s;
-    t.velocity_product << 0.0f, 0.5f * dM11 * v1 * v1 + dM12 * v1 * v2 + dM13 * v1 * v3, 0.0f,
-        m4 * rho * (s * s * v1 * v1 + v2 * v2);
+    Terms t{m.momentum, arm.feedforward_torque(pose, JointVector::Zero()), m.velocity_product};
+    for (int j = 0; j < n; ++j) {
+      const control::MotorConfig& motor = motors[static_cast<std::size_t>(j)];
+      t.momentum(j) += motor.gear_ratio * motor.gear_ratio * motor.rotor_inertia_kgm2 * qd(j);
+    }
     return t;
   }
 

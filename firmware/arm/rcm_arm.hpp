@@ -259,6 +259,32 @@ class RcmArm4 {
     return t;
   }
 
+  // What a generalized-momentum observer on this arm needs besides Ĝ_g (feedforward_torque() at
+  // q̇ = 0; app/sensor_residual_detector.hpp), at the pose of q: M(q) q̇ (inertia()'s closed form)
+  // and n = ½ q̇ᵀ (∂M/∂q) q̇, the part of ṗ that Ṁ = C + Cᵀ leaves: M depends on φ and ρ only, so
+  //   n2 = ½ D q̇1² + β q̇1 q̇2 + I∥ s q̇1 q̇3,   n4 = m4 ρ (s² q̇1² + q̇2²),   n1 = n3 = 0
+  // with D = ∂M11/∂φ and β = ∂M12/∂φ as in feedforward_torque(), ∂M13/∂φ = I∥ s.
+  struct MomentumTerms {
+    JointVector momentum, velocity_product;
+  };
+  MomentumTerms momentum_terms(const Pose& k, const JointVector& qd) const {
+    const S rho = k.q4 + p_.insertion_com_from_tip_m;
+    const InertiaTerms t = inertia_terms(rho);
+    const S s = k.sp, c = k.cp;
+    const S v1 = qd(0), v2 = qd(1), v3 = qd(2), v4 = qd(3);
+    const S m11 = t.m11_const + t.a_s * s * s + t.a_c * c * c + t.a_sc * s * c;
+    const S m12 = t.m12_amplitude_y * s + t.m12_amplitude_z * c;
+    const S m13 = -t.axial * c;
+    const S m4 = p_.insertion_mass_kg;
+    const S D = S(2) * (t.a_s - t.a_c) * s * c + t.a_sc * (c * c - s * s);
+    const S beta = t.m12_amplitude_y * c - t.m12_amplitude_z * s;
+    MomentumTerms m;
+    m.momentum << m11 * v1 + m12 * v2 + m13 * v3, m12 * v1 + t.m22 * v2, m13 * v1 + t.axial * v3, m4 * v4;
+    m.velocity_product << S(0), S(0.5) * D * v1 * v1 + beta * v1 * v2 + t.axial * s * v1 * v3, S(0),
+        m4 * rho * (s * s * v1 * v1 + v2 * v2);
+    return m;
+  }
+
   // M(q) = Σ_b m_b J_vbᵀ J_vb + J_ωbᵀ I_b J_ωb, written out for this structure (not used in the
   // interrupt: the passivity analysis and the tests use it). In the cradle frame u1 = (0, −s, −c),
   // u2 = x, a = z with φ = q2 + θ0, s = sin φ, c = cos φ; body 2's COM p = (p_x, p_y, p_z) and
