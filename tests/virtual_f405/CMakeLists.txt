@@ -14,92 +14,45 @@ comanip_test(test_virtual_f405 virtual_board
 )
 target_link_libraries(test_virtual_f405 PRIVATE comanip_virtual_f405 comanip_drivers_stm32f4)
 
-# The board's own board_io.cpp (unmodified) on the virtual STM32F405, with fault_latch.cpp. Its
-# control state is static, so each test runs in its own process (one ctest entry each). Linked
-# without PIE: the DMA model writes the board's buffers at the 32-bit addresses the board gives it
-# (M0AR), which a non-PIE image's data has. JointController::step is wrapped (a link seam, see
-# board_io_test.cpp).
-set(board_io_tests
-  BringUpReachesOkWithNoRuleViolation
-  StartControlLoopStartsTim1AndTim8InStep
-  TheControlInterruptMapsEachPinOntoItsSampleField
-  TheBoardsChannelTablesMatchTheReadmeWiring
-  ASwappedChannelInACopyOfTheTableIsCaught
-  TheApplicationsDutiesLandOnTheLegsOfEachBridge
-  AStalledControlInterruptCutsTheBridgesWithinTwoSysTickPeriods
-  PvdInterruptPutsTheOutputsSafeAndLatchesBrownOut
-  TheEstopEdgeStopsBothTimersAtOnce
-  Tim1BreakInputIsReportedAsADriverFaultOfMotors1And2
-  ADmaTransferErrorReachesTheApplicationAsAnOverrun
-)
-add_executable(test_virtual_board_io
-  board_io_test.cpp
-  ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/board_io.cpp
-  ${PROJECT_SOURCE_DIR}/board/stm32f405/fault_latch.cpp
-)
-target_link_libraries(test_virtual_board_io PRIVATE comanip_firmware comanip_test_support GTest::gtest_main
-                      comanip_virtual_f405 comanip_drivers_stm32f4 comanip_app)
-comanip_warnings(test_virtual_board_io)
-set_target_properties(test_virtual_board_io PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+# The tests below run the board's own code, whose state is static (the control state, the CAN
+# link): each test runs in its own process, one ctest entry per test, found in the executable
+# (gtest_discover_tests at test time). Linked without PIE: the DMA model writes the board's buffers
+# at the 32-bit addresses the board gives it (M0AR), which a non-PIE image's data has.
+include(GoogleTest)
+function(virtual_board_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;LIBRARIES")
+  add_executable(${name} ${arg_SOURCES})
+  target_link_libraries(${name} PRIVATE ${arg_LIBRARIES} comanip_firmware comanip_test_support GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  comanip_warnings(${name})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+  gtest_discover_tests(${name} TEST_PREFIX ${name}. EXTRA_ARGS --gtest_brief=1 DISCOVERY_MODE PRE_TEST
+                       PROPERTIES LABELS virtual_board)
+endfunction()
+
+# The board's own board_io.cpp (unmodified) on the virtual STM32F405, with fault_latch.cpp.
+# JointController::step is wrapped (a link seam, see board_io_test.cpp).
+virtual_board_test(test_virtual_board_io
+  SOURCES board_io_test.cpp
+          ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/board_io.cpp
+          ${PROJECT_SOURCE_DIR}/board/stm32f405/fault_latch.cpp
+  LIBRARIES comanip_virtual_f405 comanip_drivers_stm32f4 comanip_app)
 target_link_options(test_virtual_board_io PRIVATE -no-pie
   -Wl,--wrap=_ZN7comanip3app15JointController4stepERKNS_3law9RawSampleILi4EEERKNS0_11BoardInputsE)
-foreach(t ${board_io_tests})
-  add_test(NAME test_virtual_board_io.${t} COMMAND test_virtual_board_io --gtest_brief=1 --gtest_filter=VirtualBoardIo.${t})
-  set_tests_properties(test_virtual_board_io.${t} PROPERTIES LABELS virtual_board)
-endforeach()
 
 # The plant in the loop through the board's own code (f405_rig.hpp): the paper's scenario through
 # board_io.cpp on the virtual STM32F405 against the law-level BoardRig, and wiring errors caught.
-# The board's state is static: one test per process. Non-PIE for the DMA's 32-bit addresses.
-set(plant_loop_tests
-  ThePapersScenarioThroughTheBoardAgreesWithTheLawLevelRig
-  AnInvertedEncoderMakesTheLoopVisiblyWrong
-  SwappedMotorLeadsMakeTheLoopVisiblyWrong
-)
 # F405Rig and the board's code: comanip_board_f405_sim (sim_host/board_f405), whose interface
 # links non-PIE with JointController::step wrapped.
-add_executable(test_virtual_plant_loop plant_loop_test.cpp)
-target_link_libraries(test_virtual_plant_loop PRIVATE comanip_board_f405_sim comanip_runner comanip_firmware
-                      comanip_test_support GTest::gtest_main)
-target_compile_definitions(test_virtual_plant_loop PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-comanip_warnings(test_virtual_plant_loop)
-set_target_properties(test_virtual_plant_loop PROPERTIES POSITION_INDEPENDENT_CODE OFF)
-foreach(t ${plant_loop_tests})
-  add_test(NAME test_virtual_plant_loop.${t} COMMAND test_virtual_plant_loop --gtest_brief=1 --gtest_filter=VirtualPlantLoop.${t})
-  set_tests_properties(test_virtual_plant_loop.${t} PROPERTIES LABELS virtual_board)
-endforeach()
+virtual_board_test(test_virtual_plant_loop
+  SOURCES plant_loop_test.cpp
+  LIBRARIES comanip_board_f405_sim comanip_runner)
 
 # The board's CAN path (drivers/stm32f4/bxcan.cpp, board/joint_ctrl_f405/can_link.cpp, the
 # protocol's CanNode) on the virtual bxCAN1, bare and in the plant loop (F405Rig::enable_can).
-# One test per process (the board's state is static); non-PIE for the DMA's 32-bit addresses.
-set(can_tests
-  BringUpReachesNormalModeAtOneMegabit
-  AnInitRequestNeverAcknowledgedEndsInTheBoundedWait
-  ABusStuckDominantNeverLetsTheNodeJoin
-  FilterScalesModesPriorityAndMatchIndexFollowTheManual
-  WritesTheManualForbidsAreIgnoredAndReported
-  MailboxesLeaveByIdentifierOrInRequestOrderAtTheFrameLength
-  WithTxfpTheMailboxesLeaveInRequestOrder
-  TheHeartbeatReachesTheHostEvery100ms
-  AParamReadIsAnsweredWithTheValueInForce
-  ABroadcastArmIsRefusedAndAnAddressedArmArmsTheBoard
-  AParamWriteOfTheTelemetryRateStartsTheBurstsAtThatRate
-  AFrameForAnotherNodeIsNotDeliveredAndABroadcastIs
-  AFourthFrameBeforeTheInterruptIsAFifoOverrunTheBoardCounts
-  ANodeAloneOnTheBusGoesErrorPassiveAndNeverBusOff
-  BusOffIsCountedAndAbomRejoinsAfter128x11RecessiveBits
-  ABusOffLongerThanTheHostTimeoutWhileArmedEndsInHostSilent
-)
-add_executable(test_virtual_can can_test.cpp)
-target_link_libraries(test_virtual_can PRIVATE comanip_board_f405_sim comanip_runner comanip_firmware comanip_test_support
-                      GTest::gtest_main)
-target_compile_definitions(test_virtual_can PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-comanip_warnings(test_virtual_can)
-set_target_properties(test_virtual_can PROPERTIES POSITION_INDEPENDENT_CODE OFF)
-foreach(t ${can_tests})
-  add_test(NAME test_virtual_can.${t} COMMAND test_virtual_can --gtest_brief=1 --gtest_filter=VirtualCan.${t})
-  set_tests_properties(test_virtual_can.${t} PROPERTIES LABELS virtual_board)
-endforeach()
+virtual_board_test(test_virtual_can
+  SOURCES can_test.cpp
+  LIBRARIES comanip_board_f405_sim comanip_runner)
 
 # comanip-sim run --board f405: the paper's scenario through the board's code, its summary against
 # the law-level run's within docs/virtual-board.md's tolerances; a scenario with faults refused.
