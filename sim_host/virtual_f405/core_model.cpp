@@ -32,6 +32,7 @@ void CoreModel::reset() noexcept {
   enabled_ = {};
   pending_ = {};
   active_bits_ = {};
+  held_ = {};  // a reset ends whatever kept the core busy
   ipr_ = {};
   shpr_ = {};
   vtor_ = 0;
@@ -237,7 +238,8 @@ unsigned CoreModel::next() const noexcept {
     best_priority = exception_priority(kSysTickException);
   }
   for (unsigned irq = 0; irq < kIrqs; ++irq) {
-    if (pending(irq) && enabled(irq) && ipr_[irq] < best_priority) {
+    const bool held = ((held_[irq / 32u] >> (irq % 32u)) & 1u) != 0u;
+    if (pending(irq) && enabled(irq) && !held && ipr_[irq] < best_priority) {
       best = 16u + irq;
       best_priority = ipr_[irq];
     }

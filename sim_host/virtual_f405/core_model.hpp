@@ -60,6 +60,18 @@ class CoreModel {
   unsigned next() const noexcept;
   unsigned take() noexcept;
   void done() noexcept;
+  // A test hook, no register: while held, a device interrupt's request stays pending but is not
+  // taken, as when the core is kept busy elsewhere (a handler that does not return, a masked
+  // section) — a stalled control interrupt (docs/virtual-board.md, "Fault events"). Released, the
+  // request still pending is taken once, as the NVIC would: requests made meanwhile coalesce.
+  void hold(unsigned irq, bool held) noexcept {
+    if (irq >= kIrqs) return;
+    if (held) {
+      held_[irq / 32u] |= 1u << (irq % 32u);
+    } else {
+      held_[irq / 32u] &= ~(1u << (irq % 32u));
+    }
+  }
 
   // A test's view.
   std::uint32_t systick_reload() const noexcept { return rvr_; }
@@ -80,7 +92,7 @@ class CoreModel {
   int exception_priority(unsigned exception) const noexcept;
   void systick_count(std::uint64_t clocks) noexcept;
 
-  std::array<std::uint32_t, 3> enabled_{}, pending_{}, active_bits_{};
+  std::array<std::uint32_t, 3> enabled_{}, pending_{}, active_bits_{}, held_{};
   std::array<std::uint8_t, kIrqs> ipr_{};
   std::array<std::uint8_t, 12> shpr_{};  // system handler priorities 4..15, bits 7:4
   std::uint32_t vtor_ = 0, aircr_prigroup_ = 0, ccr_ = 0, shcsr_ = 0, cfsr_ = 0, hfsr_ = 0, mmfar_ = 0, bfar_ = 0,

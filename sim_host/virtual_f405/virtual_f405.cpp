@@ -167,9 +167,18 @@ void VirtualF405::sync_core() noexcept {
   }
 }
 
+void VirtualF405::access_time() {
+  if (stalling_accesses_ != 0u && ++stalling_accesses_ == 3u) {
+    // The stalled handler's second access: the stall first (in core clocks: the SYSCLK of now).
+    clock_.advance(cycles_to_ps(stall_cycles_, rcc_.sysclk_Hz()));
+    stalling_accesses_ = 0;
+  }
+  clock_.advance(cycles_to_ps(config_.cycles_per_access, rcc_.sysclk_Hz()));
+}
+
 bool VirtualF405::bus_cycle() {
   ++accesses_;
-  clock_.advance(cycles_to_ps(config_.cycles_per_access, rcc_.sysclk_Hz()));
+  access_time();
   step();
   return !stopped_;
 }
@@ -193,7 +202,12 @@ unsigned VirtualF405::run_interrupts() {
   unsigned n = 0;
   for (unsigned e = core_.take(); e != 0u && n < 10'000u; e = core_.take(), ++n) {
     if (Handler h = handlers_[e]; h != nullptr) {
+      if (e == stall_exception_ && stall_cycles_ != 0u) {
+        stalling_accesses_ = 1u;  // counts from 1: the handler's first access makes it 2
+        stall_exception_ = 0;
+      }
       h();
+      stalling_accesses_ = 0;
     } else {
       unhandled_.push_back(e);
     }
@@ -310,7 +324,7 @@ bool VirtualF405::read(std::uintptr_t address, std::uint32_t& value) {
   const bool in_flash = address - FlashModel::kMemoryBase < FlashModel::kMemoryBytes;
   if (!in_flash && address - kPeripheralBase >= kPeripheralBytes) return false;
   ++accesses_;
-  clock_.advance(cycles_to_ps(config_.cycles_per_access, rcc_.sysclk_Hz()));
+  access_time();
   step();
   if (stopped_) {
     value = 0;
@@ -347,7 +361,7 @@ bool VirtualF405::write(std::uintptr_t address, std::uint32_t value) {
   const bool in_flash = address - FlashModel::kMemoryBase < FlashModel::kMemoryBytes;
   if (!in_flash && address - kPeripheralBase >= kPeripheralBytes) return false;
   ++accesses_;
-  clock_.advance(cycles_to_ps(config_.cycles_per_access, rcc_.sysclk_Hz()));
+  access_time();
   step();
   if (stopped_) return true;  // dropped
   if (in_flash) {

@@ -82,6 +82,14 @@ class VirtualF405 final : public drivers::stm32f4::reg_host::Bus,
   using Handler = void (*)();
   void set_handler(unsigned exception, Handler handler) noexcept { handlers_[exception % handlers_.size()] = handler; }
   unsigned run_interrupts();
+  // A test hook, no register: the next run of `exception`'s handler is stalled `cycles` core
+  // clocks between its first and its second access (the board's control interrupt reads DWT_CYCCNT
+  // first, so its own measurement of the step sees the stall), as a bus held by another master or
+  // a flash stall would keep the core (docs/virtual-board.md, "Fault events": `overrun`).
+  void stall_next_handler(unsigned exception, std::uint32_t cycles) noexcept {
+    stall_exception_ = exception;
+    stall_cycles_ = cycles;
+  }
   // Exceptions taken that had no handler set.
   const std::vector<unsigned>& unhandled_exceptions() const noexcept { return unhandled_; }
 
@@ -155,6 +163,7 @@ class VirtualF405 final : public drivers::stm32f4::reg_host::Bus,
   void check_clock_rules() noexcept;
   void sync_core() noexcept;
   bool bus_cycle();  // one access's time and what is due; false if the core has stopped
+  void access_time();  // one access's time on the clock (and a stall_next_handler stall due)
   // AdcEnvironment, DmaBus.
   double pin_volts(unsigned port, unsigned pin) override { return pin_volts_[port % 9u][pin % 16u]; }
   bool pin_analog(unsigned port, unsigned pin) override { return port < 9u && gpio_[port]->mode(pin) == 3u; }
@@ -199,6 +208,9 @@ class VirtualF405 final : public drivers::stm32f4::reg_host::Bus,
   unsigned cut_at_program_ = 0;  // 0: none
   bool latency_ok_ = true, vos_ok_ = true;
   unsigned accesses_ = 0;
+  unsigned stall_exception_ = 0;     // stall_next_handler's: 0 none
+  std::uint32_t stall_cycles_ = 0;
+  unsigned stalling_accesses_ = 0;   // accesses of the stalled handler's run so far (0: not running)
 };
 
 }  // namespace comanip::sim::vf405
