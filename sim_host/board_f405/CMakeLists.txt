@@ -6,6 +6,7 @@
 # image's data has) and with JointController::step wrapped (the link seam F405Rig observes the
 # board's outputs through, f405_rig.hpp).
 add_library(comanip_board_f405_sim STATIC
+  f405_faults.cpp
   f405_rig.cpp
   f405_scenario_rig.cpp
   ${PROJECT_SOURCE_DIR}/board/joint_ctrl_f405/board_io.cpp

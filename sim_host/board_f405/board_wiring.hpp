@@ -14,7 +14,7 @@ struct PinName {
   unsigned port;  // 0 = A
   unsigned pin;
 };
-inline constexpr unsigned A = 0, B = 1, C = 2, F = 5;
+inline constexpr unsigned A = 0, B = 1, C = 2, E = 4, F = 5;
 
 // "sensor 1 gauges 0–5 | PA3, PA4, PA5, PA6, PA7, PB1"; "sensor 2 gauges 0–5 | PC0–PC5".
 inline constexpr std::array<PinName, 6> kSensor1{{{A, 3}, {A, 4}, {A, 5}, {A, 6}, {A, 7}, {B, 1}}};
@@ -22,6 +22,8 @@ inline constexpr std::array<PinName, 6> kSensor2{{{C, 0}, {C, 1}, {C, 2}, {C, 3}
 // "motor currents 1–4 | PF6–PF9"; "bus voltage | PF10".
 inline constexpr std::array<PinName, 4> kCurrents{{{F, 6}, {F, 7}, {F, 8}, {F, 9}}};
 inline constexpr PinName kBus{F, 10};
+// "TIM1 BKIN | PE15 | AF1, pull-up | active low: e-stop loop open or any nFAULT (wired-OR)".
+inline constexpr PinName kBkin{E, 15};
 // "TIM2 encoder joint 1" .. "TIM5 encoder joint 4".
 inline constexpr std::array<unsigned, 4> kEncoderTimer{2, 3, 4, 5};
 // "TIM1 CH1, CH2 (motor 1: legs A, B)", "TIM1 CH3, CH4 (motor 2)", "TIM8 CH1–CH4 (motors 3, 4)".

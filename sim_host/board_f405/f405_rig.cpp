@@ -63,7 +63,7 @@ std::int64_t wrapped_delta(std::uint32_t to, std::uint32_t from, unsigned bits) 
 
 F405Rig::F405Rig(const law::RcmParams& params, RcmPlant plant, const F405Wiring& wiring)
     : plant_(std::move(plant)), wiring_(wiring), params_(params),
-      period_s_(1.0 / static_cast<double>(params.config.control_rate_Hz)) {
+      period_s_(1.0 / static_cast<double>(params.config.control_rate_Hz)), plant_start_s_(std::as_const(plant_).time_s()) {
   vm_.set_handler(15, SysTick_Handler);
   vm_.set_handler(16 + 56, DMA2_Stream0_IRQHandler);  // RM0090 Table 61: DMA2 stream 0 = IRQ 56
   vm_.set_handler(16 + 1, PVD_IRQHandler);
@@ -178,16 +178,26 @@ const app::BoardOutputs& F405Rig::last() const { return g_last_outputs; }
 
 const app::BoardOutputs& F405Rig::step() {
   ++periods_;
+  // The sample's instant on the plant's clock (scenario time), counted in periods as BoardRig
+  // does, so that an event at t_s = 1 s falls on the same period in both rigs.
+  const double t = plant_start_s_ + static_cast<double>(periods_ - 1u) * period_s_;
+  const bool inject = !faults_.empty();
+  if (inject) faults_.before_sample(t, plant_, vm_);
   const law::RawSample<4> s = plant_.sample(periods_);
   // Each count back to the voltage the virtual ADC converts to it: round(V / VREF+ · 4095) = c.
   const auto volts = [](std::uint16_t c) { return static_cast<double>(c) * kVrefVolts / kFullScale; };
+  std::array<std::array<double, 6>, 2> gauge_volts{};
   for (std::size_t g = 0; g < 6; ++g) {
-    vm_.set_pin_volts(w::kSensor1[g].port, w::kSensor1[g].pin, volts(s.sensor1_counts[g]));
-    vm_.set_pin_volts(w::kSensor2[g].port, w::kSensor2[g].pin, volts(s.sensor2_counts[g]));
+    gauge_volts[0][g] = volts(s.sensor1_counts[g]);
+    gauge_volts[1][g] = volts(s.sensor2_counts[g]);
+    vm_.set_pin_volts(w::kSensor1[g].port, w::kSensor1[g].pin, gauge_volts[0][g]);
+    vm_.set_pin_volts(w::kSensor2[g].port, w::kSensor2[g].pin, gauge_volts[1][g]);
   }
   for (std::size_t j = 0; j < 4; ++j) vm_.set_pin_volts(w::kCurrents[j].port, w::kCurrents[j].pin, volts(s.motor_current_counts[j]));
   vm_.set_pin_volts(w::kBus.port, w::kBus.pin, volts(s.bus_voltage_counts));
+  if (inject) faults_.on_analogue_pins(t, gauge_volts, vm_);
   count_encoders(s);
+  if (inject) faults_.on_encoders(t, wiring_, vm_);
   if (!index_passed_ && app().state() == app::State::kHoming) {
     pass_index_marks();
     index_passed_ = true;
@@ -196,12 +206,19 @@ const app::BoardOutputs& F405Rig::step() {
   // then the update event and what it pends.
   const double next = start_s_ + static_cast<double>(periods_) * period_s_;
   if (vm_.now_s() < next) vm_.advance_s(next - vm_.now_s());
+  if (inject) faults_.before_interrupts(t, vm_);
+  const std::uint32_t steps_before = app().steps();
+  const bool driving_before = vm_.tim(1).main_output_enabled();
   vm_.pwm_update();
   vm_.run_interrupts();
-  read_outputs();
+  const bool stepped = app().steps() != steps_before;
+  read_outputs(inject && faults_.estop_open(t));
   plant_.step(applied_duty_, period_s_);
-  // The host's heartbeat (broadcast, every 100 ms).
-  if (can_node_ && host_heartbeats_ && vm_.now_s() >= next_host_heartbeat_s_) {
+  // The host's heartbeat (broadcast): every 100 ms of virtual time, or as the law-level rig's
+  // modelled host sends them (fault events with a host).
+  const bool heartbeat = can_node_ && host_heartbeats_ &&
+                         (inject && faults_.has_host() ? faults_.host_sends(t, period_s_) : vm_.now_s() >= next_host_heartbeat_s_);
+  if (heartbeat) {
     can_host_send(can::encode(can::kBroadcastNode, can::HostHeartbeat{host_counter_++}));
     next_host_heartbeat_s_ += 0.1;
     vm_.run_interrupts();  // CAN1_RX0
@@ -211,14 +228,20 @@ const app::BoardOutputs& F405Rig::step() {
   if (can_node_) board::can_pump(*can_node_, board::millis());
   app().service();
   if (app().watchdog_may_feed()) board::feed_watchdog();
+  if (inject) {
+    // The frames the board sent, which no one reads here, do not pile up over a run.
+    if (can_node_) (void)can_host_take();
+    faults_.after_period(t, stepped, g_last_outputs.faults, !stepped && driving_before && !vm_.tim(1).main_output_enabled());
+  }
   return g_last_outputs;
 }
 
-void F405Rig::read_outputs() {
+void F405Rig::read_outputs(bool estop_open) {
   auto& g = vm_.gpio(port_index(pins::kGateEnable.port));
   const bool gates_on = g.level(pins::kGateEnable.pin) == vf405::PinLevel::kHigh;
   const bool brake_released = vm_.gpio(port_index(pins::kBrakeRelease.port)).level(pins::kBrakeRelease.pin) == vf405::PinLevel::kHigh;
-  plant_.set_brake(!brake_released);
+  // The e-stop contacts cut the brake coil themselves (README, "The e-stop path").
+  plant_.set_brake(!brake_released || estop_open);
   plant_.set_bridges_open(!gates_on);
   for (std::size_t j = 0; j < 4; ++j) {
     const w::LegName a = w::kLegs[j][0], b = w::kLegs[j][1];

@@ -26,7 +26,11 @@
 // host heartbeats on, the rig's host sends a broadcast HostHeartbeat every 100 ms
 // (docs/can-protocol.md), as a connected host does. Homing: at the first homing period each encoder is
 // passed through its index mark (counted to the count of AppConfig::index_position, the index
-// pulse, counted back), as a homing sweep does, without moving the plant.
+// pulse, counted back), as a homing sweep does, without moving the plant. With set_faults() the
+// scenario's fault events are injected at the pins, counters and interrupt lines each period
+// (f405_faults.hpp): before the sample (the plant's kinds, the digital inputs), on the analogue
+// pins, into the encoder timers, and before the update event (the control interrupt held or
+// stalled).
 //
 // The board's state is static (board_io.cpp): one rig per process. The outputs of each step are
 // observed at JointController::step, the one call between the board's code and the application,
@@ -38,11 +42,13 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "firmware/app/can_node.hpp"
 #include "firmware/app/joint_controller.hpp"
 #include "firmware/can/can_frame.hpp"
+#include "sim_host/board_f405/f405_faults.hpp"
 #include "sim_host/plant/rcm_plant.hpp"
 #include "sim_host/virtual_f405/virtual_f405.hpp"
 
@@ -75,6 +81,13 @@ class F405Rig {
     host_heartbeats_ = host_heartbeats;
   }
   void set_host_heartbeats(bool on) { host_heartbeats_ = on; }
+  // Fault events (before bring_up), injected at the virtual MCU's pins, counters and interrupt
+  // lines (f405_faults.hpp) at scenario time = the plant's clock, counted in periods from its
+  // start as BoardRig counts them. With a host_silence event the host's heartbeats follow the
+  // law-level rig's schedule (FaultInjection::host_sends) instead of every 100 ms of virtual time:
+  // call enable_can() too.
+  void set_faults(std::vector<FaultEvent> events) { faults_ = F405FaultInjection(std::move(events)); }
+  const FaultInjection& fault_reports() const { return faults_.reports(); }
   // bring_up arms once idle (default), or leaves the arming to a CAN host: then it returns true
   // once idle.
   void set_arm_on_idle(bool on) { arm_on_idle_ = on; }
@@ -98,7 +111,7 @@ class F405Rig {
  private:
   void count_encoders(const law::RawSample<4>& s);
   void pass_index_marks();
-  void read_outputs();
+  void read_outputs(bool estop_open);
 
   vf405::VirtualF405 vm_;
   RcmPlant plant_;
@@ -119,6 +132,8 @@ class F405Rig {
   double next_host_heartbeat_s_ = 0.0;
   std::uint8_t host_counter_ = 0;
   double last_host_frame_s_ = -1.0;
+  F405FaultInjection faults_;
+  double plant_start_s_ = 0.0;  // the plant's clock at construction
 };
 
 }  // namespace comanip::sim

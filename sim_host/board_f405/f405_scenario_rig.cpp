@@ -25,7 +25,13 @@ law::RcmParams with_board_counters(law::RcmParams p) {
 
 class F405ScenarioRig final : public ScenarioRig {
  public:
-  F405ScenarioRig(const Scenario& s, RcmPlant plant) : rig_(with_board_counters(s.law), std::move(plant)) {}
+  F405ScenarioRig(const Scenario& s, RcmPlant plant) : rig_(with_board_counters(s.law), std::move(plant)) {
+    rig_.set_faults(s.faults);
+    // A host is modelled (a host_silence event): the board's CAN link on the virtual bxCAN, its
+    // host_timeout the CAN default the board boots with (0.5 s), as the law-level rig sets it.
+    if (rig_.fault_reports().has_host()) rig_.enable_can(kCanNode);
+  }
+  F405Rig& rig() { return rig_; }
   bool bring_up(double until_s) override {
     if (rig_.bring_up(until_s)) return true;
     why_ = "the board's code on the virtual STM32F405: " + rig_.why();
@@ -40,24 +46,20 @@ class F405ScenarioRig final : public ScenarioRig {
   app::JointController& app() override { return rig_.app(); }
   RcmPlant& plant() override { return rig_.plant(); }
   const std::array<float, 4>& applied_duty() const override { return rig_.applied_duty(); }
-  const FaultInjection& faults() const override { return no_faults_; }
+  const FaultInjection& faults() const override { return rig_.fault_reports(); }
 
  private:
+  static constexpr std::uint8_t kCanNode = 1;
   F405Rig rig_;
-  FaultInjection no_faults_;
   std::string why_;
 };
 
 }  // namespace
 
+F405Rig& f405_rig(ScenarioRig& made) { return static_cast<F405ScenarioRig&>(made).rig(); }
+
 std::unique_ptr<ScenarioRig> make_f405_rig(const Scenario& s, RcmPlant plant, const app::AppConfig& /*board*/,
                                            std::string& error) {
-  if (!s.faults.empty()) {
-    error = fmt::format("--board f405 does not run fault events yet ({} [[faults]] in this scenario; their injection is the law-level rig's): "
-                        "run it without --board, or drop them",
-                        s.faults.size());
-    return nullptr;
-  }
   if (s.law.config.control_rate_Hz != kBoardControlRate_Hz) {
     error = fmt::format("--board f405 runs at the board's control rate, {:g} Hz; this scenario's is {:g} Hz",
                         static_cast<double>(kBoardControlRate_Hz), static_cast<double>(s.law.config.control_rate_Hz));

@@ -54,6 +54,12 @@ virtual_board_test(test_virtual_can
   SOURCES can_test.cpp
   LIBRARIES comanip_board_f405_sim comanip_runner)
 
+# Fault events through the board's code (sim_host/board_f405/f405_faults.hpp): each kind injected
+# at the virtual MCU's pins, counters and interrupt lines, against the law-level run's detection.
+virtual_board_test(test_virtual_board_faults
+  SOURCES board_faults_test.cpp
+  LIBRARIES comanip_board_f405_sim comanip_runner)
+
 # comanip-sim run --board f405: the paper's scenario through the board's code, its summary against
 # the law-level run's within docs/virtual-board.md's tolerances; a scenario with faults refused.
 add_test(NAME comanip_sim_run_board_f405

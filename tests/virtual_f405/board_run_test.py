@@ -5,7 +5,11 @@ code on the virtual STM32F405 agrees with the law-level run within the tolerance
 derives (the duty's quantisation, 1/4200 per leg, is 0.4% of the drive voltage at the run's duty
 RMS; 1% is allowed on the organ's force and on |tau_e|/|tau_s|), follows the paper's eq. (7)
 (tau_e = beta tau_s within the 5% / 2.5% the plant's model error leaves, docs/simulation.md),
-writes the same outputs, and a scenario with fault events is refused by name.
+writes the same outputs; and the shipped fault scenarios (scenarios/fault_*.toml), their events
+injected at the virtual board's pins and counters, latch the same named fault as the law-level run
+within that page's detection bounds (the encoder jump in the same step, one period allowed; the
+offset's sensor_residual within 0.53 ms, the 1% agreement through the residual observer's slope),
+exit 5 (a latched fault) and end in `fault`.
 
   board_run_test.py COMANIP_SIM SCENARIO_DIR WORK_DIR
 """
@@ -56,9 +60,28 @@ for p_law, p_board in zip(law["phases"], board["phases"]):
         a, b = p_law["joints"][j]["ratio"], p_board["joints"][j]["ratio"]
         check(abs(a - b) < 0.01 * abs(a), f"beta {beta}: joint {j + 1} ratio {b:.5f} vs {a:.5f}")
 
-p = subprocess.run([sim, "run", os.path.join(scenarios, "fault_encoder_jump.toml"), "--no-plots", "--out",
-                    os.path.join(work, "faults"), "--board", "f405"], capture_output=True, text=True)
-check(p.returncode == 2 and "fault events" in p.stderr,
-      f"a scenario with fault events is refused (exit {p.returncode}: {p.stderr.strip()})")
+# The shipped fault scenarios through both rigs: the same fault named, detected within the bound.
+PERIOD = 1e-4
+BOUNDS = {  # scenario: (earliest, latest) of the board's detection minus the law level's, s
+    "fault_encoder_jump": (0.0, PERIOD),
+    # 1 % of the 1 N push over K_O (|d| − θ) = 20 × (2 − 0.85) N/s, plus a period (board_faults_test.cpp)
+    "fault_sensor_offset": (-(0.01 / (20 * 1.15) + PERIOD), 0.01 / (20 * 1.15) + PERIOD),
+}
+for name, (lo, hi) in BOUNDS.items():
+    got = {}
+    for rig, extra in (("law", []), ("f405", ["--board", "f405"])):
+        out = os.path.join(work, f"{name}.{rig}")
+        p = subprocess.run([sim, "run", os.path.join(scenarios, name + ".toml"), "--no-plots", "--out", out, *extra],
+                           capture_output=True, text=True)
+        check(p.returncode == 5, f"{name} {rig}: exits 5, a latched fault (got {p.returncode}: {p.stderr.strip()[:200]})")
+        with open(os.path.join(out, "summary.json"), encoding="utf-8") as f:
+            got[rig] = json.load(f)
+    fl, fb = got["law"]["injected_faults"][0], got["f405"]["injected_faults"][0]
+    check(fb["fault"] == fl["fault"] and fb["latched"] == fl["latched"],
+          f"{name}: the board latched {fb['latched']} for {fb['fault']} (law level: {fl['latched']})")
+    ok = fb["detected_s"] is not None and fl["detected_s"] is not None and \
+        lo - 1e-9 <= fb["detected_s"] - fl["detected_s"] <= hi + 1e-9
+    check(ok, f"{name}: detected at {fb['detected_s']} s, law level {fl['detected_s']} s (bound [{lo:+.5f}, {hi:+.5f}] s)")
+    check(got["f405"]["board"]["state_at_end"] == "fault", f"{name}: the board ends in fault ({got['f405']['board']})")
 
 sys.exit(1 if failures else 0)
