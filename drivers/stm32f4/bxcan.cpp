@@ -74,9 +74,12 @@ DriverError can_receive_fifo0(CanRegs& can, CanFrame& out) {
   const std::uint32_t rdtr = mb.RDTR;
   const std::uint32_t lo = mb.RDLR;
   const std::uint32_t hi = mb.RDHR;
-  // Release the mailbox (RFOM0) and clear an overrun (FOVR0, rc_w1) in one write.
+  // Release the mailbox (RFOM0) and clear an overrun (FOVR0) and a full FIFO (FULL0) in one write:
+  // both are rc_w1 and only software clears them (RM0090 §32.9.3, CAN_RF0R), so FULL0 would
+  // otherwise stay set after the FIFO drained. Clearing it with three frames pending is harmless:
+  // the release leaves two.
   const bool overrun = (rf & can::kRfFovr) != 0u;
-  can.RF0R = can::kRfRfom | (overrun ? can::kRfFovr : 0u);
+  can.RF0R = can::kRfRfom | (overrun ? can::kRfFovr : 0u) | (rf & can::kRfFull);
   if ((rir & can::kIdIde) != 0u) return DriverError::kCanBadFrame;  // extended: the filters let none in
   out.id = static_cast<std::uint16_t>((rir >> can::kStidPos) & 0x7FFu);
   out.rtr = (rir & can::kIdRtr) != 0u;

@@ -449,6 +449,8 @@ TEST(VirtualCan, AFourthFrameBeforeTheInterruptIsAFifoOverrunTheBoardCounts) {
   EXPECT_EQ(after.rx_frames - before.rx_frames, 3u);
   EXPECT_EQ(after.rx_fifo_overruns - before.rx_fifo_overruns, 1u);
   EXPECT_EQ(can1_reg(0x00C) & 3u, 0u) << "FMP0: the interrupt emptied FIFO 0";
+  EXPECT_EQ(can1_reg(0x00C) & (1u << 3), 0u) << "FULL0 cleared (rc_w1: only software clears it)";
+  EXPECT_EQ(can1_reg(0x00C) & (1u << 4), 0u) << "FOVR0 cleared";
 }
 
 // can_link.hpp: "Error passive: the mailboxes keep retransmitting (a bus without another node

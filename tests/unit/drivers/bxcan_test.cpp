@@ -194,6 +194,11 @@ TEST(BxCanRx, OverrunAndExtendedFrames) {
   c.RX[0].RIR = can::kIdIde;
   EXPECT_EQ(can_receive_fifo0(c, f), DriverError::kCanBadFrame);
   EXPECT_EQ(c.RF0R, 0x20u);  // released all the same
+  c.RF0R = 3u | can::kRfFull;  // three pending: FULL0 set (RM0090: set by hardware, cleared by software)
+  c.RX[0].RIR = 0x10u << 21;
+  EXPECT_EQ(can_receive_fifo0(c, f), DriverError::kOk);
+  EXPECT_FALSE(f.fifo_overrun);
+  EXPECT_EQ(c.RF0R, 0x28u);  // RFOM0 and FULL0 (rc_w1) in one write
 }
 
 TEST(BxCanStatus, ErrorStateFromEsr) {
