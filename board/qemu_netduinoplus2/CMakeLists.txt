@@ -3,6 +3,7 @@
 #                                   synthetic inputs, output on USART1, exit through semihosting
 #                                   (+ .bin, .map, and the product's memory budget check)
 #   comanip_qemu_bench.elf          instruction count of one control step (docs/target-benchmarks.md)
+#   comanip_qemu_app_bench.elf      instruction count of the application's step around it
 #   comanip_qemu_passivity_bench.elf  instruction count and stack of one passivity check
 #                                   (docs/passivity.md §6)
 # The target tests (tests/target, label `target`) run them in QEMU from the host tree.
@@ -43,6 +44,16 @@ target_compile_definitions(${image} PRIVATE COMANIP_QEMU_STEPS=${COMANIP_QEMU_ST
 comanip_qemu_image(comanip_qemu_bench SOURCES bench_main.cpp FAULT_LATCH semihosted)
 target_compile_definitions(comanip_qemu_bench PRIVATE
   COMANIP_STEP_INSTRUCTION_LIMIT=${COMANIP_STEP_INSTRUCTION_LIMIT})
+
+# Instruction count of the control interrupt's application step (JointController::step: the law
+# and the supervisor around it), armed, nominal and at the soft limits (docs/target-benchmarks.md §2).
+# ctest target_app_step_instructions fails above COMANIP_APP_STEP_INSTRUCTION_LIMIT: a guard
+# against regressions set just above the measured worst case, not a budget.
+set(COMANIP_APP_STEP_INSTRUCTION_LIMIT 3800 CACHE STRING
+    "If > 0, the application bench fails when the worst JointController::step takes more instructions than this")
+comanip_qemu_image(comanip_qemu_app_bench SOURCES bench_app_main.cpp FAULT_LATCH semihosted LIBS comanip_app)
+target_compile_definitions(comanip_qemu_app_bench PRIVATE
+  COMANIP_APP_STEP_INSTRUCTION_LIMIT=${COMANIP_APP_STEP_INSTRUCTION_LIMIT})
 
 # Instruction count, stack and verdicts of one passivity check (firmware/passivity/, the gate a
 # parameter write goes through) on the board grid, docs/passivity.md §6. Linked like the board's

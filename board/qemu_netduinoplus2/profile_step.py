@@ -62,6 +62,9 @@ def main():
                     help="also print the disassembly of the functions whose name contains NAME, each "
                          "instruction with its mean executions per step (where the self count goes)")
     ap.add_argument("--objdump", default="arm-none-eabi-objdump")
+    ap.add_argument("--step", default=STEP,
+                    help="the function whose calls are followed (demangled name, without arguments); "
+                         "e.g. comanip::app::JointController::step with comanip_qemu_app_bench.elf")
     args = ap.parse_args()
 
     syms = symbols(args.elf, args.nm)
@@ -74,9 +77,9 @@ def main():
         return "?"
 
     # The record-writing step(sample, out), which the interrupt calls (step(sample) wraps it).
-    step_syms = [s for s in syms if s[2].startswith(STEP + "(") and "Outputs" in s[2]]
+    step_syms = [s for s in syms if s[2].startswith(args.step + "(") and (args.step != STEP or "Outputs" in s[2])]
     if not step_syms:
-        sys.exit(f"{args.elf}: no {STEP}")
+        sys.exit(f"{args.elf}: no {args.step}")
     step_lo, step_size, step_name = step_syms[0]
 
     trace = args.trace

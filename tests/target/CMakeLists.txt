@@ -108,6 +108,9 @@ endforeach()
 add_test(NAME target_step_instructions
          COMMAND sh ${qemu_run} ${board_images}/comanip_qemu_bench.elf)
 list(APPEND target_tests target_step_instructions)
+add_test(NAME target_app_step_instructions
+         COMMAND sh ${qemu_run} ${board_images}/comanip_qemu_app_bench.elf)
+list(APPEND target_tests target_app_step_instructions)
 
 # The real board's image under QEMU (board/joint_ctrl_f405/README.md): its objects linked with the
 # control state and the stack in SRAM (QEMU has no CCM); its banner with version and build id on USART1, then the clock tree's bounded HSE wait times out (QEMU has no RCC), the fault
