@@ -37,8 +37,12 @@ enum FaultBit : std::uint32_t {
   kFaultSensorResidual = 1u << 16,    // armed: the arm's momentum observer sees a joint torque the
                                       // motors, the sensors and the model do not explain, beyond its
                                       // threshold for its persistence (sensor_residual_detector.hpp)
+  kFaultCalibrationFailed = 1u << 17, // the pose calibration ended without a fit in force: a target
+                                      // not reached (or its window not taken) within its bound, or
+                                      // the fit refused (conditioning, residual: something touched)
+                                      // (pose_calibration.hpp, docs/calibration.md)
 };
-inline constexpr int kFaultCount = 17;
+inline constexpr int kFaultCount = 18;
 inline constexpr std::uint32_t kAllFaults = (1u << kFaultCount) - 1u;
 // Every fault reaches the host as its own bit of the heartbeat (can::kHeartbeatFaultBits = 24).
 inline constexpr int kCanFaultCount = 24;
@@ -67,6 +71,7 @@ inline constexpr std::array<FaultInfo, kFaultCount> kFaultTable{{
     {kFaultTareUnderLoad, "tare_under_load"},
     {kFaultBoard, "board_fault"},
     {kFaultSensorResidual, "sensor_residual"},
+    {kFaultCalibrationFailed, "calibration_failed"},
 }};
 
 // kFaultBoard's code when the tare's own solve or its parameter set was refused (the board's CPU

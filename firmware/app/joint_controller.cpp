@@ -55,6 +55,7 @@ BoardOutputs JointController::step(const Sample& s, const BoardInputs& in) noexc
       break;
     case State::kHoming: homing_step(s, in); break;
     case State::kTare: tare_step(s, lo); break;
+    case State::kCalibrate: calibrate_step(s, lo); break;
     default: break;
   }
 
@@ -94,6 +95,12 @@ BoardOutputs JointController::step(const Sample& s, const BoardInputs& in) noexc
       }
     }
     // On the arming step itself the law's integrators were just cleared: zero duty this period.
+  } else if (state_ == State::kCalibrate && cal_phase_ == CalPhase::kMove) {
+    // The calibration's servo between poses (calibration_servo); at a pose, on the brake.
+    out.motor_enable = true;
+    out.safe_state = false;
+    out.brake_engaged = false;
+    out.duty = cal_duty_;
   } else if (state_ == State::kHoming && config_.homing_brake_released) {
     out.safe_state = false;  // coast: bridges off, brake released, the arm moved by hand
     out.brake_engaged = false;
@@ -185,7 +192,9 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
 
     const float bus_V = static_cast<float>(s.bus_voltage_counts) * cfg.bus_volts_per_count;
     bus_under_ = !(bus_V >= cfg.bus_undervoltage_V);
-    if (state_ == State::kArmed && bus_under_) c.now |= kFaultBusUndervoltage;
+    // While the motors drive: armed, or the calibration moving the arm by itself.
+    const bool driving = state_ == State::kArmed || state_ == State::kCalibrate;
+    if (driving && bus_under_) c.now |= kFaultBusUndervoltage;
 
     // The sensors against the arm's dynamics, while the law drives a referenced arm: the momentum
     // observer's residual beyond its threshold for the persistence (sensor_residual_detector.hpp).
@@ -228,7 +237,7 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
       }
       if (host_silent_steps_ >= host_timeout_steps) {
         c.blocking |= kFaultHostSilent;
-        if (state_ == State::kArmed) c.now |= kFaultHostSilent;
+        if (driving) c.now |= kFaultHostSilent;
       }
     }
 
@@ -242,7 +251,7 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
     }
   }
   // A condition present now refuses a clear, except the one-shot reports.
-  c.blocking |= c.now & ~(kFaultTareUnderLoad | kFaultBoard | kFaultI2t | kFaultSensorResidual);
+  c.blocking |= c.now & ~(kFaultTareUnderLoad | kFaultBoard | kFaultI2t | kFaultSensorResidual | kFaultCalibrationFailed);
   return c;
 }
 
@@ -286,6 +295,32 @@ CommandResult JointController::execute(Command c, const Sample& s, const law::Ou
       if (state_ != State::kIdle) return CommandResult::kRefusedState;
       enter(State::kTare);
       return CommandResult::kAccepted;
+    case Command::kCalibrate: {
+      // As arming: the motors will drive. Not while the main loop still holds a window (its
+      // buffer is the tare's, and a window of a previous run must not land in this one).
+      if (latched_.latched != 0u) return CommandResult::kRefusedFaultLatched;
+      if (state_ != State::kIdle || tare_ready_.load(std::memory_order_acquire)) return CommandResult::kRefusedState;
+      if (causes.now != 0u || causes.blocking != 0u) return CommandResult::kRefusedCauseActive;
+      if (bus_under_) return CommandResult::kRefusedBusUndervoltage;
+      const auto& cfg = law_.active_params().config;
+      const float period_s = 1.0f / cfg.control_rate_Hz;
+      JointArray lo_q, hi_q;
+      for (std::size_t j = 0; j < kJointCount; ++j) {
+        const auto i = static_cast<Eigen::Index>(j);
+        lo_q[j] = cfg.arm.joint_min(i);
+        hi_q[j] = cfg.arm.joint_max(i);
+        cal_step_max_[j] = config_.calibration_speed[j] * period_s;
+      }
+      cal_plan_ = plan_calibration(lo.telemetry.q, lo_q, hi_q);
+      cal_run_ = static_cast<std::uint8_t>(cal_run_ + 1u);
+      cal_target_ = 0;
+      start_move(lo.telemetry.q);
+      cal_duty_.fill(0.0f);
+      cal_status_.store(static_cast<std::uint32_t>(cal_run_) | (static_cast<std::uint32_t>(cal_plan_.clamped_poses) << 8),
+                        std::memory_order_release);
+      enter(State::kCalibrate);
+      return CommandResult::kAccepted;
+    }
   }
   return CommandResult::kRefusedState;
 }
@@ -320,7 +355,11 @@ void JointController::homing_step(const Sample& s, const BoardInputs& in) noexce
   }
 }
 
-void JointController::tare_step(const Sample& s, const law::Outputs<kJoints>& lo) noexcept {
+// The tare's window, which each calibration pose's reuses: the gauges and the joints summed over
+// tare_samples steps at rest (the window restarts while any |q̇| > tare_rest_speed), then handed
+// to the main loop tagged with `pose` (kTareWindow, or the calibration pose). True at the step the
+// window is handed off (the phase is then kApply).
+bool JointController::collect_step(const Sample& s, const law::Outputs<kJoints>& lo, std::uint8_t pose) noexcept {
   switch (tare_phase_) {
     case TarePhase::kWaitMain:
       // The main loop may still be busy with an earlier window; its buffer is its own until then.
@@ -366,15 +405,127 @@ void JointController::tare_step(const Sample& s, const law::Outputs<kJoints>& lo
         tare_handoff_sq_sum_ = tare_sq_sum_;
         tare_handoff_q_sum_ = tare_q_sum_;
         tare_handoff_count_ = tare_count_;
+        tare_handoff_pose_ = pose;
+        tare_handoff_run_ = cal_run_;
         tare_ready_.store(true, std::memory_order_release);
         tare_phase_ = TarePhase::kApply;
+        return true;
       }
       break;
     }
-    case TarePhase::kApply:
-      // Applied once the main loop has committed the new set and this step's law swapped it in.
-      if (tare_result_.load(std::memory_order_acquire) == static_cast<std::uint32_t>(TareResult::kApplied) &&
-          !law_.commit_pending()) {
+    case TarePhase::kApply: break;
+  }
+  return false;
+}
+
+void JointController::tare_step(const Sample& s, const law::Outputs<kJoints>& lo) noexcept {
+  if (tare_phase_ != TarePhase::kApply) {
+    collect_step(s, lo, kTareWindow);
+    return;
+  }
+  // Applied once the main loop has committed the new set and this step's law swapped it in.
+  if (tare_result_.load(std::memory_order_acquire) == static_cast<std::uint32_t>(TareResult::kApplied) &&
+      !law_.commit_pending()) {
+    tared_ = true;
+    enter(State::kIdle);
+  }
+}
+
+// ---- the pose calibration (pose_calibration.hpp) -------------------------------------------------
+
+void JointController::start_move(const JointArray& from) noexcept {
+  cal_ref_ = from;
+  cal_phase_ = CalPhase::kMove;
+  cal_steps_ = 0;
+  const auto& target = cal_plan_.target[static_cast<std::size_t>(cal_target_)];
+  const std::uint32_t ramp = ramp_steps(from, target, cal_step_max_);
+  const std::uint32_t settle = steps_for(config_.calibration_settle_s);
+  cal_bound_ = ramp > 0xFFFFFFFFu - settle ? 0xFFFFFFFFu : ramp + settle;
+}
+
+// τ = Ĝ(q) + K_p (q_ref − q) − K_d q̇ (Ĝ: the arm's feedforward at q̇ = 0, as the sensor-residual
+// detector takes it), limited to the torque the motor reaches at this speed and bus voltage and to
+// the law's torque limit, then the law's own torque → duty (control::duty_for_torque: the winding's
+// R i plus the back-EMF); a non-finite duty is zero (the law's status reports the NaN that made it).
+void JointController::calibration_servo(const law::Outputs<kJoints>& lo) noexcept {
+  const auto& params = law_.active_params();
+  const auto& cfg = params.config;
+  const law::Telemetry<kJoints>& tm = lo.telemetry;
+  const law::RcmArm& arm = law_.arm();
+  law::RcmLaw::JointVector q;
+  for (std::size_t j = 0; j < kJointCount; ++j) q(static_cast<Eigen::Index>(j)) = tm.q[j];
+  const law::RcmLaw::JointVector gravity = arm.feedforward_torque(arm.pose(q), law::RcmLaw::JointVector::Zero());
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    float tau = gravity(i) + config_.calibration_kp[j] * (cal_ref_[j] - tm.q[j]) - config_.calibration_kd[j] * tm.qd[j];
+    const control::TorqueRange range =
+        control::reachable_torque(cfg.motors[j], tm.qd[j], tm.bus_V, cfg.duty_limit, params.gains.torque_limit[j]);
+    tau = tau < range.lo ? range.lo : (tau > range.hi ? range.hi : tau);
+    const float duty = control::duty_for_torque(cfg.motors[j], tau, tm.qd[j], tm.bus_V);
+    cal_duty_[j] = std::isfinite(duty) ? math::clamp(duty, -cfg.duty_limit, cfg.duty_limit) : 0.0f;
+  }
+}
+
+// The targets in turn: move (the servo on the ramped reference) until the target is reached and
+// the arm at rest, then, at a pose, the brake on and the tare's window handed to the main loop;
+// after the last pose the start pose again, then (brake on) the main loop's verdict on the fit.
+// A phase over its bound, or a fit refused, latches calibration_failed (the fault's safe state
+// from this very step).
+void JointController::calibrate_step(const Sample& s, const law::Outputs<kJoints>& lo) noexcept {
+  const law::Telemetry<kJoints>& tm = lo.telemetry;
+  const std::uint32_t verdict = cal_result_.load(std::memory_order_acquire);
+  const bool this_run = (verdict >> 8) == cal_run_;
+  const auto outcome = static_cast<CalibrationOutcome>(verdict & 0xFFu);
+  // A fit refused stops the arm at once (something may be touching it).
+  const bool refused = this_run && outcome != CalibrationOutcome::kNone && outcome != CalibrationOutcome::kApplied;
+  if (refused || ++cal_steps_ > cal_bound_) {
+    if (!refused) {
+      cal_status_.store(static_cast<std::uint32_t>(cal_run_) | (static_cast<std::uint32_t>(cal_plan_.clamped_poses) << 8) |
+                            (static_cast<std::uint32_t>(cal_target_ + 1) << 24),
+                        std::memory_order_release);
+    }
+    cal_duty_.fill(0.0f);
+    latch(kFaultCalibrationFailed);
+    enter(State::kFault);
+    return;
+  }
+  switch (cal_phase_) {
+    case CalPhase::kMove: {
+      const auto& target = cal_plan_.target[static_cast<std::size_t>(cal_target_)];
+      const bool ramped = advance_reference(cal_ref_, target, cal_step_max_);
+      calibration_servo(lo);
+      if (!ramped) break;
+      bool reached = true;
+      for (std::size_t j = 0; j < kJointCount; ++j) {
+        reached = reached && std::fabs(tm.q[j] - target[j]) <= config_.calibration_tolerance[j] &&
+                  std::fabs(tm.qd[j]) <= config_.tare_rest_speed;
+      }
+      if (!reached) break;
+      cal_duty_.fill(0.0f);
+      cal_steps_ = 0;
+      if (cal_target_ < kCalibrationPoses) {
+        // The window on the brake, as the tare's: within the window's own time plus the settle time.
+        cal_phase_ = CalPhase::kCollect;
+        tare_phase_ = TarePhase::kWaitMain;
+        const std::uint32_t settle = steps_for(config_.calibration_settle_s);
+        cal_bound_ = config_.tare_samples > 0xFFFFFFFFu - settle ? 0xFFFFFFFFu : config_.tare_samples + settle;
+      } else {
+        cal_phase_ = CalPhase::kWaitFit;
+        cal_bound_ = steps_for(config_.calibration_settle_s);
+      }
+      break;
+    }
+    case CalPhase::kCollect:
+      if (collect_step(s, lo, static_cast<std::uint8_t>(cal_target_))) {
+        ++cal_target_;
+        JointArray from;
+        for (std::size_t j = 0; j < kJointCount; ++j) from[j] = tm.q[j];
+        start_move(from);
+      }
+      break;
+    case CalPhase::kWaitFit:
+      // The fit in force once the main loop has committed its set and this step's law swapped it in.
+      if (this_run && outcome == CalibrationOutcome::kApplied && !law_.commit_pending()) {
         tared_ = true;
         enter(State::kIdle);
       }

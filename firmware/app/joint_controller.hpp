@@ -11,6 +11,9 @@
 // State machine (docs/board-firmware.md has the diagram):
 //   boot ──(law configured)──> homing ──(every joint referenced)──> tare ──(bias applied)──> idle
 //   idle ──arm──> armed ──disarm──> idle;   idle ──tare──> tare
+//   idle ──calibrate──> calibrate ──(12 poses visited, the fit accepted and applied, back at the
+//        start pose)──> idle; calibrate ──(a target not reached in time, or the fit refused:
+//        calibration_failed)──> fault ──clear──> idle (the set in force before it)
 //   tare ──(a window the known bias does not explain: tare_under_load)──> fault ──clear──> tare
 //   any state ──(a fault)──> fault ──clear (refused while a cause persists)──> homing | tare | idle
 // A fault latches into a record that survives a reset (persistent_faults.hpp): a controller
@@ -26,6 +29,7 @@
 #include "firmware/app/encoder_jump_detector.hpp"
 #include "firmware/app/faults.hpp"
 #include "firmware/app/persistent_faults.hpp"
+#include "firmware/app/pose_calibration.hpp"
 #include "firmware/app/protection.hpp"
 #include "firmware/app/sensor_residual_detector.hpp"
 #include "firmware/app/stuck_gauge_detector.hpp"
@@ -39,6 +43,7 @@ inline constexpr int kJoints = law::RcmLaw::n;
 inline constexpr std::size_t kJointCount = static_cast<std::size_t>(kJoints);
 using Sample = law::RawSample<kJoints>;
 using JointArray = std::array<float, kJointCount>;
+static_assert(kCalibrationJoints == kJoints, "the pose calibration's joints are the law's");
 
 enum class State : std::uint8_t {
   kBoot = 0,    // no parameter set in force yet
@@ -47,10 +52,11 @@ enum class State : std::uint8_t {
   kIdle = 3,    // referenced and tared: motors off, brake on, may be armed
   kArmed = 4,   // the law drives the motors
   kFault = 5,   // a fault latched: safe state until cleared
+  kCalibrate = 6,  // the pose calibration: the arm visits the fit's poses by itself (pose_calibration.hpp)
 };
 const char* state_name(State s);
 
-enum class Command : std::uint8_t { kNone = 0, kArm = 1, kDisarm = 2, kClearFault = 3, kTare = 4 };
+enum class Command : std::uint8_t { kNone = 0, kArm = 1, kDisarm = 2, kClearFault = 3, kTare = 4, kCalibrate = 5 };
 
 enum class CommandResult : std::uint8_t {
   kNone = 0,              // nothing replied yet
@@ -150,6 +156,19 @@ struct AppConfig {
   float residual_gain_per_s = 20.0f;
   JointArray residual_threshold{0.09f, 0.55f, 0.015f, 0.85f};
   float residual_persistence_s = 0.01f;
+  // The pose calibration (State::kCalibrate, docs/calibration.md "The pose calibration"): the
+  // reference's speed per joint (rad/s, m/s), the servo's K_p (N·m/rad, N/m) and K_d (N·m·s/rad,
+  // N·s/m), the tolerance on |q − target| at which a target is reached (with every |q̇| ≤
+  // tare_rest_speed), and the time a target may take beyond its ramp (and a pose's window beyond
+  // its tare_samples) before calibration_failed. The gains put the servo at ω_n = 20 rad/s
+  // (3.2 Hz), ζ = 0.8 on the reference arm's joint inertias with the rotors (0.08, 0.06, 0.0105
+  // kg·m², 0.6 kg): K_p = M ω_n², K_d = 2 ζ ω_n M. 0.5 rad/s on the pitch moves the tip at
+  // 40 mm/s (q4 = 80 mm) and lags the reference by K_d v / K_p = 40 mrad.
+  JointArray calibration_speed{0.5f, 0.5f, 1.0f, 0.01f};
+  JointArray calibration_kp{32.0f, 24.0f, 4.2f, 240.0f};
+  JointArray calibration_kd{2.6f, 1.9f, 0.34f, 19.0f};
+  JointArray calibration_tolerance{0.01f, 0.01f, 0.02f, 0.002f};
+  float calibration_settle_s = 2.0f;
 };
 // The name of the first invalid field, or nullptr.
 const char* config_error(const AppConfig& c);
@@ -188,8 +207,9 @@ class JointController {
 
   // ---- main loop -----------------------------------------------------------------------------
   // Validates and stages `p`, to be swapped in at the next step. The sensors' biases of the set
-  // in force (the last tare's) are kept. Refused (kBusy) while a tare is being taken, or while
-  // the previous set still waits for its step. A β that differs from the one in force is ramped
+  // in force (the last tare's) are kept, and after a pose calibration its masses and centres of
+  // mass too. Refused (kBusy) while a tare or a calibration is being taken, or while the previous
+  // set still waits for its step. A β that differs from the one in force is ramped
   // to as `beta_ramp` says (the default: a step; law/beta_ramp.hpp has the rule).
   law::ParamError configure(const Params& p, const law::BetaRampSpec& beta_ramp = {}) noexcept;
   law::ParamError configure(const Params& p, float beta_ramp_s) noexcept {
@@ -202,7 +222,8 @@ class JointController {
   // Queues a command for the next step: its sequence number (≥ 1), or 0 if one is still queued.
   std::uint32_t post(Command c) noexcept;
   CommandReply reply() const noexcept;
-  // Slow work: computes and stages the tare once the interrupt has averaged its window.
+  // Slow work: computes and stages the tare once the interrupt has averaged its window; adds each
+  // calibration pose's window to the pose fit, and after the last solves, judges and stages it.
   void service() noexcept;
   // The last tare's touch check (main loop): per sensor, the wrench the known bias and the payload
   // model did not explain and the thresholds (sensor frame, N and N·m); `checked` false: no known
@@ -213,6 +234,9 @@ class JointController {
     std::array<sensing::TareLoadCheck, 2> sensor{};
   };
   const TareCheck& last_tare_check() const noexcept { return tare_check_; }
+  // The last pose calibration's result (main loop): the fit per sensor, its noise, its limits and
+  // the outcome; kNone while one runs or before the first.
+  const CalibrationResult& calibration() const noexcept { return calibration_result_; }
   // The host (CAN) is alive; see AppConfig::host_timeout_s.
   void host_alive() noexcept;
   // Changes the host-silence timeout (the CAN link's parameter); 0 turns it off. The silence
@@ -240,6 +264,8 @@ class JointController {
  private:
   enum class TarePhase : std::uint8_t { kWaitMain, kCollect, kApply };
   enum class TareResult : std::uint32_t { kNone = 0, kApplied = 1, kFailed = 2, kUnderLoad = 3 };
+  enum class CalPhase : std::uint8_t { kMove, kCollect, kWaitFit };
+  static constexpr std::uint8_t kTareWindow = 0xFFu;  // a handed-off window's pose: the tare's
 
   struct Causes {
     std::uint32_t now = 0;       // conditions that latch
@@ -255,6 +281,18 @@ class JointController {
                         const Causes& causes) noexcept;
   void homing_step(const Sample& s, const BoardInputs& in) noexcept;
   void tare_step(const Sample& s, const law::Outputs<kJoints>& lo) noexcept;
+  bool collect_step(const Sample& s, const law::Outputs<kJoints>& lo, std::uint8_t pose) noexcept;
+  void calibrate_step(const Sample& s, const law::Outputs<kJoints>& lo) noexcept;
+  void calibration_servo(const law::Outputs<kJoints>& lo) noexcept;
+  void start_move(const JointArray& from) noexcept;
+  void calibration_window(std::uint8_t pose, std::uint8_t run) noexcept;
+  // The handed-off window (main loop): per sensor the gauges' mean volts and their RMS, the mean q.
+  struct Window {
+    std::array<sensing::Vec6f, 2> mean_V;
+    std::array<sensing::Vec6f, 2> rms_V;
+    law::RcmLaw::JointVector q;
+  };
+  Window handed_off_window() const noexcept;
   void enter(State st) noexcept;
   State resume_state() const noexcept;
   void publish() noexcept;
@@ -291,6 +329,17 @@ class JointController {
   std::array<std::uint16_t, 12> tare_first_{};  // each gauge's first count of the window
   std::array<std::uint64_t, 12> tare_sq_sum_{};  // Σ (n − first)², for the window's noise RMS
   std::array<float, kJointCount> tare_q_sum_{};
+  // The pose calibration (interrupt-owned): the plan, the ramped reference, the target being
+  // visited, its phase, the steps spent in it and their bound, this run's number, the duties.
+  CalibrationPlan cal_plan_{};
+  JointArray cal_ref_{};
+  JointArray cal_step_max_{};
+  JointArray cal_duty_{};
+  int cal_target_ = 0;
+  CalPhase cal_phase_ = CalPhase::kMove;
+  std::uint32_t cal_steps_ = 0;
+  std::uint32_t cal_bound_ = 0;
+  std::uint8_t cal_run_ = 0;
 
   // Interrupt -> main loop: the tare window (written by the interrupt while tare_ready_ is false).
   std::array<std::uint32_t, 12> tare_handoff_sum_{};
@@ -298,8 +347,15 @@ class JointController {
   std::array<std::uint64_t, 12> tare_handoff_sq_sum_{};
   std::array<float, kJointCount> tare_handoff_q_sum_{};
   std::uint32_t tare_handoff_count_ = 0;
+  std::uint8_t tare_handoff_pose_ = kTareWindow;  // kTareWindow, or the calibration pose 0..11
+  std::uint8_t tare_handoff_run_ = 0;             // the calibration run the window belongs to
   std::atomic<bool> tare_ready_{false};
   std::atomic<std::uint32_t> tare_result_{0};
+  // Main loop -> interrupt: (run << 8) | CalibrationOutcome of the fit of that run's windows.
+  std::atomic<std::uint32_t> cal_result_{0};
+  // Interrupt -> main loop: run (bits 0..7) | clamped poses (8..23) | failed target + 1 (24..31),
+  // written when a run starts and when a target is not reached in time.
+  std::atomic<std::uint32_t> cal_status_{0};
 
   // Main-loop state: the set in force and the next one being prepared (a member, not a local:
   // a parameter set is about 1 KB, too much for the main stack's budget).
@@ -309,6 +365,15 @@ class JointController {
   bool tare_applied_ = false;
   std::array<sensing::Vec6f, 2> known_bias_V_{};  // the biases of the set last given to configure()
   TareCheck tare_check_{};
+  // The pose fit's accumulators (a pose's window each), the noise the windows predict for each
+  // block (Σ over the poses of Σ_k σ_k²), and the result; calibrated_: a fit is in force (its
+  // biases are the known ones, and configure() keeps its bias, mass and centre of mass).
+  std::array<sensing::PayloadFit<kCalibrationPoses>, 2> cal_fit_{};
+  std::uint32_t cal_seen_status_ = 0;  // the last cal_status_ service() took in
+  std::array<float, 2> cal_noise_force_sq_{};
+  std::array<float, 2> cal_noise_moment_sq_{};
+  CalibrationResult calibration_result_{};
+  bool calibrated_ = false;
   std::uint32_t next_sequence_ = 1;
   std::uint32_t fed_steps_ = 0;
 

@@ -27,6 +27,7 @@ const char* state_name(State s) {
     case State::kIdle: return "idle";
     case State::kArmed: return "armed";
     case State::kFault: return "fault";
+    case State::kCalibrate: return "calibrate";
   }
   return "unknown";
 }
@@ -39,6 +40,18 @@ const char* command_result_name(CommandResult r) {
     case CommandResult::kRefusedFaultLatched: return "refused: a fault is latched";
     case CommandResult::kRefusedCauseActive: return "refused: a fault condition is present";
     case CommandResult::kRefusedBusUndervoltage: return "refused: bus undervoltage";
+  }
+  return "unknown";
+}
+
+const char* calibration_outcome_name(CalibrationOutcome o) {
+  switch (o) {
+    case CalibrationOutcome::kNone: return "none";
+    case CalibrationOutcome::kApplied: return "applied";
+    case CalibrationOutcome::kUnreachable: return "a target not reached in time";
+    case CalibrationOutcome::kIllConditioned: return "ill-conditioned poses";
+    case CalibrationOutcome::kResidual: return "residual above the noise: something touched";
+    case CalibrationOutcome::kRefused: return "fit not finite or refused by the law";
   }
   return "unknown";
 }
@@ -68,6 +81,14 @@ const char* config_error(const AppConfig& c) {
     if (!finite_in(t, 0.0f, 1000.0f)) return "residual_threshold";
   }
   if (!finite_in(c.residual_persistence_s, 0.0f, 1.0f)) return "residual_persistence_s";
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    // A speed of zero would never reach a target; a tolerance of zero never be met.
+    if (!finite_in(c.calibration_speed[j], 1e-4f, 10.0f)) return "calibration_speed";
+    if (!finite_in(c.calibration_kp[j], 0.0f, 1e5f)) return "calibration_kp";
+    if (!finite_in(c.calibration_kd[j], 0.0f, 1e4f)) return "calibration_kd";
+    if (!finite_in(c.calibration_tolerance[j], 1e-6f, 1.0f)) return "calibration_tolerance";
+  }
+  if (!finite_in(c.calibration_settle_s, 0.01f, 60.0f)) return "calibration_settle_s";
   return nullptr;
 }
 
@@ -112,14 +133,23 @@ law::ParamError JointController::configure(const Params& p, const law::BetaRampS
   if (tare_ready_.load(std::memory_order_acquire) || state() == State::kTare) {
     return {law::ParamErrorCode::kBusy, "tare", -1};
   }
+  if (state() == State::kCalibrate) return {law::ParamErrorCode::kBusy, "calibrate", -1};
   if (const law::ParamError e = protection_error(p.config, config_)) return e;
   next_ = p;
   // The set's own biases, before the tare's replace them: the known bias the next tare is checked
   // against (AppConfig::tare_bias_known says whether they are a calibration's).
-  const std::array<sensing::Vec6f, 2> known{p.config.sensor1.bias_V, p.config.sensor2.bias_V};
+  // After a pose calibration its biases stay the known ones, and its payload stays in force.
+  const std::array<sensing::Vec6f, 2> known =
+      calibrated_ ? known_bias_V_ : std::array<sensing::Vec6f, 2>{p.config.sensor1.bias_V, p.config.sensor2.bias_V};
   if (tare_applied_) {
     next_.config.sensor1.bias_V = params_.config.sensor1.bias_V;
     next_.config.sensor2.bias_V = params_.config.sensor2.bias_V;
+  }
+  if (calibrated_) {
+    next_.config.sensor1.carried_mass_kg = params_.config.sensor1.carried_mass_kg;
+    next_.config.sensor1.carried_com_m = params_.config.sensor1.carried_com_m;
+    next_.config.sensor2.carried_mass_kg = params_.config.sensor2.carried_mass_kg;
+    next_.config.sensor2.carried_com_m = params_.config.sensor2.carried_com_m;
   }
   if (const law::ParamError e = law_.stage(next_, beta_ramp)) return e;
   if (!law_.commit()) return {law::ParamErrorCode::kBusy, "commit", -1};
@@ -143,47 +173,64 @@ CommandReply JointController::reply() const noexcept {
   return {w >> 16, static_cast<Command>((w >> 8) & 0xFFu), static_cast<CommandResult>(w & 0xFFu)};
 }
 
+// The handed-off window as each sensor's mean volts and each gauge's RMS about it, and the mean
+// pose. RMS: Σd²/N − (Σd/N)², d = n − first.
+JointController::Window JointController::handed_off_window() const noexcept {
+  Window w;
+  const std::uint32_t n = tare_handoff_count_;
+  const auto& cfg = params_.config;
+  for (std::size_t k = 0; k < 12; ++k) {
+    const float mean = mean_of(tare_handoff_sum_[k], n);
+    const float mean_d = mean - static_cast<float>(tare_handoff_first_[k]);
+    const float var = static_cast<float>(tare_handoff_sq_sum_[k]) / static_cast<float>(n) - mean_d * mean_d;
+    const float rms = std::sqrt(var > 0.0f ? var : 0.0f);
+    const auto i = static_cast<Eigen::Index>(k % 6);
+    const float per_count = k < 6 ? cfg.sensor1.volts_per_count : cfg.sensor2.volts_per_count;
+    w.mean_V[k / 6](i) = mean * per_count;
+    w.rms_V[k / 6](i) = rms * per_count;
+  }
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    w.q(static_cast<Eigen::Index>(j)) = tare_handoff_q_sum_[j] / static_cast<float>(n);
+  }
+  return w;
+}
+
 void JointController::service() noexcept {
+  // A calibration run started, or a target not reached: the result says so (kNone while it runs).
+  const std::uint32_t status = cal_status_.load(std::memory_order_acquire);
+  if (status != cal_seen_status_) {
+    cal_seen_status_ = status;
+    calibration_result_ = CalibrationResult{};
+    calibration_result_.clamped_poses = static_cast<std::uint16_t>((status >> 8) & 0xFFFFu);
+    if ((status >> 24) != 0u) {
+      calibration_result_.outcome = CalibrationOutcome::kUnreachable;
+      calibration_result_.failed_target = static_cast<int>(status >> 24) - 1;
+    }
+  }
   if (!tare_ready_.load(std::memory_order_acquire)) return;
+  if (tare_handoff_pose_ != kTareWindow) {
+    if (have_params_ && tare_handoff_count_ > 0u) calibration_window(tare_handoff_pose_, tare_handoff_run_);
+    tare_ready_.store(false, std::memory_order_release);
+    return;
+  }
   TareResult result = TareResult::kFailed;
   const std::uint32_t n = tare_handoff_count_;
   if (have_params_ && n > 0u) {
     const auto& cfg = params_.config;
-    sensing::Vec6f v1, v2;
-    for (std::size_t k = 0; k < 6; ++k) {
-      const auto i = static_cast<Eigen::Index>(k);
-      v1(i) = mean_of(tare_handoff_sum_[k], n) * cfg.sensor1.volts_per_count;
-      v2(i) = mean_of(tare_handoff_sum_[6 + k], n) * cfg.sensor2.volts_per_count;
-    }
-    law::RcmLaw::JointVector q;
-    for (std::size_t j = 0; j < kJointCount; ++j) {
-      q(static_cast<Eigen::Index>(j)) = tare_handoff_q_sum_[j] / static_cast<float>(n);
-    }
+    const Window w = handed_off_window();
     // The weight model stays in charge of the pose: the bias is solved for the tare's pose.
-    const auto kin = law_.arm().kinematics(q);
-    const sensing::TareResult t1 = sensing::tare_bias(cfg.sensor1, v1, kin.R_sensor1, cfg.arm.gravity_mps2);
-    const sensing::TareResult t2 = sensing::tare_bias(cfg.sensor2, v2, kin.R_sensor2, cfg.arm.gravity_mps2);
+    const auto kin = law_.arm().kinematics(w.q);
+    const sensing::TareResult t1 = sensing::tare_bias(cfg.sensor1, w.mean_V[0], kin.R_sensor1, cfg.arm.gravity_mps2);
+    const sensing::TareResult t2 = sensing::tare_bias(cfg.sensor2, w.mean_V[1], kin.R_sensor2, cfg.arm.gravity_mps2);
     tare_check_ = TareCheck{};
     if (config_.tare_bias_known) {
-      // Each gauge's RMS about its mean over the window: Σd²/N − (Σd/N)², d = n − first.
-      sensing::Vec6f rms1, rms2;
-      for (std::size_t k = 0; k < 12; ++k) {
-        const float mean_d = mean_of(tare_handoff_sum_[k], n) - static_cast<float>(tare_handoff_first_[k]);
-        const float var = static_cast<float>(tare_handoff_sq_sum_[k]) / static_cast<float>(n) - mean_d * mean_d;
-        const float rms = std::sqrt(var > 0.0f ? var : 0.0f);
-        if (k < 6) {
-          rms1(static_cast<Eigen::Index>(k)) = rms * cfg.sensor1.volts_per_count;
-        } else {
-          rms2(static_cast<Eigen::Index>(k - 6)) = rms * cfg.sensor2.volts_per_count;
-        }
-      }
       tare_check_.checked = true;
-      tare_check_.sensor[0] = sensing::tare_load_check(cfg.sensor1, v1, rms1, n, known_bias_V_[0], kin.R_sensor1,
-                                                       cfg.arm.gravity_mps2, config_.tare_bias_tolerance_V,
-                                                       config_.tare_noise_sigmas);
-      tare_check_.sensor[1] = sensing::tare_load_check(cfg.sensor2, v2, rms2, n, known_bias_V_[1], kin.R_sensor2,
-                                                       cfg.arm.gravity_mps2, config_.tare_bias_tolerance_V,
-                                                       config_.tare_noise_sigmas);
+      tare_check_.sensor[0] = sensing::tare_load_check(cfg.sensor1, w.mean_V[0], w.rms_V[0], n, known_bias_V_[0],
+                                                       kin.R_sensor1, cfg.arm.gravity_mps2,
+                                                       config_.tare_bias_tolerance_V, config_.tare_noise_sigmas);
+      tare_check_.sensor[1] = sensing::tare_load_check(cfg.sensor2, w.mean_V[1], w.rms_V[1], n, known_bias_V_[1],
+                                                       kin.R_sensor2, cfg.arm.gravity_mps2,
+                                                       config_.tare_bias_tolerance_V, config_.tare_noise_sigmas);
       tare_check_.loaded = tare_check_.sensor[0].loaded || tare_check_.sensor[1].loaded;
     }
     if (tare_check_.loaded) {
@@ -204,6 +251,76 @@ void JointController::service() noexcept {
   if (result == TareResult::kFailed) report_board_fault(kBoardCodeTareRefused);
   tare_result_.store(static_cast<std::uint32_t>(result), std::memory_order_release);
   tare_ready_.store(false, std::memory_order_release);
+}
+
+// One pose's window into each sensor's fit, with the noise it predicts per block; after the last
+// pose the fits solved, judged and (accepted) put in force (docs/calibration.md).
+void JointController::calibration_window(std::uint8_t pose, std::uint8_t run) noexcept {
+  const auto& cfg = params_.config;
+  if (pose == 0u) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      cal_fit_[i].clear();
+      cal_noise_force_sq_[i] = 0.0f;
+      cal_noise_moment_sq_[i] = 0.0f;
+    }
+  }
+  const Window w = handed_off_window();
+  const auto kin = law_.arm().kinematics(w.q);
+  const std::array<const sensing::FtSensorConfig*, 2> sensor{&cfg.sensor1, &cfg.sensor2};
+  const std::array<sensing::Mat3f, 2> R{kin.R_sensor1, kin.R_sensor2};
+  const auto n = static_cast<float>(tare_handoff_count_);
+  for (std::size_t i = 0; i < 2; ++i) {
+    cal_fit_[i].add_pose(w.mean_V[i], R[i]);
+    // σ_k² = Σ_g C_kg² σ_g² / N on each axis of this window, summed per block.
+    const sensing::Vec6f var = (sensor[i]->calibration.array().square().matrix() * w.rms_V[i].array().square().matrix()) / n;
+    cal_noise_force_sq_[i] += var.head<3>().sum();
+    cal_noise_moment_sq_[i] += var.tail<3>().sum();
+  }
+  if (pose + 1u < static_cast<unsigned>(kCalibrationPoses)) return;
+
+  CalibrationResult& r = calibration_result_;
+  r.poses = cal_fit_[0].poses();
+  CalibrationOutcome outcome = CalibrationOutcome::kApplied;
+  const int equations = 3 * r.poses;
+  for (std::size_t i = 0; i < 2; ++i) {
+    CalibrationSensor& c = r.sensor[i];
+    c.fit = cal_fit_[i].solve(*sensor[i], cfg.arm.gravity_mps2);
+    c.noise_force_N = std::sqrt(cal_noise_force_sq_[i] / static_cast<float>(equations));
+    c.noise_moment_Nm = std::sqrt(cal_noise_moment_sq_[i] / static_cast<float>(equations));
+    c.residual_limit_force_N = calibration_residual_limit(c.noise_force_N, equations, 4, config_.tare_noise_sigmas);
+    c.residual_limit_moment_Nm = calibration_residual_limit(c.noise_moment_Nm, equations, 6, config_.tare_noise_sigmas);
+    CalibrationOutcome o = CalibrationOutcome::kApplied;
+    if (!c.fit.force_excited || !c.fit.moment_excited) {
+      o = CalibrationOutcome::kIllConditioned;
+    } else if (!c.fit.ok) {
+      o = CalibrationOutcome::kRefused;
+    } else if (!(c.fit.residual_force_N <= c.residual_limit_force_N) ||
+               !(c.fit.residual_moment_Nm <= c.residual_limit_moment_Nm)) {
+      o = CalibrationOutcome::kResidual;
+    }
+    if (outcome == CalibrationOutcome::kApplied) outcome = o;
+  }
+  if (outcome == CalibrationOutcome::kApplied) {
+    next_ = params_;
+    std::array<sensing::FtSensorConfig*, 2> out{&next_.config.sensor1, &next_.config.sensor2};
+    for (std::size_t i = 0; i < 2; ++i) {
+      out[i]->bias_V = r.sensor[i].fit.bias_V;
+      out[i]->carried_mass_kg = r.sensor[i].fit.mass_kg;
+      out[i]->carried_com_m = r.sensor[i].fit.com_m;
+    }
+    if (!law_.stage(next_) && law_.commit()) {
+      params_ = next_;
+      tare_applied_ = true;
+      calibrated_ = true;
+      known_bias_V_ = {r.sensor[0].fit.bias_V, r.sensor[1].fit.bias_V};
+      config_.tare_bias_known = true;  // the touch check on: the bias is now known
+    } else {
+      outcome = CalibrationOutcome::kRefused;
+    }
+  }
+  r.outcome = outcome;
+  cal_result_.store((static_cast<std::uint32_t>(run) << 8) | static_cast<std::uint32_t>(outcome),
+                    std::memory_order_release);
 }
 
 void JointController::host_alive() noexcept {

@@ -115,3 +115,7 @@ sim_cli_test(sim_cli_freqresp_bad_beta 2 "--beta: 0 is outside \\[0.01, 1\\]" fr
 comanip_test(test_sensor_residual_scenarios unit sensor_residual_test.cpp)
 target_link_libraries(test_sensor_residual_scenarios PRIVATE comanip_runner)
 target_compile_definitions(test_sensor_residual_scenarios PRIVATE COMANIP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+# The pose calibration in closed loop (docs/calibration.md "The pose calibration"): the arm visits
+# the fit's poses by itself, the fit recovers the plant's true sensor, the touch check comes on.
+comanip_test(test_pose_calibration unit pose_calibration_test.cpp)
+target_link_libraries(test_pose_calibration PRIVATE comanip_runner)
