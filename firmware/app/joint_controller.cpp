@@ -135,19 +135,22 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
     const auto& cfg = law_.active_params().config;
     const float period_s = 1.0f / cfg.control_rate_Hz;
 
-    // Sensors, from the raw counts (the law reports saturation only once referenced).
-    if (sensing::gauge_saturated(cfg.sensor1, s.sensor1_counts)) c.now |= kFaultSensor1Saturated;
-    if (sensing::gauge_saturated(cfg.sensor2, s.sensor2_counts)) c.now |= kFaultSensor2Saturated;
-    // Frozen: all six gauges holding (FrozenDetector), or one (or more, not all) holding while
-    // the others move (StuckGaugeDetector); one time and one bit a sensor for both, the stuck
-    // gauges reported beside it (stuck_gauge_detector.hpp has the threshold's derivation).
+    // Sensors at a rail, from the raw counts, while the law does not look at them (before the
+    // reference): once it runs, its status carries the same test (read_folded's saturation flag
+    // is gauge_saturated's: FoldedSensor.SaturationOfEveryGaugeAgreesWithGaugeSaturated), taken above.
+    if ((st & (law::kNotConfigured | law::kNotReset)) != 0u) {
+      if (sensing::gauge_saturated(cfg.sensor1, s.sensor1_counts)) c.now |= kFaultSensor1Saturated;
+      if (sensing::gauge_saturated(cfg.sensor2, s.sensor2_counts)) c.now |= kFaultSensor2Saturated;
+    }
+    // Frozen: all six gauges holding, or one (or more, not all) holding while the others move;
+    // one counter a gauge for both, one time and one bit a sensor, the stuck gauges reported
+    // beside it (gauge_hold_detector.hpp has the threshold's derivation).
     const std::uint32_t frozen_steps = steps_for(config_.frozen_time_s);
-    if (frozen_[0].update(s.sensor1_counts, frozen_steps)) c.now |= kFaultSensor1Frozen;
-    if (frozen_[1].update(s.sensor2_counts, frozen_steps)) c.now |= kFaultSensor2Frozen;
-    c.stuck_gauges[0] = stuck_[0].update(s.sensor1_counts, frozen_steps);
-    c.stuck_gauges[1] = stuck_[1].update(s.sensor2_counts, frozen_steps);
-    if (c.stuck_gauges[0] != 0u) c.now |= kFaultSensor1Frozen;
-    if (c.stuck_gauges[1] != 0u) c.now |= kFaultSensor2Frozen;
+    const GaugeHold hold1 = gauge_hold_[0].update(s.sensor1_counts, frozen_steps);
+    const GaugeHold hold2 = gauge_hold_[1].update(s.sensor2_counts, frozen_steps);
+    c.stuck_gauges = {hold1.stuck, hold2.stuck};
+    if (hold1.frozen || hold1.stuck != 0u) c.now |= kFaultSensor1Frozen;
+    if (hold2.frozen || hold2.stuck != 0u) c.now |= kFaultSensor2Frozen;
 
     // The tick must advance by one control period per step (folded into kFaultOverrun: both say
     // the step did not run on time).
@@ -169,6 +172,21 @@ JointController::Causes JointController::evaluate(const Sample& s, const BoardIn
       if (encoder_jump_[j].update(s.encoder_counts[j], cfg.encoders[j].counter_bits, max_delta,
                                   (referenced & (1u << j)) != 0u)) {
         c.encoder_jumped = static_cast<std::uint8_t>(c.encoder_jumped | (1u << j));
+      }
+    }
+    // An absolute reading the joint cannot have (not finite, or beyond its range by more than the
+    // hard limit's margin) references nothing: it is a position sensor that reads wrong, reported
+    // like a jump. Homing does not run in this step (the fault state is entered first); checked in
+    // the fault state too while unreferenced, so that the clear is refused while the reading persists.
+    if (state_ == State::kHoming || (state_ == State::kFault && !homed_)) {
+      for (std::size_t j = 0; j < kJointCount; ++j) {
+        const auto i = static_cast<Eigen::Index>(j);
+        const float p = in.absolute_position[j];
+        const bool plausible = p >= cfg.arm.joint_min(i) - config_.joint_limit_margin[j] &&
+                               p <= cfg.arm.joint_max(i) + config_.joint_limit_margin[j];  // false for a NaN
+        if ((in.absolute_mask & (1u << j)) != 0u && !plausible) {
+          c.encoder_jumped = static_cast<std::uint8_t>(c.encoder_jumped | (1u << j));
+        }
       }
     }
     if (c.encoder_jumped != 0u) {

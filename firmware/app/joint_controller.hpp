@@ -28,11 +28,11 @@
 
 #include "firmware/app/encoder_jump_detector.hpp"
 #include "firmware/app/faults.hpp"
+#include "firmware/app/gauge_hold_detector.hpp"
 #include "firmware/app/persistent_faults.hpp"
 #include "firmware/app/pose_calibration.hpp"
 #include "firmware/app/protection.hpp"
 #include "firmware/app/sensor_residual_detector.hpp"
-#include "firmware/app/stuck_gauge_detector.hpp"
 #include "firmware/encoders/joint_encoder.hpp"
 #include "firmware/law/rcm_law.hpp"
 #include "firmware/sensing/tare.hpp"
@@ -117,8 +117,8 @@ struct BoardOutputs {
 // The application's own parameters, fixed for the life of a controller (the law's set is staged
 // through configure()). Times in seconds, converted with the law's control rate.
 struct AppConfig {
-  // Frozen-sensor detection time, for all six gauges of a sensor (FrozenDetector) and for one
-  // gauge among live ones (StuckGaugeDetector); 0: both off.
+  // Frozen-sensor detection time, for all six gauges of a sensor and for one gauge among live
+  // ones (GaugeHoldDetector); 0: both off.
   float frozen_time_s = 0.05f;
   std::uint32_t tare_samples = 2000;   // samples averaged by the tare (0.2 s at 10 kHz)
   float tare_rest_speed = 0.01f;       // |q̇| above this (rad/s, m/s) restarts the tare window
@@ -314,8 +314,7 @@ class JointController {
   std::uint8_t homed_mask_ = 0;
   std::array<encoders::JointEncoder, kJointCount> homing_encoders_{};
   std::array<I2tModel, kJointCount> i2t_{};
-  std::array<FrozenDetector, 2> frozen_{};
-  std::array<StuckGaugeDetector, 2> stuck_{};
+  std::array<GaugeHoldDetector, 2> gauge_hold_{};
   std::array<EncoderJumpDetector, kJointCount> encoder_jump_{};
   SensorResidualDetector residual_{};
   bool bus_under_ = false;
@@ -358,9 +357,11 @@ class JointController {
   std::atomic<std::uint32_t> cal_status_{0};
 
   // Main-loop state: the set in force and the next one being prepared (a member, not a local:
-  // a parameter set is about 1 KB, too much for the main stack's budget).
+  // a parameter set is about 1 KB, too much for the main stack's budget). next_ starts as a copy
+  // of params_: a second default construction would be another ~2 KB of flash (each non-zero
+  // default a store), a copy is one memcpy.
   Params params_{};
-  Params next_{};
+  Params next_{params_};
   bool have_params_ = false;
   bool tare_applied_ = false;
   std::array<sensing::Vec6f, 2> known_bias_V_{};  // the biases of the set last given to configure()

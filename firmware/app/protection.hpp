@@ -1,9 +1,8 @@
 #pragma once
-// The supervisor's per-step detectors that keep state: the I²t thermal model of a motor and the
-// frozen-sensor detector. Constant time, no allocation; called from the control interrupt.
+// The I²t thermal model of a motor, the supervisor's over-current protection that keeps state
+// (gauge_hold_detector.hpp and encoder_jump_detector.hpp hold the sensors' and the encoders').
+// Constant time, no allocation; called from the control interrupt.
 #include <cstdint>
-
-#include "firmware/sensing/ft_sensor.hpp"
 
 namespace comanip::app {
 
@@ -52,30 +51,6 @@ class I2tModel {
  private:
   float energy_ = 0.0f;
   float compensation_ = 0.0f;
-};
-
-// A sensor is frozen when all six gauges read exactly what they read the step before, for
-// `limit_steps` consecutive steps: a live 12-bit gauge chain toggles its last bits every sample
-// (noise), a dead ADC, a stopped DMA or a cable off with a pull-up/down to mid-range does not.
-// A sensor whose last change was at step k trips at step k + limit_steps. limit_steps = 0: off.
-class FrozenDetector {
- public:
-  bool update(const sensing::GaugeCounts& counts, std::uint32_t limit_steps) {
-    if (primed_ && counts == last_) {
-      if (unchanged_ < 0xFFFFFFFFu) ++unchanged_;
-    } else {
-      unchanged_ = 0;
-    }
-    last_ = counts;
-    primed_ = true;
-    return limit_steps > 0u && unchanged_ >= limit_steps;
-  }
-  std::uint32_t unchanged_steps() const { return unchanged_; }
-
- private:
-  sensing::GaugeCounts last_{};
-  std::uint32_t unchanged_ = 0;
-  bool primed_ = false;
 };
 
 }  // namespace comanip::app

@@ -1,5 +1,5 @@
 // The detectors docs/safety.md adds to the catalogue: one stuck gauge among live ones
-// (StuckGaugeDetector, reported as sensorN_frozen), an encoder jump (EncoderJumpDetector,
+// (GaugeHoldDetector, reported as sensorN_frozen), an encoder jump (EncoderJumpDetector,
 // encoder_jump) and a stalled control interrupt (StallMonitor, a board fault). Each alone, against its threshold worked out here from the physics it states
 // (the count's noise, the motor's no-load speed); then in the controller: detected within its
 // time, latched, the safe state, and how it clears.
@@ -13,7 +13,7 @@
 
 #include "firmware/app/encoder_jump_detector.hpp"
 #include "firmware/app/stall_monitor.hpp"
-#include "firmware/app/stuck_gauge_detector.hpp"
+#include "firmware/app/gauge_hold_detector.hpp"
 #include "tests/unit/app/app_rig.hpp"
 
 namespace comanip::app {
@@ -30,13 +30,14 @@ sensing::GaugeCounts live(std::uint32_t k) {
 
 // ---- one stuck gauge ---------------------------------------------------------------------------
 
-TEST(StuckGauge, ReportedExactlyLimitStepsAfterItsLastChangeWhileTheOthersMove) {
+TEST(GaugeHold, AStuckGaugeIsReportedExactlyLimitStepsAfterItsLastChangeWhileTheOthersMove) {
   constexpr std::uint32_t kLimit = 500;  // frozen_time_s 50 ms at 10 kHz
-  StuckGaugeDetector d;
-  FrozenDetector all;
+  GaugeHoldDetector d;
   std::uint32_t k = 0;
   for (; k < 100; ++k) {
-    EXPECT_EQ(d.update(live(k), kLimit), 0u);
+    const GaugeHold h = d.update(live(k), kLimit);
+    EXPECT_EQ(h.stuck, 0u);
+    EXPECT_FALSE(h.frozen);
   }
   // Gauge 3 holds the count of the sample k − 1 (its last change) from sample k on: sample
   // k − 1 + kLimit is the first with kLimit unchanged samples behind it.
@@ -44,46 +45,78 @@ TEST(StuckGauge, ReportedExactlyLimitStepsAfterItsLastChangeWhileTheOthersMove) 
   for (std::uint32_t n = 1; n < kLimit; ++n, ++k) {
     sensing::GaugeCounts g = live(k);
     g[3] = held;
-    ASSERT_EQ(d.update(g, kLimit), 0u) << n;
-    ASSERT_FALSE(all.update(g, kLimit));  // the sensor as a whole is alive
+    const GaugeHold h = d.update(g, kLimit);
+    ASSERT_EQ(h.stuck, 0u) << n;
+    ASSERT_FALSE(h.frozen) << n;  // the sensor as a whole is alive
   }
   sensing::GaugeCounts g = live(k++);
   g[3] = held;
-  EXPECT_EQ(d.update(g, kLimit), 0x08u);
+  const GaugeHold h = d.update(g, kLimit);
+  EXPECT_EQ(h.stuck, 0x08u);
+  EXPECT_FALSE(h.frozen);
   EXPECT_EQ(d.unchanged_steps(3), kLimit);
-  EXPECT_FALSE(all.update(g, kLimit));
   // The gauge moves again: no longer reported.
-  EXPECT_EQ(d.update(live(k++), kLimit), 0u);
+  EXPECT_EQ(d.update(live(k++), kLimit).stuck, 0u);
 }
 
-TEST(StuckGauge, AllSixHoldingIsTheFrozenDetectorsCaseAndZeroLimitIsOff) {
+// All six holding: the frozen sensor (a dead ADC, a stopped DMA), not six stuck gauges; exactly
+// limit steps after the last change of any of them, and one gauge changing by a count is a live
+// sensor again.
+TEST(GaugeHold, AllSixHoldingIsAFrozenSensorExactlyLimitStepsAfterTheLastChange) {
+  constexpr std::uint32_t kLimit = 500;
+  GaugeHoldDetector d;
+  sensing::GaugeCounts g;
+  for (std::uint16_t k = 0; k < 100; ++k) {
+    g.fill(static_cast<std::uint16_t>(2000 + k % 2));
+    ASSERT_FALSE(d.update(g, kLimit).frozen);
+  }
+  // The last change is at the sample that reads 2100; then kLimit − 1 identical samples pass...
+  g.fill(2100);
+  EXPECT_FALSE(d.update(g, kLimit).frozen);
+  for (std::uint32_t k = 1; k < kLimit; ++k) ASSERT_FALSE(d.update(g, kLimit).frozen) << k;
+  // ...and the kLimit-th trips, as frozen with no gauge reported stuck.
+  const GaugeHold h = d.update(g, kLimit);
+  EXPECT_TRUE(h.frozen);
+  EXPECT_EQ(h.stuck, 0u);
+  EXPECT_TRUE(d.update(g, kLimit).frozen);
+  // One gauge changing by one count: the other five are now stuck gauges of a live sensor.
+  g[5] = 2101;
+  const GaugeHold after = d.update(g, kLimit);
+  EXPECT_FALSE(after.frozen);
+  EXPECT_EQ(after.stuck, 0x1Fu);
+}
+
+TEST(GaugeHold, OneChangingGaugeKeepsTheSensorAliveAndTheOthersAreReported) {
   constexpr std::uint32_t kLimit = 200;
-  StuckGaugeDetector d, off;
-  FrozenDetector all;
-  const sensing::GaugeCounts g = live(0);
-  bool frozen = false;
-  for (std::uint32_t k = 0; k < 1000; ++k) {
-    ASSERT_EQ(d.update(g, kLimit), 0u);
-    ASSERT_EQ(off.update(g, 0), 0u);
-    frozen = all.update(g, kLimit);
+  GaugeHoldDetector five;
+  sensing::GaugeCounts g;
+  g.fill(1500);
+  GaugeHold h;
+  for (std::uint32_t k = 0; k < 5000; ++k) {
+    g[3] = static_cast<std::uint16_t>(1500 + (k % 2));  // five gauges dead, one alive
+    h = five.update(g, kLimit);
+    ASSERT_FALSE(h.frozen) << k;
   }
-  EXPECT_TRUE(frozen);
-  // Five holding, one alive: all five reported.
-  StuckGaugeDetector five;
-  std::uint8_t mask = 0;
-  for (std::uint32_t k = 0; k < 1000; ++k) {
-    sensing::GaugeCounts h = g;
-    h[5] = static_cast<std::uint16_t>(1500 + k % 2);
-    mask = five.update(h, kLimit);
+  EXPECT_EQ(h.stuck, 0x37u);
+}
+
+TEST(GaugeHold, ZeroLimitIsOff) {
+  GaugeHoldDetector d;
+  sensing::GaugeCounts g;
+  g.fill(7);
+  for (int k = 0; k < 10000; ++k) {
+    const GaugeHold h = d.update(g, 0);
+    ASSERT_FALSE(h.frozen);
+    ASSERT_EQ(h.stuck, 0u);
   }
-  EXPECT_EQ(mask, 0x1Fu);
+  EXPECT_EQ(d.unchanged_steps(0), 9999u);
 }
 
 // p₀ = 2Φ(1/(2σ)) − 1: the largest probability of one count for a value at a count's centre with
-// white Gaussian noise of σ counts (stuck_gauge_detector.hpp).
+// white Gaussian noise of σ counts (gauge_hold_detector.hpp).
 double most_likely_count_probability(double sigma) { return std::erf(0.5 / (sigma * std::numbers::sqrt2)); }
 
-TEST(StuckGauge, TheThresholdsNoiseFiguresHold) {
+TEST(GaugeHold, TheThresholdsNoiseFiguresHold) {
   // The simulator's noise: 0.5 mV RMS over 3.3 V / 4096 a count.
   const double sigma_sim = 0.0005 / (3.3 / 4096.0);
   EXPECT_NEAR(sigma_sim, 0.62, 0.005);
@@ -103,12 +136,14 @@ TEST(StuckGauge, TheThresholdsNoiseFiguresHold) {
 void expect_no_false_trip(double sigma_counts, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, sigma_counts);
-  StuckGaugeDetector d;
+  GaugeHoldDetector d;
   std::uint32_t longest = 0;
   for (std::uint32_t k = 0; k < 1'000'000; ++k) {
     sensing::GaugeCounts g{};
     for (std::size_t i = 0; i < 6; ++i) g[i] = static_cast<std::uint16_t>(std::lround(2048.0 + noise(rng)));
-    ASSERT_EQ(d.update(g, 500), 0u) << k;
+    const GaugeHold h = d.update(g, 500);
+    ASSERT_EQ(h.stuck, 0u) << k;
+    ASSERT_FALSE(h.frozen) << k;
     for (std::size_t i = 0; i < 6; ++i) longest = std::max(longest, d.unchanged_steps(i));
   }
   // The longest hold of 6·10⁶ gauge samples is about ln(6·10⁶) / ln(1/p₀) samples.
@@ -117,7 +152,7 @@ void expect_no_false_trip(double sigma_counts, std::uint64_t seed) {
   EXPECT_LT(longest, 500u);
 }
 
-TEST(StuckGauge, ALiveNoisyGaugeNeverTrips) {
+TEST(GaugeHold, ALiveNoisyGaugeNeverTrips) {
   expect_no_false_trip(0.62, 1);  // the simulator's noise
   expect_no_false_trip(0.27, 2);  // the floor the threshold needs
 }

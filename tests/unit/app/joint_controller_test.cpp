@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "firmware/control/motor_model.hpp"
@@ -111,6 +112,40 @@ TEST(JointController, HomingByIndexReferencesEachJointFromItsPulse) {
   for (std::size_t j = 0; j < 4; ++j) {
     const float expected = r.config.index_position[j] + 1003.0f * p.config.encoders[j].position_per_count;
     EXPECT_NEAR(r.last.telemetry.q[j], expected, 1e-6f) << j;
+  }
+}
+
+// An absolute position the joint cannot be at (not finite, or beyond its range by more than the
+// hard limit's margin: the arm's range and AppConfig::joint_limit_margin) references no joint: the
+// homing step latches encoder_jump for that joint instead, the clear is refused while the reading
+// persists, and a plausible reading then homes as usual.
+TEST(JointController, AnAbsolutePositionTheJointCannotHaveReferencesNothingAndLatchesEncoderJump) {
+  const auto arm = law::reference_rcm_params().config.arm;
+  const AppConfig defaults;
+  const float beyond = arm.joint_max(1) + 2.0f * defaults.joint_limit_margin[1];
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(), beyond}) {
+    AppConfig cfg;
+    cfg.tare_samples = 10;
+    Rig r(cfg);
+    ASSERT_TRUE(r.configure());
+    r.step();
+    ASSERT_EQ(r.last.state, State::kHoming);
+    r.in.absolute_mask = 0xF;
+    r.in.absolute_position = test::kHome;
+    r.in.absolute_position[1] = bad;
+    r.step();
+    EXPECT_EQ(r.last.state, State::kFault) << bad;
+    EXPECT_EQ(r.last.faults, kFaultEncoderJump) << bad;
+    EXPECT_EQ(r.last.encoder_jumped, 0x2u) << bad;
+    EXPECT_EQ(r.last.homed_mask, 0u) << "nothing referenced from a set with an impossible reading";
+    EXPECT_TRUE(is_safe(r.last));
+    EXPECT_EQ(r.command(Command::kClearFault), CommandResult::kRefusedCauseActive) << bad;
+    // The reading within the joint's range by the margin: cleared, homed, tared.
+    r.in.absolute_position[1] = arm.joint_max(1) + 0.5f * defaults.joint_limit_margin[1];
+    EXPECT_EQ(r.command(Command::kClearFault), CommandResult::kAccepted) << bad;
+    r.step();
+    r.in.absolute_mask = 0;
+    EXPECT_TRUE(r.run_until(State::kIdle, 1000)) << bad;
   }
 }
 

@@ -1,5 +1,4 @@
-// The I²t model against its analytic time to trip, and the frozen-sensor detector's exact
-// detection time.
+// The I²t model against its analytic time to trip (the gauges' hold detector: detectors_test.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -81,44 +80,6 @@ TEST(I2t, NonFiniteCurrentResetsInsteadOfPoisoning) {
   m.update(std::nanf(""), c, kDt);
   EXPECT_EQ(m.energy_A2s(), 0.0f);
   EXPECT_EQ(steps_to_trip(m, c, 3.0f, 20000), 10000u);
-}
-
-sensing::GaugeCounts counts(std::uint16_t v) {
-  sensing::GaugeCounts g;
-  g.fill(v);
-  return g;
-}
-
-TEST(FrozenDetector, TripsExactlyLimitStepsAfterTheLastChange) {
-  FrozenDetector f;
-  constexpr std::uint32_t kLimit = 500;  // 50 ms at 10 kHz
-  // A live sensor: changes every step.
-  for (std::uint16_t k = 0; k < 100; ++k) EXPECT_FALSE(f.update(counts(static_cast<std::uint16_t>(2000 + k % 2)), kLimit));
-  // The last change is at the step that reads 2100; then kLimit − 1 identical steps pass...
-  EXPECT_FALSE(f.update(counts(2100), kLimit));
-  for (std::uint32_t k = 1; k < kLimit; ++k) ASSERT_FALSE(f.update(counts(2100), kLimit)) << k;
-  // ...and the kLimit-th trips.
-  EXPECT_TRUE(f.update(counts(2100), kLimit));
-  EXPECT_TRUE(f.update(counts(2100), kLimit));
-  // One gauge changing by one count is a live sensor again.
-  sensing::GaugeCounts g = counts(2100);
-  g[5] = 2101;
-  EXPECT_FALSE(f.update(g, kLimit));
-}
-
-TEST(FrozenDetector, OneChangingGaugeKeepsItAlive) {
-  FrozenDetector f;
-  sensing::GaugeCounts g = counts(1500);
-  for (std::uint32_t k = 0; k < 5000; ++k) {
-    g[3] = static_cast<std::uint16_t>(1500 + (k % 2));  // five gauges dead, one alive
-    ASSERT_FALSE(f.update(g, 500));
-  }
-}
-
-TEST(FrozenDetector, ZeroLimitIsOff) {
-  FrozenDetector f;
-  for (int k = 0; k < 10000; ++k) ASSERT_FALSE(f.update(counts(7), 0));
-  EXPECT_EQ(f.unchanged_steps(), 9999u);
 }
 
 }  // namespace
