@@ -49,7 +49,7 @@ target_compile_definitions(comanip_qemu_bench PRIVATE
 # and the supervisor around it), armed, nominal and at the soft limits (docs/target-benchmarks.md §2).
 # ctest target_app_step_instructions fails above COMANIP_APP_STEP_INSTRUCTION_LIMIT: a guard
 # against regressions set just above the measured worst case, not a budget.
-set(COMANIP_APP_STEP_INSTRUCTION_LIMIT 3800 CACHE STRING
+set(COMANIP_APP_STEP_INSTRUCTION_LIMIT 3600 CACHE STRING
     "If > 0, the application bench fails when the worst JointController::step takes more instructions than this")
 comanip_qemu_image(comanip_qemu_app_bench SOURCES bench_app_main.cpp FAULT_LATCH semihosted LIBS comanip_app)
 target_compile_definitions(comanip_qemu_app_bench PRIVATE
