@@ -27,6 +27,7 @@
 #include <new>
 
 #include "board/qemu_netduinoplus2/emulated_board.hpp"
+#include "board/qemu_netduinoplus2/instruction_count.hpp"
 #include "board/qemu_netduinoplus2/semihosting.hpp"
 #include "board/qemu_netduinoplus2/synthetic_inputs.hpp"
 #include "board/qemu_netduinoplus2/text_format.hpp"
@@ -59,46 +60,20 @@ app::BoardOutputs g_out;
 app::BoardOutputs (app::JointController::*volatile g_step)(const app::Sample&, const app::BoardInputs&) =
     &app::JointController::step;
 
-inline void barrier() { __asm__ volatile("" ::: "memory"); }
-
-std::uint32_t g_overhead = 0;
+em::InstructionCounter g_counter;
 std::uint32_t g_tick = 0;  // the samples' tick: one a period, as the board's timer gives it
-
-template <class F>
-std::uint32_t count(F&& f) {
-  barrier();
-  const std::uint32_t t0 = em::tim2_count();
-  barrier();
-  f();
-  barrier();
-  const std::uint32_t t1 = em::tim2_count();
-  barrier();
-  return t1 - t0 - g_overhead;
-}
 
 std::uint32_t counted_step(app::JointController& c, em::Sample s, const app::BoardInputs& in) {
   s.tick = ++g_tick;
   // The outputs constructed in place, as the interrupt's `const BoardOutputs out = step(...)`
   // does: an assignment would count a copy of the record (≈180 instructions) that the board
   // never makes.
-  return count([&] { ::new (static_cast<void*>(&g_out)) app::BoardOutputs((c.*g_step)(s, in)); });
+  return g_counter.count([&] { ::new (static_cast<void*>(&g_out)) app::BoardOutputs((c.*g_step)(s, in)); });
 }
 
 void print(const char* s) { comanip::board::semihosting::write0(s); }
 
-struct Stats {
-  const char* name;
-  std::uint32_t min = 0xFFFFFFFFu, max = 0;
-  std::uint64_t sum = 0;
-  std::uint32_t n = 0;
-  void add(std::uint32_t v) {
-    min = v < min ? v : min;
-    max = v > max ? v : max;
-    sum += v;
-    ++n;
-  }
-  std::uint32_t mean() const { return n == 0 ? 0 : static_cast<std::uint32_t>((sum + n / 2) / n); }
-};
+using Stats = em::CountStats;
 
 // The sequence's step i of a forwards-and-back walk over steps 1..499 (before its faults).
 em::Sample walk_sample(std::uint32_t i) {
@@ -136,11 +111,7 @@ bool bring_up(app::JointController& c, const std::array<float, kN>& pose) {
 
 int main() {
   char line[200];
-  em::tim2_start();
-  g_overhead = 0;
-  g_overhead = count([] {});
-  const std::uint32_t ten_nops = count([] { __asm__ volatile("nop\nnop\nnop\nnop\nnop\nnop\nnop\nnop\nnop\nnop"); });
-  if (ten_nops != 10) {
+  if (g_counter.calibrate() != 10) {
     print("bench_app: TIM2 does not count instructions: run under -icount shift=0\n");
     comanip::board::semihosting::exit(4);
   }
@@ -189,7 +160,7 @@ int main() {
   (void)comanip::board::text::format(
       line, sizeof line,
       "bench_app: JointController::step, instructions (TIM2 under -icount shift=0, %lu of timer overhead subtracted)\n",
-      static_cast<unsigned long>(g_overhead));
+      static_cast<unsigned long>(g_counter.overhead()));
   print(line);
   const Stats* cases[] = {&nominal, &limits};
   std::uint32_t worst = 0;

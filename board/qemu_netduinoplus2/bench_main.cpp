@@ -31,6 +31,7 @@
 #include <cstdint>
 
 #include "board/qemu_netduinoplus2/emulated_board.hpp"
+#include "board/qemu_netduinoplus2/instruction_count.hpp"
 #include "board/qemu_netduinoplus2/semihosting.hpp"
 #include "board/qemu_netduinoplus2/synthetic_inputs.hpp"
 #include "board/qemu_netduinoplus2/text_format.hpp"
@@ -59,51 +60,18 @@ RcmLaw::Out g_out;  // the caller's record, which each step writes whole (as the
 // 3 instructions to the count.
 void (RcmLaw::*volatile g_step)(const RcmLaw::Sample&, RcmLaw::Out&) = &RcmLaw::step;
 
-// Keeps a value alive and its computation before the next timer read.
-template <class T>
-inline void keep(const T& value) {
-  __asm__ volatile("" : : "r"(&value) : "memory");
-}
-inline void barrier() { __asm__ volatile("" ::: "memory"); }
-
-std::uint32_t g_overhead = 0;
-
-template <class F>
-std::uint32_t count(F&& f) {
-  barrier();
-  const std::uint32_t t0 = em::tim2_count();
-  barrier();
-  f();
-  barrier();
-  const std::uint32_t t1 = em::tim2_count();
-  barrier();
-  return t1 - t0 - g_overhead;
-}
+em::InstructionCounter g_counter;
 
 // One counted step of the law on `s`, into g_out.
 std::uint32_t counted_step(const em::Sample& s) {
-  const std::uint32_t n = count([&] { (g_law.*g_step)(s, g_out); });
-  keep(g_out);
+  const std::uint32_t n = g_counter.count([&] { (g_law.*g_step)(s, g_out); });
+  em::keep(g_out);
   return n;
 }
 
 void print(const char* s) { comanip::board::semihosting::write0(s); }
 
-struct Stats {
-  const char* name;
-  std::uint32_t min = 0xFFFFFFFFu, max = 0;
-  std::uint64_t sum = 0;
-  std::uint32_t n = 0;
-  std::uint32_t status_or = 0;
-  void add(std::uint32_t v, std::uint32_t status) {
-    min = v < min ? v : min;
-    max = v > max ? v : max;
-    sum += v;
-    ++n;
-    status_or |= status;
-  }
-  std::uint32_t mean() const { return n == 0 ? 0 : static_cast<std::uint32_t>((sum + n / 2) / n); }
-};
+using Stats = em::CountStats;
 
 // Every joint's command at an end of the range the step limits it to (control::reachable_torque
 // with the record's q̇ and bus voltage, formed here as the law forms it).
@@ -122,11 +90,7 @@ bool every_joint_limited(const RcmLaw::Params& p, const law::Telemetry<em::kJoin
 
 int main() {
   char line[200];
-  em::tim2_start();
-  // Timer overhead: two reads with nothing between.
-  g_overhead = 0;
-  g_overhead = count([] {});
-  const std::uint32_t ten_nops = count([] { __asm__ volatile("nop\nnop\nnop\nnop\nnop\nnop\nnop\nnop\nnop\nnop"); });
+  const std::uint32_t ten_nops = g_counter.calibrate();
   if (ten_nops != 10) {
     (void)comanip::board::text::format(
         line, sizeof line,
@@ -243,7 +207,7 @@ int main() {
   (void)comanip::board::text::format(
       line, sizeof line,
       "bench: one control step, instructions (TIM2 under -icount shift=0, %lu of timer overhead subtracted)\n",
-      static_cast<unsigned long>(g_overhead));
+      static_cast<unsigned long>(g_counter.overhead()));
   print(line);
   const Stats* cases[] = {&ceiling_off, &ceiling_on, &statistics, &limited, &undervoltage, &saturated, &ramp, &bumpless};
   std::uint32_t worst = 0;

@@ -17,6 +17,7 @@
 #include <cstdint>
 
 #include "board/qemu_netduinoplus2/emulated_board.hpp"
+#include "board/qemu_netduinoplus2/instruction_count.hpp"
 #include "board/qemu_netduinoplus2/semihosting.hpp"
 #include "board/qemu_netduinoplus2/text_format.hpp"
 #include "firmware/law/rcm_law.hpp"
@@ -33,21 +34,7 @@ namespace pv = comanip::passivity;
 using Params = pv::RcmLawParams;
 using Report = pv::Report<4, float>;
 
-inline void barrier() { __asm__ volatile("" ::: "memory"); }
-
-std::uint32_t g_overhead = 0;
-
-template <class F>
-std::uint32_t count(F&& f) {
-  barrier();
-  const std::uint32_t t0 = em::tim2_count();
-  barrier();
-  f();
-  barrier();
-  const std::uint32_t t1 = em::tim2_count();
-  barrier();
-  return t1 - t0 - g_overhead;
-}
+em::InstructionCounter g_counter;
 
 void print(const char* s) { comanip::board::semihosting::write0(s); }
 
@@ -124,10 +111,7 @@ struct Case {
 
 int main() {
   char line[400];
-  em::tim2_start();
-  g_overhead = 0;
-  g_overhead = count([] {});
-  const std::uint32_t ten_nops = count([] { __asm__ volatile("nop\nnop\nnop\nnop\nnop\nnop\nnop\nnop\nnop\nnop"); });
+  const std::uint32_t ten_nops = g_counter.calibrate();
   if (ten_nops != 10) {
     (void)comanip::board::text::format(
         line, sizeof line,
@@ -163,14 +147,14 @@ int main() {
   std::uint32_t worst = 0, deepest = 0;
   for (const Case& c : cases) {
     std::uintptr_t sp = paint_stack();
-    const std::uint32_t full = count([&] { run_check(c.params, true, true); });
+    const std::uint32_t full = g_counter.count([&] { run_check(c.params, true, true); });
     const std::uint32_t stack_full = stack_used(sp);
     const Report full_report = g_report;
     sp = paint_stack();
-    const std::uint32_t gate = count([&] { run_check(c.params, false, true); });
+    const std::uint32_t gate = g_counter.count([&] { run_check(c.params, false, true); });
     const std::uint32_t stack_gate = stack_used(sp);
     sp = paint_stack();
-    const std::uint32_t all = count([&] { run_check(c.params, true, false); });
+    const std::uint32_t all = g_counter.count([&] { run_check(c.params, true, false); });
     const std::uint32_t stack_all = stack_used(sp);
     // The same verdicts and margins (to float rounding: solving every point also lets a sweep value
     // a rounding below its limit through, where pruning keeps the limit).
