@@ -46,7 +46,7 @@ target_compile_definitions(comanip_qemu_bench PRIVATE
   COMANIP_STEP_INSTRUCTION_LIMIT=${COMANIP_STEP_INSTRUCTION_LIMIT})
 
 # Instruction count of the control interrupt's application step (JointController::step: the law
-# and the supervisor around it), armed, nominal and at the soft limits (docs/target-benchmarks.md §2).
+# and the supervisor around it), armed, nominal and at the soft limits (docs/target-benchmarks.md §1).
 # ctest target_app_step_instructions fails above COMANIP_APP_STEP_INSTRUCTION_LIMIT: a guard
 # against regressions set just above the measured worst case, not a budget.
 set(COMANIP_APP_STEP_INSTRUCTION_LIMIT 3600 CACHE STRING

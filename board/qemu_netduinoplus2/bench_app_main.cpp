@@ -3,7 +3,7 @@
 // period. It holds the law's step (bench_main.cpp counts that alone) and the supervisor around it:
 // the fault causes and the latch, the detectors (frozen and stuck gauges, encoder jumps, the
 // sensor residual's momentum observer with its own pose and Ĝ), I²t, the soft limits, the
-// command slot and the published state (docs/target-benchmarks.md §2).
+// command slot and the published state (docs/target-benchmarks.md §1, "The application's step").
 //
 // Run under `-icount shift=0,sleep=off` like bench_main.cpp (TIM2 then counts instructions). The
 // controller is brought up as on the board (configure, homing on absolute positions, a tare at
@@ -14,10 +14,10 @@
 //   - armed, every joint at its soft limit: a second controller homed just beyond each joint's
 //     range, on the side its law's torque pushes towards, so that every joint's outward torque is
 //     removed (BoardOutputs::limit_clamped = 0xF) and its duty recomputed: the step's slowest path.
-// The sensor residual's thresholds are set out of reach (1000 N·m, N): the synthetic inputs obey no dynamics, so
-// the detector would latch within its 10 ms persistence and end the armed path. Its computation is
-// a fixed sequence of float operations, the same with any threshold, so what is counted is the
-// board's step.
+// The sensor residual's thresholds are set out of reach (1000 N·m, N): the synthetic inputs obey
+// no dynamics, so the detector would latch within its 10 ms persistence and end the armed path.
+// Its computation is a fixed sequence of float operations, the same with any threshold, so what
+// is counted is the board's step.
 // Output through semihosting; exit status 0, or 1 if COMANIP_APP_STEP_INSTRUCTION_LIMIT is set
 // (> 0) and the worst step exceeds it, 2 if a case does not take its path, 3 if bring-up does not
 // reach armed, 4 if TIM2 does not count (not run with -icount).
